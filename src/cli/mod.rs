@@ -1,0 +1,64 @@
+//! The command line. Each subcommand lives in its own file with its clap `Args` struct and a
+//! `run` function that calls the library; this file only dispatches and maps errors to exit
+//! codes (2 for bad input, 1 otherwise). Errors are printed as one line on stderr.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+pub mod build;
+pub mod check;
+pub mod optics;
+pub mod schema;
+pub mod solve;
+
+/// CAD for optical Söller collimators: optics, inverse design, printable meshes.
+#[derive(Debug, Parser)]
+#[command(name = "soller", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Every optical figure of a collimator (Eq. 1–6, diffraction, pinhole comparison).
+    Optics(optics::OpticsArgs),
+    /// Inverse design: find the dimensions that give a target collimation angle.
+    Solve(solve::SolveArgs),
+    /// Print the JSON Schema of the design-file format.
+    Schema(schema::SchemaArgs),
+    /// Build meshes (STL, GLB), the resolved design and a summary from a design file.
+    Build(build::BuildArgs),
+    /// Check a mesh file (STL or GLB): watertight, oriented, genus, volume.
+    Check(check::CheckArgs),
+}
+
+/// Entry point of the binary.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            // clap prints help/version to stdout (exit 0) and usage errors to stderr (exit 2).
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let result = match &cli.command {
+        Command::Optics(a) => optics::run(a),
+        Command::Solve(a) => solve::run(a),
+        Command::Schema(a) => schema::run(a),
+        Command::Build(a) => build::run(a),
+        Command::Check(a) => check::run(a),
+    };
+    match result {
+        Ok(code) => ExitCode::from(code),
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}

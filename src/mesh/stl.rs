@@ -1,0 +1,1 @@
+//! Binary STL (skeleton; see owner).
