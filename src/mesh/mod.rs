@@ -52,9 +52,9 @@ impl Aabb {
 
     /// Grow the box to contain `p`.
     pub fn extend(&mut self, p: Point3) {
-        for k in 0..3 {
-            self.min[k] = self.min[k].min(p[k]);
-            self.max[k] = self.max[k].max(p[k]);
+        for ((lo, hi), x) in self.min.iter_mut().zip(self.max.iter_mut()).zip(p) {
+            *lo = lo.min(x);
+            *hi = hi.max(x);
         }
     }
 

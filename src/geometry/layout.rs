@@ -1,0 +1,350 @@
+//! Hole placement: which lattice cells get a hole, and which of them are *interior*.
+//!
+//! A hole is placed where its polygon lies wholly inside the outline shrunk by the border.
+//! Both the shrunk outline and the hole are convex, so the placed holes of a row form one
+//! contiguous run of columns, found in closed form per row (an interval of admissible centre
+//! abscissae, intersected over the hole's vertices).
+//!
+//! The lattice is centred by putting one of its two-fold symmetry centres on the outline's
+//! centre: the placed pattern is then point-symmetric, so its bounding box is centred. Every
+//! symmetry centre of one cell is tried and the one that places the most holes is kept (ties
+//! go to the first in a fixed order), which is how the hole count is reached.
+//!
+//! A placed hole is *interior* when its whole cell also lies inside the outline shrunk by half
+//! the border; interior cells are meshed as annuli sharing corners. The rest are *rim holes*,
+//! which the rim triangulation surrounds.
+
+use super::lattice::CellLattice;
+use super::outline::OutlinePolygon;
+use crate::design::Lattice;
+
+/// Slack, in pitches, granted to the fit tests against floating-point round-off, so that a
+/// design whose holes fit exactly on paper keeps them. A hole may overlap the border by at
+/// most this fraction of a pitch.
+pub const FIT_SLACK: f64 = 1e-9;
+
+/// One row of cells with holes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Row {
+    /// Row index j.
+    pub j: i64,
+    /// First and last column with a hole (inclusive).
+    pub holes: (i64, i64),
+    /// First and last interior column (inclusive); `None` when the row has no interior cell.
+    pub interior: Option<(i64, i64)>,
+}
+
+impl Row {
+    /// Number of holes in this row.
+    pub fn hole_count(&self) -> u64 {
+        (self.holes.1 - self.holes.0 + 1) as u64
+    }
+
+    /// Number of interior cells in this row.
+    pub fn interior_count(&self) -> u64 {
+        self.interior.map_or(0, |(a, b)| (b - a + 1) as u64)
+    }
+
+    /// True when column `i` is an interior cell.
+    pub fn is_interior(&self, i: i64) -> bool {
+        self.interior.is_some_and(|(a, b)| a <= i && i <= b)
+    }
+}
+
+/// The placed holes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Layout {
+    /// The lattice, with the chosen origin.
+    pub lattice: CellLattice,
+    /// Rows with at least one hole, by increasing j.
+    pub rows: Vec<Row>,
+    /// Total holes.
+    pub holes: u64,
+    /// Origins tried and the holes each placed, in the order tried.
+    pub candidates: Vec<([f64; 2], u64)>,
+}
+
+impl Layout {
+    /// Places holes for `lattice` (origin ignored) in `outline` with `border`.
+    pub fn place(lattice: CellLattice, outline: &OutlinePolygon, border: f64) -> Layout {
+        let mut best: Option<Layout> = None;
+        let mut candidates = Vec::new();
+        for origin in lattice.symmetric_offsets() {
+            let lat = CellLattice { origin, ..lattice };
+            let rows = place_rows(&lat, outline, border);
+            let holes: u64 = rows.iter().map(Row::hole_count).sum();
+            candidates.push((origin, holes));
+            if best.as_ref().is_none_or(|b| holes > b.holes) {
+                best = Some(Layout {
+                    lattice: lat,
+                    rows,
+                    holes,
+                    candidates: Vec::new(),
+                });
+            }
+        }
+        let mut best = best.unwrap_or(Layout {
+            lattice,
+            rows: Vec::new(),
+            holes: 0,
+            candidates: Vec::new(),
+        });
+        best.candidates = candidates;
+        best
+    }
+
+    /// The row with index `j`, if it has holes.
+    pub fn row(&self, j: i64) -> Option<&Row> {
+        let first = self.rows.first()?.j;
+        let idx = usize::try_from(j - first).ok()?;
+        self.rows.get(idx).filter(|r| r.j == j)
+    }
+
+    /// True when cell `(i, j)` is interior.
+    pub fn is_interior(&self, i: i64, j: i64) -> bool {
+        self.row(j).is_some_and(|r| r.is_interior(i))
+    }
+
+    /// Number of interior cells.
+    pub fn interior_count(&self) -> u64 {
+        self.rows.iter().map(Row::interior_count).sum()
+    }
+
+    /// Rim holes (placed, not interior), row by row, left to right.
+    pub fn rim_holes(&self) -> impl Iterator<Item = (i64, i64)> + '_ {
+        self.rows.iter().flat_map(|r| {
+            (r.holes.0..=r.holes.1)
+                .filter(move |&i| !r.is_interior(i))
+                .map(move |i| (i, r.j))
+        })
+    }
+
+    /// A one-paragraph account of how the hole count was reached.
+    pub fn explain(&self, border: f64) -> String {
+        let kind = match self.lattice.kind {
+            Lattice::Square => "square lattice of square holes",
+            Lattice::Hexagonal => "hexagonal lattice of hexagonal holes",
+        };
+        let tried: Vec<String> = self
+            .candidates
+            .iter()
+            .map(|(o, n)| format!("({:.6}, {:.6}) mm → {n}", o[0], o[1]))
+            .collect();
+        let widths: Vec<u64> = self.rows.iter().map(Row::hole_count).collect();
+        let (lo, hi) = (
+            widths.iter().copied().min().unwrap_or(0),
+            widths.iter().copied().max().unwrap_or(0),
+        );
+        format!(
+            "{kind}, pitch {:.6} mm, hole {:.6} mm: a hole is placed where its polygon lies \
+             wholly inside the outline shrunk by the {border:.6} mm border. The lattice origin is \
+             put on one of the cell's two-fold symmetry centres so that the pattern is centred; \
+             origins tried (offset → holes): {}. Kept {} holes in {} rows of {lo} to {hi}.",
+            self.lattice.pitch,
+            self.lattice.hole,
+            tried.join(", "),
+            self.holes,
+            self.rows.len()
+        )
+    }
+}
+
+/// The admissible range of centre abscissae on the horizontal line `y = cy` for a convex
+/// polygon with vertex `offsets` to lie inside `region`, or `None`.
+fn admissible_x(region: &Region, offsets: &[[f64; 2]], cy: f64) -> Option<(f64, f64)> {
+    let mut lo = f64::NEG_INFINITY;
+    let mut hi = f64::INFINITY;
+    for o in offsets {
+        let (a, b) = region.x_range(cy + o[1])?;
+        lo = lo.max(a - o[0]);
+        hi = hi.min(b - o[0]);
+    }
+    (lo <= hi).then_some((lo, hi))
+}
+
+/// A convex region centred on the origin: a rectangle of half-sizes or a disc.
+#[derive(Debug, Clone, Copy)]
+enum Region {
+    Rect { hx: f64, hy: f64 },
+    Disc { r: f64 },
+}
+
+impl Region {
+    /// The x range of the region at height y.
+    fn x_range(&self, y: f64) -> Option<(f64, f64)> {
+        match *self {
+            Region::Rect { hx, hy } => (y.abs() <= hy && hx >= 0.0).then_some((-hx, hx)),
+            Region::Disc { r } => {
+                let q = r * r - y * y;
+                (r >= 0.0 && q >= 0.0).then(|| (-q.sqrt(), q.sqrt()))
+            }
+        }
+    }
+
+    fn half_height(&self) -> f64 {
+        match *self {
+            Region::Rect { hy, .. } => hy,
+            Region::Disc { r } => r,
+        }
+    }
+}
+
+fn place_rows(lat: &CellLattice, outline: &OutlinePolygon, border: f64) -> Vec<Row> {
+    // Holes must lie in the true outline less the border; cells (interior test) in the
+    // polygon's inscribed region less half the border, so no cell can touch the outline.
+    let (hole_region, cell_region) = match *outline {
+        OutlinePolygon::Rectangle { width, depth, .. } => (
+            Region::Rect {
+                hx: width / 2.0 - border,
+                hy: depth / 2.0 - border,
+            },
+            Region::Rect {
+                hx: width / 2.0 - border / 2.0,
+                hy: depth / 2.0 - border / 2.0,
+            },
+        ),
+        OutlinePolygon::Circle {
+            radius, inradius, ..
+        } => (
+            Region::Disc { r: radius - border },
+            Region::Disc {
+                r: inradius - border / 2.0,
+            },
+        ),
+    };
+    let hole_offsets = lat.polygon_offsets(lat.hole);
+    let cell_offsets = lat.polygon_offsets(lat.pitch);
+    let s = lat.row_spacing();
+    let slack = FIT_SLACK * lat.pitch;
+    let reach = hole_region.half_height() + lat.pitch;
+    let j_lo = ((-reach - lat.origin[1]) / s).floor() as i64 - 1;
+    let j_hi = ((reach - lat.origin[1]) / s).ceil() as i64 + 1;
+    let widen = |(a, b): (f64, f64)| (a - slack, b + slack);
+    let mut rows = Vec::new();
+    for j in j_lo..=j_hi {
+        let cy = lat.centre(0, j)[1];
+        // Vertical slack: test at the centre height nudged towards the outline's centre.
+        let cy_test = if cy > 0.0 {
+            (cy - slack).max(0.0)
+        } else {
+            (cy + slack).min(0.0)
+        };
+        let Some((xlo, xhi)) = admissible_x(&hole_region, &hole_offsets, cy_test).map(widen) else {
+            continue;
+        };
+        let i0 = lat.column_of(xlo, j).ceil() as i64;
+        let i1 = lat.column_of(xhi, j).floor() as i64;
+        if i0 > i1 {
+            continue;
+        }
+        let interior = admissible_x(&cell_region, &cell_offsets, cy_test)
+            .map(widen)
+            .and_then(|(a, b)| {
+                let c0 = (lat.column_of(a, j).ceil() as i64).max(i0);
+                let c1 = (lat.column_of(b, j).floor() as i64).min(i1);
+                (c0 <= c1).then_some((c0, c1))
+            });
+        rows.push(Row {
+            j,
+            holes: (i0, i1),
+            interior,
+        });
+    }
+    rows
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square(w: f64, a: f64) -> CellLattice {
+        CellLattice {
+            kind: Lattice::Square,
+            pitch: w,
+            hole: a,
+            origin: [0.0, 0.0],
+        }
+    }
+
+    /// Rectangle + square lattice: count per axis = floor((L − 2b − a)/w) + 1, derived by hand.
+    #[test]
+    fn rectangle_square_counts_match_closed_form() {
+        let cases = [
+            (20.0, 12.0, 1.0, 1.6, 0.8),
+            (322.0, 322.0, 1.0, 1.6, 0.8),
+            (3.0, 3.0, 0.5, 1.6, 0.8),
+            (10.0, 7.3, 0.25, 0.9, 0.1),
+        ];
+        for (wd, dp, b, w, g) in cases {
+            let a = w - g;
+            let outline = OutlinePolygon::rectangle(wd, dp, w);
+            let l = Layout::place(square(w, a), &outline, b);
+            let nx = ((wd - 2.0 * b - a) / w).floor() as u64 + 1;
+            let ny = ((dp - 2.0 * b - a) / w).floor() as u64 + 1;
+            assert_eq!(l.holes, nx * ny, "{wd}x{dp}");
+            assert_eq!(l.rows.len() as u64, ny);
+            // Centred: the hole centres' bounding box is centred on the origin.
+            let first = l.lattice.centre(l.rows[0].holes.0, l.rows[0].j);
+            let last_row = l.rows[l.rows.len() - 1];
+            let last = l.lattice.centre(last_row.holes.1, last_row.j);
+            assert!((first[0] + last[0]).abs() < 1e-9 && (first[1] + last[1]).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn barely_fitting_holes_are_kept_and_one_more_is_not() {
+        // 5 holes need exactly 4·w + a + 2·b = 4·1.6 + 0.8 + 2 = 9.2 mm.
+        let outline = OutlinePolygon::rectangle(9.2 + 1e-6, 9.2 + 1e-6, 1.6);
+        let l = Layout::place(square(1.6, 0.8), &outline, 1.0);
+        assert_eq!(l.holes, 25);
+        let outline = OutlinePolygon::rectangle(9.2 - 1e-6, 9.2 - 1e-6, 1.6);
+        let l = Layout::place(square(1.6, 0.8), &outline, 1.0);
+        assert_eq!(l.holes, 16);
+    }
+
+    #[test]
+    fn circle_holes_lie_inside_and_pattern_is_symmetric() {
+        for kind in [Lattice::Square, Lattice::Hexagonal] {
+            let lat = CellLattice {
+                kind,
+                pitch: 1.0,
+                hole: 0.8,
+                origin: [0.0, 0.0],
+            };
+            let outline = OutlinePolygon::circle(40.0, 0.001);
+            let b = 0.5;
+            let l = Layout::place(lat, &outline, b);
+            // Independent bounds: centres of fitting holes lie within ρ − r_in of the centre
+            // and every centre within ρ − r_out fits (r_in, r_out: hole in- and circumradius).
+            let rho = 20.0 - b;
+            let cell_area = match kind {
+                Lattice::Square => 1.0,
+                Lattice::Hexagonal => 3f64.sqrt() / 2.0,
+            };
+            let r_out = 0.6; // ≥ circumradius of both holes (0.566 square, 0.462 hexagon)
+            let lo = std::f64::consts::PI * (rho - r_out - 1.0).powi(2) / cell_area;
+            let hi = std::f64::consts::PI * (rho - 0.4 + 1.0).powi(2) / cell_area;
+            assert!(
+                (l.holes as f64) > lo && (l.holes as f64) < hi,
+                "{kind:?}: {} holes not in ({lo}, {hi})",
+                l.holes
+            );
+            let mut sum = [0.0, 0.0];
+            for r in &l.rows {
+                for i in r.holes.0..=r.holes.1 {
+                    let c = l.lattice.centre(i, r.j);
+                    sum[0] += c[0];
+                    sum[1] += c[1];
+                    for o in l.lattice.polygon_offsets(l.lattice.hole) {
+                        let rr = ((c[0] + o[0]).powi(2) + (c[1] + o[1]).powi(2)).sqrt();
+                        assert!(rr <= rho + 1e-9);
+                    }
+                }
+            }
+            assert!(
+                sum[0].abs() < 1e-9 && sum[1].abs() < 1e-9,
+                "{kind:?} not centred"
+            );
+        }
+    }
+}
