@@ -1,1 +1,398 @@
-//! Build (skeleton).
+//! `soller build`: from a design to validated files on disk.
+//!
+//! # Pipeline
+//!
+//! 1. Resolve the plate ([`Plate::new`]): placement and rim triangulation, exact counts.
+//! 2. Stream the mesh once per requested format, the passes running in parallel threads
+//!    (the plate is shared read-only). The first pass also feeds the bounded-memory
+//!    [`StreamValidator`] through a [`Tee`], so validation costs no extra generation pass.
+//! 3. Check the validator's report against the design (genus = holes, volume = analytic to
+//!    1e-9 relative). Only then are the temporary files renamed into place: a failed or
+//!    interrupted build leaves the previous outputs untouched.
+//! 4. Write `design.json` and `summary.json` (sizes and SHA-256 of every file), also atomically.
+//!
+//! Nothing written depends on time or on the machine, so the same design gives byte-identical
+//! files.
+
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+use serde_json::{Value, json};
+
+use crate::Error;
+use crate::design::{Design, Outline};
+use crate::geometry::{PartCounts, Plate, PlateSpec};
+use crate::mesh::glb::GlbWriter;
+use crate::mesh::stl::StlWriter;
+use crate::mesh::validate::{Expect, MeshReport, StreamValidator};
+use crate::mesh::{Aabb, MeshError, MeshSink, Tee};
+use crate::output::{self, AtomicFile};
+
+/// Relative tolerance of the build-time volume check.
+pub const VOLUME_REL_TOL: f64 = 1e-9;
+
+/// Size of the write buffer of mesh files.
+const WRITE_BUFFER: usize = 1 << 20;
+
+/// A mesh output format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Format {
+    /// Binary STL, millimetres, z up.
+    Stl,
+    /// glTF 2.0 binary, metres, +Y up.
+    Glb,
+}
+
+impl Format {
+    /// File name inside the output folder.
+    pub fn file_name(self) -> &'static str {
+        match self {
+            Format::Stl => "collimator.stl",
+            Format::Glb => "collimator.glb",
+        }
+    }
+
+    /// Human-readable format name for the summary.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Format::Stl => "binary STL",
+            Format::Glb => "glTF 2.0 binary (GLB)",
+        }
+    }
+
+    /// Length unit and axes of the file.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Format::Stl => "mm, Z up",
+            Format::Glb => "m, +Y up",
+        }
+    }
+
+    /// Parses a comma-separated list such as `stl,glb`.
+    pub fn parse_list(s: &str) -> Result<Vec<Format>, crate::design::DesignError> {
+        let mut v = Vec::new();
+        for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+            let f = match part.to_ascii_lowercase().as_str() {
+                "stl" => Format::Stl,
+                "glb" | "gltf" => Format::Glb,
+                _ => {
+                    return Err(crate::design::DesignError::OutOfRange {
+                        field: "--format".into(),
+                        value: part.into(),
+                        limit: "must be a comma-separated list of: stl, glb".into(),
+                    });
+                }
+            };
+            if !v.contains(&f) {
+                v.push(f);
+            }
+        }
+        if v.is_empty() {
+            return Err(crate::design::DesignError::OutOfRange {
+                field: "--format".into(),
+                value: s.into(),
+                limit: "must name at least one of: stl, glb".into(),
+            });
+        }
+        v.sort();
+        Ok(v)
+    }
+}
+
+/// What to build and where.
+#[derive(Debug, Clone)]
+pub struct BuildOptions {
+    /// Output folder.
+    pub out_dir: PathBuf,
+    /// Mesh formats to write.
+    pub formats: Vec<Format>,
+    /// Show a progress bar on stderr (hidden anyway when stderr is not a terminal).
+    pub progress: bool,
+}
+
+/// One written file, as listed in `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct FileEntry {
+    /// Path as given to the build (out folder joined with the file name).
+    pub path: String,
+    /// Size in bytes.
+    pub bytes: u64,
+    /// SHA-256, lower-case hex.
+    pub sha256: String,
+    /// File format.
+    pub format: &'static str,
+    /// Unit of lengths in the file.
+    pub unit: &'static str,
+}
+
+/// The result of a build.
+#[derive(Debug, Clone)]
+pub struct BuildOutcome {
+    /// Holes placed (= genus).
+    pub holes: u64,
+    /// The streaming validator's report.
+    pub report: MeshReport,
+    /// The summary as written to `summary.json`.
+    pub summary: Value,
+    /// The output folder.
+    pub out_dir: PathBuf,
+}
+
+/// The flat plate of a design.
+pub fn plate_spec(design: &Design) -> Result<PlateSpec, Error> {
+    let c = &design.collimator;
+    if let Some(r) = c.bend_radius {
+        return Err(crate::design::DesignError::OutOfRange {
+            field: "collimator.bend_radius".into(),
+            value: format!("{r} mm"),
+            limit: "bent meshes are not built yet; remove bend_radius to build the flat plate \
+                    (the optics commands honour it)"
+                .into(),
+        }
+        .into());
+    }
+    Ok(PlateSpec {
+        lattice: c.lattice,
+        pitch: c.pitch,
+        wall: c.wall,
+        height: c.height,
+        outline: c.outline,
+        border: c.border,
+        chord_tolerance: design.mesh.chord_tolerance,
+    })
+}
+
+/// Builds every output of `design` into `opts.out_dir`.
+pub fn build(design: &Design, opts: &BuildOptions) -> Result<BuildOutcome, Error> {
+    let optics = crate::optics::report_for_design(design)?;
+    let plate = Plate::new(plate_spec(design)?)?;
+    output::create_dir(&opts.out_dir)?;
+
+    let bar = progress_bar(opts.progress, plate.rows() as u64);
+    let (report, staged) = write_meshes(&plate, &opts.out_dir, &opts.formats, &bar)?;
+    bar.finish_and_clear();
+
+    let expect = Expect {
+        genus: Some(plate.holes() as i64),
+        volume_mm3: Some(plate.analytic_volume()),
+        volume_rel_tol: VOLUME_REL_TOL,
+    };
+    report.verify(&expect)?;
+    for f in staged {
+        f.commit()?;
+    }
+
+    let design_path = opts.out_dir.join("design.json");
+    output::write_atomic(&design_path, &pretty(&design.resolved_json()))?;
+
+    let mut files = Vec::new();
+    for f in &opts.formats {
+        files.push(entry(&opts.out_dir.join(f.file_name()), f.describe(), f.unit())?);
+    }
+    files.push(entry(&design_path, "soller design (JSON)", "quantities carry units")?);
+
+    let summary = summary_json(design, &plate, &report, &files, serde_json::to_value(&optics));
+    output::write_atomic(&opts.out_dir.join("summary.json"), &pretty(&summary))?;
+    Ok(BuildOutcome {
+        holes: plate.holes(),
+        report,
+        summary,
+        out_dir: opts.out_dir.clone(),
+    })
+}
+
+fn pretty(v: &Value) -> Vec<u8> {
+    let mut s = serde_json::to_string_pretty(v).unwrap_or_else(|_| "{}".into());
+    s.push('\n');
+    s.into_bytes()
+}
+
+fn entry(path: &Path, format: &'static str, unit: &'static str) -> Result<FileEntry, Error> {
+    let (bytes, sha256) = output::file_digest(path)?;
+    Ok(FileEntry {
+        path: path.display().to_string(),
+        bytes,
+        sha256,
+        format,
+        unit,
+    })
+}
+
+fn progress_bar(enabled: bool, rows: u64) -> indicatif::ProgressBar {
+    if !enabled {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(rows),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{spinner} meshing {bar:40} {pos}/{len} rows, {elapsed_precise} (eta {eta})",
+    ) {
+        bar.set_style(style);
+    }
+    bar
+}
+
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> MeshError + '_ {
+    move |source| MeshError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+/// Streams the plate into one sink per format (in parallel) and the validator; returns the
+/// validator's report and the staged (uncommitted) files.
+fn write_meshes(
+    plate: &Plate,
+    dir: &Path,
+    formats: &[Format],
+    bar: &indicatif::ProgressBar,
+) -> Result<(MeshReport, Vec<AtomicFile>), Error> {
+    let mut staged = Vec::new();
+    for f in formats {
+        staged.push((*f, AtomicFile::create(&dir.join(f.file_name()))?));
+    }
+    let results: Vec<Result<Option<MeshReport>, Error>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = staged
+            .iter()
+            .enumerate()
+            .map(|(n, (format, file))| {
+                // The first pass carries the validator and drives the progress bar.
+                let validate = n == 0;
+                scope.spawn(move || write_one(plate, *format, file, validate, bar))
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join().unwrap_or_else(|_| {
+                    Err(MeshError::Protocol("a mesh writer thread panicked".into()).into())
+                })
+            })
+            .collect()
+    });
+    let mut report = None;
+    for r in results {
+        if let Some(rep) = r? {
+            report = Some(rep);
+        }
+    }
+    let report = report
+        .ok_or_else(|| MeshError::Protocol("no validation report was produced".into()))?;
+    Ok((report, staged.into_iter().map(|(_, f)| f).collect()))
+}
+
+fn write_one(
+    plate: &Plate,
+    format: Format,
+    file: &AtomicFile,
+    validate: bool,
+    bar: &indicatif::ProgressBar,
+) -> Result<Option<MeshReport>, Error> {
+    let path = file.target();
+    let mut tick = |rows: usize| {
+        if validate {
+            bar.set_position(rows as u64);
+        }
+    };
+    match format {
+        Format::Stl => {
+            let w = BufWriter::with_capacity(WRITE_BUFFER, file.file());
+            let stl = StlWriter::with_path(w, path.display().to_string());
+            run_sink(plate, stl, validate, &mut tick, |stl| {
+                stl.into_inner().flush().map_err(io_err(path))
+            })
+        }
+        Format::Glb => {
+            let a = BufWriter::with_capacity(WRITE_BUFFER, file.file());
+            let b = BufWriter::with_capacity(WRITE_BUFFER, file.reopen()?);
+            let glb = GlbWriter::new(a, b, "collimator").with_path(path.display().to_string());
+            run_sink(plate, glb, validate, &mut tick, |glb| {
+                let (mut a, mut b) = glb.into_inner();
+                a.flush().map_err(io_err(path))?;
+                b.flush().map_err(io_err(path))
+            })
+        }
+    }
+}
+
+/// Emits the plate into `sink` (teed with a validator when `validate`), then `close`s it.
+fn run_sink<S: MeshSink>(
+    plate: &Plate,
+    mut sink: S,
+    validate: bool,
+    tick: &mut dyn FnMut(usize),
+    close: impl FnOnce(S) -> Result<(), MeshError>,
+) -> Result<Option<MeshReport>, Error> {
+    if validate {
+        let mut tee = Tee(sink, StreamValidator::new());
+        plate.emit_with_progress(&mut tee, tick)?;
+        let Tee(sink, validator) = tee;
+        close(sink)?;
+        Ok(validator.into_report())
+    } else {
+        plate.emit_with_progress(&mut sink, tick)?;
+        close(sink)?;
+        Ok(None)
+    }
+}
+
+fn bbox_json(b: &Aabb) -> Value {
+    json!([b.min, b.max])
+}
+
+fn summary_json(
+    design: &Design,
+    plate: &Plate,
+    report: &MeshReport,
+    files: &[FileEntry],
+    optics: Result<Value, serde_json::Error>,
+) -> Value {
+    let header = plate.header();
+    let parts: PartCounts = plate.part_counts();
+    let spec = plate.spec();
+    let outline = match spec.outline {
+        Outline::Rectangle { width, depth } => json!({
+            "shape": "rectangle", "width_mm": width, "depth_mm": depth,
+            "polygon_vertices": plate.outline.vertices().len(),
+        }),
+        Outline::Circle { diameter } => json!({
+            "shape": "circle", "diameter_mm": diameter,
+            "polygon_vertices": plate.outline.vertices().len(),
+            "chord_tolerance_mm": plate.chord_tolerance,
+            "chord_tolerance_requested_mm": spec.chord_tolerance,
+        }),
+    };
+    let layout = &plate.layout;
+    json!({
+        "name": design.name,
+        "generator": format!("soller {}", env!("CARGO_PKG_VERSION")),
+        "units": {"length": "mm", "volume": "mm3", "area": "mm2", "angle": "deg"},
+        "holes": plate.holes(),
+        "triangles": header.triangles,
+        "vertices": header.vertices,
+        "genus": report.genus,
+        "euler_characteristic": report.euler_characteristic,
+        "volume_mm3": report.volume_mm3,
+        "analytic_volume_mm3": plate.analytic_volume(),
+        "volume_rel_error": (report.volume_mm3 - plate.analytic_volume()).abs() / plate.analytic_volume(),
+        "bbox_mm": bbox_json(&header.bbox),
+        "outline": outline,
+        "outline_area_mm2": plate.outline.area(),
+        "hole_area_mm2": layout.lattice.hole_area(),
+        "layout": {
+            "explanation": layout.explain(spec.border),
+            "rows": layout.rows.len(),
+            "origin_mm": layout.lattice.origin,
+            "candidates": layout.candidates.iter().map(|(o, n)| json!({"origin_mm": o, "holes": n})).collect::<Vec<_>>(),
+            "interior_cells": parts.interior_cells,
+            "rim_holes": parts.rim_holes,
+            "rim_triangles_per_face": parts.rim_triangles,
+        },
+        "validation": report,
+        "files": files,
+        "optics": optics.unwrap_or(Value::Null),
+    })
+}

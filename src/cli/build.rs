@@ -1,10 +1,82 @@
-//! `soller build` (skeleton; see owner).
+//! `soller build DESIGN.json [--out DIR] [--format stl,glb] [--json]`.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+use crate::build::{BuildOptions, Format};
 
 /// Arguments of `soller build`.
 #[derive(Debug, clap::Args)]
-pub struct BuildArgs {}
+pub struct BuildArgs {
+    /// The design file (JSON).
+    pub design: PathBuf,
+    /// Output folder [default: out/<design name>/].
+    #[arg(long, short)]
+    pub out: Option<PathBuf>,
+    /// Mesh formats to write, comma-separated: stl, glb.
+    #[arg(long, default_value = "stl,glb")]
+    pub format: String,
+    /// Print summary.json to stdout instead of the readable summary.
+    #[arg(long)]
+    pub json: bool,
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
 
-/// Runs `soller build`; returns the exit code on success.
-pub fn run(_args: &BuildArgs) -> Result<u8, crate::Error> {
+/// Runs `soller build`.
+pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
+    let formats = Format::parse_list(&args.format)?;
+    let design = crate::design::load(&args.design)?;
+    let out_dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(&design.name));
+    let opts = BuildOptions {
+        out_dir,
+        formats,
+        progress: !args.quiet && std::io::stderr().is_terminal(),
+    };
+    let start = std::time::Instant::now();
+    let outcome = crate::build::build(&design, &opts)?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&outcome.summary).unwrap_or_default()
+        );
+        return Ok(0);
+    }
+    let s = &outcome.summary;
+    let r = &outcome.report;
+    println!("design     {}", design.name);
+    println!(
+        "holes      {} (genus {})",
+        outcome.holes,
+        r.genus.map_or("undefined".into(), |g| g.to_string())
+    );
+    println!("triangles  {}", r.triangles);
+    println!("vertices   {}", r.vertices);
+    println!(
+        "volume     {:.6} mm³ (analytic {:.6} mm³, relative error {:.1e})",
+        r.volume_mm3,
+        s["analytic_volume_mm3"].as_f64().unwrap_or(f64::NAN),
+        s["volume_rel_error"].as_f64().unwrap_or(f64::NAN)
+    );
+    println!("checks     watertight, 2-manifold, oriented outward, genus = holes, volume: ok");
+    if let Some(files) = s["files"].as_array() {
+        for f in files {
+            println!(
+                "wrote      {} ({} bytes, {})",
+                f["path"].as_str().unwrap_or(""),
+                f["bytes"],
+                f["unit"].as_str().unwrap_or("")
+            );
+        }
+    }
+    println!(
+        "wrote      {}",
+        outcome.out_dir.join("summary.json").display()
+    );
+    println!("time       {:.3} s", start.elapsed().as_secs_f64());
     Ok(0)
 }
