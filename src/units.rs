@@ -1,14 +1,488 @@
-//! Quantities with units (skeleton; see owner).
+//! Quantities with units, parsed at the edges (design files, command-line flags).
+//!
+//! # Design
+//!
+//! Inside soller every length is an `f64` in **millimetres** and every angle an `f64` in
+//! **degrees** (optics converts to radians where it computes). Units exist only in text:
+//! a quantity is a decimal number, optional white space and a unit, e.g. `6mm`, `6 mm`,
+//! `800um`, `800 µm` (µ U+00B5 or μ U+03BC), `550nm`, `3cm`, `1 m`, `15.19deg`,
+//! `15.19 °`, `0.26 rad`.
+//!
+//! A bare number is always refused — `"6"` could mean millimetres or micrometres, a factor
+//! of 1000 in a part — with a message that says how to write it. Every error names the field
+//! or flag (`collimator.height`, `--height`), the value as written and what was expected, on
+//! one line.
+//!
+//! Conversions divide by powers of ten for units below a millimetre (`800 um` → 800 / 1000)
+//! and multiply for units above, so exact decimal inputs give the nearest `f64`.
+//!
+//! [`format_length`] writes lengths back in a readable unit and is used by the report
+//! tables and error messages; [`length_to_string`] writes a length that parses back to the
+//! identical `f64` (for resolved design files).
+
 use thiserror::Error;
-/// Errors parsing a quantity.
-#[derive(Debug, Error)]
+
+/// The length units accepted, as listed in error messages.
+pub const LENGTH_UNITS: &str = "nm, um, µm, mm, cm, m";
+/// The angle units accepted, as listed in error messages.
+pub const ANGLE_UNITS: &str = "deg, °, rad, mrad";
+
+/// Errors parsing or range-checking a quantity. Each names the field or flag and the value.
+#[derive(Debug, Error, Clone, PartialEq)]
 pub enum UnitError {
-    /// Placeholder.
-    #[error("{field}: {msg}")]
-    Invalid {
-        /// Field.
+    /// A number without a unit.
+    #[error("{field}: \"{value}\" has no unit; write e.g. \"{example}\"")]
+    NoUnit {
+        /// Field path or flag, e.g. `collimator.height` or `--height`.
         field: String,
-        /// Message.
-        msg: String,
+        /// The value as written.
+        value: String,
+        /// The value with a suggested unit, e.g. `6 mm`.
+        example: String,
     },
+    /// A unit that is not one of the accepted ones (or of the wrong kind).
+    #[error("{field}: \"{value}\" has unit \"{unit}\", expected one of {expected}")]
+    UnknownUnit {
+        /// Field path or flag.
+        field: String,
+        /// The value as written.
+        value: String,
+        /// The unit found.
+        unit: String,
+        /// The units accepted here.
+        expected: &'static str,
+    },
+    /// Text that does not start with a decimal number.
+    #[error("{field}: \"{value}\" is not a number with a unit; expected e.g. \"{example}\"")]
+    NotANumber {
+        /// Field path or flag.
+        field: String,
+        /// The value as written.
+        value: String,
+        /// An example of a valid value.
+        example: String,
+    },
+    /// NaN, infinity, or a number too large for `f64`.
+    #[error("{field}: \"{value}\" is not a finite number")]
+    NotFinite {
+        /// Field path or flag.
+        field: String,
+        /// The value as written.
+        value: String,
+    },
+    /// A quantity outside its allowed range (zero or negative length, zero radius, …).
+    #[error("{field}: \"{value}\" {limit}")]
+    OutOfRange {
+        /// Field path or flag.
+        field: String,
+        /// The value as written.
+        value: String,
+        /// The rule it breaks, e.g. `must be a positive length (> 0)`.
+        limit: String,
+    },
+}
+
+/// What kind of quantity a field holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Length,
+    Angle,
+}
+
+/// Splits `s` (trimmed) into a leading decimal number and the rest (the unit, trimmed).
+/// Returns `None` when `s` does not start with a number.
+fn split_number(s: &str) -> Option<(&str, &str)> {
+    let b = s.as_bytes();
+    let mut i = 0;
+    if i < b.len() && (b[i] == b'+' || b[i] == b'-') {
+        i += 1;
+    }
+    let int_start = i;
+    while i < b.len() && b[i].is_ascii_digit() {
+        i += 1;
+    }
+    let mut digits = i - int_start;
+    if i < b.len() && b[i] == b'.' {
+        i += 1;
+        let frac_start = i;
+        while i < b.len() && b[i].is_ascii_digit() {
+            i += 1;
+        }
+        digits += i - frac_start;
+    }
+    if digits == 0 {
+        return None;
+    }
+    // Exponent, only if followed by digits (so "6 e" is not swallowed).
+    if i < b.len() && (b[i] == b'e' || b[i] == b'E') {
+        let mut j = i + 1;
+        if j < b.len() && (b[j] == b'+' || b[j] == b'-') {
+            j += 1;
+        }
+        let exp_start = j;
+        while j < b.len() && b[j].is_ascii_digit() {
+            j += 1;
+        }
+        if j > exp_start {
+            i = j;
+        }
+    }
+    Some((&s[..i], s[i..].trim()))
+}
+
+/// True for spellings of NaN or infinity that `f64::from_str` would accept.
+fn is_non_finite_word(s: &str) -> bool {
+    let t = s.trim_start_matches(['+', '-']).to_ascii_lowercase();
+    t.starts_with("nan") || t.starts_with("inf")
+}
+
+/// Scale factor to millimetres (or degrees) of a unit: `(multiplier, divisor)`.
+fn unit_factor(kind: Kind, unit: &str) -> Option<(f64, f64)> {
+    match kind {
+        Kind::Length => match unit {
+            "nm" => Some((1.0, 1e6)),
+            "um" | "µm" | "μm" => Some((1.0, 1e3)),
+            "mm" => Some((1.0, 1.0)),
+            "cm" => Some((10.0, 1.0)),
+            "m" => Some((1000.0, 1.0)),
+            _ => None,
+        },
+        Kind::Angle => match unit {
+            "deg" | "°" => Some((1.0, 1.0)),
+            "rad" => Some((180.0, std::f64::consts::PI)),
+            "mrad" => Some((180.0, std::f64::consts::PI * 1000.0)),
+            _ => None,
+        },
+    }
+}
+
+fn parse_kind(field: &str, s: &str, kind: Kind) -> Result<f64, UnitError> {
+    let value = s.trim();
+    let (expected, unit_hint) = match kind {
+        Kind::Length => (LENGTH_UNITS, "mm"),
+        Kind::Angle => (ANGLE_UNITS, "deg"),
+    };
+    let err_field = field.to_string();
+    if is_non_finite_word(value) {
+        return Err(UnitError::NotFinite {
+            field: err_field,
+            value: value.to_string(),
+        });
+    }
+    let Some((num, unit)) = split_number(value) else {
+        return Err(UnitError::NotANumber {
+            field: err_field,
+            value: value.to_string(),
+            example: format!("6 {unit_hint}"),
+        });
+    };
+    let x: f64 = num.parse().map_err(|_| UnitError::NotANumber {
+        field: field.to_string(),
+        value: value.to_string(),
+        example: format!("6 {unit_hint}"),
+    })?;
+    if !x.is_finite() {
+        return Err(UnitError::NotFinite {
+            field: err_field,
+            value: value.to_string(),
+        });
+    }
+    if unit.is_empty() {
+        return Err(UnitError::NoUnit {
+            field: err_field,
+            value: value.to_string(),
+            example: format!("{num} {unit_hint}"),
+        });
+    }
+    let Some((mul, div)) = unit_factor(kind, unit) else {
+        return Err(UnitError::UnknownUnit {
+            field: err_field,
+            value: value.to_string(),
+            unit: unit.to_string(),
+            expected,
+        });
+    };
+    let v = x * mul / div;
+    if !v.is_finite() {
+        return Err(UnitError::NotFinite {
+            field: err_field,
+            value: value.to_string(),
+        });
+    }
+    Ok(v)
+}
+
+/// Parses a length of any sign (e.g. `"-150 mm"`) into millimetres.
+pub fn parse_length(field: &str, s: &str) -> Result<f64, UnitError> {
+    parse_kind(field, s, Kind::Length)
+}
+
+/// Parses a length that must be strictly positive (heights, pitches, walls, wavelengths…)
+/// into millimetres.
+pub fn parse_positive_length(field: &str, s: &str) -> Result<f64, UnitError> {
+    let v = parse_length(field, s)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(UnitError::OutOfRange {
+            field: field.to_string(),
+            value: s.trim().to_string(),
+            limit: "must be a positive length (> 0)".into(),
+        })
+    }
+}
+
+/// Parses a signed, nonzero length (a bend radius: positive convex, negative concave) into
+/// millimetres.
+pub fn parse_nonzero_length(field: &str, s: &str) -> Result<f64, UnitError> {
+    let v = parse_length(field, s)?;
+    if v != 0.0 {
+        Ok(v)
+    } else {
+        Err(UnitError::OutOfRange {
+            field: field.to_string(),
+            value: s.trim().to_string(),
+            limit:
+                "must be nonzero (positive = convex, negative = concave; omit it for a flat plate)"
+                    .into(),
+        })
+    }
+}
+
+/// Parses an angle into **degrees** (`deg`, `°`, `rad`, `mrad` accepted).
+pub fn parse_angle_deg(field: &str, s: &str) -> Result<f64, UnitError> {
+    parse_kind(field, s, Kind::Angle)
+}
+
+/// Parses a collimation angle into degrees; it must lie strictly between 0° and 180°.
+pub fn parse_collimation_angle_deg(field: &str, s: &str) -> Result<f64, UnitError> {
+    let v = parse_angle_deg(field, s)?;
+    if v > 0.0 && v < 180.0 {
+        Ok(v)
+    } else {
+        Err(UnitError::OutOfRange {
+            field: field.to_string(),
+            value: s.trim().to_string(),
+            limit: "must lie strictly between 0° and 180°".into(),
+        })
+    }
+}
+
+/// Parses a dimensionless number (no unit allowed), e.g. a light-gathering target.
+pub fn parse_number(field: &str, s: &str) -> Result<f64, UnitError> {
+    let value = s.trim();
+    if is_non_finite_word(value) {
+        return Err(UnitError::NotFinite {
+            field: field.to_string(),
+            value: value.to_string(),
+        });
+    }
+    let bad = || UnitError::NotANumber {
+        field: field.to_string(),
+        value: value.to_string(),
+        example: "0.25".into(),
+    };
+    let (num, rest) = split_number(value).ok_or_else(bad)?;
+    if !rest.is_empty() {
+        return Err(UnitError::UnknownUnit {
+            field: field.to_string(),
+            value: value.to_string(),
+            unit: rest.to_string(),
+            expected: "no unit (a plain number)",
+        });
+    }
+    let x: f64 = num.parse().map_err(|_| bad())?;
+    if !x.is_finite() {
+        return Err(UnitError::NotFinite {
+            field: field.to_string(),
+            value: value.to_string(),
+        });
+    }
+    Ok(x)
+}
+
+/// Formats a length (mm) for people: a unit suited to its size and 6 significant digits,
+/// e.g. `6 mm`, `40.0019 µm`, `550 nm`.
+pub fn format_length(mm: f64) -> String {
+    let a = mm.abs();
+    let (v, unit) = if a == 0.0 || !a.is_finite() {
+        (mm, "mm")
+    } else if a < 1e-3 {
+        (mm * 1e6, "nm")
+    } else if a < 1.0 {
+        (mm * 1e3, "µm")
+    } else if a < 1e4 {
+        (mm, "mm")
+    } else {
+        (mm / 1e3, "m")
+    };
+    format!("{} {unit}", sig(v, 6))
+}
+
+/// Rounds to `n` significant digits and prints without trailing zeros.
+pub fn sig(x: f64, n: i32) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let r = round_sig(x, n);
+    format!("{r}")
+}
+
+/// Rounds `x` to `n` significant decimal digits (used for report output; never for geometry).
+pub fn round_sig(x: f64, n: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let e = x.abs().log10().floor() as i32;
+    let p = n - 1 - e;
+    if p >= 0 {
+        let s = 10f64.powi(p.min(300));
+        let r = (x * s).round() / s;
+        // Go through the decimal text so e.g. 0.8000000000000002 prints as 0.8.
+        format!("{r:.*}", p.clamp(0, 300) as usize)
+            .parse()
+            .unwrap_or(r)
+    } else {
+        let s = 10f64.powi(-p);
+        (x / s).round() * s
+    }
+}
+
+/// Writes a length (mm) as a unit string that [`parse_length`] turns back into the *same*
+/// `f64`: a readable unit (`µm` below 1 mm, `nm` below 1 µm) when that round-trips exactly,
+/// otherwise millimetres with the shortest exact decimal.
+pub fn length_to_string(mm: f64) -> String {
+    let a = mm.abs();
+    let candidate = if a > 0.0 && a < 1e-3 {
+        Some(format!("{} nm", mm * 1e6))
+    } else if a > 0.0 && a < 1.0 {
+        Some(format!("{} um", mm * 1e3))
+    } else {
+        None
+    };
+    if let Some(c) = candidate
+        && parse_length("", &c).is_ok_and(|v| v.to_bits() == mm.to_bits())
+    {
+        return c;
+    }
+    format!("{mm} mm")
+}
+
+/// Writes an angle (degrees) as a unit string that parses back to the same `f64`.
+pub fn angle_to_string(deg: f64) -> String {
+    format!("{deg} deg")
+}
+
+/// `clap` value parsers that apply the same rules and messages as the design file, with the
+/// flag name as the field. Use as `#[arg(long, value_parser = units::flag::positive_length("--height"))]`.
+///
+/// Note that clap wraps a parser's message in its own multi-line error; the soller
+/// subcommands therefore take quantities as text and call the `parse_*` functions in `run`,
+/// which keeps every error on one line. These parsers are for flags where clap's format is fine.
+pub mod flag {
+    use super::*;
+
+    /// A strictly positive length, in millimetres.
+    pub fn positive_length(flag: &'static str) -> impl Fn(&str) -> Result<f64, String> + Clone {
+        move |s| parse_positive_length(flag, s).map_err(|e| e.to_string())
+    }
+
+    /// A signed nonzero length (bend radius), in millimetres.
+    pub fn nonzero_length(flag: &'static str) -> impl Fn(&str) -> Result<f64, String> + Clone {
+        move |s| parse_nonzero_length(flag, s).map_err(|e| e.to_string())
+    }
+
+    /// An angle, in degrees.
+    pub fn angle_deg(flag: &'static str) -> impl Fn(&str) -> Result<f64, String> + Clone {
+        move |s| parse_angle_deg(flag, s).map_err(|e| e.to_string())
+    }
+
+    /// A dimensionless number.
+    pub fn number(flag: &'static str) -> impl Fn(&str) -> Result<f64, String> + Clone {
+        move |s| parse_number(flag, s).map_err(|e| e.to_string())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lengths() {
+        assert_eq!(parse_length("x", "6mm").unwrap(), 6.0);
+        assert_eq!(parse_length("x", " 6 mm ").unwrap(), 6.0);
+        assert_eq!(parse_length("x", "800um").unwrap(), 0.8);
+        assert_eq!(parse_length("x", "800 µm").unwrap(), 0.8);
+        assert_eq!(parse_length("x", "800 μm").unwrap(), 0.8);
+        assert_eq!(parse_length("x", "0.3mm").unwrap(), 0.3);
+        assert_eq!(parse_length("x", "550nm").unwrap(), 0.00055);
+        assert_eq!(parse_length("x", "3cm").unwrap(), 30.0);
+        assert_eq!(parse_length("x", "1 m").unwrap(), 1000.0);
+        assert_eq!(parse_length("x", "1e-3 m").unwrap(), 1.0);
+        assert_eq!(parse_length("x", "-150 mm").unwrap(), -150.0);
+        assert_eq!(parse_length("x", ".5 mm").unwrap(), 0.5);
+    }
+
+    #[test]
+    fn angles() {
+        assert_eq!(parse_angle_deg("a", "15.19deg").unwrap(), 15.19);
+        assert_eq!(parse_angle_deg("a", "15.19 °").unwrap(), 15.19);
+        assert_eq!(parse_angle_deg("a", "15.19°").unwrap(), 15.19);
+        let r = parse_angle_deg("a", "0.26 rad").unwrap();
+        assert!((r - 14.896902673).abs() < 1e-8);
+    }
+
+    #[test]
+    fn errors_name_field_and_value() {
+        let e = parse_length("collimator.height", "6")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "collimator.height: \"6\" has no unit; write e.g. \"6 mm\""
+        );
+        let e = parse_length("--height", "6 qq").unwrap_err().to_string();
+        assert!(
+            e.contains("--height") && e.contains("qq") && e.contains("mm"),
+            "{e}"
+        );
+        let e = parse_length("--height", "6 deg").unwrap_err().to_string();
+        assert!(e.contains("deg") && e.contains("nm, um"), "{e}");
+        for bad in ["NaN mm", "inf mm", "-inf mm", "1e999 mm", "nan"] {
+            let e = parse_length("--h", bad).unwrap_err();
+            assert!(matches!(e, UnitError::NotFinite { .. }), "{bad}: {e}");
+        }
+        let e = parse_positive_length("--h", "0 mm")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("positive"), "{e}");
+        assert!(parse_positive_length("--h", "-1 mm").is_err());
+        assert!(parse_nonzero_length("--r", "0 mm").is_err());
+        assert_eq!(parse_nonzero_length("--r", "-2 mm").unwrap(), -2.0);
+        assert!(parse_number("--l", "0.001 mm").is_err());
+        assert_eq!(parse_number("--l", "0.001089").unwrap(), 0.001089);
+        assert!(parse_length("x", "mm").is_err());
+        assert!(parse_length("x", "").is_err());
+    }
+
+    #[test]
+    fn round_trip_strings() {
+        for v in [
+            6.0,
+            0.8,
+            0.0075,
+            0.041,
+            0.00045,
+            1.6 - 0.8,
+            1.0 / 3.0,
+            150.0,
+            -150.0,
+        ] {
+            let s = length_to_string(v);
+            assert_eq!(parse_length("x", &s).unwrap().to_bits(), v.to_bits(), "{s}");
+        }
+        assert_eq!(length_to_string(0.0075), "7.5 um");
+        assert_eq!(format_length(0.8000000000000002), "800 µm");
+        assert_eq!(format_length(0.00055), "550 nm");
+    }
 }

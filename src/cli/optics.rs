@@ -1,10 +1,229 @@
-//! `soller optics` (skeleton; see owner).
+//! `soller optics`: every optical figure of a collimator (Eq. 1–6, diffraction, pinhole
+//! comparison), as a table or one JSON object.
+//!
+//! Quantities are taken as text and parsed here with [`crate::units`], so that every error
+//! is one line naming the flag, the value and the rule (clap's own value errors span several
+//! lines).
+
+use std::path::PathBuf;
+
+use crate::optics::{self, HoleShape, OpticsInput, OpticsReport};
+use crate::units;
+
+/// Hole shape flag values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum HoleArg {
+    /// Square holes on a square lattice (the paper's).
+    Square,
+    /// Hexagonal holes on a hexagonal lattice (honeycomb).
+    Hexagon,
+    /// Round holes on a square lattice.
+    Circle,
+}
+
+impl From<HoleArg> for HoleShape {
+    fn from(h: HoleArg) -> Self {
+        match h {
+            HoleArg::Square => HoleShape::Square,
+            HoleArg::Hexagon => HoleShape::Hexagon,
+            HoleArg::Circle => HoleShape::Circle,
+        }
+    }
+}
 
 /// Arguments of `soller optics`.
 #[derive(Debug, clap::Args)]
-pub struct OpticsArgs {}
+pub struct OpticsArgs {
+    /// Design file (JSON) to evaluate instead of --height/--pitch/--wall.
+    #[arg(long, value_name = "FILE",
+          conflicts_with_all = ["height", "pitch", "wall", "bend_radius", "width", "hole"])]
+    pub design: Option<PathBuf>,
+    /// Collimator height H, with unit (e.g. "6 mm").
+    #[arg(
+        long,
+        value_name = "LENGTH",
+        required_unless_present = "design",
+        allow_hyphen_values = true
+    )]
+    pub height: Option<String>,
+    /// Hole pitch w = hole + wall, with unit (e.g. "1.6 mm").
+    #[arg(
+        long,
+        value_name = "LENGTH",
+        required_unless_present = "design",
+        allow_hyphen_values = true
+    )]
+    pub pitch: Option<String>,
+    /// Wall thickness g, with unit (e.g. "800 um").
+    #[arg(
+        long,
+        value_name = "LENGTH",
+        required_unless_present = "design",
+        allow_hyphen_values = true
+    )]
+    pub wall: Option<String>,
+    /// Signed bend radius of the LC side: positive convex, negative concave (e.g. "-150 mm").
+    #[arg(long, value_name = "LENGTH", allow_hyphen_values = true)]
+    pub bend_radius: Option<String>,
+    /// Width W of the plate along the bend, for β = W·κ (Eq. 2).
+    #[arg(long, value_name = "LENGTH", allow_hyphen_values = true)]
+    pub width: Option<String>,
+    /// Hole shape [default: square].
+    #[arg(long, value_enum)]
+    pub hole: Option<HoleArg>,
+    /// Wavelength for the diffraction check; repeatable [default: 450 nm, 550 nm, 650 nm].
+    #[arg(long = "wavelength", value_name = "LENGTH", allow_hyphen_values = true)]
+    pub wavelengths: Vec<String>,
+    /// Emitter distance from the LC plane for the blur table; repeatable [default: 3 cm, 13 cm].
+    #[arg(long = "distance", value_name = "LENGTH", allow_hyphen_values = true)]
+    pub distances: Vec<String>,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Parses repeated length flags, or returns `None` when none was given.
+pub(crate) fn parse_list(flag: &str, values: &[String]) -> Result<Option<Vec<f64>>, crate::Error> {
+    if values.is_empty() {
+        return Ok(None);
+    }
+    let v = values
+        .iter()
+        .map(|s| units::parse_positive_length(flag, s))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Some(v))
+}
+
+/// Parses an optional positive length flag.
+pub(crate) fn opt_positive(flag: &str, v: &Option<String>) -> Result<Option<f64>, crate::Error> {
+    Ok(v.as_ref()
+        .map(|s| units::parse_positive_length(flag, s))
+        .transpose()?)
+}
+
+/// Parses an optional bend-radius flag.
+pub(crate) fn opt_radius(flag: &str, v: &Option<String>) -> Result<Option<f64>, crate::Error> {
+    Ok(v.as_ref()
+        .map(|s| units::parse_nonzero_length(flag, s))
+        .transpose()?)
+}
+
+/// Prints a report as JSON (one object) or as the table.
+pub(crate) fn print_report<T: serde::Serialize>(
+    value: &T,
+    table: impl FnOnce() -> String,
+    json: bool,
+) -> Result<(), crate::Error> {
+    if json {
+        let s =
+            serde_json::to_string_pretty(value).map_err(|e| optics::OpticsError::NotFinite {
+                what: format!("report ({e})"),
+            })?;
+        println!("{s}");
+    } else {
+        print!("{}", table());
+    }
+    Ok(())
+}
+
+/// Names the flag in an optics error: `flag` for errors about the bend, the flag of the
+/// quantity for range errors.
+pub(crate) fn bend_context(
+    e: optics::OpticsError,
+    flag: &str,
+    given: &Option<String>,
+) -> crate::Error {
+    match (&e, given) {
+        (
+            optics::OpticsError::BadBend { .. } | optics::OpticsError::HoleTooWideForBend { .. },
+            Some(v),
+        ) => crate::design::DesignError::OutOfRange {
+            field: flag.to_string(),
+            value: v.trim().to_string(),
+            limit: e.to_string(),
+        }
+        .into(),
+        (
+            optics::OpticsError::InvalidInput {
+                field,
+                value,
+                limit,
+            },
+            _,
+        ) => {
+            let flag = match field.as_str() {
+                "distance" => "--distance",
+                "wavelength" => "--wavelength",
+                "width" => "--width",
+                "height" => "--height",
+                "pitch" => "--pitch",
+                "wall" => "--wall",
+                other => other,
+            };
+            crate::design::DesignError::OutOfRange {
+                field: flag.to_string(),
+                value: value.clone(),
+                limit: limit.clone(),
+            }
+            .into()
+        }
+        _ => e.into(),
+    }
+}
+
+/// Builds the report `soller optics` prints.
+pub fn report_for_args(args: &OpticsArgs) -> Result<OpticsReport, crate::Error> {
+    let wavelengths = parse_list("--wavelength", &args.wavelengths)?;
+    let distances = parse_list("--distance", &args.distances)?;
+    if let Some(path) = &args.design {
+        let d = crate::design::load(path)?;
+        let mut input = optics::input_for_design(&d);
+        if let Some(w) = wavelengths {
+            input.wavelengths = w;
+        }
+        if let Some(ds) = distances {
+            input.distances = ds;
+        }
+        return Ok(optics::report(&input)?);
+    }
+    let req = |flag: &str, v: &Option<String>| -> Result<f64, crate::Error> {
+        match v {
+            Some(s) => Ok(units::parse_positive_length(flag, s)?),
+            None => {
+                Err(crate::design::DesignError::Incomplete(format!("{flag} is required")).into())
+            }
+        }
+    };
+    let height = req("--height", &args.height)?;
+    let pitch = req("--pitch", &args.pitch)?;
+    let wall = req("--wall", &args.wall)?;
+    if wall >= pitch {
+        return Err(crate::design::DesignError::OutOfRange {
+            field: "--wall".into(),
+            value: args.wall.clone().unwrap_or_default().trim().to_string(),
+            limit: format!(
+                "must be less than --pitch = {}",
+                units::format_length(pitch)
+            ),
+        }
+        .into());
+    }
+    let input = OpticsInput {
+        height,
+        pitch,
+        wall,
+        bend_radius: opt_radius("--bend-radius", &args.bend_radius)?,
+        width: opt_positive("--width", &args.width)?,
+        hole: args.hole.unwrap_or(HoleArg::Square).into(),
+        wavelengths: wavelengths.unwrap_or_else(|| optics::DEFAULT_WAVELENGTHS.to_vec()),
+        distances: distances.unwrap_or_else(|| optics::DEFAULT_DISTANCES.to_vec()),
+    };
+    optics::report(&input).map_err(|e| bend_context(e, "--bend-radius", &args.bend_radius))
+}
 
 /// Runs `soller optics`; returns the exit code on success.
-pub fn run(_args: &OpticsArgs) -> Result<u8, crate::Error> {
+pub fn run(args: &OpticsArgs) -> Result<u8, crate::Error> {
+    let r = report_for_args(args)?;
+    print_report(&r, || optics::render_table(&r), args.json)?;
     Ok(0)
 }

@@ -1,10 +1,193 @@
-//! `soller solve` (skeleton; see owner).
+//! `soller solve`: inverse design. Finds the dimensions that give a target collimation angle
+//! (and light gathering, transmission, or the most light under a minimum wall), then prints
+//! the solved dimensions and the full optics of the result.
+//!
+//! With `--design FILE` the file's alpha/height/pitch/wall, bend radius, outline width,
+//! lattice and optics settings are the inputs; flags given as well replace or add to them.
+
+use std::path::PathBuf;
+
+use super::optics::{HoleArg, bend_context, opt_positive, opt_radius, parse_list, print_report};
+use crate::optics::{self, HoleShape, OpticsInput};
+use crate::solve::{self, Problem, SolveReport};
+use crate::units;
 
 /// Arguments of `soller solve`.
 #[derive(Debug, clap::Args)]
-pub struct SolveArgs {}
+pub struct SolveArgs {
+    /// Design file (JSON) whose given quantities are the inputs; flags override them.
+    #[arg(long, value_name = "FILE")]
+    pub design: Option<PathBuf>,
+    /// Target collimation angle α (Eq. 1), with unit (e.g. "15.19 deg").
+    #[arg(long, value_name = "ANGLE", allow_hyphen_values = true)]
+    pub alpha: Option<String>,
+    /// Height H, with unit.
+    #[arg(long, value_name = "LENGTH", allow_hyphen_values = true)]
+    pub height: Option<String>,
+    /// Pitch w = hole + wall, with unit.
+    #[arg(long, value_name = "LENGTH", allow_hyphen_values = true)]
+    pub pitch: Option<String>,
+    /// Wall thickness g, with unit.
+    #[arg(long, value_name = "LENGTH", allow_hyphen_values = true)]
+    pub wall: Option<String>,
+    /// Target light gathering L = (NA·f)² (Eq. 6, exact; a plain number); needs --alpha, --wall.
+    #[arg(long, value_name = "NUMBER", allow_hyphen_values = true)]
+    pub light_gathering: Option<String>,
+    /// Target transmitted fraction f = (w − g)/(2w) (Eq. 5, a plain number); needs --alpha, --wall.
+    #[arg(long, value_name = "NUMBER", allow_hyphen_values = true)]
+    pub transmission: Option<String>,
+    /// Thinnest wall the process allows; with --alpha and --height gives the most light.
+    #[arg(long, value_name = "LENGTH", allow_hyphen_values = true)]
+    pub min_wall: Option<String>,
+    /// Signed bend radius of the LC side (positive convex, negative concave).
+    #[arg(long, value_name = "LENGTH", allow_hyphen_values = true)]
+    pub bend_radius: Option<String>,
+    /// Width W along the bend, for β = W·κ (Eq. 2).
+    #[arg(long, value_name = "LENGTH", allow_hyphen_values = true)]
+    pub width: Option<String>,
+    /// Hole shape [default: square, or the design's lattice].
+    #[arg(long, value_enum)]
+    pub hole: Option<HoleArg>,
+    /// Wavelength for the diffraction check; repeatable [default: 450, 550, 650 nm].
+    #[arg(long = "wavelength", value_name = "LENGTH", allow_hyphen_values = true)]
+    pub wavelengths: Vec<String>,
+    /// Emitter distance from the LC plane; repeatable [default: 3 cm, 13 cm].
+    #[arg(long = "distance", value_name = "LENGTH", allow_hyphen_values = true)]
+    pub distances: Vec<String>,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Solves the problem the flags (and design file) describe and builds the report.
+pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
+    let mut p = Problem::new();
+    let mut width = None;
+    let mut hole = HoleShape::Square;
+    let mut wavelengths = optics::DEFAULT_WAVELENGTHS.to_vec();
+    let mut distances = optics::DEFAULT_DISTANCES.to_vec();
+    if let Some(path) = &args.design {
+        let f = crate::design::load_file(path)?;
+        crate::design::check_name(&f.name)?;
+        let inp = crate::design::collimator_inputs(&f.collimator)?;
+        p.alpha_deg = inp.alpha_deg;
+        p.height = inp.height;
+        p.pitch = inp.pitch;
+        p.wall = inp.wall;
+        p.bend_radius = inp.bend_radius;
+        width = inp.outline.map(|o| o.bend_width());
+        hole = optics::hole_shape_of(inp.lattice);
+        if let Some(o) = &f.optics {
+            if let Some(ws) = &o.wavelengths {
+                wavelengths = ws
+                    .iter()
+                    .enumerate()
+                    .map(|(i, t)| {
+                        units::parse_positive_length(&format!("optics.wavelengths[{i}]"), &t.0)
+                    })
+                    .collect::<Result<_, _>>()?;
+            }
+            if let Some(ds) = &o.distances {
+                distances = ds
+                    .iter()
+                    .enumerate()
+                    .map(|(i, t)| {
+                        units::parse_positive_length(&format!("optics.distances[{i}]"), &t.0)
+                    })
+                    .collect::<Result<_, _>>()?;
+            }
+        }
+    }
+    if let Some(s) = &args.alpha {
+        p.alpha_deg = Some(units::parse_collimation_angle_deg("--alpha", s)?);
+    }
+    if let Some(v) = opt_positive("--height", &args.height)? {
+        p.height = Some(v);
+    }
+    if let Some(v) = opt_positive("--pitch", &args.pitch)? {
+        p.pitch = Some(v);
+    }
+    if let Some(v) = opt_positive("--wall", &args.wall)? {
+        p.wall = Some(v);
+    }
+    if let Some(v) = opt_positive("--min-wall", &args.min_wall)? {
+        p.min_wall = Some(v);
+    }
+    if let Some(s) = &args.light_gathering {
+        p.light_gathering = Some(units::parse_number("--light-gathering", s)?);
+    }
+    if let Some(s) = &args.transmission {
+        p.transmission = Some(units::parse_number("--transmission", s)?);
+    }
+    if let Some(v) = opt_radius("--bend-radius", &args.bend_radius)? {
+        p.bend_radius = Some(v);
+    }
+    if let Some(v) = opt_positive("--width", &args.width)? {
+        width = Some(v);
+    }
+    if let Some(h) = args.hole {
+        hole = h.into();
+    }
+    if let Some(w) = parse_list("--wavelength", &args.wavelengths)? {
+        wavelengths = w;
+    }
+    if let Some(d) = parse_list("--distance", &args.distances)? {
+        distances = d;
+    }
+    if let (Some(w), Some(g)) = (p.pitch, p.wall)
+        && g >= w
+    {
+        return Err(crate::design::DesignError::OutOfRange {
+            field: "--wall".into(),
+            value: units::format_length(g),
+            limit: format!("must be less than --pitch = {}", units::format_length(w)),
+        }
+        .into());
+    }
+    let sol = solve::solve(&p).map_err(|e| match e {
+        solve::SolveError::Optics(oe) => bend_context(oe, "--bend-radius", &args.bend_radius),
+        other => other.into(),
+    })?;
+    let input = OpticsInput {
+        height: sol.height,
+        pitch: sol.pitch,
+        wall: sol.wall,
+        bend_radius: p.bend_radius,
+        width,
+        hole,
+        wavelengths,
+        distances,
+    };
+    let report =
+        optics::report(&input).map_err(|e| bend_context(e, "--bend-radius", &args.bend_radius))?;
+    Ok(SolveReport::new(&sol, report))
+}
+
+/// Renders the solve table: the solved dimensions, then the optics table.
+pub fn render_table(r: &SolveReport) -> String {
+    let mark = |name: &str| {
+        if r.solved.contains(&name) {
+            "  (solved)"
+        } else {
+            ""
+        }
+    };
+    format!(
+        "height H = {}{}\npitch  w = {}{}\nwall   g = {}{}\nmethod: {}\n\n{}",
+        units::format_length(r.height_mm),
+        mark("height"),
+        units::format_length(r.pitch_mm),
+        mark("pitch"),
+        units::format_length(r.wall_mm),
+        mark("wall"),
+        r.method,
+        optics::render_table(&r.optics)
+    )
+}
 
 /// Runs `soller solve`; returns the exit code on success.
-pub fn run(_args: &SolveArgs) -> Result<u8, crate::Error> {
+pub fn run(args: &SolveArgs) -> Result<u8, crate::Error> {
+    let r = report_for_args(args)?;
+    print_report(&r, || render_table(&r), args.json)?;
     Ok(0)
 }
