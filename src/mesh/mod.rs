@@ -52,9 +52,9 @@ impl Aabb {
 
     /// Grow the box to contain `p`.
     pub fn extend(&mut self, p: Point3) {
-        for k in 0..3 {
-            self.min[k] = self.min[k].min(p[k]);
-            self.max[k] = self.max[k].max(p[k]);
+        for ((lo, hi), x) in self.min.iter_mut().zip(self.max.iter_mut()).zip(p) {
+            *lo = lo.min(x);
+            *hi = hi.max(x);
         }
     }
 
@@ -269,5 +269,40 @@ impl IndexedMesh {
             sink.triangle(*t, p)?;
         }
         sink.finish()
+    }
+}
+
+impl IndexedMesh {
+    /// Merges vertices with bit-identical positions (−0.0 taken as 0.0); the surviving
+    /// vertices keep their relative order (first occurrence in the vertex array), so a mesh
+    /// without coincident vertices comes back unchanged. Returns the welded mesh and the
+    /// number of vertices merged away. Used to check meshes whose format duplicates
+    /// vertices along attribute seams (glTF from other tools).
+    pub fn weld_by_position(&self) -> (IndexedMesh, usize) {
+        let mut map: rustc_hash::FxHashMap<[u64; 3], u32> = rustc_hash::FxHashMap::default();
+        let mut remap = Vec::with_capacity(self.positions.len());
+        let mut positions = Vec::with_capacity(self.positions.len());
+        for &p in &self.positions {
+            let key = p.map(|v| (v + 0.0).to_bits());
+            let next = positions.len() as u32;
+            let id = *map.entry(key).or_insert(next);
+            if id == next {
+                positions.push(p);
+            }
+            remap.push(id);
+        }
+        let merged = self.positions.len() - positions.len();
+        let triangles = self
+            .triangles
+            .iter()
+            .map(|t| t.map(|i| remap.get(i as usize).copied().unwrap_or(u32::MAX)))
+            .collect();
+        (
+            IndexedMesh {
+                positions,
+                triangles,
+            },
+            merged,
+        )
     }
 }
