@@ -114,7 +114,7 @@ pub struct BuildOptions {
 /// One written file, as listed in `summary.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct FileEntry {
-    /// Path as given to the build (out folder joined with the file name).
+    /// Path relative to the output folder (the summary does not depend on where it is).
     pub path: String,
     /// Size in bytes.
     pub bytes: u64,
@@ -188,11 +188,25 @@ pub fn build(design: &Design, opts: &BuildOptions) -> Result<BuildOutcome, Error
 
     let mut files = Vec::new();
     for f in &opts.formats {
-        files.push(entry(&opts.out_dir.join(f.file_name()), f.describe(), f.unit())?);
+        files.push(entry(
+            &opts.out_dir.join(f.file_name()),
+            f.describe(),
+            f.unit(),
+        )?);
     }
-    files.push(entry(&design_path, "soller design (JSON)", "quantities carry units")?);
+    files.push(entry(
+        &design_path,
+        "soller design (JSON)",
+        "quantities carry units",
+    )?);
 
-    let summary = summary_json(design, &plate, &report, &files, serde_json::to_value(&optics));
+    let summary = summary_json(
+        design,
+        &plate,
+        &report,
+        &files,
+        serde_json::to_value(&optics),
+    );
     output::write_atomic(&opts.out_dir.join("summary.json"), &pretty(&summary))?;
     Ok(BuildOutcome {
         holes: plate.holes(),
@@ -211,7 +225,10 @@ fn pretty(v: &Value) -> Vec<u8> {
 fn entry(path: &Path, format: &'static str, unit: &'static str) -> Result<FileEntry, Error> {
     let (bytes, sha256) = output::file_digest(path)?;
     Ok(FileEntry {
-        path: path.display().to_string(),
+        path: path.file_name().map_or_else(
+            || path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        ),
         bytes,
         sha256,
         format,
@@ -279,8 +296,8 @@ fn write_meshes(
             report = Some(rep);
         }
     }
-    let report = report
-        .ok_or_else(|| MeshError::Protocol("no validation report was produced".into()))?;
+    let report =
+        report.ok_or_else(|| MeshError::Protocol("no validation report was produced".into()))?;
     Ok((report, staged.into_iter().map(|(_, f)| f).collect()))
 }
 

@@ -44,11 +44,15 @@ impl AtomicFile {
             Some(d) if !d.as_os_str().is_empty() => d,
             _ => Path::new("."),
         };
-        let tmp = tempfile::Builder::new()
-            .prefix(".soller-")
-            .suffix(".part")
-            .tempfile_in(dir)
-            .map_err(io_err(target))?;
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(".soller-").suffix(".part");
+        // Outputs are ordinary files (rw-r--r--), not the temporary file's private 0600.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o644));
+        }
+        let tmp = builder.tempfile_in(dir).map_err(io_err(target))?;
         Ok(AtomicFile {
             target: target.to_path_buf(),
             tmp,

@@ -67,7 +67,10 @@ pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
         for f in files {
             println!(
                 "wrote      {} ({} bytes, {})",
-                f["path"].as_str().unwrap_or(""),
+                outcome
+                    .out_dir
+                    .join(f["path"].as_str().unwrap_or(""))
+                    .display(),
                 f["bytes"],
                 f["unit"].as_str().unwrap_or("")
             );
