@@ -3,9 +3,9 @@
 //! # Pipeline
 //!
 //! 1. Resolve the plate ([`Plate::new`]): placement and rim triangulation, exact counts.
-//! 2. Stream the mesh once per requested format, the passes running in parallel threads
-//!    (the plate is shared read-only). The first pass also feeds the bounded-memory
-//!    [`StreamValidator`] through a [`Tee`], so validation costs no extra generation pass.
+//! 2. Stream the mesh once per requested format and once into the bounded-memory
+//!    [`StreamValidator`], the passes running in parallel threads (the plate is shared
+//!    read-only; generating it again costs far less than encoding or writing it).
 //! 3. Check the validator's report against the design (genus = holes, volume = analytic to
 //!    1e-9 relative). Only then are the temporary files renamed into place: a failed or
 //!    interrupted build leaves the previous outputs untouched.
@@ -26,8 +26,8 @@ use crate::geometry::{PartCounts, Plate, PlateSpec};
 use crate::mesh::glb::GlbWriter;
 use crate::mesh::stl::StlWriter;
 use crate::mesh::validate::{Expect, MeshReport, StreamValidator};
-use crate::mesh::{Aabb, MeshError, MeshSink, Tee};
-use crate::output::{self, AtomicFile};
+use crate::mesh::{Aabb, MeshError};
+use crate::output::{self, AtomicFile, HashingWriter};
 
 /// Relative tolerance of the build-time volume check.
 pub const VOLUME_REL_TOL: f64 = 1e-9;
@@ -170,7 +170,7 @@ pub fn build(design: &Design, opts: &BuildOptions) -> Result<BuildOutcome, Error
     output::create_dir(&opts.out_dir)?;
 
     let bar = progress_bar(opts.progress, plate.rows() as u64);
-    let (report, staged) = write_meshes(&plate, &opts.out_dir, &opts.formats, &bar)?;
+    let (report, staged, digests) = write_meshes(&plate, &opts.out_dir, &opts.formats, &bar)?;
     bar.finish_and_clear();
 
     let expect = Expect {
@@ -187,12 +187,19 @@ pub fn build(design: &Design, opts: &BuildOptions) -> Result<BuildOutcome, Error
     output::write_atomic(&design_path, &pretty(&design.resolved_json()))?;
 
     let mut files = Vec::new();
-    for f in &opts.formats {
-        files.push(entry(
-            &opts.out_dir.join(f.file_name()),
-            f.describe(),
-            f.unit(),
-        )?);
+    for (f, digest) in opts.formats.iter().zip(digests) {
+        let path = opts.out_dir.join(f.file_name());
+        let (bytes, sha256) = match digest {
+            Some(d) => d,
+            None => output::file_digest(&path)?,
+        };
+        files.push(FileEntry {
+            path: f.file_name().to_string(),
+            bytes,
+            sha256,
+            format: f.describe(),
+            unit: f.unit(),
+        });
     }
     files.push(entry(
         &design_path,
@@ -259,100 +266,83 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> MeshError + '_ {
     }
 }
 
-/// Streams the plate into one sink per format (in parallel) and the validator; returns the
-/// validator's report and the staged (uncommitted) files.
+/// Streams the plate into one sink per format and into the validator, each pass in its own
+/// thread (generation is cheap next to encoding and writing, so separate passes beat one
+/// shared pass on a multi-core machine); returns the validator's report and the staged
+/// (uncommitted) files with, where computed while writing, their size and SHA-256.
+#[allow(clippy::type_complexity)]
 fn write_meshes(
     plate: &Plate,
     dir: &Path,
     formats: &[Format],
     bar: &indicatif::ProgressBar,
-) -> Result<(MeshReport, Vec<AtomicFile>), Error> {
+) -> Result<(MeshReport, Vec<AtomicFile>, Vec<Option<(u64, String)>>), Error> {
     let mut staged = Vec::new();
     for f in formats {
         staged.push((*f, AtomicFile::create(&dir.join(f.file_name()))?));
     }
-    let results: Vec<Result<Option<MeshReport>, Error>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = staged
+    let (report, written) = std::thread::scope(|scope| {
+        let writers: Vec<_> = staged
             .iter()
             .enumerate()
             .map(|(n, (format, file))| {
-                // The first pass carries the validator and drives the progress bar.
-                let validate = n == 0;
-                scope.spawn(move || write_one(plate, *format, file, validate, bar))
+                // The first writer drives the progress bar.
+                scope.spawn(move || write_one(plate, *format, file, n == 0, bar))
             })
             .collect();
-        handles
+        let mut validator = StreamValidator::new();
+        let validated = plate.emit(&mut validator).map(|()| validator.into_report());
+        let written: Vec<Result<Option<(u64, String)>, Error>> = writers
             .into_iter()
             .map(|h| {
                 h.join().unwrap_or_else(|_| {
                     Err(MeshError::Protocol("a mesh writer thread panicked".into()).into())
                 })
             })
-            .collect()
+            .collect();
+        (validated, written)
     });
-    let mut report = None;
-    for r in results {
-        if let Some(rep) = r? {
-            report = Some(rep);
-        }
-    }
+    let digests = written.into_iter().collect::<Result<Vec<_>, _>>()?;
     let report =
-        report.ok_or_else(|| MeshError::Protocol("no validation report was produced".into()))?;
-    Ok((report, staged.into_iter().map(|(_, f)| f).collect()))
+        report?.ok_or_else(|| MeshError::Protocol("no validation report was produced".into()))?;
+    Ok((report, staged.into_iter().map(|(_, f)| f).collect(), digests))
 }
 
 fn write_one(
     plate: &Plate,
     format: Format,
     file: &AtomicFile,
-    validate: bool,
+    show_progress: bool,
     bar: &indicatif::ProgressBar,
-) -> Result<Option<MeshReport>, Error> {
+) -> Result<Option<(u64, String)>, Error> {
     let path = file.target();
     let mut tick = |rows: usize| {
-        if validate {
+        if show_progress {
             bar.set_position(rows as u64);
         }
     };
     match format {
         Format::Stl => {
-            let w = BufWriter::with_capacity(WRITE_BUFFER, file.file());
-            let stl = StlWriter::with_path(w, path.display().to_string());
-            run_sink(plate, stl, validate, &mut tick, |stl| {
-                stl.into_inner().flush().map_err(io_err(path))
-            })
+            // STL is written front to back, so it is hashed on the way out.
+            let w = HashingWriter::new(BufWriter::with_capacity(WRITE_BUFFER, file.file()));
+            let mut stl = StlWriter::with_path(w, path.display().to_string());
+            plate.emit_with_progress(&mut stl, &mut tick)?;
+            let mut w = stl.into_inner();
+            w.flush().map_err(io_err(path))?;
+            let (_, bytes, sha) = w.finish();
+            Ok(Some((bytes, sha)))
         }
         Format::Glb => {
             let a = BufWriter::with_capacity(WRITE_BUFFER, file.file());
             let b = BufWriter::with_capacity(WRITE_BUFFER, file.reopen()?);
-            let glb = GlbWriter::new(a, b, "collimator").with_path(path.display().to_string());
-            run_sink(plate, glb, validate, &mut tick, |glb| {
-                let (mut a, mut b) = glb.into_inner();
-                a.flush().map_err(io_err(path))?;
-                b.flush().map_err(io_err(path))
-            })
+            let mut glb =
+                GlbWriter::new(a, b, "collimator").with_path(path.display().to_string());
+            plate.emit_with_progress(&mut glb, &mut tick)?;
+            let (mut a, mut b) = glb.into_inner();
+            a.flush().map_err(io_err(path))?;
+            b.flush().map_err(io_err(path))?;
+            Ok(None)
         }
-    }
-}
-
-/// Emits the plate into `sink` (teed with a validator when `validate`), then `close`s it.
-fn run_sink<S: MeshSink>(
-    plate: &Plate,
-    mut sink: S,
-    validate: bool,
-    tick: &mut dyn FnMut(usize),
-    close: impl FnOnce(S) -> Result<(), MeshError>,
-) -> Result<Option<MeshReport>, Error> {
-    if validate {
-        let mut tee = Tee(sink, StreamValidator::new());
-        plate.emit_with_progress(&mut tee, tick)?;
-        let Tee(sink, validator) = tee;
-        close(sink)?;
-        Ok(validator.into_report())
-    } else {
-        plate.emit_with_progress(&mut sink, tick)?;
-        close(sink)?;
-        Ok(None)
     }
 }
 
