@@ -1,0 +1,482 @@
+//! `soller optics`, `soller solve` and `soller schema` through the real binary: output shape,
+//! and one-line errors with exit code 2 for every kind of bad input.
+
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn soller(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_soller"))
+        .args(args)
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .unwrap()
+}
+
+fn example(name: &str) -> String {
+    format!("{}/examples/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn json_of(args: &[&str]) -> Value {
+    let o = soller(args);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+/// Runs, expects exit code 2 and one line on stderr containing every needle.
+fn bad(args: &[&str], needles: &[&str]) {
+    let o = soller(args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "{args:?}: not one line: {err}"
+    );
+    assert!(
+        !err.contains("panicked") && !err.contains("backtrace"),
+        "{err}"
+    );
+    assert!(err.starts_with("error: "), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: expected {n:?} in {err}");
+    }
+    assert!(o.stdout.is_empty(), "{args:?}: printed to stdout on error");
+}
+
+const PROTO: [&str; 6] = ["--height", "6 mm", "--pitch", "1.6mm", "--wall", "800 um"];
+
+#[test]
+fn help_and_version() {
+    let o = soller(&["--help"]);
+    assert_eq!(o.status.code(), Some(0));
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        s.contains("optics") && s.contains("solve") && s.contains("schema"),
+        "{s}"
+    );
+    let o = soller(&["--version"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&o.stdout).contains(env!("CARGO_PKG_VERSION")));
+    for sub in ["optics", "solve"] {
+        let o = soller(&[sub, "--help"]);
+        assert_eq!(o.status.code(), Some(0));
+        assert!(String::from_utf8_lossy(&o.stdout).contains("--height"));
+    }
+}
+
+const REQUIRED: [&str; 13] = [
+    "alpha_deg",
+    "alpha_flat_deg",
+    "beta_deg",
+    "fov_deg",
+    "numerical_aperture",
+    "transmission_1d",
+    "open_area_fraction",
+    "light_gathering",
+    "light_gathering_bound",
+    "blur",
+    "diffraction",
+    "inputs",
+    "ray_count",
+];
+
+fn assert_no_nulls(v: &Value, path: &str) {
+    match v {
+        Value::Null => assert!(
+            path == "inputs.bend_radius_mm" || path == "inputs.width_mm",
+            "null at {path}"
+        ),
+        Value::Array(a) => a.iter().for_each(|x| assert_no_nulls(x, path)),
+        Value::Object(o) => o.iter().for_each(|(k, x)| {
+            let p = if path.is_empty() {
+                k.clone()
+            } else {
+                format!("{path}.{k}")
+            };
+            assert_no_nulls(x, &p)
+        }),
+        _ => {}
+    }
+}
+
+#[test]
+fn optics_json_has_every_key() {
+    let mut args = vec!["optics", "--json"];
+    args.extend(PROTO);
+    let v = json_of(&args);
+    for k in REQUIRED {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    assert_no_nulls(&v, "");
+    assert!((v["alpha_deg"].as_f64().unwrap() - 15.19).abs() < 0.01);
+    assert_eq!(v["transmission_1d"].as_f64(), Some(0.25));
+    assert!(v["inputs"]["bend_radius_mm"].is_null() && v["inputs"]["width_mm"].is_null());
+    for k in ["height_mm", "pitch_mm", "wall_mm", "hole_mm"] {
+        assert!(v["inputs"][k].is_number(), "{k}");
+    }
+    // Defaults: 2 distances, 3 wavelengths.
+    let blur = v["blur"].as_array().unwrap();
+    assert_eq!(blur.len(), 2);
+    for (row, (d, b)) in blur
+        .iter()
+        .zip([(30.0, 8.0), (130.0, 2.0 * 0.8 / 6.0 * 130.0)])
+    {
+        assert_eq!(row["distance_mm"].as_f64(), Some(d));
+        assert!((row["diameter_mm"].as_f64().unwrap() - b).abs() < 1e-9);
+        assert!((row["fwhm_mm"].as_f64().unwrap() - b / 2.0).abs() < 1e-9);
+    }
+    let diff = v["diffraction"].as_array().unwrap();
+    assert_eq!(diff.len(), 3);
+    for (row, nm) in diff.iter().zip([450.0, 550.0, 650.0]) {
+        assert_eq!(row["wavelength_nm"].as_f64(), Some(nm));
+        for k in ["paper_cutoff_um", "mode_cutoff_um", "hole_um"] {
+            assert!(row[k].is_number(), "{k}");
+        }
+        assert_eq!(row["ok"], Value::Bool(true));
+    }
+    // One object: the whole of stdout parses as a single value.
+    let o = soller(&args);
+    let mut it = serde_json::Deserializer::from_slice(&o.stdout).into_iter::<Value>();
+    assert!(it.next().is_some() && it.next().is_none());
+}
+
+#[test]
+fn optics_table_names_equations() {
+    let mut args = vec!["optics"];
+    args.extend(PROTO);
+    let o = soller(&args);
+    assert_eq!(o.status.code(), Some(0));
+    let s = String::from_utf8_lossy(&o.stdout);
+    for eq in [
+        "Eq. 1", "Eq. 2", "Eq. 3", "Eq. 4", "Eq. 5", "Eq. 6", "15.1893", "deg",
+    ] {
+        assert!(s.contains(eq), "table lacks {eq}:\n{s}");
+    }
+}
+
+#[test]
+fn optics_bent_with_width_and_options() {
+    let mut args = vec![
+        "optics",
+        "--json",
+        "--bend-radius",
+        "-150 mm",
+        "--width",
+        "20 cm",
+        "--hole",
+        "hexagon",
+        "--wavelength",
+        "550nm",
+        "--distance",
+        "5 cm",
+    ];
+    args.extend(PROTO);
+    let v = json_of(&args);
+    // β = W·κ = 200 / −150 rad = −76.39°.
+    assert!((v["beta_deg"].as_f64().unwrap() - (-200.0f64 / 150.0).to_degrees()).abs() < 1e-6);
+    assert!(v["alpha_deg"].as_f64().unwrap() < v["alpha_flat_deg"].as_f64().unwrap());
+    assert_eq!(v["inputs"]["bend_radius_mm"].as_f64(), Some(-150.0));
+    assert_eq!(v["inputs"]["width_mm"].as_f64(), Some(200.0));
+    assert_eq!(v["diffraction"].as_array().unwrap().len(), 1);
+    assert_eq!(v["blur"][0]["distance_mm"].as_f64(), Some(50.0));
+    assert_no_nulls(&v, "");
+}
+
+#[test]
+fn optics_from_design_equals_report_for_design() {
+    for f in [
+        "prototype.json",
+        "honeycomb-disc.json",
+        "thin-300um.json",
+        "lithography-7p5um.json",
+    ] {
+        let v = json_of(&["optics", "--json", "--design", &example(f)]);
+        let d = soller::design::load(std::path::Path::new(&example(f))).unwrap();
+        let r = serde_json::to_value(soller::optics::report_for_design(&d).unwrap()).unwrap();
+        assert_eq!(v, r, "{f}");
+    }
+}
+
+#[test]
+fn solve_paper_designs() {
+    let v = json_of(&[
+        "solve",
+        "--json",
+        "--alpha",
+        "15.19 deg",
+        "--height",
+        "300 um",
+        "--wall",
+        "1 um",
+    ]);
+    assert!((v["pitch_mm"].as_f64().unwrap() - 0.041).abs() < 1e-4);
+    for k in REQUIRED.iter().chain(&["height_mm", "pitch_mm", "wall_mm"]) {
+        assert!(v.get(*k).is_some(), "missing {k}");
+    }
+    assert!((v["alpha_deg"].as_f64().unwrap() - 15.19).abs() < 1e-9);
+    let v = json_of(&[
+        "solve",
+        "--json",
+        "--alpha",
+        "15.19°",
+        "--light-gathering",
+        "0.001089",
+        "--wall",
+        "1µm",
+    ]);
+    assert!((v["height_mm"].as_f64().unwrap() / 0.0075 - 1.0).abs() < 0.01);
+    assert!((v["pitch_mm"].as_f64().unwrap() / 0.002 - 1.0).abs() < 0.01);
+    let v = json_of(&[
+        "solve",
+        "--json",
+        "--alpha",
+        "15.19deg",
+        "--height",
+        "6mm",
+        "--min-wall",
+        "0.8mm",
+    ]);
+    assert!((v["pitch_mm"].as_f64().unwrap() - 1.6).abs() < 1e-3);
+    // Bent: Eq. 1 with κ reproduces the target.
+    let v = json_of(&[
+        "solve",
+        "--json",
+        "--alpha",
+        "15.19deg",
+        "--pitch",
+        "1.6mm",
+        "--wall",
+        "0.8mm",
+        "--bend-radius",
+        "-100mm",
+    ]);
+    assert!((v["alpha_deg"].as_f64().unwrap() - 15.19).abs() < 1e-9);
+    assert!(v["height_mm"].as_f64().unwrap() < 6.0);
+    // From a design file: the file's α, H, g give w.
+    let v = json_of(&["solve", "--json", "--design", &example("thin-300um.json")]);
+    assert!((v["pitch_mm"].as_f64().unwrap() - 0.041).abs() < 1e-12);
+}
+
+#[test]
+fn bad_lengths() {
+    for (val, needle) in [
+        ("0 mm", "positive"),
+        ("-6 mm", "positive"),
+        ("NaN", "finite"),
+        ("nan mm", "finite"),
+        ("inf mm", "finite"),
+        ("1e400 mm", "finite"),
+        ("6", "no unit"),
+        ("6 furlong", "furlong"),
+        ("six mm", "not a number"),
+    ] {
+        let mut args = vec![
+            "optics", "--pitch", "1.6 mm", "--wall", "0.8 mm", "--height", val,
+        ];
+        bad(&args, &["--height", val, needle]);
+        args = vec![
+            "solve", "--alpha", "15 deg", "--pitch", "1.6 mm", "--wall", val,
+        ];
+        bad(&args, &["--wall", val]);
+    }
+    bad(
+        &[
+            "optics", "--height", "6mm", "--pitch", "1.6mm", "--wall", "1.6mm",
+        ],
+        &["--wall", "1.6mm", "--pitch"],
+    );
+    bad(
+        &[
+            "optics", "--height", "6mm", "--pitch", "1.6mm", "--wall", "2mm",
+        ],
+        &["--wall", "2mm"],
+    );
+    let mut a = vec!["optics", "--distance", "4 mm"];
+    a.extend(PROTO);
+    bad(&a, &["--distance", "4 mm", "height"]);
+    let mut a = vec!["optics", "--wavelength", "550"];
+    a.extend(PROTO);
+    bad(&a, &["--wavelength", "550", "no unit"]);
+}
+
+#[test]
+fn bad_bend_radius() {
+    // |a·κ/2| ≥ 1: a = 0.8 mm needs |r| > 0.4 mm.
+    let mut a = vec!["optics", "--bend-radius", "0.4 mm"];
+    a.extend(PROTO);
+    bad(&a, &["--bend-radius", "0.4 mm", "a·κ/2"]);
+    // Denominator of Eq. 1 ≤ 0: H = 1, a = 1, r = −0.4 → 1 − 2.5 + 1 < 0.
+    bad(
+        &[
+            "optics",
+            "--height",
+            "1mm",
+            "--pitch",
+            "2mm",
+            "--wall",
+            "1mm",
+            "--bend-radius",
+            "-0.4mm",
+        ],
+        &["--bend-radius", "-0.4mm", "a² + a²·H·κ + H²"],
+    );
+    // Concave with |r| ≤ H.
+    let mut a = vec!["optics", "--bend-radius=-6mm"];
+    a.extend(PROTO);
+    bad(&a, &["--bend-radius", "-6mm", "|r| > H"]);
+    let mut a = vec!["optics", "--bend-radius", "0 mm"];
+    a.extend(PROTO);
+    bad(&a, &["--bend-radius", "nonzero"]);
+    bad(
+        &[
+            "solve",
+            "--alpha",
+            "15deg",
+            "--pitch",
+            "1.6mm",
+            "--wall",
+            "0.8mm",
+            "--bend-radius",
+            "0.3mm",
+        ],
+        &["--bend-radius", "0.3mm", "a·κ/2"],
+    );
+}
+
+#[test]
+fn impossible_targets() {
+    bad(
+        &[
+            "solve", "--alpha", "0 deg", "--height", "6mm", "--pitch", "1mm",
+        ],
+        &["--alpha", "0 deg", "180"],
+    );
+    bad(
+        &[
+            "solve", "--alpha", "180 deg", "--height", "6mm", "--pitch", "1mm",
+        ],
+        &["--alpha", "180 deg"],
+    );
+    bad(
+        &[
+            "solve",
+            "--alpha",
+            "15.19deg",
+            "--light-gathering",
+            "0.005",
+            "--wall",
+            "1um",
+        ],
+        &["--light-gathering", "0.005", "NA²/4"],
+    );
+    bad(
+        &[
+            "solve",
+            "--alpha",
+            "15.19deg",
+            "--transmission",
+            "0.6",
+            "--wall",
+            "1um",
+        ],
+        &["--transmission", "0.6"],
+    );
+    bad(
+        &[
+            "solve", "--alpha", "90deg", "--height", "6mm", "--pitch", "1mm",
+        ],
+        &["--pitch", "no wall"],
+    );
+    bad(
+        &[
+            "solve", "--alpha", "16deg", "--height", "6mm", "--pitch", "1.6mm", "--wall", "0.8mm",
+        ],
+        &["inconsistent", "--alpha", "15.189"],
+    );
+    bad(
+        &["solve", "--alpha", "16deg", "--height", "6mm"],
+        &["--alpha", "--height", "supported"],
+    );
+    bad(
+        &[
+            "solve",
+            "--alpha",
+            "40deg",
+            "--pitch",
+            "1.6mm",
+            "--wall",
+            "0.8mm",
+            "--bend-radius",
+            "1mm",
+        ],
+        &["2·asin"],
+    );
+    bad(
+        &[
+            "solve",
+            "--alpha",
+            "15deg",
+            "--light-gathering",
+            "1 mm",
+            "--wall",
+            "1um",
+        ],
+        &["--light-gathering", "1 mm"],
+    );
+}
+
+#[test]
+fn bad_design_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    let unknown = write(
+        "unknown.json",
+        r#"{"name": "x", "collimator": {"height": "6 mm", "pitch": "1.6 mm", "wall": "0.8 mm",
+            "outline": {"rectangle": {"width": "10 mm", "depth": "10 mm"}}, "colour": "red"}}"#,
+    );
+    bad(
+        &["optics", "--design", &unknown],
+        &["collimator.colour", "unknown field"],
+    );
+    bad(&["solve", "--design", &unknown], &["collimator.colour"]);
+    let wall = write(
+        "wall.json",
+        r#"{"name": "x", "collimator": {"height": "6 mm", "pitch": "1.6 mm", "wall": "2 mm",
+            "outline": {"rectangle": {"width": "10 mm", "depth": "10 mm"}}}}"#,
+    );
+    bad(&["optics", "--design", &wall], &["collimator.wall", "2 mm"]);
+    let unit = write(
+        "unit.json",
+        r#"{"name": "x", "collimator": {"height": "6", "pitch": "1.6 mm", "wall": "0.8 mm",
+            "outline": {"rectangle": {"width": "10 mm", "depth": "10 mm"}}}}"#,
+    );
+    bad(
+        &["optics", "--design", &unit],
+        &["collimator.height", "\"6\"", "no unit"],
+    );
+    let syntax = write("syntax.json", "{\"name\": \"x\",\n \"collimator\": }");
+    bad(&["optics", "--design", &syntax], &["line 2", "column"]);
+    bad(
+        &["optics", "--design", "/nonexistent/x.json"],
+        &["/nonexistent/x.json"],
+    );
+}
+
+#[test]
+fn schema_prints_json_schema() {
+    let v = json_of(&["schema"]);
+    assert_eq!(v["type"], Value::String("object".into()));
+    assert_eq!(v["additionalProperties"], Value::Bool(false));
+    assert_eq!(v["required"], serde_json::json!(["name", "collimator"]));
+    assert!(v["$schema"].as_str().unwrap().contains("json-schema.org"));
+}
