@@ -185,9 +185,15 @@ pub fn beta_rad(width: f64, curvature: f64) -> f64 {
     width * curvature
 }
 
-/// **Eq. 2**, field of view in radians: FOV = α + β.
+/// **Eq. 2**, field of view in radians: FOV = α + |β|.
+///
+/// The paper writes α + β for a convex bend (β > 0). A hole at arc position s along the bend
+/// looks along s·κ and accepts ±α/2 about it, so the directions seen span |W·κ| + α for
+/// either sign of κ; for a concave bend (β < 0) the cone axes converge towards the centre of
+/// curvature and cross there, but the angular range is the same. Using |β| keeps the FOV
+/// positive (α + β would go negative for a strongly concave plate).
 pub fn fov_rad(alpha: f64, beta: f64) -> f64 {
-    alpha + beta
+    alpha + beta.abs()
 }
 
 /// **Eq. 3**, blur diameter b = 2·tan(α/2)·d (mm): the *full base width* of the PSF support of
@@ -512,7 +518,7 @@ pub struct OpticsReport {
     /// Eq. 2 β = W·κ, degrees (0 when flat or when no width was given).
     #[serde(serialize_with = "ser_f64")]
     pub beta_deg: f64,
-    /// Eq. 2 FOV = α + β, degrees.
+    /// Eq. 2 FOV = α + |β|, degrees (see [`fov_rad`]).
     #[serde(serialize_with = "ser_f64")]
     pub fov_deg: f64,
     /// Eq. 6 NA = sin(α/2).
@@ -765,7 +771,7 @@ pub fn render_table(r: &OpticsReport) -> String {
         "Eq. 2: W·κ"
     };
     row("bend angle β", r.beta_deg, "deg", beta_note);
-    row("field of view", r.fov_deg, "deg", "Eq. 2: α + β");
+    row("field of view", r.fov_deg, "deg", "Eq. 2: α + |β|");
     row(
         "transmitted fraction f (1D)",
         r.transmission_1d,

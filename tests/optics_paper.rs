@@ -145,6 +145,11 @@ fn fov_is_alpha_plus_beta() {
     let a = optics::alpha_rad(0.3, 0.04, PI / 200.0).unwrap();
     let b = optics::beta_rad(200.0, PI / 200.0);
     assert!((optics::fov_rad(a, b) / DEG - (a / DEG + 180.0)).abs() < 1e-9);
+    // Concave: the directions seen still span α + |W·κ| (cones converge, then cross).
+    let a = optics::alpha_rad(0.3, 0.04, -PI / 200.0).unwrap();
+    let b = optics::beta_rad(200.0, -PI / 200.0);
+    assert!((b / DEG + 180.0).abs() < 1e-9);
+    assert!((optics::fov_rad(a, b) / DEG - (a / DEG + 180.0)).abs() < 1e-9);
 }
 
 #[test]
