@@ -142,16 +142,6 @@ pub struct BuildOutcome {
 /// The flat plate of a design.
 pub fn plate_spec(design: &Design) -> Result<PlateSpec, Error> {
     let c = &design.collimator;
-    if let Some(r) = c.bend_radius {
-        return Err(crate::design::DesignError::OutOfRange {
-            field: "collimator.bend_radius".into(),
-            value: format!("{r} mm"),
-            limit: "bent meshes are not built yet; remove bend_radius to build the flat plate \
-                    (the optics commands honour it)"
-                .into(),
-        }
-        .into());
-    }
     Ok(PlateSpec {
         lattice: c.lattice,
         pitch: c.pitch,
@@ -160,6 +150,8 @@ pub fn plate_spec(design: &Design) -> Result<PlateSpec, Error> {
         outline: c.outline,
         border: c.border,
         chord_tolerance: design.mesh.chord_tolerance,
+        bend_radius: c.bend_radius,
+        bend_tolerance: design.mesh.bend_tolerance,
     })
 }
 
@@ -176,7 +168,7 @@ pub fn build(design: &Design, opts: &BuildOptions) -> Result<BuildOutcome, Error
     let expect = Expect {
         genus: Some(plate.holes() as i64),
         volume_mm3: Some(plate.analytic_volume()),
-        volume_rel_tol: VOLUME_REL_TOL,
+        volume_rel_tol: VOLUME_REL_TOL + plate.volume_error_bound() / plate.analytic_volume(),
     };
     report.verify(&expect)?;
     for f in staged {
@@ -305,7 +297,11 @@ fn write_meshes(
     let digests = written.into_iter().collect::<Result<Vec<_>, _>>()?;
     let report =
         report?.ok_or_else(|| MeshError::Protocol("no validation report was produced".into()))?;
-    Ok((report, staged.into_iter().map(|(_, f)| f).collect(), digests))
+    Ok((
+        report,
+        staged.into_iter().map(|(_, f)| f).collect(),
+        digests,
+    ))
 }
 
 fn write_one(
@@ -335,8 +331,7 @@ fn write_one(
         Format::Glb => {
             let a = BufWriter::with_capacity(WRITE_BUFFER, file.file());
             let b = BufWriter::with_capacity(WRITE_BUFFER, file.reopen()?);
-            let mut glb =
-                GlbWriter::new(a, b, "collimator").with_path(path.display().to_string());
+            let mut glb = GlbWriter::new(a, b, "collimator").with_path(path.display().to_string());
             plate.emit_with_progress(&mut glb, &mut tick)?;
             let (mut a, mut b) = glb.into_inner();
             a.flush().map_err(io_err(path))?;
@@ -344,6 +339,14 @@ fn write_one(
             Ok(None)
         }
     }
+}
+
+/// Width of the flat plate along x (the bend direction), mm.
+fn header_width(plate: &Plate) -> f64 {
+    let v = plate.outline.vertices();
+    let lo = v.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
+    let hi = v.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max);
+    hi - lo
 }
 
 fn bbox_json(b: &Aabb) -> Value {
@@ -373,6 +376,22 @@ fn summary_json(
         }),
     };
     let layout = &plate.layout;
+    let bend = plate.bend().map(|b| {
+        let width = header_width(plate);
+        json!({
+            "radius_mm": b.radius,
+            "curvature_per_mm": 1.0 / b.radius,
+            "angle_deg": b.angle(width).to_degrees(),
+            "axis": "parallel to y, through (0, y, -r); LC side on radius r, scene side on r + H",
+            "cuts": b.cuts.len(),
+            "cut_spacing_mm": b.spacing,
+            "tolerance_mm": spec.bend_tolerance,
+            "max_sagitta_mm": b.sagitta,
+            "flat_volume_mm3": plate.flat_volume(),
+            "volume_error_bound_mm3": plate.volume_error_bound(),
+            "note": "analytic volume = V_flat·(1 + H/(2r)); the mesh's facets are chords, so its volume may differ by at most volume_error_bound_mm3",
+        })
+    });
     json!({
         "name": design.name,
         "generator": format!("soller {}", env!("CARGO_PKG_VERSION")),
@@ -386,6 +405,7 @@ fn summary_json(
         "analytic_volume_mm3": plate.analytic_volume(),
         "volume_rel_error": (report.volume_mm3 - plate.analytic_volume()).abs() / plate.analytic_volume(),
         "bbox_mm": bbox_json(&header.bbox),
+        "bend": bend,
         "outline": outline,
         "outline_area_mm2": plate.outline.area(),
         "hole_area_mm2": layout.lattice.hole_area(),

@@ -131,8 +131,13 @@ impl Default for OpticsSettings {
 pub struct MeshSettings {
     /// Largest distance between a curved outline and its polygon, mm.
     pub chord_tolerance: f64,
+    /// Largest distance between a facet of a bent mesh and the true surface, mm
+    /// (default min(1 µm, 1% of the wall)).
+    pub bend_tolerance: f64,
 }
 
+/// Upper limit of the default bend tolerance, mm (the default is min(1 µm, 1% of the wall)).
+pub const DEFAULT_BEND_TOLERANCE_MAX: f64 = 0.001;
 /// Default chord tolerance, mm (10 µm).
 pub const DEFAULT_CHORD_TOLERANCE: f64 = 0.01;
 /// Upper limit of the default border, mm (the default is min(1 mm, smaller dimension / 10)).
@@ -143,6 +148,7 @@ impl Default for MeshSettings {
     fn default() -> Self {
         MeshSettings {
             chord_tolerance: DEFAULT_CHORD_TOLERANCE,
+            bend_tolerance: DEFAULT_BEND_TOLERANCE_MAX,
         }
     }
 }
@@ -397,6 +403,10 @@ pub struct MeshFile {
     /// Largest distance between a curved outline and its polygon (default 10 um).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub chord_tolerance: Option<LengthText>,
+    /// Largest distance between a facet of a bent mesh and the true cylinder
+    /// (default min(1 um, 1% of the wall)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bend_tolerance: Option<LengthText>,
 }
 
 // ---------------------------------------------------------------------------------------
@@ -727,6 +737,10 @@ pub fn resolve(f: &DesignFile) -> Result<Design, crate::Error> {
     if let Some(t) = f.mesh.as_ref().and_then(|m| m.chord_tolerance.as_ref()) {
         mesh.chord_tolerance = units::parse_positive_length("mesh.chord_tolerance", &t.0)?;
     }
+    mesh.bend_tolerance = DEFAULT_BEND_TOLERANCE_MAX.min(0.01 * sol.wall);
+    if let Some(t) = f.mesh.as_ref().and_then(|m| m.bend_tolerance.as_ref()) {
+        mesh.bend_tolerance = units::parse_positive_length("mesh.bend_tolerance", &t.0)?;
+    }
 
     Ok(Design {
         name: f.name.clone(),
@@ -794,6 +808,7 @@ impl Design {
             }),
             mesh: Some(MeshFile {
                 chord_tolerance: Some(len_text(self.mesh.chord_tolerance)),
+                bend_tolerance: Some(len_text(self.mesh.bend_tolerance)),
             }),
             derived: Some(self.derived()),
         };

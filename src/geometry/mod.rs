@@ -9,6 +9,7 @@
 //! assembled from per-cell annuli that share corners, plus one constrained triangulation of
 //! the rim, so it is conforming by construction and costs O(holes).
 
+pub mod bend;
 pub mod lattice;
 pub mod layout;
 pub mod outline;

@@ -27,6 +27,7 @@ use std::collections::{BTreeMap, HashMap, VecDeque};
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
 use super::GeometryError;
+use super::bend::{Bend, BendSink, BendTable};
 use super::lattice::{CellLattice, CornerKey};
 use super::layout::{Layout, Row};
 use super::outline::OutlinePolygon;
@@ -50,6 +51,10 @@ pub struct PlateSpec {
     pub border: f64,
     /// Chord tolerance for curved outlines, mm.
     pub chord_tolerance: f64,
+    /// Signed bend radius of the LC side, mm (`None`: flat). See [`super::bend`].
+    pub bend_radius: Option<f64>,
+    /// Largest distance between a facet of the bent mesh and the true surface, mm.
+    pub bend_tolerance: f64,
 }
 
 /// A vertex of the plate before numbering.
@@ -103,6 +108,7 @@ pub struct Plate {
     row_ids: Vec<RowIds>,
     rim_faces: Vec<[VRef; 3]>,
     header: MeshHeader,
+    bend: Option<(Bend, BendTable)>,
 }
 
 /// Counts of a plate's mesh by part, for the summary.
@@ -216,12 +222,90 @@ impl Plate {
                 triangles: 0,
                 bbox: Aabb::empty(),
             },
+            bend: None,
         };
         plate.rim_holes = plate.layout.rim_holes().collect();
         plate.number_vertices()?;
         plate.triangulate_rim()?;
         plate.header = plate.compute_header()?;
+        if let Some(r) = spec.bend_radius {
+            plate.bend = Some(plate.prepare_bend(r)?);
+        }
         Ok(plate)
+    }
+
+    /// Checks the bend and runs the counting pass of [`BendSink`].
+    fn prepare_bend(&mut self, r: f64) -> Result<(Bend, BendTable), GeometryError> {
+        let h = self.spec.height;
+        let tol = self.spec.bend_tolerance;
+        if !(r.is_finite() && r != 0.0) {
+            return Err(invalid(
+                "collimator.bend_radius",
+                r,
+                "must be a finite, nonzero length",
+            ));
+        }
+        if !(tol.is_finite() && tol > 0.0) {
+            return Err(invalid(
+                "mesh.bend_tolerance",
+                tol,
+                "must be a positive, finite length",
+            ));
+        }
+        if r < 0.0 && -r <= h {
+            return Err(invalid(
+                "collimator.bend_radius",
+                r,
+                format!("a concave bend needs |r| > H = {h} mm"),
+            ));
+        }
+        let bb = self.header.bbox;
+        let width = bb.max[0] - bb.min[0];
+        if width / r.abs() >= 2.0 * std::f64::consts::PI {
+            return Err(invalid(
+                "collimator.bend_radius",
+                r,
+                format!("bends the {width} mm wide plate by 360° or more"),
+            ));
+        }
+        let bend = Bend::new(r, h, (bb.min[0], bb.max[0]), tol, self.spec.wall);
+        let table = BendTable::measure(&bend, |sink| self.emit_flat(sink, &mut |_| {}))
+            .map_err(|e| GeometryError::Triangulation(format!("bend counting pass: {e}")))?;
+        if let Some(hd) = table.header {
+            if hd.vertices > u64::from(u32::MAX) {
+                return Err(GeometryError::TooLarge {
+                    what: "vertex count (u32 indices)",
+                    value: hd.vertices,
+                    limit: u64::from(u32::MAX),
+                });
+            }
+            self.header = hd;
+        }
+        Ok((bend, table))
+    }
+
+    /// The bend, when the plate is bent.
+    pub fn bend(&self) -> Option<&Bend> {
+        self.bend.as_ref().map(|(b, _)| b)
+    }
+
+    /// Flat volume: (outline polygon area − holes × hole area) × H, mm³.
+    pub fn flat_volume(&self) -> f64 {
+        (self.outline.area() - self.layout.holes as f64 * self.layout.lattice.hole_area())
+            * self.spec.height
+    }
+
+    /// Bound on |mesh volume − analytic volume| from the facets' chord error, mm³ (0 when
+    /// flat): the sagitta times the area of the two curved faces.
+    pub fn volume_error_bound(&self) -> f64 {
+        match &self.bend {
+            None => 0.0,
+            Some((b, _)) => {
+                let face = self.flat_volume() / self.spec.height;
+                let top = face * ((b.radius + self.spec.height) / b.radius).abs();
+                b.sagitta * (face + top)
+            }
+        }
     }
 
     /// The spec this plate was built from.
@@ -254,10 +338,13 @@ impl Plate {
         }
     }
 
-    /// Analytic volume: (outline polygon area − holes × hole area) × H, mm³.
+    /// Analytic volume, mm³: flat, (outline polygon area − holes × hole area) × H; bent,
+    /// that times (1 + H/(2r)), the exact volume of the bent solid.
     pub fn analytic_volume(&self) -> f64 {
-        (self.outline.area() - self.layout.holes as f64 * self.layout.lattice.hole_area())
-            * self.spec.height
+        match &self.bend {
+            None => self.flat_volume(),
+            Some((b, _)) => self.flat_volume() * (1.0 + self.spec.height / (2.0 * b.radius)),
+        }
     }
 
     fn sides(&self) -> usize {
@@ -524,6 +611,21 @@ impl Plate {
         sink: &mut S,
         progress: &mut dyn FnMut(usize),
     ) -> Result<(), MeshError> {
+        match &self.bend {
+            None => self.emit_flat(sink, progress),
+            Some((bend, table)) => {
+                let mut bent = BendSink::new(bend, Some(table), sink);
+                self.emit_flat(&mut bent, progress)
+            }
+        }
+    }
+
+    /// Streams the flat mesh.
+    fn emit_flat<S: MeshSink + ?Sized>(
+        &self,
+        sink: &mut S,
+        progress: &mut dyn FnMut(usize),
+    ) -> Result<(), MeshError> {
         let h = self.spec.height;
         let s = self.sides();
         let lat = &self.layout.lattice;
@@ -765,6 +867,8 @@ mod tests {
             outline,
             border: b,
             chord_tolerance: 0.01,
+            bend_radius: None,
+            bend_tolerance: 0.001,
         }
     }
 

@@ -41,6 +41,13 @@ pub struct Aabb {
     pub max: Point3,
 }
 
+impl Default for Aabb {
+    /// The empty box.
+    fn default() -> Self {
+        Aabb::empty()
+    }
+}
+
 impl Aabb {
     /// An empty box that any point extends.
     pub fn empty() -> Self {

@@ -1,0 +1,403 @@
+//! Bending the flat plate about an axis parallel to y (paper, Eq. 1 and Fig. 3).
+//!
+//! # The map
+//!
+//! The LC side (z = 0) lies on a cylinder of signed radius r, the scene side on r + H, and
+//! walls stay radial: a flat point (x, y, z) goes to
+//!
+//! ```text
+//! θ = x / r,   (x, y, z) ↦ ((r + z)·sin θ, y, (r + z)·cos θ − r)
+//! ```
+//!
+//! so x is arc length on the LC side, planes x = const become radial planes, and planes
+//! y = const stay planes. The Jacobian determinant is (r + z)/r > 0 (for r < 0 this needs
+//! H < |r|), so orientation is kept. The exact volume of the bent solid is
+//! V_flat·(1 + H/(2r)).
+//!
+//! # Subdivision without T-junctions
+//!
+//! Before the map, every triangle is sliced by the planes x = x_k of one global, uniform set
+//! of cuts whose spacing keeps the sagitta ρ·(1 − cos(Δ/(2|r|))) of every facet within the
+//! tolerance. A crossing vertex is keyed by the *original* edge and the cut, so the two
+//! triangles sharing an edge create and find the same vertex; a vertex closer to a cut than
+//! [`Bend::snap`] counts as lying on it, so no sliver thinner than that is made. Pieces are
+//! convex and fanned.
+//!
+//! # Streaming
+//!
+//! [`BendSink`] sits between the flat generator and any [`MeshSink`]. The flat stream comes in
+//! *blocks* (vertices of a block, then its triangles); crossing vertices created by a block's
+//! triangles get ids right after that block's own vertices. A first, counting pass
+//! ([`BendTable::measure`]) records each block's crossing count, the exact totals and the
+//! bounding box, so the second pass can number forward references and announce exact counts.
+//! Memory: one entry per block plus the crossings whose second triangle has not come yet.
+
+use std::collections::HashMap;
+
+use crate::mesh::{Aabb, MeshError, MeshHeader, MeshSink, Point3};
+
+/// Bend parameters and the cut planes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bend {
+    /// Signed radius of the LC side, mm.
+    pub radius: f64,
+    /// Plate height, mm.
+    pub height: f64,
+    /// Sorted cut positions x_k, mm.
+    pub cuts: Vec<f64>,
+    /// Spacing of the cuts, mm.
+    pub spacing: f64,
+    /// A vertex within this distance of a cut lies on it, mm.
+    pub snap: f64,
+    /// Largest distance between a facet and the true surface, mm (≤ the tolerance).
+    pub sagitta: f64,
+}
+
+impl Bend {
+    /// Cuts spanning `x_range` so that no facet strays more than `tolerance` from the true
+    /// cylinder. `feature` is the smallest in-plane feature (the wall), used for snapping.
+    pub fn new(
+        radius: f64,
+        height: f64,
+        x_range: (f64, f64),
+        tolerance: f64,
+        feature: f64,
+    ) -> Bend {
+        let rho_max = if radius > 0.0 {
+            radius + height
+        } else {
+            radius.abs()
+        };
+        let r = radius.abs();
+        let width = x_range.1 - x_range.0;
+        // Sagitta of a chord spanning Δ of arc length on the LC side, at radius ρ.
+        let max_spacing = 2.0 * r * (1.0 - tolerance / rho_max).clamp(-1.0, 1.0).acos();
+        let n = if max_spacing > 0.0 && max_spacing.is_finite() {
+            (width / max_spacing).ceil().max(1.0) as usize
+        } else {
+            1
+        };
+        let spacing = width / n as f64;
+        let cuts = (1..n)
+            .map(|k| x_range.0 + width * k as f64 / n as f64)
+            .collect();
+        let snap = 1e-3 * spacing.min(feature);
+        let sagitta = rho_max * (1.0 - ((spacing + 2.0 * snap) / (2.0 * r)).cos());
+        Bend {
+            radius,
+            height,
+            cuts,
+            spacing,
+            snap,
+            sagitta,
+        }
+    }
+
+    /// The bend map.
+    #[inline]
+    pub fn map(&self, p: Point3) -> Point3 {
+        let r = self.radius;
+        let t = p[0] / r;
+        let rho = r + p[2];
+        [rho * t.sin(), p[1], rho * t.cos() - r]
+    }
+
+    /// Bend angle of a plate `width` long, radians (signed like the radius).
+    pub fn angle(&self, width: f64) -> f64 {
+        width / self.radius
+    }
+
+    /// The cuts strictly inside (lo + snap, hi − snap), as an index range into `cuts`.
+    fn cuts_between(&self, lo: f64, hi: f64) -> std::ops::Range<usize> {
+        let a = self.cuts.partition_point(|&c| c <= lo + self.snap);
+        let b = self.cuts.partition_point(|&c| c < hi - self.snap);
+        a..b.max(a)
+    }
+}
+
+/// What the counting pass learns: per block, its first flat id and the number of crossing
+/// vertices created before it; the exact totals and bounding box of the bent mesh.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct BendTable {
+    /// `(first flat id, flat vertices, crossings created before this block)`.
+    blocks: Vec<(u64, u64, u64)>,
+    /// Header of the bent mesh.
+    pub header: Option<MeshHeader>,
+}
+
+impl BendTable {
+    /// Runs the counting pass over a flat stream produced by `emit_flat`.
+    pub fn measure(
+        bend: &Bend,
+        emit_flat: impl FnOnce(&mut dyn MeshSink) -> Result<(), MeshError>,
+    ) -> Result<BendTable, MeshError> {
+        let mut sink = BendSink::new(bend, None, CountSink::default());
+        emit_flat(&mut sink)?;
+        let BendSink { blocks, out, .. } = sink;
+        let table = BendTable {
+            blocks: blocks.done,
+            header: Some(MeshHeader {
+                vertices: out.vertices,
+                triangles: out.triangles,
+                bbox: out.bbox,
+            }),
+        };
+        Ok(table)
+    }
+}
+
+/// Counts and boxes what the counting pass would emit.
+#[derive(Debug, Default)]
+struct CountSink {
+    vertices: u64,
+    triangles: u64,
+    bbox: Aabb,
+}
+
+impl MeshSink for CountSink {
+    fn begin(&mut self, _h: &MeshHeader) -> Result<(), MeshError> {
+        self.bbox = Aabb::empty();
+        Ok(())
+    }
+    fn vertex(&mut self, _id: u32, p: Point3) -> Result<(), MeshError> {
+        self.vertices += 1;
+        self.bbox.extend(p);
+        Ok(())
+    }
+    fn triangle(&mut self, _ids: [u32; 3], _p: [Point3; 3]) -> Result<(), MeshError> {
+        self.triangles += 1;
+        Ok(())
+    }
+    fn finish(&mut self) -> Result<(), MeshError> {
+        Ok(())
+    }
+}
+
+/// Block bookkeeping shared by both passes.
+#[derive(Debug, Default)]
+struct Blocks {
+    /// Finished and current blocks: (first flat id, flat count, crossings before).
+    done: Vec<(u64, u64, u64)>,
+    /// Crossings created in the current block so far.
+    created_here: u64,
+    /// Crossings created before the current block.
+    created_before: u64,
+    /// The last call was a triangle (so the next vertex opens a block).
+    after_triangle: bool,
+}
+
+/// An edge of the flat mesh (smaller id first) and a cut index.
+type CrossKey = (u32, u32, u32);
+
+/// A polygon vertex while slicing: out id, flat position, and the flat edge (if any) that the
+/// polygon edge from this vertex to the next one lies on.
+#[derive(Debug, Clone, Copy)]
+struct PV {
+    id: u32,
+    p: Point3,
+    edge: Option<(u32, u32)>,
+}
+
+/// Slices and bends a flat stream on its way to `out`. See the module docs.
+pub struct BendSink<'a, S> {
+    bend: &'a Bend,
+    table: Option<&'a BendTable>,
+    out: S,
+    blocks: Blocks,
+    crossings: HashMap<CrossKey, u32>,
+}
+
+impl<'a, S: MeshSink> BendSink<'a, S> {
+    /// A bending adapter; `table` is `None` in the counting pass and the measured table in
+    /// the real one.
+    pub fn new(bend: &'a Bend, table: Option<&'a BendTable>, out: S) -> Self {
+        BendSink {
+            bend,
+            table,
+            out,
+            blocks: Blocks::default(),
+            crossings: HashMap::new(),
+        }
+    }
+
+    /// The wrapped sink.
+    pub fn into_inner(self) -> S {
+        self.out
+    }
+
+    /// Out id of a flat vertex id.
+    fn out_id(&self, flat: u32) -> u32 {
+        let before = match self.table {
+            Some(t) => {
+                let k = t.blocks.partition_point(|b| b.0 <= u64::from(flat));
+                t.blocks.get(k.wrapping_sub(1)).map_or(0, |b| b.2)
+            }
+            // Counting pass: ids are not used, only counted.
+            None => 0,
+        };
+        (u64::from(flat) + before) as u32
+    }
+
+    fn new_crossing(&mut self, key: CrossKey, p: Point3) -> Result<u32, MeshError> {
+        if let Some(id) = self.crossings.remove(&key) {
+            return Ok(id);
+        }
+        let (start, count, before) = self.blocks.done.last().copied().unwrap_or((0, 0, 0));
+        let id = (start + count + before + self.blocks.created_here) as u32;
+        self.blocks.created_here += 1;
+        self.crossings.insert(key, id);
+        let q = self.bend.map(p);
+        self.out.vertex(id, q)?;
+        Ok(id)
+    }
+
+    fn emit_piece(&mut self, poly: &[PV]) -> Result<(), MeshError> {
+        for i in 1..poly.len().saturating_sub(1) {
+            let (a, b, c) = (poly[0], poly[i], poly[i + 1]);
+            self.out.triangle(
+                [a.id, b.id, c.id],
+                [self.bend.map(a.p), self.bend.map(b.p), self.bend.map(c.p)],
+            )?;
+        }
+        Ok(())
+    }
+}
+
+impl<S: MeshSink> MeshSink for BendSink<'_, S> {
+    fn begin(&mut self, _flat: &MeshHeader) -> Result<(), MeshError> {
+        let header = match self.table.and_then(|t| t.header) {
+            Some(h) => h,
+            None => MeshHeader {
+                vertices: 0,
+                triangles: 0,
+                bbox: Aabb::empty(),
+            },
+        };
+        self.blocks = Blocks {
+            after_triangle: true,
+            ..Blocks::default()
+        };
+        self.out.begin(&header)
+    }
+
+    fn vertex(&mut self, id: u32, p: Point3) -> Result<(), MeshError> {
+        if self.blocks.after_triangle {
+            self.blocks.created_before += self.blocks.created_here;
+            self.blocks.created_here = 0;
+            self.blocks
+                .done
+                .push((u64::from(id), 0, self.blocks.created_before));
+            self.blocks.after_triangle = false;
+        }
+        if let Some(last) = self.blocks.done.last_mut() {
+            last.1 += 1;
+        }
+        let out = self.out_id(id);
+        self.out.vertex(out, self.bend.map(p))
+    }
+
+    fn triangle(&mut self, ids: [u32; 3], p: [Point3; 3]) -> Result<(), MeshError> {
+        self.blocks.after_triangle = true;
+        let lo = p.iter().map(|q| q[0]).fold(f64::INFINITY, f64::min);
+        let hi = p.iter().map(|q| q[0]).fold(f64::NEG_INFINITY, f64::max);
+        let cuts = self.bend.cuts_between(lo, hi);
+        let mut poly: Vec<PV> = (0..3)
+            .map(|k| {
+                let (a, b) = (ids[k], ids[(k + 1) % 3]);
+                PV {
+                    id: self.out_id(a),
+                    p: p[k],
+                    edge: Some((a.min(b), a.max(b))),
+                }
+            })
+            .collect();
+        if cuts.is_empty() {
+            return self.emit_piece(&poly);
+        }
+        let flat_pos = |id: u32| -> Point3 {
+            let k = ids.iter().position(|&i| i == id).unwrap_or(0);
+            p[k]
+        };
+        let snap = self.bend.snap;
+        for k in cuts {
+            let c = self.bend.cuts[k];
+            let side = |v: &PV| {
+                if v.p[0] < c - snap {
+                    -1
+                } else if v.p[0] > c + snap {
+                    1
+                } else {
+                    0
+                }
+            };
+            let sides: Vec<i32> = poly.iter().map(side).collect();
+            if !sides.contains(&1) {
+                break; // nothing right of this cut, nor of any later one
+            }
+            if !sides.contains(&-1) {
+                continue;
+            }
+            let n = poly.len();
+            let mut left: Vec<PV> = Vec::with_capacity(n + 2);
+            let mut right: Vec<PV> = Vec::with_capacity(n + 2);
+            for i in 0..n {
+                let v = poly[i];
+                let (sv, sw) = (sides[i], sides[(i + 1) % n]);
+                match sv {
+                    -1 => left.push(v),
+                    1 => right.push(v),
+                    _ => {
+                        left.push(PV {
+                            edge: if sw == -1 { v.edge } else { None },
+                            ..v
+                        });
+                        right.push(PV {
+                            edge: if sw == 1 { v.edge } else { None },
+                            ..v
+                        });
+                    }
+                }
+                if sv * sw == -1 {
+                    let Some((ea, eb)) = v.edge else {
+                        return Err(MeshError::Protocol(
+                            "bend: a cut crossed an internal chord".into(),
+                        ));
+                    };
+                    let (pa, pb) = (flat_pos(ea), flat_pos(eb));
+                    let t = (c - pa[0]) / (pb[0] - pa[0]);
+                    let q = [c, pa[1] + t * (pb[1] - pa[1]), pa[2] + t * (pb[2] - pa[2])];
+                    let x = self.new_crossing((ea, eb, k as u32), q)?;
+                    let on_edge = PV {
+                        id: x,
+                        p: q,
+                        edge: v.edge,
+                    };
+                    let chord = PV {
+                        edge: None,
+                        ..on_edge
+                    };
+                    if sv == -1 {
+                        left.push(chord);
+                        right.push(on_edge);
+                    } else {
+                        right.push(chord);
+                        left.push(on_edge);
+                    }
+                }
+            }
+            self.emit_piece(&left)?;
+            poly = right;
+        }
+        self.emit_piece(&poly)
+    }
+
+    fn finish(&mut self) -> Result<(), MeshError> {
+        if !self.crossings.is_empty() {
+            return Err(MeshError::Protocol(format!(
+                "bend: {} crossing vertices were used by one triangle only",
+                self.crossings.len()
+            )));
+        }
+        self.out.finish()
+    }
+}
