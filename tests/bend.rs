@@ -184,3 +184,45 @@ fn angle(a: [f64; 3], b: [f64; 3]) -> f64 {
         .sqrt()
         .atan2(dot)
 }
+
+mod random {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 40, ..ProptestConfig::default() })]
+
+        /// Random bent designs (either sign, either lattice and outline) stay valid solids of
+        /// genus = holes with the volume inside the bound.
+        #[test]
+        fn random_bent_plates_are_valid(
+            hex in any::<bool>(),
+            circle in any::<bool>(),
+            w in 0.3f64..2.0,
+            gf in 0.1f64..0.8,
+            h in 0.2f64..4.0,
+            size in 3.0f64..14.0,
+            rf in 1.2f64..30.0,
+            convex in any::<bool>(),
+        ) {
+            let l = size * w;
+            let outline = if circle { Outline::Circle { diameter: l } } else { Outline::Rectangle { width: l, depth: 0.7 * l } };
+            let r = if convex { rf * l / 6.0 + h } else { -(rf * l / 6.0 + 1.5 * h) };
+            let spec = PlateSpec {
+                lattice: if hex { Lattice::Hexagonal } else { Lattice::Square },
+                pitch: w, wall: gf * w, height: h, outline, border: 0.1 * l,
+                chord_tolerance: 1e-3 * l, bend_radius: Some(r), bend_tolerance: (0.01 * gf * w).min(1e-3),
+            };
+            let p = match Plate::new(spec) {
+                Ok(p) => p,
+                Err(e) => { prop_assert!(e.to_string().contains("no hole fits") || e.to_string().contains("360"), "{}", e); return Ok(()); }
+            };
+            let rep = check_mesh(&mesh_of(&p));
+            prop_assert!(rep.watertight && rep.oriented && rep.manifold, "{:?}", rep.problems);
+            prop_assert_eq!(rep.genus, Some(p.holes() as i64));
+            prop_assert_eq!(rep.degenerate_triangles, 0);
+            let exact = p.flat_volume() * (1.0 + h / (2.0 * r));
+            prop_assert!((rep.volume_mm3 - exact).abs() <= p.volume_error_bound() + 1e-9 * exact);
+        }
+    }
+}
