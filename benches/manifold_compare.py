@@ -7,17 +7,18 @@ Builds the plate of a rectangle + square-lattice design file with manifold3d's C
 script author would, exports it with trimesh, writes DIR/summary.json in soller's layout (so
 tests/py/validate_mesh.py can check it) and prints one JSON line of timings.
 
-Routes (measured on the 2-core CI machine, 100 x 100 holes):
+Routes (measured on the 2-core machine this project runs on):
   direct  CrossSection(outer + every hole contour) -> extrude. One face with n^2 holes:
           manifold's triangulator goes superlinear in the hole count (50 x 50: 1.1 s,
-          100 x 100: 26 s, 200 x 200: many minutes).
+          200 x 200: 140 s, 0.6 GB peak RSS).
   strips  (default, the fastest found) cut the plate along the lines through the hole
           centres into n + 1 comb-shaped strips that have no holes; the
-          strips are joined by one batch union (Manifold.batch_boolean Add). 100 x 100: 6.7 s.
+          strips are joined by one batch union (Manifold.batch_boolean Add). 200 x 200: 23 s
+          to a mesh, 25 s with STL + GLB export, 1.7 GB peak RSS.
           The strips must be built in place: translating one interior strip leaves ulp-wide
           slivers between neighbours and the union comes out wrong (validate_mesh.py caught
           genus 2449 instead of 2500 at 50 x 50).
-  Also tried and rejected: a 3D box minus the composed hole prisms (26 s at 100 x 100, the
+  Also tried and rejected: a 3D box minus the composed hole prisms (27 s at 100 x 100, the
   boolean re-triangulates the top face with all holes); a union of 40 000 touching cells
   (wrong result: genus 1, coplanar touching faces are not merged).
 """
