@@ -390,7 +390,6 @@ def check_geometry(v, f, des: Design, rep: Report, where: str):
     holes the rule expects, the outline area to use, and details."""
     import numpy as np
 
-    H = float(des.H)
     w = float(des.w)
     a = float(des.a)
     b = float(des.b)
