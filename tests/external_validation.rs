@@ -42,6 +42,10 @@ const DESIGNS: &[&str] = &[
     "sq-barely-fits",
     "sq-thin-wall",
     "sq-litho",
+    "bent-sq-rect-convex",
+    "bent-sq-circle-concave",
+    "bent-hex-rect-concave",
+    "bent-hex-circle-convex",
 ];
 
 /// Longest any one external command may take before the test fails.
@@ -270,6 +274,10 @@ design_tests! {
     square_holes_barely_fit => "sq-barely-fits",
     thin_wall_1um => "sq-thin-wall",
     lithography_scale => "sq-litho",
+    bent_square_rectangle_convex => "bent-sq-rect-convex",
+    bent_square_circle_concave => "bent-sq-circle-concave",
+    bent_hexagonal_rectangle_concave => "bent-hex-rect-concave",
+    bent_hexagonal_circle_convex => "bent-hex-circle-convex",
 }
 
 fn sha256_hex(bytes: &[u8]) -> String {

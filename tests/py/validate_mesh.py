@@ -123,8 +123,12 @@ class Design:
         self.lattice = c["lattice"]
         if self.lattice not in ("square", "hexagonal"):
             die(f"design: lattice {self.lattice!r}")
-        if c.get("bend_radius") not in (None, "0 mm"):
-            die("design: bend_radius is not supported by this validator")
+        # Bent designs (issue 4): the file holds the bent mesh; the validator maps it back
+        # with the inverse of the bend and runs every flat check on that, and checks the bent
+        # volume against V_flat·(1 + H/(2r)) within the facets' chord-error bound.
+        self.r = None
+        if c.get("bend_radius") is not None:
+            self.r = float(length_mm(c["bend_radius"], "collimator.bend_radius"))
         o = c["outline"]
         if "rectangle" in o:
             self.outline = "rectangle"
@@ -137,6 +141,10 @@ class Design:
             self.W = self.D = 2 * self.R
         else:
             die(f"design: unknown outline {o!r}")
+        bt = d.get("mesh", {}).get("bend_tolerance")
+        # Default: min(1 um, 1 % of the wall), as the design format documents.
+        self.bend_tol = (float(length_mm(bt, "mesh.bend_tolerance")) if bt is not None
+                         else min(1e-3, 0.01 * float(self.g)))
         tol = d.get("mesh", {}).get("chord_tolerance")
         self.tol = length_mm(tol, "mesh.chord_tolerance") if tol is not None else None
         if self.outline == "circle" and self.tol is None:
@@ -463,7 +471,8 @@ def check_geometry(v, f, des: Design, rep: Report, where: str):
             else:
                 fl = None
                 ok = False
-            ok &= corner_count(lp, 1e-6) == 6
+            # Bent designs: un-bending float32 positions leaves cut vertices ~1e-5 off line.
+            ok &= corner_count(lp, 1e-6 if des.r is None else 1e-3) == 6
         if not ok:
             rep.fail(where, f"hole at {c.tolist()} is not a {des.lattice} hole of width {a} mm "
                             f"(area {ar:.6g} vs {ha:.6g}, extents {ex.tolist()})")
@@ -558,6 +567,18 @@ def check_geometry(v, f, des: Design, rep: Report, where: str):
 
 
 # --------------------------------------------------------------------------- one file
+def unbend(v, r):
+    """Inverse of the bend (x, y, z) -> ((r+z) sin(x/r), y, (r+z) cos(x/r) - r), written
+    here from the geometry (LC side on radius r about the axis (0, y, -r), walls radial)."""
+    import numpy as np
+
+    s = 1.0 if r > 0 else -1.0
+    X, Y, Z = v[:, 0], v[:, 1], v[:, 2] + r
+    theta = np.arctan2(s * X, s * Z)
+    rho = np.hypot(X, Z)
+    return np.stack([r * theta, Y, s * rho - r], 1)
+
+
 def validate_file(path: Path, fmt: str, des: Design, summary: dict, rep: Report) -> None:
     import manifold3d
     import numpy as np
@@ -610,6 +631,17 @@ def validate_file(path: Path, fmt: str, des: Design, summary: dict, rep: Report)
     vol = float(m.volume)
     res["volume_mm3_trimesh"] = vol
     rep.expect(vol > 0, where, f"trimesh: volume {vol} <= 0 (normals point inwards)")
+    v_file = v
+    if des.r is not None:
+        v_flat = unbend(v, des.r)
+        # Un-bent, every vertex lies in the slab 0 <= z <= H (walls carry cut vertices).
+        zr = (float(v_flat[:, 2].min()), float(v_flat[:, 2].max()))
+        res["unbent_z_range_mm"] = zr
+        zeps = 1e-6 * (abs(des.r) + float(des.H))
+        rep.expect(abs(zr[0]) <= zeps and abs(zr[1] - float(des.H)) <= zeps, where,
+                   f"un-bent z range {zr}, expected [0, {float(des.H)}]")
+        flat_m = trimesh.Trimesh(vertices=v_flat, faces=f, process=False, validate=False)
+        res["unbent_volume_mm3"] = float(flat_m.volume)
 
     mm = manifold3d.Manifold(manifold3d.Mesh(vert_properties=np.ascontiguousarray(v, dtype=np.float32),
                                              tri_verts=np.ascontiguousarray(f, dtype=np.uint32)))
@@ -624,7 +656,9 @@ def validate_file(path: Path, fmt: str, des: Design, summary: dict, rep: Report)
                    f"manifold3d: {res['manifold_components']} connected components, expected 1")
         res["manifold_num_tri"] = int(mm.num_tri())
 
-    # geometry, hole placement, analytic volume
+    # geometry, hole placement, analytic volume (on the un-bent mesh for bent designs)
+    if des.r is not None:
+        v = v_flat
     expected, outline_area, detail = check_geometry(v, f, des, rep, where)
     res.update(detail)
     if expected is not None:
@@ -634,17 +668,28 @@ def validate_file(path: Path, fmt: str, des: Design, summary: dict, rep: Report)
         n = expected if expected is not None else holes
         analytic = (outline_area - n * des.hole_area) * float(des.H)
         res["analytic_volume_mm3_python"] = analytic
-        rep.close(vol, analytic, REL_VOL, where, "trimesh volume (mm^3)")
+        rel_vol = REL_VOL
+        if des.r is not None:
+            # The un-bent mesh is the flat plate, subdivided.
+            rep.close(res["unbent_volume_mm3"], analytic, REL_VOL, where, "un-bent volume (mm^3)")
+            H, r = float(des.H), des.r
+            face = analytic / H
+            # Facets are chords of the cylinders, at most bend_tolerance away from them.
+            bound = des.bend_tol * face * (1.0 + abs((r + H) / r))
+            analytic *= 1.0 + H / (2.0 * r)
+            rel_vol = REL_VOL + bound / analytic
+            res["analytic_bent_volume_mm3_python"] = analytic
+        rep.close(vol, analytic, rel_vol, where, "trimesh volume (mm^3)")
         if "volume_mm3_manifold" in res:
-            rep.close(res["volume_mm3_manifold"], analytic, REL_VOL, where, "manifold3d volume (mm^3)")
+            rep.close(res["volume_mm3_manifold"], analytic, rel_vol, where, "manifold3d volume (mm^3)")
         if fmt == "stl":  # once is enough for the summary's own numbers
-            rep.close(float(summary.get("volume_mm3", float("nan"))), analytic, REL_VOL, "summary.json",
+            rep.close(float(summary.get("volume_mm3", float("nan"))), analytic, rel_vol, "summary.json",
                       "volume_mm3")
             rep.close(float(summary.get("analytic_volume_mm3", float("nan"))), analytic, REL_VOL,
                       "summary.json", "analytic_volume_mm3")
 
-    # bounding box
-    lo, hi = v.min(axis=0), v.max(axis=0)
+    # bounding box (of the file's mesh; the extents below are checked on the flat one)
+    lo, hi = v_file.min(axis=0), v_file.max(axis=0)
     res["bbox_mm"] = [lo.tolist(), hi.tolist()]
     ext = float(max(des.W, des.D, des.H))
     eps = max(2e-6 * ext, 1e-7)
@@ -653,7 +698,8 @@ def validate_file(path: Path, fmt: str, des: Design, summary: dict, rep: Report)
         d = max(abs(lo - np.array(sb[0])).max(), abs(hi - np.array(sb[1])).max())
         rep.expect(d <= eps, where, f"bbox {res['bbox_mm']} differs from summary.json bbox_mm {sb} "
                                     f"by {d:.3g} mm")
-    size = hi - lo
+    size = v.max(axis=0) - v.min(axis=0)
+    lo, hi = v.min(axis=0), v.max(axis=0)
     H, W, D = float(des.H), float(des.W), float(des.D)
     unit = "m" if fmt == "glb" else "mm"
     k = 1000.0 if fmt == "glb" else 1.0
