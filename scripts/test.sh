@@ -22,3 +22,6 @@ echo "==> validator selftest (tests/py/selftest.py: good meshes pass, broken one
 
 echo "==> cargo test --all-targets"
 cargo test --all-targets "$@"
+
+echo "==> cargo test --doc (documentation examples)"
+cargo test --doc "$@"
