@@ -200,11 +200,8 @@ struct Welder {
 impl Welder {
     fn id(&mut self, p: [f32; 3]) -> Result<u32, String> {
         // `+ 0.0` turns -0.0 into 0.0 and leaves every other value unchanged.
-        let key = [
-            (p[0] + 0.0).to_bits(),
-            (p[1] + 0.0).to_bits(),
-            (p[2] + 0.0).to_bits(),
-        ];
+        let p = p.map(|c| c + 0.0);
+        let key = p.map(f32::to_bits);
         let next = self.mesh.positions.len();
         match self.map.get(&key) {
             Some(&id) => Ok(id),
