@@ -53,6 +53,7 @@ fn assert_agree(full: &MeshReport, stream: &MeshReport) {
     assert!(stream.peak_open_edges.is_some());
 }
 
+#[allow(clippy::too_many_arguments)]
 fn assert_good(r: &MeshReport, v: u64, t: u64, e: u64, chi: i64, genus: i64, vol: f64, area: f64) {
     assert_eq!(r.vertices, v, "V");
     assert_eq!(r.triangles, t, "F");
