@@ -311,7 +311,10 @@ pub fn read_stl_flavor(path: &Path) -> Result<(IndexedMesh, StlFlavor), MeshErro
 fn read_binary<R: Read>(r: &mut R, n: u32) -> Result<IndexedMesh, String> {
     let mut w = Welder::default();
     w.mesh.triangles.reserve(n as usize);
+    // A closed mesh has about half as many vertices as triangles; `n` was checked against
+    // the file size, so this is bounded by the input.
     w.mesh.positions.reserve(n as usize / 2 + 3);
+    w.map.reserve(n as usize / 2 + 3);
     let mut buf = vec![0u8; RECORD * 4096];
     let mut left = n as usize;
     let mut index = 0usize;
