@@ -343,95 +343,115 @@ fn read_binary<R: Read>(r: &mut R, n: u32) -> Result<IndexedMesh, String> {
     Ok(w.mesh)
 }
 
-fn read_ascii(text: &[u8]) -> Result<IndexedMesh, String> {
-    let text = std::str::from_utf8(text)
-        .map_err(|e| format!("ASCII STL is not valid UTF-8 (at byte {})", e.valid_up_to()))?;
-    let mut w = Welder::default();
-    let mut seen_solid = false;
-    // Tokens are read line by line so that the solid's name (rest of the `solid` line, free
-    // text) is never mistaken for keywords, and errors can name a line.
-    let mut tokens: Vec<(usize, &str)> = Vec::new();
-    for (ln, line) in text.lines().enumerate() {
-        let mut it = line.split_whitespace();
-        match it.next() {
-            None => continue,
-            Some(t) if t.eq_ignore_ascii_case("solid") => {
-                seen_solid = true;
-                tokens.push((ln + 1, "solid"));
+/// ASCII STL tokens with their line numbers, produced lazily (memory stays bounded by the
+/// text itself). The rest of a `solid`/`endsolid` line is the solid's free-text name and is
+/// skipped, so a name such as "solid facet test" is never mistaken for keywords.
+struct Tokens<'a> {
+    lines: std::iter::Enumerate<std::str::Lines<'a>>,
+    rest: std::str::SplitWhitespace<'a>,
+    line: usize,
+}
+
+impl<'a> Tokens<'a> {
+    fn new(text: &'a str) -> Self {
+        Tokens {
+            lines: text.lines().enumerate(),
+            rest: "".split_whitespace(),
+            line: 0,
+        }
+    }
+
+    fn next(&mut self) -> Option<(usize, &'a str)> {
+        loop {
+            if let Some(t) = self.rest.next() {
+                return Some((self.line, t));
             }
-            Some(t) if t.eq_ignore_ascii_case("endsolid") => {
-                tokens.push((ln + 1, "endsolid"));
-            }
-            Some(t) => {
-                tokens.push((ln + 1, t));
-                tokens.extend(it.map(|t| (ln + 1, t)));
+            let (i, text) = self.lines.next()?;
+            self.line = i + 1;
+            let mut it = text.split_whitespace();
+            match it.next() {
+                None => {}
+                Some(t) if t.eq_ignore_ascii_case("solid") => {
+                    self.rest = "".split_whitespace();
+                    return Some((self.line, "solid"));
+                }
+                Some(t) if t.eq_ignore_ascii_case("endsolid") => {
+                    self.rest = "".split_whitespace();
+                    return Some((self.line, "endsolid"));
+                }
+                Some(t) => {
+                    self.rest = it;
+                    return Some((self.line, t));
+                }
             }
         }
     }
-    if !seen_solid {
-        return Err("ASCII STL does not start with `solid`".into());
-    }
-    let mut i = 0usize;
-    let tok = |i: usize| -> Result<(usize, &str), String> {
-        tokens
-            .get(i)
-            .copied()
+
+    fn need(&mut self) -> Result<(usize, &'a str), String> {
+        self.next()
             .ok_or_else(|| "truncated ASCII STL: unexpected end of file".to_string())
-    };
-    let expect = |i: &mut usize, word: &str| -> Result<(), String> {
-        let (ln, t) = tok(*i)?;
+    }
+
+    fn expect(&mut self, word: &str) -> Result<(), String> {
+        let (ln, t) = self.need()?;
         if t.eq_ignore_ascii_case(word) {
-            *i += 1;
             Ok(())
         } else {
             Err(format!("line {ln}: expected `{word}`, found `{t}`"))
         }
-    };
-    let number = |i: &mut usize| -> Result<f32, String> {
-        let (ln, t) = tok(*i)?;
-        *i += 1;
+    }
+
+    fn number(&mut self, what: &str) -> Result<f32, String> {
+        let (ln, t) = self.need()?;
         let x: f32 = t
             .parse()
-            .map_err(|_| format!("line {ln}: `{t}` is not a number"))?;
+            .map_err(|_| format!("line {ln}: {what} `{t}` is not a number"))?;
         if x.is_finite() {
             Ok(x)
         } else {
-            Err(format!("line {ln}: non-finite coordinate `{t}`"))
+            Err(format!("line {ln}: non-finite {what} `{t}`"))
         }
-    };
+    }
+}
+
+fn read_ascii(text: &[u8]) -> Result<IndexedMesh, String> {
+    let text = std::str::from_utf8(text)
+        .map_err(|e| format!("ASCII STL is not valid UTF-8 (at byte {})", e.valid_up_to()))?;
+    let mut w = Welder::default();
+    let mut tk = Tokens::new(text);
     let mut in_solid = false;
-    while i < tokens.len() {
-        let (ln, t) = tokens[i];
+    let mut seen_solid = false;
+    let mut poly: Vec<[f32; 3]> = Vec::with_capacity(3);
+    while let Some((ln, t)) = tk.next() {
         if !in_solid {
             if t == "solid" {
                 in_solid = true;
-                i += 1;
+                seen_solid = true;
                 continue;
             }
             return Err(format!("line {ln}: expected `solid`, found `{t}`"));
         }
         if t == "endsolid" {
             in_solid = false;
-            i += 1;
             continue;
         }
-        expect(&mut i, "facet")?;
-        expect(&mut i, "normal")?;
+        if !t.eq_ignore_ascii_case("facet") {
+            return Err(format!(
+                "line {ln}: expected `facet` or `endsolid`, found `{t}`"
+            ));
+        }
+        tk.expect("normal")?;
         for _ in 0..3 {
             // The stored normal is ignored (recomputed from the vertices when needed), but
             // it must still be a number.
-            let (ln, t) = tok(i)?;
-            i += 1;
-            t.parse::<f32>()
-                .map_err(|_| format!("line {ln}: normal component `{t}` is not a number"))?;
+            tk.number("normal component")?;
         }
-        expect(&mut i, "outer")?;
-        expect(&mut i, "loop")?;
-        let mut poly: Vec<[f32; 3]> = Vec::with_capacity(3);
+        tk.expect("outer")?;
+        tk.expect("loop")?;
+        poly.clear();
         loop {
-            let (ln, t) = tok(i)?;
+            let (ln, t) = tk.need()?;
             if t.eq_ignore_ascii_case("endloop") {
-                i += 1;
                 break;
             }
             if !t.eq_ignore_ascii_case("vertex") {
@@ -439,8 +459,11 @@ fn read_ascii(text: &[u8]) -> Result<IndexedMesh, String> {
                     "line {ln}: expected `vertex` or `endloop`, found `{t}`"
                 ));
             }
-            i += 1;
-            poly.push([number(&mut i)?, number(&mut i)?, number(&mut i)?]);
+            poly.push([
+                tk.number("coordinate")?,
+                tk.number("coordinate")?,
+                tk.number("coordinate")?,
+            ]);
         }
         if poly.len() < 3 {
             return Err(format!(
@@ -452,10 +475,13 @@ fn read_ascii(text: &[u8]) -> Result<IndexedMesh, String> {
         for k in 1..poly.len() - 1 {
             w.triangle([poly[0], poly[k], poly[k + 1]])?;
         }
-        expect(&mut i, "endfacet")?;
+        tk.expect("endfacet")?;
     }
     if in_solid {
         return Err("truncated ASCII STL: missing `endsolid`".into());
+    }
+    if !seen_solid {
+        return Err("ASCII STL does not start with `solid`".into());
     }
     Ok(w.mesh)
 }

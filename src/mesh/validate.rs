@@ -160,6 +160,7 @@ pub enum ValidationError {
         first: u64,
     },
     /// The closed, oriented surface has negative signed volume: normals point inwards.
+    /// (Only judged for watertight, oriented meshes; an open mesh has no inside.)
     #[error("normals point inwards: signed volume {volume} mm³")]
     InwardOrientation {
         /// Signed volume in mm³.
