@@ -272,7 +272,15 @@ impl IndexedMesh {
             sink.vertex(i as u32, p)?;
         }
         for t in &self.triangles {
-            let p = t.map(|i| self.positions[i as usize]);
+            let mut p = [[0.0; 3]; 3];
+            for (q, &i) in p.iter_mut().zip(t) {
+                *q = *self.positions.get(i as usize).ok_or_else(|| {
+                    MeshError::Protocol(format!(
+                        "triangle {t:?} references vertex {i}, beyond the {} vertices",
+                        self.positions.len()
+                    ))
+                })?;
+            }
             sink.triangle(*t, p)?;
         }
         sink.finish()
