@@ -199,13 +199,18 @@ pub fn build(design: &Design, opts: &BuildOptions) -> Result<BuildOutcome, Error
         "quantities carry units",
     )?);
 
-    let summary = summary_json(
+    let warnings = warnings(&plate);
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
+    let mut summary = summary_json(
         design,
         &plate,
         &report,
         &files,
         serde_json::to_value(&optics),
     );
+    summary["warnings"] = json!(warnings);
     output::write_atomic(&opts.out_dir.join("summary.json"), &pretty(&summary))?;
     Ok(BuildOutcome {
         holes: plate.holes(),
@@ -339,6 +344,23 @@ fn write_one(
             Ok(None)
         }
     }
+}
+
+/// Things the user should know that do not stop the build.
+fn warnings(plate: &Plate) -> Vec<String> {
+    let mut w = Vec::new();
+    if let Some(b) = plate.bend() {
+        let deg = b.angle(header_width(plate)).abs().to_degrees();
+        if deg > 180.0 {
+            w.push(format!(
+                "collimator.bend_radius = {} mm folds the plate by {deg:.1}°, more than 180°: \
+                 the part wraps past a half cylinder and a printer cannot support it \
+                 without internal supports",
+                b.radius
+            ));
+        }
+    }
+    w
 }
 
 /// Width of the flat plate along x (the bend direction), mm.

@@ -265,3 +265,34 @@ fn a_killed_build_leaves_the_previous_files_intact() {
         "an interrupted build changed the previous outputs"
     );
 }
+
+#[test]
+fn a_bend_past_180_degrees_warns_and_still_builds() {
+    let dir = tempfile::tempdir().unwrap();
+    // 40 mm bent on r = 10 mm: 40/10 rad = 229°.
+    let d = write(
+        dir.path(),
+        "d.json",
+        r#"{"name": "fold", "collimator": {"height": "1 mm", "pitch": "1.6 mm", "wall": "0.8 mm",
+        "outline": {"rectangle": {"width": "40 mm", "depth": "10 mm"}}, "border": "1 mm",
+        "bend_radius": "10 mm"}}"#,
+    );
+    let out = dir.path().join("o");
+    let st = soller()
+        .arg("build")
+        .arg(&d)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(st.status.success());
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert!(
+        err.contains("229.2°") && err.contains("more than 180°"),
+        "{err}"
+    );
+    let s = read_json(&out.join("summary.json"));
+    assert_eq!(s["warnings"].as_array().unwrap().len(), 1);
+    let angle = s["bend"]["angle_deg"].as_f64().unwrap();
+    assert!((angle - 40f64.to_degrees() / 10.0).abs() < 1e-9, "{angle}");
+}

@@ -80,6 +80,10 @@ pub struct OpticsArgs {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Also tabulate α against curvature (Fig. 9) for this height, H/20 and H/800 at the
+    /// design's flat α.
+    #[arg(long)]
+    pub sweep_bend: bool,
 }
 
 /// Parses repeated length flags, or returns `None` when none was given.
@@ -224,6 +228,50 @@ pub fn report_for_args(args: &OpticsArgs) -> Result<OpticsReport, crate::Error> 
 /// Runs `soller optics`; returns the exit code on success.
 pub fn run(args: &OpticsArgs) -> Result<u8, crate::Error> {
     let r = report_for_args(args)?;
-    print_report(&r, || optics::render_table(&r), args.json)?;
+    if !args.sweep_bend {
+        print_report(&r, || optics::render_table(&r), args.json)?;
+        return Ok(0);
+    }
+    let i = &r.inputs;
+    let heights = optics::sweep_heights(i.height_mm);
+    let kappa = i.bend_radius_mm.map_or(0.0, |r| 1.0 / r);
+    let kmax = optics::sweep_kappa_max(kappa, i.width_mm);
+    let rows = optics::bend_sweep(r.alpha_flat_deg.to_radians(), &heights, kmax, 16);
+    if args.json {
+        let mut v = serde_json::to_value(&r).unwrap_or(serde_json::Value::Null);
+        v["bend_sweep"] = serde_json::json!({
+            "alpha_flat_deg": r.alpha_flat_deg,
+            "heights_mm": heights,
+            "rows": rows,
+            "equation": "Eq. 1 with a = H·tan(α₀/2) per height",
+        });
+        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+        return Ok(0);
+    }
+    println!("{}", optics::render_table(&r));
+    println!();
+    println!(
+        "α against curvature (Fig. 9), flat α₀ = {:.4}°, Eq. 1 with a = H·tan(α₀/2):",
+        r.alpha_flat_deg
+    );
+    let mut head = format!("{:>14}", "κ (1/mm)");
+    for h in heights {
+        head.push_str(&format!(
+            "  {:>22}",
+            format!("H = {}", units::format_length(h))
+        ));
+    }
+    println!("{head}");
+    for row in rows {
+        let mut line = format!("{:>14.6}", row.curvature_per_mm);
+        for (a, q) in row.alpha_deg.iter().zip(&row.ratio) {
+            let cell = match (a, q) {
+                (Some(a), Some(q)) => format!("{a:.4}° ({:+.3} %)", (q - 1.0) * 100.0),
+                _ => "no solution".to_string(),
+            };
+            line.push_str(&format!("  {cell:>22}"));
+        }
+        println!("{line}");
+    }
     Ok(0)
 }
