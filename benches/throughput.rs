@@ -46,11 +46,13 @@ fn emit<S: MeshSink>(plate: &Plate, mut sink: S) -> S {
 }
 
 fn main() {
-    // `cargo bench` passes `--bench`; ignore arguments.
+    // `cargo bench` passes `--bench`; `cargo test --all-targets` runs this without it, as a
+    // smoke test on a small plate.
+    let benching = std::env::args().any(|a| a == "--bench");
     let n: usize = std::env::var("SOLLER_BENCH_N")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(1000);
+        .unwrap_or(if benching { 1000 } else { 20 });
     let (w, g, b) = (1.6, 0.8, 1.0);
     let side = n as f64 * w + 2.0 * b;
     let spec = PlateSpec {
