@@ -114,6 +114,8 @@ pub struct OpticsSettings {
     pub wavelengths: Vec<f64>,
     /// Emitter distances for the blur table, mm.
     pub distances: Vec<f64>,
+    /// Largest acceptable blur diameter b (Eq. 3), mm; drawn on the blur plot.
+    pub resolution_target: Option<f64>,
 }
 
 impl Default for OpticsSettings {
@@ -122,6 +124,7 @@ impl Default for OpticsSettings {
         OpticsSettings {
             wavelengths: optics::DEFAULT_WAVELENGTHS.to_vec(),
             distances: optics::DEFAULT_DISTANCES.to_vec(),
+            resolution_target: None,
         }
     }
 }
@@ -158,6 +161,8 @@ pub struct Design {
     pub optics: OpticsSettings,
     /// Mesh settings.
     pub mesh: MeshSettings,
+    /// The fabrication process the design is meant for, when it names one.
+    pub process: Option<crate::fab::ProcessChoice>,
 }
 
 /// Errors in a design file or in the flags that stand for one.
@@ -312,6 +317,10 @@ pub struct DesignFile {
     /// Mesh settings (default chord tolerance 10 um).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mesh: Option<MeshFile>,
+    /// Fabrication process: a preset and optional overrides of its limits (default: none;
+    /// reports then check every preset).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub process: Option<ProcessFile>,
     /// Derived figures written by soller into resolved designs; ignored when read.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub derived: Option<serde_json::Map<String, serde_json::Value>>,
@@ -388,6 +397,10 @@ pub struct OpticsFile {
     /// must exceed the height; at least one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub distances: Option<Vec<LengthText>>,
+    /// Largest acceptable blur diameter b = 2·tan(α/2)·d (Eq. 3); reports draw it on the
+    /// blur plot and give the largest distance that meets it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resolution_target: Option<LengthText>,
 }
 
 /// Mesh settings in the file.
@@ -397,6 +410,132 @@ pub struct MeshFile {
     /// Largest distance between a curved outline and its polygon (default 10 um).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub chord_tolerance: Option<LengthText>,
+}
+
+/// A dimensionless ratio written as a string, e.g. `"50"` (a JSON number is accepted too).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(transparent)]
+pub struct RatioText(pub String);
+
+impl<'de> Deserialize<'de> for RatioText {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = RatioText;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                write!(f, "a positive number without unit, e.g. \"50\"")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<RatioText, E> {
+                Ok(RatioText(v.to_string()))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<RatioText, E> {
+                Ok(RatioText(v.to_string()))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<RatioText, E> {
+                Ok(RatioText(v.to_string()))
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<RatioText, E> {
+                Ok(RatioText(v.to_string()))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+impl JsonSchema for RatioText {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "Ratio".into()
+    }
+    fn json_schema(_: &mut SchemaGenerator) -> Schema {
+        json_schema!({
+            "type": ["string", "number"],
+            "pattern": format!(r"^\s*\+?{NUM}\s*$"),
+            "description": "A positive dimensionless ratio, e.g. \"50\" (H/g or H/a).",
+        })
+    }
+}
+
+/// The fabrication process of a design: a preset and optional overrides of its limits.
+/// See `docs/fabrication.md` for every preset value and its source.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ProcessFile {
+    /// The preset: fdm, sla, polyjet, two-photon or deep-xray.
+    #[schemars(regex(pattern = r"^(fdm|sla|polyjet|two-photon|deep-xray)$"))]
+    pub preset: String,
+    /// Thinnest wall g the process makes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_wall: Option<LengthText>,
+    /// Narrowest hole a the process makes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_hole: Option<LengthText>,
+    /// Largest wall aspect ratio H/g.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_aspect_wall: Option<RatioText>,
+    /// Largest hole aspect ratio H/a.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_aspect_hole: Option<RatioText>,
+    /// Largest part width (one side of the build area).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_width: Option<LengthText>,
+    /// Largest part depth (the other side of the build area).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_depth: Option<LengthText>,
+    /// Tallest part.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_height: Option<LengthText>,
+    /// Write field beyond which the part is stitched (two-photon lithography).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub write_field: Option<LengthText>,
+}
+
+/// Resolves a `process` section: the preset name and every override.
+pub fn resolve_process(p: &ProcessFile) -> Result<crate::fab::ProcessChoice, crate::Error> {
+    let preset = crate::fab::Preset::parse("process.preset", &p.preset)?;
+    let len = |name: &str, t: &Option<LengthText>| -> Result<Option<f64>, crate::Error> {
+        Ok(opt(t, |t| {
+            units::parse_positive_length(&format!("process.{name}"), &t.0)
+        })?)
+    };
+    let ratio = |name: &str, t: &Option<RatioText>| -> Result<Option<f64>, crate::Error> {
+        let Some(t) = t else { return Ok(None) };
+        let field = format!("process.{name}");
+        let v = units::parse_number(&field, &t.0)?;
+        if !(v > 0.0) {
+            return Err(out_of_range(&field, t.0.trim(), "must be a positive ratio (> 0)").into());
+        }
+        Ok(Some(v))
+    };
+    Ok(crate::fab::ProcessChoice {
+        preset,
+        overrides: crate::fab::Overrides {
+            min_wall: len("min_wall", &p.min_wall)?,
+            min_hole: len("min_hole", &p.min_hole)?,
+            max_aspect_wall: ratio("max_aspect_wall", &p.max_aspect_wall)?,
+            max_aspect_hole: ratio("max_aspect_hole", &p.max_aspect_hole)?,
+            max_width: len("max_width", &p.max_width)?,
+            max_depth: len("max_depth", &p.max_depth)?,
+            max_height: len("max_height", &p.max_height)?,
+            write_field: len("write_field", &p.write_field)?,
+        },
+    })
+}
+
+fn process_file(c: &crate::fab::ProcessChoice) -> ProcessFile {
+    let o = &c.overrides;
+    let l = |v: Option<f64>| v.map(len_text);
+    let r = |v: Option<f64>| v.map(|x| RatioText(format!("{x}")));
+    ProcessFile {
+        preset: c.preset.key().to_string(),
+        min_wall: l(o.min_wall),
+        min_hole: l(o.min_hole),
+        max_aspect_wall: r(o.max_aspect_wall),
+        max_aspect_hole: r(o.max_aspect_hole),
+        max_width: l(o.max_width),
+        max_depth: l(o.max_depth),
+        max_height: l(o.max_height),
+        write_field: l(o.write_field),
+    }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -723,6 +862,14 @@ pub fn resolve(f: &DesignFile) -> Result<Design, crate::Error> {
         }
     }
 
+    if let Some(t) = f.optics.as_ref().and_then(|o| o.resolution_target.as_ref()) {
+        optics_settings.resolution_target = Some(units::parse_positive_length(
+            "optics.resolution_target",
+            &t.0,
+        )?);
+    }
+    let process = f.process.as_ref().map(resolve_process).transpose()?;
+
     let mut mesh = MeshSettings::default();
     if let Some(t) = f.mesh.as_ref().and_then(|m| m.chord_tolerance.as_ref()) {
         mesh.chord_tolerance = units::parse_positive_length("mesh.chord_tolerance", &t.0)?;
@@ -742,6 +889,7 @@ pub fn resolve(f: &DesignFile) -> Result<Design, crate::Error> {
         },
         optics: optics_settings,
         mesh,
+        process,
     })
 }
 
@@ -791,10 +939,12 @@ impl Design {
                         .collect(),
                 ),
                 distances: Some(self.optics.distances.iter().map(|&v| len_text(v)).collect()),
+                resolution_target: self.optics.resolution_target.map(len_text),
             }),
             mesh: Some(MeshFile {
                 chord_tolerance: Some(len_text(self.mesh.chord_tolerance)),
             }),
+            process: self.process.as_ref().map(process_file),
             derived: Some(self.derived()),
         };
         serde_json::to_value(&file).unwrap_or(serde_json::Value::Null)

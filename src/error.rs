@@ -30,6 +30,12 @@ pub enum Error {
     /// A mesh failed one of the named invariant checks.
     #[error("mesh validation failed: {0}")]
     Validation(#[from] crate::mesh::validate::ValidationError),
+    /// A PSF simulation option is out of range, or its PNG could not be encoded.
+    #[error(transparent)]
+    Psf(#[from] crate::psf::PsfError),
+    /// A report template is invalid or failed to render.
+    #[error(transparent)]
+    Report(#[from] crate::report::ReportError),
     /// Writing an output file failed.
     #[error(transparent)]
     Output(#[from] crate::output::OutputError),
@@ -42,6 +48,8 @@ impl Error {
             Error::Unit(_) | Error::Design(_) | Error::Optics(_) | Error::Solve(_) => 2,
             Error::Geometry(e) if e.is_input_error() => 2,
             Error::Mesh(e) if e.is_input_error() => 2,
+            Error::Psf(crate::psf::PsfError::OutOfRange { .. }) => 2,
+            Error::Report(e) if e.is_input_error() => 2,
             _ => 1,
         }
     }

@@ -17,16 +17,21 @@
 //! * [`design`] is the design-file format and its validation.
 //! * [`geometry`] turns a validated plate into a conforming triangle stream.
 //! * [`mesh`] holds the sink trait, the exporters and the validator.
+//! * [`fab`] checks a design against fabrication processes; [`psf`] simulates its PSF;
+//!   [`report`] renders the design report (HTML and Markdown).
 //! * [`build`] wires a design to files on disk; [`cli`] is the command line.
 
 pub mod build;
 pub mod cli;
 pub mod design;
 pub mod error;
+pub mod fab;
 pub mod geometry;
 pub mod mesh;
 pub mod optics;
 pub mod output;
+pub mod psf;
+pub mod report;
 pub mod solve;
 pub mod units;
 

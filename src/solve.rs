@@ -585,6 +585,9 @@ pub struct SolveReport {
     pub solved: Vec<&'static str>,
     /// How, in one sentence.
     pub method: String,
+    /// The fabrication check of the result when solved with `--process`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fabrication: Option<crate::fab::ProcessCheck>,
     /// The optics of the result.
     #[serde(flatten)]
     pub optics: optics::OpticsReport,
@@ -599,6 +602,7 @@ impl SolveReport {
             wall_mm: s.wall,
             solved: s.solved.clone(),
             method: s.method.clone(),
+            fabrication: None,
             optics,
         }
     }

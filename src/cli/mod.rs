@@ -9,6 +9,8 @@ use clap::{Parser, Subcommand};
 pub mod build;
 pub mod check;
 pub mod optics;
+pub mod psf;
+pub mod report;
 pub mod schema;
 pub mod solve;
 
@@ -34,6 +36,10 @@ pub enum Command {
     Build(build::BuildArgs),
     /// Check a mesh file (STL or GLB): watertight, oriented, genus, volume.
     Check(check::CheckArgs),
+    /// Write the design report: report.html (self-contained), report.md and figures.
+    Report(report::ReportArgs),
+    /// Simulate the point-spread function: 16-bit PNG, CSV line profile, JSON stats.
+    Psf(psf::PsfArgs),
 }
 
 /// Entry point of the binary.
@@ -53,6 +59,8 @@ pub fn main() -> ExitCode {
         Command::Schema(a) => schema::run(a),
         Command::Build(a) => build::run(a),
         Command::Check(a) => check::run(a),
+        Command::Report(a) => report::run(a),
+        Command::Psf(a) => psf::run(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),

@@ -54,6 +54,12 @@ pub struct SolveArgs {
     /// Emitter distance from the LC plane; repeatable [default: 3 cm, 13 cm].
     #[arg(long = "distance", value_name = "LENGTH", allow_hyphen_values = true)]
     pub distances: Vec<String>,
+    /// Fabrication process whose limits constrain the solution (fdm, sla, polyjet,
+    /// two-photon, deep-xray) [default: the design file's process section, if any]. Its
+    /// minimum wall becomes --min-wall; with --alpha alone, H becomes the tallest plate the
+    /// process allows; the result must pass every check of the process.
+    #[arg(long, value_name = "NAME")]
+    pub process: Option<String>,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -66,6 +72,8 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
     let mut hole = HoleShape::Square;
     let mut wavelengths = optics::DEFAULT_WAVELENGTHS.to_vec();
     let mut distances = optics::DEFAULT_DISTANCES.to_vec();
+    let mut process = None;
+    let mut outline = None;
     if let Some(path) = &args.design {
         let f = crate::design::load_file(path)?;
         crate::design::check_name(&f.name)?;
@@ -76,6 +84,10 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
         p.wall = inp.wall;
         p.bend_radius = inp.bend_radius;
         width = inp.outline.map(|o| o.bend_width());
+        outline = inp.outline;
+        if let Some(pf) = &f.process {
+            process = Some(crate::design::resolve_process(pf)?);
+        }
         hole = optics::hole_shape_of(inp.lattice);
         if let Some(o) = &f.optics {
             if let Some(ws) = &o.wavelengths {
@@ -144,6 +156,17 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
         }
         .into());
     }
+    if let Some(name) = &args.process {
+        process = Some(crate::fab::ProcessChoice::preset(crate::fab::Preset::parse(
+            "--process",
+            name,
+        )?));
+    }
+    let limits = process.as_ref().map(|c| c.limits());
+    let notes = match &limits {
+        Some(l) => crate::fab::constrain(&mut p, l),
+        None => Vec::new(),
+    };
     let sol = solve::solve(&p).map_err(|e| match e {
         solve::SolveError::Optics(oe) => bend_context(oe, "--bend-radius", &args.bend_radius),
         other => other.into(),
@@ -160,7 +183,28 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
     };
     let report =
         optics::report(&input).map_err(|e| bend_context(e, "--bend-radius", &args.bend_radius))?;
-    Ok(SolveReport::new(&sol, report))
+    let mut out = SolveReport::new(&sol, report);
+    if let (Some(choice), Some(limits)) = (&process, &limits) {
+        let dims = crate::fab::Dimensions {
+            height: sol.height,
+            pitch: sol.pitch,
+            wall: sol.wall,
+            outline,
+            bend_radius: p.bend_radius,
+        };
+        let check = crate::fab::check_dimensions(choice.preset, limits, &dims);
+        if !check.pass {
+            return Err(crate::fab::infeasible(&check).into());
+        }
+        for n in notes {
+            out.method.push_str("; ");
+            out.method.push_str(&n);
+        }
+        out.method.push_str("; ");
+        out.method.push_str(&check.summary);
+        out.fabrication = Some(check);
+    }
+    Ok(out)
 }
 
 /// Renders the solve table: the solved dimensions, then the optics table.

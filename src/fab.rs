@@ -1,0 +1,782 @@
+//! Fabrication processes: presets of the limits a process imposes on a collimator, the
+//! checks of a design against them, and the constraints `soller solve --process` applies.
+//!
+//! # Design
+//!
+//! * A [`Preset`] is one of five processes (FDM, SLA, PolyJet, two-photon laser lithography,
+//!   deep X-ray lithography). Each gives a minimum wall g, a minimum hole a, maximum aspect
+//!   ratios H/g and H/a, a maximum part size (footprint and height) and, for two-photon
+//!   lithography, the write field beyond which the part must be stitched. Every value has a
+//!   [`Source`] saying where it comes from (a vendor's typical figure, the paper, the
+//!   literature, or a soller default); `docs/fabrication.md` cites each one.
+//! * A design may name a process in its optional `process` section and override any limit
+//!   ([`ProcessChoice`]); [`ProcessChoice::limits`] merges the two.
+//! * [`check`] runs every check of a design against every preset (the design's own process,
+//!   with its overrides, replacing the preset of the same name) and says, per process,
+//!   whether the design passes and which limit binds: the check with the smallest margin
+//!   (value ÷ limit for a minimum, limit ÷ value for a maximum; below 1 fails). Ties go to
+//!   the first check in the order wall, hole, H/g, H/a, footprint, height.
+//! * Pure functions, no I/O; lengths in millimetres.
+
+use serde::Serialize;
+
+use crate::design::{Design, DesignError, Outline};
+use crate::solve::{Problem, SolveError};
+use crate::units::{format_length, round_sig};
+
+/// Relative tolerance of the comparisons (a wall of exactly the minimum passes).
+pub const REL_TOL: f64 = 1e-9;
+
+/// The fabrication processes soller knows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Preset {
+    /// Fused deposition modelling (desktop filament printer).
+    Fdm,
+    /// Stereolithography (desktop resin printer).
+    Sla,
+    /// Material jetting, Stratasys J750 (the paper's printer).
+    Polyjet,
+    /// Two-photon laser lithography (direct laser writing).
+    TwoPhoton,
+    /// Deep X-ray lithography (LIGA), synchrotron exposure.
+    DeepXray,
+}
+
+/// Every preset, in the order reports list them.
+pub const PRESETS: [Preset; 5] = [
+    Preset::Fdm,
+    Preset::Sla,
+    Preset::Polyjet,
+    Preset::TwoPhoton,
+    Preset::DeepXray,
+];
+
+/// The preset names accepted in design files and on the command line.
+pub const PRESET_NAMES: &str = "fdm, sla, polyjet, two-photon, deep-xray";
+
+impl Preset {
+    /// The name used in files and flags, e.g. `two-photon`.
+    pub fn key(self) -> &'static str {
+        match self {
+            Preset::Fdm => "fdm",
+            Preset::Sla => "sla",
+            Preset::Polyjet => "polyjet",
+            Preset::TwoPhoton => "two-photon",
+            Preset::DeepXray => "deep-xray",
+        }
+    }
+
+    /// A readable name, e.g. `PolyJet (Stratasys J750)`.
+    pub fn title(self) -> &'static str {
+        match self {
+            Preset::Fdm => "FDM (desktop filament printer, 0.4 mm nozzle)",
+            Preset::Sla => "SLA (desktop resin printer)",
+            Preset::Polyjet => "PolyJet (Stratasys J750)",
+            Preset::TwoPhoton => "Two-photon laser lithography",
+            Preset::DeepXray => "Deep X-ray lithography (LIGA)",
+        }
+    }
+
+    /// Parses a preset name (case-insensitive; `deep-x-ray`, `liga`, `2pp` and `j750` are
+    /// accepted as aliases). `field` names the field or flag in the error.
+    pub fn parse(field: &str, s: &str) -> Result<Preset, DesignError> {
+        let k = s.trim().to_ascii_lowercase().replace('_', "-");
+        Ok(match k.as_str() {
+            "fdm" => Preset::Fdm,
+            "sla" => Preset::Sla,
+            "polyjet" | "j750" => Preset::Polyjet,
+            "two-photon" | "2pp" => Preset::TwoPhoton,
+            "deep-xray" | "deep-x-ray" | "liga" => Preset::DeepXray,
+            _ => {
+                return Err(DesignError::OutOfRange {
+                    field: field.to_string(),
+                    value: format!("\"{}\"", s.trim()),
+                    limit: format!("must be one of {PRESET_NAMES}"),
+                });
+            }
+        })
+    }
+
+    /// The preset's limits, each with its source.
+    pub fn limits(self) -> Limits {
+        use Source::*;
+        let l = |value: f64, source: Source, note: &'static str| Limit {
+            value,
+            source,
+            note: note.to_string(),
+        };
+        match self {
+            Preset::Fdm => Limits {
+                min_wall: l(0.8, Vendor, "two extrusion widths of a 0.4 mm nozzle"),
+                min_hole: l(2.0, Vendor, "typical service-bureau minimum hole"),
+                max_aspect_wall: l(10.0, Assumption, "no vendor figure; thin tall walls wobble"),
+                max_aspect_hole: l(10.0, Assumption, "no vendor figure"),
+                max_width: l(250.0, Vendor, "Prusa MK4 build plate"),
+                max_depth: l(210.0, Vendor, "Prusa MK4 build plate"),
+                max_height: l(220.0, Vendor, "Prusa MK4 build height"),
+                write_field: None,
+            },
+            Preset::Sla => Limits {
+                min_wall: l(0.4, Vendor, "supported wall (0.6 mm unsupported)"),
+                min_hole: l(0.5, Vendor, "typical minimum hole"),
+                max_aspect_wall: l(10.0, Assumption, "no vendor figure"),
+                max_aspect_hole: l(10.0, Assumption, "no vendor figure; resin must drain"),
+                max_width: l(145.0, Vendor, "Formlabs Form 3 build volume"),
+                max_depth: l(145.0, Vendor, "Formlabs Form 3 build volume"),
+                max_height: l(185.0, Vendor, "Formlabs Form 3 build volume"),
+                write_field: None,
+            },
+            Preset::Polyjet => Limits {
+                min_wall: l(
+                    0.8,
+                    Paper,
+                    "the paper's practical limit on its J750 (vendor minimum 0.6 mm)",
+                ),
+                min_hole: l(
+                    0.8,
+                    Paper,
+                    "the paper printed 0.8 mm holes; vendor minimum 0.5 mm",
+                ),
+                max_aspect_wall: l(
+                    10.0,
+                    Assumption,
+                    "no vendor figure; the paper's prototype has H/g = 7.5",
+                ),
+                max_aspect_hole: l(
+                    10.0,
+                    Assumption,
+                    "no vendor figure; support must be cleaned out of the holes (prototype: 7.5)",
+                ),
+                max_width: l(490.0, Vendor, "J750 tray"),
+                max_depth: l(390.0, Vendor, "J750 tray"),
+                max_height: l(200.0, Vendor, "J750 tray"),
+                write_field: None,
+            },
+            Preset::TwoPhoton => Limits {
+                min_wall: l(0.0005, Literature, "sub-µm critical dimensions are routine"),
+                min_hole: l(0.0005, Literature, "sub-µm critical dimensions are routine"),
+                max_aspect_wall: l(
+                    10.0,
+                    Literature,
+                    "free-standing polymer walls collapse on development beyond ~10",
+                ),
+                max_aspect_hole: l(10.0, Literature, "developer must clear the holes"),
+                max_width: l(100.0, Vendor, "stage travel / substrate with stitching"),
+                max_depth: l(100.0, Vendor, "stage travel / substrate with stitching"),
+                max_height: l(8.0, Vendor, "maximum structure height"),
+                write_field: Some(l(
+                    0.2,
+                    Literature,
+                    "galvo write field of a high-NA objective (~200 µm); larger parts are stitched",
+                )),
+            },
+            Preset::DeepXray => Limits {
+                min_wall: l(0.001, Paper, "the paper: structure sizes of 1 µm"),
+                min_hole: l(0.001, Paper, "the paper: structure sizes of 1 µm"),
+                max_aspect_wall: l(100.0, Literature, "aspect ratios of order 50–100"),
+                max_aspect_hole: l(100.0, Literature, "aspect ratios of order 50–100"),
+                max_width: l(100.0, Literature, "4-inch substrate"),
+                max_depth: l(100.0, Literature, "4-inch substrate"),
+                max_height: l(3.0, Literature, "resist thickness up to a few mm"),
+                write_field: None,
+            },
+        }
+    }
+}
+
+/// Where a limit comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Source {
+    /// A typical figure from a vendor's or service bureau's design guide.
+    Vendor,
+    /// Koppelhuber & Bimber 2017.
+    Paper,
+    /// Published work on the process.
+    Literature,
+    /// No published figure: soller's conservative default (override it).
+    Assumption,
+    /// Set in the design's `process` section.
+    Design,
+}
+
+impl Source {
+    /// A short label for tables.
+    pub fn label(self) -> &'static str {
+        match self {
+            Source::Vendor => "vendor (typical)",
+            Source::Paper => "paper",
+            Source::Literature => "literature",
+            Source::Assumption => "soller default",
+            Source::Design => "design override",
+        }
+    }
+}
+
+/// One limit with its provenance.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Limit {
+    /// The value: mm for lengths, a bare number for ratios.
+    pub value: f64,
+    /// Where it comes from (see `docs/fabrication.md`).
+    pub source: Source,
+    /// One phrase on what the figure is.
+    pub note: String,
+}
+
+/// The limits of a process.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Limits {
+    /// Thinnest wall g, mm.
+    pub min_wall: Limit,
+    /// Narrowest hole a, mm.
+    pub min_hole: Limit,
+    /// Largest H/g.
+    pub max_aspect_wall: Limit,
+    /// Largest H/a.
+    pub max_aspect_hole: Limit,
+    /// Largest part extent along one side of the build area, mm.
+    pub max_width: Limit,
+    /// Largest part extent along the other side, mm.
+    pub max_depth: Limit,
+    /// Tallest part, mm.
+    pub max_height: Limit,
+    /// Write field beyond which the part is stitched, mm (two-photon lithography).
+    pub write_field: Option<Limit>,
+}
+
+/// Overrides of a preset's limits, as given in a design's `process` section (mm, ratios).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Overrides {
+    /// Thinnest wall, mm.
+    pub min_wall: Option<f64>,
+    /// Narrowest hole, mm.
+    pub min_hole: Option<f64>,
+    /// Largest H/g.
+    pub max_aspect_wall: Option<f64>,
+    /// Largest H/a.
+    pub max_aspect_hole: Option<f64>,
+    /// Largest part width, mm.
+    pub max_width: Option<f64>,
+    /// Largest part depth, mm.
+    pub max_depth: Option<f64>,
+    /// Tallest part, mm.
+    pub max_height: Option<f64>,
+    /// Write field, mm.
+    pub write_field: Option<f64>,
+}
+
+/// A design's choice of process: a preset and its overrides.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProcessChoice {
+    /// The preset.
+    pub preset: Preset,
+    /// Limits replaced by the design.
+    pub overrides: Overrides,
+}
+
+impl ProcessChoice {
+    /// A preset without overrides.
+    pub fn preset(preset: Preset) -> Self {
+        ProcessChoice {
+            preset,
+            overrides: Overrides::default(),
+        }
+    }
+
+    /// The preset's limits with the overrides applied (source [`Source::Design`]).
+    pub fn limits(&self) -> Limits {
+        let mut l = self.preset.limits();
+        let o = &self.overrides;
+        let set = |lim: &mut Limit, v: Option<f64>| {
+            if let Some(v) = v {
+                *lim = Limit {
+                    value: v,
+                    source: Source::Design,
+                    note: "set in the design's process section".into(),
+                };
+            }
+        };
+        set(&mut l.min_wall, o.min_wall);
+        set(&mut l.min_hole, o.min_hole);
+        set(&mut l.max_aspect_wall, o.max_aspect_wall);
+        set(&mut l.max_aspect_hole, o.max_aspect_hole);
+        set(&mut l.max_width, o.max_width);
+        set(&mut l.max_depth, o.max_depth);
+        set(&mut l.max_height, o.max_height);
+        if let Some(v) = o.write_field {
+            l.write_field = Some(Limit {
+                value: v,
+                source: Source::Design,
+                note: "set in the design's process section".into(),
+            });
+        }
+        l
+    }
+}
+
+/// One check of a design against one limit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Check {
+    /// `wall`, `hole`, `aspect_wall`, `aspect_hole`, `footprint` or `height`.
+    pub id: &'static str,
+    /// The design field the check is about, e.g. `collimator.wall`.
+    pub field: &'static str,
+    /// What is compared, e.g. `wall g ≥ minimum wall`.
+    pub what: String,
+    /// The design's value (mm, or a bare ratio).
+    pub value: f64,
+    /// The limit (mm, or a bare ratio).
+    pub limit: f64,
+    /// `mm` or `1`.
+    pub unit: &'static str,
+    /// Value ÷ limit for a minimum, limit ÷ value for a maximum: ≥ 1 passes.
+    pub margin: f64,
+    /// True when the design meets the limit.
+    pub pass: bool,
+    /// Where the limit comes from.
+    pub source: Source,
+    /// One line, e.g. `wall g = 1 µm is below the minimum wall 800 µm`.
+    pub message: String,
+}
+
+/// A design checked against one process.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ProcessCheck {
+    /// Preset key, e.g. `polyjet`.
+    pub process: &'static str,
+    /// Readable name.
+    pub title: &'static str,
+    /// True when this is the design's own process (with its overrides).
+    pub selected: bool,
+    /// True when every check passes.
+    pub pass: bool,
+    /// Id of the binding check (smallest margin).
+    pub binding: &'static str,
+    /// Field of the binding check.
+    pub binding_field: &'static str,
+    /// One sentence: passes or fails, and which limit binds.
+    pub summary: String,
+    /// Every check, in order.
+    pub checks: Vec<Check>,
+    /// Remarks (stitching, bending after printing).
+    pub notes: Vec<String>,
+    /// The limits used.
+    pub limits: Limits,
+}
+
+/// The fabrication checks of a design against every process.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FabReport {
+    /// The design's process key, when it names one.
+    pub selected: Option<&'static str>,
+    /// One entry per preset, in [`PRESETS`] order.
+    pub processes: Vec<ProcessCheck>,
+    /// Keys of the processes that can make the design.
+    pub feasible: Vec<&'static str>,
+}
+
+impl FabReport {
+    /// The entry for a preset.
+    pub fn get(&self, preset: Preset) -> Option<&ProcessCheck> {
+        self.processes.iter().find(|p| p.process == preset.key())
+    }
+}
+
+/// The dimensions a process check looks at (mm).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dimensions {
+    /// H.
+    pub height: f64,
+    /// w.
+    pub pitch: f64,
+    /// g.
+    pub wall: f64,
+    /// The outline, when known.
+    pub outline: Option<Outline>,
+    /// Signed bend radius, when bent.
+    pub bend_radius: Option<f64>,
+}
+
+impl Dimensions {
+    /// The dimensions of a design.
+    pub fn of(design: &Design) -> Self {
+        let c = &design.collimator;
+        Dimensions {
+            height: c.height,
+            pitch: c.pitch,
+            wall: c.wall,
+            outline: Some(c.outline),
+            bend_radius: c.bend_radius,
+        }
+    }
+}
+
+fn min_check(
+    id: &'static str,
+    field: &'static str,
+    name: &str,
+    value: f64,
+    lim: &Limit,
+) -> Check {
+    let margin = value / lim.value;
+    let pass = margin >= 1.0 - REL_TOL;
+    let message = if pass {
+        format!(
+            "{name} = {} meets the minimum {} (margin ×{})",
+            format_length(value),
+            format_length(lim.value),
+            round_sig(margin, 3)
+        )
+    } else {
+        format!(
+            "{name} = {} is below the minimum {} ({})",
+            format_length(value),
+            format_length(lim.value),
+            lim.source.label()
+        )
+    };
+    Check {
+        id,
+        field,
+        what: format!("{name} ≥ minimum"),
+        value,
+        limit: lim.value,
+        unit: "mm",
+        margin,
+        pass,
+        source: lim.source,
+        message,
+    }
+}
+
+fn max_check(
+    id: &'static str,
+    field: &'static str,
+    name: &str,
+    value: f64,
+    lim: &Limit,
+    unit: &'static str,
+) -> Check {
+    let margin = lim.value / value;
+    let pass = margin >= 1.0 - REL_TOL;
+    let show = |v: f64| {
+        if unit == "mm" {
+            format_length(v)
+        } else {
+            format!("{}", round_sig(v, 4))
+        }
+    };
+    let message = if pass {
+        format!(
+            "{name} = {} is within the maximum {} (margin ×{})",
+            show(value),
+            show(lim.value),
+            round_sig(margin, 3)
+        )
+    } else {
+        format!(
+            "{name} = {} exceeds the maximum {} ({})",
+            show(value),
+            show(lim.value),
+            lim.source.label()
+        )
+    };
+    Check {
+        id,
+        field,
+        what: format!("{name} ≤ maximum"),
+        value,
+        limit: lim.value,
+        unit,
+        margin,
+        pass,
+        source: lim.source,
+        message,
+    }
+}
+
+/// Checks dimensions against one process's limits.
+pub fn check_dimensions(preset: Preset, limits: &Limits, dims: &Dimensions) -> ProcessCheck {
+    let a = dims.pitch - dims.wall;
+    let h = dims.height;
+    let mut checks = vec![
+        min_check(
+            "wall",
+            "collimator.wall",
+            "wall g",
+            dims.wall,
+            &limits.min_wall,
+        ),
+        min_check(
+            "hole",
+            "collimator.pitch",
+            "hole a = w − g",
+            a,
+            &limits.min_hole,
+        ),
+        max_check(
+            "aspect_wall",
+            "collimator.height",
+            "wall aspect ratio H/g",
+            h / dims.wall,
+            &limits.max_aspect_wall,
+            "1",
+        ),
+        max_check(
+            "aspect_hole",
+            "collimator.height",
+            "hole aspect ratio H/a",
+            h / a,
+            &limits.max_aspect_hole,
+            "1",
+        ),
+    ];
+    let mut notes = Vec::new();
+    if let Some(outline) = dims.outline {
+        let (w, d) = match outline {
+            Outline::Rectangle { width, depth } => (width, depth),
+            Outline::Circle { diameter } => (diameter, diameter),
+        };
+        // The part may be turned by 90° on the build area: use the better orientation.
+        let (bx, by) = (limits.max_width.value, limits.max_depth.value);
+        let m1 = (bx / w).min(by / d);
+        let m2 = (bx / d).min(by / w);
+        let (lim, val) = if m1 >= m2 {
+            if bx / w <= by / d {
+                (bx, w)
+            } else {
+                (by, d)
+            }
+        } else if bx / d <= by / w {
+            (bx, d)
+        } else {
+            (by, w)
+        };
+        let src = if limits.max_width.source == Source::Design
+            || limits.max_depth.source == Source::Design
+        {
+            Source::Design
+        } else {
+            limits.max_width.source
+        };
+        let mut c = max_check(
+            "footprint",
+            "collimator.outline",
+            "part footprint (its tighter side)",
+            val,
+            &Limit {
+                value: lim,
+                source: src,
+                note: String::new(),
+            },
+            "mm",
+        );
+        c.what = format!(
+            "footprint {} × {} fits {} × {}",
+            format_length(w),
+            format_length(d),
+            format_length(bx),
+            format_length(by)
+        );
+        checks.push(c);
+        if let Some(field) = &limits.write_field {
+            let n = (w / field.value).ceil() * (d / field.value).ceil();
+            if n > 1.0 {
+                notes.push(format!(
+                    "the part ({} × {}) exceeds the {} write field: about {} stitched fields, each seam a possible wall defect",
+                    format_length(w),
+                    format_length(d),
+                    format_length(field.value),
+                    n
+                ));
+            }
+        }
+    }
+    checks.push(max_check(
+        "height",
+        "collimator.height",
+        "plate height H",
+        h,
+        &limits.max_height,
+        "mm",
+    ));
+    if let Some(r) = dims.bend_radius {
+        notes.push(format!(
+            "bent design (r = {}): the checks apply to the flat plate; bending after fabrication strains the walls",
+            format_length(r)
+        ));
+    }
+    // Binding: the smallest margin; ties go to the earlier check.
+    let mut bi = 0;
+    for (i, c) in checks.iter().enumerate() {
+        if c.margin < checks[bi].margin {
+            bi = i;
+        }
+    }
+    let pass = checks.iter().all(|c| c.pass);
+    let b = &checks[bi];
+    let summary = if pass {
+        format!(
+            "passes {}; the binding limit is {} ({})",
+            preset.title(),
+            b.what,
+            b.message
+        )
+    } else {
+        let failed: Vec<&str> = checks.iter().filter(|c| !c.pass).map(|c| c.id).collect();
+        let others: Vec<&str> = failed.into_iter().filter(|id| *id != b.id).collect();
+        let also = if others.is_empty() {
+            String::new()
+        } else {
+            format!(" (also failing: {})", others.join(", "))
+        };
+        format!(
+            "fails {} on {}: {}{also}",
+            preset.title(),
+            b.field,
+            b.message
+        )
+    };
+    ProcessCheck {
+        process: preset.key(),
+        title: preset.title(),
+        selected: false,
+        pass,
+        binding: b.id,
+        binding_field: b.field,
+        summary,
+        notes,
+        limits: limits.clone(),
+        checks,
+    }
+}
+
+/// Checks a design against every preset; the design's own process (with its overrides)
+/// replaces the preset of the same name and is marked `selected`.
+pub fn check(design: &Design) -> FabReport {
+    let dims = Dimensions::of(design);
+    let mut processes = Vec::new();
+    for p in PRESETS {
+        let (limits, selected) = match &design.process {
+            Some(choice) if choice.preset == p => (choice.limits(), true),
+            _ => (p.limits(), false),
+        };
+        let mut c = check_dimensions(p, &limits, &dims);
+        c.selected = selected;
+        processes.push(c);
+    }
+    let feasible = processes
+        .iter()
+        .filter(|p| p.pass)
+        .map(|p| p.process)
+        .collect();
+    FabReport {
+        selected: design.process.as_ref().map(|c| c.preset.key()),
+        processes,
+        feasible,
+    }
+}
+
+/// Applies a process's limits to an inverse-design problem, before solving:
+///
+/// * no wall, pitch or minimum wall given: the minimum wall becomes the process's
+///   (with α and H, that is the design with the most light: thinnest wall);
+/// * only α given (no H, w, g): H becomes the tallest the process allows,
+///   min(max H/g × minimum wall, maximum height), which maximises light at that wall
+///   (f = a/(2(a + g)) grows with a = H·tan(α/2)).
+///
+/// Returns one line per change made. The solution must still pass [`check_dimensions`].
+pub fn constrain(problem: &mut Problem, limits: &Limits) -> Vec<String> {
+    let mut notes = Vec::new();
+    if problem.wall.is_none() && problem.pitch.is_none() && problem.min_wall.is_none() {
+        if problem.alpha_deg.is_some() && problem.height.is_none() {
+            let h = (limits.max_aspect_wall.value * limits.min_wall.value)
+                .min(limits.max_height.value);
+            problem.height = Some(h);
+            notes.push(format!(
+                "height H = {} = min(max H/g {} × minimum wall {}, maximum height {}): the tallest plate, hence the widest hole and the most light, the process allows",
+                format_length(h),
+                round_sig(limits.max_aspect_wall.value, 4),
+                format_length(limits.min_wall.value),
+                format_length(limits.max_height.value)
+            ));
+        }
+        if problem.alpha_deg.is_some() && problem.height.is_some() {
+            problem.min_wall = Some(limits.min_wall.value);
+            notes.push(format!(
+                "minimum wall {} from the process",
+                format_length(limits.min_wall.value)
+            ));
+        }
+    }
+    notes
+}
+
+/// The error `soller solve --process` reports when the solution breaks a limit.
+pub fn infeasible(check: &ProcessCheck) -> SolveError {
+    let failed: Vec<String> = check
+        .checks
+        .iter()
+        .filter(|c| !c.pass)
+        .map(|c| format!("{}: {}", c.field, c.message))
+        .collect();
+    SolveError::NoSolution(format!(
+        "the solution breaks the limits of {}: {}",
+        check.title,
+        failed.join("; ")
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dims(h: f64, w: f64, g: f64) -> Dimensions {
+        Dimensions {
+            height: h,
+            pitch: w,
+            wall: g,
+            outline: Some(Outline::Rectangle {
+                width: 60.0,
+                depth: 60.0,
+            }),
+            bend_radius: None,
+        }
+    }
+
+    #[test]
+    fn binding_is_smallest_margin() {
+        let p = Preset::Polyjet;
+        // Prototype: g = a = 0.8 = minimum (margin 1), H/g = 7.5 vs 10 (margin 1.33).
+        let c = check_dimensions(p, &p.limits(), &dims(6.0, 1.6, 0.8));
+        assert!(c.pass, "{c:?}");
+        assert_eq!(c.binding, "wall");
+        // A 9 mm plate: H/g = 11.25 > 10 fails on the aspect ratio, wall still fine.
+        let c = check_dimensions(p, &p.limits(), &dims(9.0, 1.6, 0.8));
+        assert!(!c.pass);
+        assert_eq!(c.binding, "aspect_wall");
+        assert_eq!(c.binding_field, "collimator.height");
+    }
+
+    #[test]
+    fn footprint_may_turn() {
+        let p = Preset::Polyjet; // 490 × 390
+        let mut d = dims(6.0, 1.6, 0.8);
+        d.outline = Some(Outline::Rectangle {
+            width: 300.0,
+            depth: 450.0,
+        });
+        let c = check_dimensions(p, &p.limits(), &d);
+        let f = c.checks.iter().find(|c| c.id == "footprint").unwrap();
+        assert!(f.pass, "{f:?}");
+        d.outline = Some(Outline::Rectangle {
+            width: 400.0,
+            depth: 400.0,
+        });
+        let c = check_dimensions(p, &p.limits(), &d);
+        assert!(!c.pass);
+        assert_eq!(c.binding, "footprint");
+    }
+}

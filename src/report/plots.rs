@@ -1,0 +1,511 @@
+//! The report's figures, each an inline SVG: light gathering against α (the paper's Fig. 8),
+//! α against curvature (Fig. 9), blur against distance, simulated PSFs (Fig. 7) and a
+//! dimensioned cross-section of three cells.
+
+use std::fmt::Write;
+
+use base64::Engine;
+
+use crate::design::{Design, Lattice};
+use crate::optics;
+use crate::psf::{self, Mode, Psf, PsfOptions};
+use crate::report::svg::{self, Axis, Chart, Marker, RefLine, Series, esc, num, px};
+use crate::units::{format_length, round_sig};
+
+/// Pixels per side of the PSF images in the report (odd: a pixel sits on the foot point).
+pub const REPORT_PSF_PIXELS: usize = 101;
+/// Samples of the PSF line profiles in the report.
+pub const REPORT_PROFILE_SAMPLES: usize = 401;
+
+/// **Fig. 8**: L = (sin(α/2)·f)² against α for f = 1/2, 3/8, 1/4 (and the design's f when
+/// different), α from 0° to 90° (further when the design's α is larger), the design marked.
+pub fn light_gathering(design: &Design) -> String {
+    let c = &design.collimator;
+    let f_design = optics::transmission_1d(c.pitch, c.wall);
+    let alpha_max = if c.alpha_deg > 90.0 {
+        (c.alpha_deg * 1.1).min(180.0).ceil()
+    } else {
+        90.0
+    };
+    let steps = (alpha_max * 2.0) as usize; // every 0.5°
+    let curve = |f: f64| -> Vec<(f64, f64)> {
+        (0..=steps)
+            .map(|i| {
+                let a = i as f64 * 0.5;
+                (a, optics::light_gathering(optics::numerical_aperture(a.to_radians()), f))
+            })
+            .collect()
+    };
+    let top = optics::light_gathering(
+        optics::numerical_aperture(alpha_max.to_radians()),
+        0.5_f64.max(f_design),
+    );
+    let mut ch = Chart::new(
+        "fig-light-gathering-svg",
+        "Light-gathering ability L against collimation angle",
+        Axis::new(0.0, alpha_max, "collimation angle α (deg)"),
+        Axis::new(0.0, top * 1.04, "light-gathering ability L = (NA·f)² (1)"),
+    );
+    for (k, (name, f)) in [("f = 1/2 (g = 0)", 0.5), ("f = 3/8", 0.375), ("f = 1/4 (g = w/2)", 0.25)]
+        .into_iter()
+        .enumerate()
+    {
+        ch.series.push(Series {
+            name: name.into(),
+            points: curve(f),
+            colour: k,
+            dashed: false,
+            data: vec![("f".into(), num(f))],
+        });
+    }
+    if [0.5, 0.375, 0.25].iter().all(|&f| (f - f_design).abs() > 1e-9) {
+        ch.series.push(Series {
+            name: format!("this design, f = {}", round_sig(f_design, 4)),
+            points: curve(f_design),
+            colour: 3,
+            dashed: true,
+            data: vec![("f".into(), num(f_design))],
+        });
+    }
+    let l = optics::light_gathering(optics::numerical_aperture(c.alpha_deg.to_radians()), f_design);
+    ch.markers.push(Marker {
+        x: c.alpha_deg,
+        y: l,
+        label: format!(
+            "{}: α = {}°, L = {}",
+            design.name,
+            round_sig(c.alpha_deg, 4),
+            round_sig(l, 4)
+        ),
+        colour: 3,
+    });
+    ch.render()
+}
+
+/// The heights of Fig. 9 for the design's hole width: its own, and those giving a flat α of
+/// 2° and 90° (45° replaces one that is within 5° of the design's).
+pub fn fig9_heights(design: &Design) -> Vec<(f64, String)> {
+    let c = &design.collimator;
+    let a = c.hole();
+    let a0 = optics::alpha_flat_rad(c.height, a).to_degrees();
+    let mut v = vec![(c.height, format!("H = {} (this design)", format_length(c.height)))];
+    for target in [2.0_f64, 90.0] {
+        let t = if (target - a0).abs() < 5.0 { 45.0 } else { target };
+        let h = a / (t.to_radians() / 2.0).tan();
+        v.push((h, format!("H = {} (flat α = {}°)", format_length(h), t)));
+    }
+    v
+}
+
+/// **Fig. 9**: α (Eq. 1) against the curvature κ for the design's hole width at its height
+/// and two others; κ from −κₘ to κₘ with κₘ = max(π/W, 1.5·|κ|) (π/W bends the plate to
+/// β = 180°), each curve drawn where Eq. 1 is defined.
+pub fn alpha_curvature(design: &Design) -> String {
+    let c = &design.collimator;
+    let a = c.hole();
+    let k_design = c.curvature();
+    let width = c.outline.bend_width();
+    let km = (std::f64::consts::PI / width)
+        .max(1.5 * k_design.abs())
+        .min(1.9 / a);
+    let n = 200;
+    let mut ch = Chart::new(
+        "fig-alpha-curvature-svg",
+        "Collimation angle against curvature",
+        Axis::new(-km, km, "curvature κ = 1/r (1/mm; > 0 convex)"),
+        Axis::new(0.0, 1.0, "collimation angle α (deg)"),
+    );
+    let mut top: f64 = 0.0;
+    for (k, (h, name)) in fig9_heights(design).into_iter().enumerate() {
+        let pts: Vec<(f64, f64)> = (0..=n)
+            .filter_map(|i| {
+                let kappa = -km + 2.0 * km * i as f64 / n as f64;
+                optics::alpha_rad(h, a, kappa)
+                    .ok()
+                    .map(|al| (kappa, al.to_degrees()))
+            })
+            .collect();
+        for p in &pts {
+            top = top.max(p.1);
+        }
+        ch.series.push(Series {
+            name,
+            points: pts,
+            colour: k,
+            dashed: false,
+            data: vec![("height-mm".into(), num(h)), ("hole-mm".into(), num(a))],
+        });
+    }
+    ch.y = Axis::nice(0.0, top.min(180.0), "collimation angle α (deg)");
+    ch.markers.push(Marker {
+        x: k_design,
+        y: c.alpha_deg,
+        label: format!(
+            "{}: κ = {} 1/mm, α = {}°",
+            design.name,
+            round_sig(k_design, 4),
+            round_sig(c.alpha_deg, 4)
+        ),
+        colour: 0,
+    });
+    ch.lines.push(RefLine {
+        horizontal: false,
+        at: 0.0,
+        label: "flat".into(),
+    });
+    ch.render()
+}
+
+/// Blur diameter b (Eq. 3) and FWHM against distance, the design's distances marked, with a
+/// line at the resolution target when the design sets one.
+pub fn blur(design: &Design) -> String {
+    let c = &design.collimator;
+    let alpha = c.alpha_deg.to_radians();
+    let dmax_design = design
+        .optics
+        .distances
+        .iter()
+        .copied()
+        .fold(0.0, f64::max);
+    let mut dmax = dmax_design * 1.25;
+    if let Some(t) = design.optics.resolution_target {
+        dmax = dmax.max(1.25 * t / (2.0 * (alpha / 2.0).tan()));
+    }
+    let xa = Axis::nice(0.0, dmax, "emitter distance d from the LC (mm)");
+    let n = 100;
+    let pts = |k: f64| -> Vec<(f64, f64)> {
+        (0..=n)
+            .map(|i| {
+                let d = xa.max * i as f64 / n as f64;
+                (d, k * optics::blur_diameter(alpha, d))
+            })
+            .collect()
+    };
+    let bmax = optics::blur_diameter(alpha, xa.max);
+    let top = design.optics.resolution_target.map_or(bmax, |t| t.max(bmax));
+    let mut ch = Chart::new(
+        "fig-blur-svg",
+        "Blur diameter against distance",
+        xa.clone(),
+        Axis::nice(0.0, top, "blur (mm)"),
+    );
+    ch.series.push(Series {
+        name: "b = 2·tan(α/2)·d (Eq. 3, PSF base width)".into(),
+        points: pts(1.0),
+        colour: 0,
+        dashed: false,
+        data: vec![],
+    });
+    ch.series.push(Series {
+        name: "FWHM ≈ b/2".into(),
+        points: pts(0.5),
+        colour: 1,
+        dashed: true,
+        data: vec![],
+    });
+    for &d in &design.optics.distances {
+        let b = optics::blur_diameter(alpha, d);
+        ch.markers.push(Marker {
+            x: d,
+            y: b,
+            label: format!("d = {}: b = {}", format_length(d), format_length(b)),
+            colour: 0,
+        });
+    }
+    if let Some(t) = design.optics.resolution_target {
+        let d = t / (2.0 * (alpha / 2.0).tan());
+        ch.lines.push(RefLine {
+            horizontal: true,
+            at: t,
+            label: format!("resolution target b = {}", format_length(t)),
+        });
+        ch.lines.push(RefLine {
+            horizontal: false,
+            at: d,
+            label: format!("met up to d = {}", format_length(d)),
+        });
+    }
+    ch.render()
+}
+
+/// One simulated distance: the cell-average PSF, the single-emitter PSF, their profiles.
+pub struct PsfPanel {
+    /// The cell-average (shift-invariant) PSF.
+    pub average: Psf,
+    /// The single emitter above a hole centre.
+    pub single: Psf,
+}
+
+/// Simulates the report's PSFs at every design distance (coarse and fast: 101 × 101 px).
+pub fn simulate_panels(design: &Design) -> Result<Vec<PsfPanel>, crate::Error> {
+    let c = &design.collimator;
+    let alpha = c.alpha_deg.to_radians();
+    let mut v = Vec::new();
+    for &d in &design.optics.distances {
+        let b = optics::blur_diameter(alpha, d);
+        let mut o = PsfOptions::new(d);
+        o.pixels = REPORT_PSF_PIXELS;
+        o.profile_samples = REPORT_PROFILE_SAMPLES;
+        let average = psf::simulate(design, &o)?;
+        // The single-emitter view shows the lattice: zoom in when the support spans more
+        // than 30 pitches (finer lattices alias at this resolution).
+        let mut s = o.clone();
+        s.mode = Mode::Single;
+        if b / c.pitch > 30.0 {
+            s.window = Some(30.0 * c.pitch);
+        }
+        let single = psf::simulate(design, &s)?;
+        v.push(PsfPanel { average, single });
+    }
+    Ok(v)
+}
+
+fn png_uri(p: &Psf) -> Result<String, crate::Error> {
+    let bytes = p.png(8)?;
+    Ok(format!(
+        "data:image/png;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(bytes)
+    ))
+}
+
+/// **Fig. 7**: the simulated PSFs, one row per distance: the cell-average image, the
+/// single-emitter image (each with a scale bar) and both line profiles.
+pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, crate::Error> {
+    let img = 180.0;
+    let row_h = img + 44.0;
+    let w = 2.0 * img + 40.0 + 330.0;
+    let h = row_h * panels.len() as f64 + 8.0;
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        r##"<svg xmlns="http://www.w3.org/2000/svg" id="fig-psf-svg" class="chart" viewBox="0 0 {w} {h}" width="{w}" height="{h}" role="img" font-family="Helvetica, Arial, sans-serif" font-size="12"><title>Simulated point-spread functions</title><rect x="0" y="0" width="{w}" height="{h}" fill="#ffffff"/>"##
+    );
+    for (k, p) in panels.iter().enumerate() {
+        let y0 = k as f64 * row_h + 18.0;
+        let st = &p.average.stats;
+        let _ = write!(
+            s,
+            r#"<g class="psf-panel" data-distance-mm="{}" data-support-x-mm="{}" data-eq3-b-mm="{}" data-pixel-mm="{}" data-light-vs-open-plane="{}">"#,
+            num(st.distance_mm),
+            num(st.support_x_mm),
+            num(st.eq3_blur_diameter_mm),
+            num(st.pixel_mm),
+            num(st.light_gathered_vs_open_plane)
+        );
+        let _ = write!(
+            s,
+            r#"<text x="4" y="{}" font-weight="bold">d = {}</text>"#,
+            px(y0 - 4.0),
+            esc(&format_length(st.distance_mm))
+        );
+        for (j, (psf, label)) in [
+            (&p.average, "cell average (shift-invariant)"),
+            (&p.single, "single emitter over a hole"),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let x = 4.0 + j as f64 * (img + 16.0);
+            let _ = write!(
+                s,
+                r##"<image x="{}" y="{}" width="{img}" height="{img}" preserveAspectRatio="none" style="image-rendering:pixelated" href="{}"/><rect x="{}" y="{}" width="{img}" height="{img}" fill="none" stroke="#333333"/>"##,
+                px(x),
+                px(y0),
+                png_uri(psf)?,
+                px(x),
+                px(y0)
+            );
+            // Scale bar: a round length near a quarter of the window.
+            let win = psf.stats.window_mm;
+            let bar = svg::nice_step(win / 4.0, 1);
+            let bw = bar / win * img;
+            let _ = write!(
+                s,
+                r##"<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="#ffffff" stroke-width="3"/><text x="{}" y="{}" fill="#ffffff" font-size="11">{}</text>"##,
+                px(x + 8.0),
+                px(y0 + img - 10.0),
+                px(x + 8.0 + bw),
+                px(y0 + img - 10.0),
+                px(x + 8.0),
+                px(y0 + img - 16.0),
+                esc(&format_length(bar))
+            );
+            let _ = write!(
+                s,
+                r#"<text x="{}" y="{}">{}</text>"#,
+                px(x),
+                px(y0 + img + 14.0),
+                esc(label)
+            );
+        }
+        // Profiles, normalised to the cell-average peak.
+        let gx = 4.0 + 2.0 * (img + 16.0) + 30.0;
+        let gw = w - gx - 12.0;
+        let gh = img;
+        let win = p.average.stats.window_mm;
+        let _ = write!(
+            s,
+            r##"<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#333333"/>"##,
+            px(gx),
+            px(y0),
+            px(gw),
+            px(gh)
+        );
+        for (j, psf) in [&p.average, &p.single].into_iter().enumerate() {
+            let peak = psf.profile.iter().map(|q| q.1).fold(0.0, f64::max);
+            let pts: Vec<String> = psf
+                .profile
+                .iter()
+                .filter(|q| q.0.abs() <= win / 2.0)
+                .map(|q| {
+                    let xx = gx + (q.0 / win + 0.5) * gw;
+                    let yy = y0 + gh - if peak > 0.0 { q.1 / peak } else { 0.0 } * gh * 0.95;
+                    format!("{},{}", px(xx), px(yy))
+                })
+                .collect();
+            let _ = write!(
+                s,
+                r#"<polyline class="series" data-series="{}" points="{}" fill="none" stroke="{}" stroke-width="{}"/>"#,
+                if j == 0 { "cell average" } else { "single emitter" },
+                pts.join(" "),
+                svg::COLOURS[j],
+                if j == 0 { 2 } else { 1 }
+            );
+        }
+        // Eq. 3 support edges.
+        let b = st.eq3_blur_diameter_mm;
+        for sign in [-1.0, 1.0] {
+            let xx = gx + (sign * b / 2.0 / win + 0.5) * gw;
+            let _ = write!(
+                s,
+                r##"<line x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="#555555" stroke-dasharray="2 3"/>"##,
+                px(xx),
+                px(y0),
+                px(y0 + gh)
+            );
+        }
+        let _ = write!(
+            s,
+            r#"<text x="{}" y="{}">profiles along x; dashed: ±b/2 = ±{} (Eq. 3)</text></g>"#,
+            px(gx),
+            px(y0 + gh + 14.0),
+            esc(&format_length(b / 2.0))
+        );
+    }
+    s.push_str("</svg>");
+    Ok(s)
+}
+
+/// A dimensioned cross-section of three cells through hole centres (to scale), with the
+/// steepest ray through the middle hole (α/2 on each side of the axis).
+pub fn cross_section(design: &Design) -> String {
+    let c = &design.collimator;
+    let (hh, w, g) = (c.height, c.pitch, c.wall);
+    let a = w - g;
+    let (vw, vh) = (640.0, 380.0);
+    let (bx, by, bw, bh) = (110.0, 50.0, 420.0, 270.0);
+    // Three cells: walls centred at 0, w, 2w, 3w, half walls at the ends.
+    let span = 3.0 * w;
+    let scale = (bw / span).min(bh / hh);
+    let ox = bx + (bw - span * scale) / 2.0;
+    let oy = by + (bh + hh * scale) / 2.0; // bottom (LC side)
+    let x = |v: f64| ox + v * scale;
+    let y = |v: f64| oy - v * scale;
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        r##"<svg xmlns="http://www.w3.org/2000/svg" id="fig-section-svg" class="chart" viewBox="0 0 {vw} {vh}" width="{vw}" height="{vh}" role="img" font-family="Helvetica, Arial, sans-serif" font-size="12" data-scale-px-per-mm="{}"><title>Cross-section of three cells</title><rect x="0" y="0" width="{vw}" height="{vh}" fill="#ffffff"/><defs><pattern id="hatch" width="6" height="6" patternUnits="userSpaceOnUse" patternTransform="rotate(45)"><rect width="6" height="6" fill="#d9d9d9"/><line x1="0" y1="0" x2="0" y2="6" stroke="#8c8c8c" stroke-width="1.5"/></pattern><marker id="arr" viewBox="0 0 10 10" refX="10" refY="5" markerWidth="7" markerHeight="7" orient="auto-start-reverse"><path d="M0,0 L10,5 L0,10 z" fill="#000000"/></marker></defs>"##,
+        num(scale)
+    );
+    // LC film.
+    let _ = write!(
+        s,
+        r##"<rect x="{}" y="{}" width="{}" height="8" fill="#b8e0b0" stroke="#4d8a43"/><text x="{}" y="{}" fill="#2d5a27">LC film</text>"##,
+        px(x(0.0) - 10.0),
+        px(y(0.0)),
+        px(span * scale + 20.0),
+        px(x(span) + 16.0),
+        px(y(0.0) + 8.0)
+    );
+    // Walls: half wall at 0, full at w and 2w, half at 3w.
+    for k in 0..=3 {
+        let cx = k as f64 * w;
+        let l = if k == 0 { cx } else { cx - g / 2.0 };
+        let r = if k == 3 { cx } else { cx + g / 2.0 };
+        let _ = write!(
+            s,
+            r##"<rect class="wall" x="{}" y="{}" width="{}" height="{}" fill="url(#hatch)" stroke="#333333"/>"##,
+            px(x(l)),
+            px(y(hh)),
+            px((r - l) * scale),
+            px(hh * scale)
+        );
+    }
+    // Steepest rays through the middle hole: bottom-left corner to top-right and mirrored.
+    let hl = w + g / 2.0;
+    let hr = 2.0 * w - g / 2.0;
+    let _ = write!(
+        s,
+        r##"<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="#D55E00" stroke-width="1.5"/><line x1="{}" y1="{}" x2="{}" y2="{}" stroke="#D55E00" stroke-width="1.5"/><line x1="{}" y1="{}" x2="{}" y2="{}" stroke="#D55E00" stroke-dasharray="4 3"/>"##,
+        px(x(hl)),
+        px(y(0.0)),
+        px(x(hr)),
+        px(y(hh)),
+        px(x(hr)),
+        px(y(0.0)),
+        px(x(hl)),
+        px(y(hh)),
+        px(x(1.5 * w)),
+        px(y(0.0)),
+        px(x(1.5 * w)),
+        px(y(hh))
+    );
+    let _ = write!(
+        s,
+        r##"<text x="{}" y="{}" fill="#D55E00">α = {}°</text><text x="{}" y="{}" fill="#D55E00">(α/2 = atan(a/H) each side of the axis)</text>"##,
+        px(x(span) + 16.0),
+        px((y(0.0) + y(hh)) / 2.0),
+        round_sig(c.alpha_deg, 5),
+        px(x(span) + 16.0),
+        px((y(0.0) + y(hh)) / 2.0 + 16.0)
+    );
+    // Dimension lines.
+    let dim = |s: &mut String, x1: f64, y1: f64, x2: f64, y2: f64, label: &str, lx: f64, ly: f64, anchor: &str| {
+        let _ = write!(
+            s,
+            r##"<line class="dim" x1="{}" y1="{}" x2="{}" y2="{}" stroke="#000000" marker-start="url(#arr)" marker-end="url(#arr)"/><text x="{}" y="{}" text-anchor="{}">{}</text>"##,
+            px(x1),
+            px(y1),
+            px(x2),
+            px(y2),
+            px(lx),
+            px(ly),
+            anchor,
+            esc(label)
+        );
+    };
+    let left = x(0.0) - 28.0;
+    dim(&mut s, left, y(0.0), left, y(hh), &format!("H = {}", format_length(hh)), left - 6.0, (y(0.0) + y(hh)) / 2.0, "end");
+    let top = y(hh) - 12.0;
+    dim(&mut s, x(w), top, x(2.0 * w), top, &format!("w = {}", format_length(w)), x(1.5 * w), top - 6.0, "middle");
+    let bot = y(0.0) + 26.0;
+    dim(&mut s, x(hl), bot, x(hr), bot, &format!("a = w − g = {}", format_length(a)), x(1.5 * w), bot + 16.0, "middle");
+    let bot2 = y(0.0) + 58.0;
+    dim(&mut s, x(2.0 * w - g / 2.0), bot2, x(2.0 * w + g / 2.0), bot2, &format!("g = {}", format_length(g)), x(2.0 * w + g / 2.0) + 6.0, bot2 + 4.0, "start");
+    let lat = match c.lattice {
+        Lattice::Square => "square lattice, square holes",
+        Lattice::Hexagonal => "hexagonal lattice, hexagonal holes (a across flats)",
+    };
+    let bend = match c.bend_radius {
+        None => "flat".to_string(),
+        Some(r) => format!("drawn flat; bent to r = {} about y", format_length(r)),
+    };
+    let _ = write!(
+        s,
+        r##"<text x="10" y="20">Section through hole centres, to scale (1 mm = {} px); {}; {}</text></svg>"##,
+        round_sig(scale, 4),
+        esc(lat),
+        esc(&bend)
+    );
+    s
+}

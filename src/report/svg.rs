@@ -1,0 +1,427 @@
+//! A small SVG plotting kit: linear axes with round ticks, polylines, markers, reference
+//! lines and a legend, written as plain SVG 1.1 text.
+//!
+//! Why not `plotters`: its text layout needs a font back end (`ttf`, which links fontconfig
+//! and FreeType) even for SVG output, and its SVG back end offers no way to attach the
+//! machine-readable data (`data-*` attributes with the plotted values and the axis
+//! calibration) that the report's tests read back, nor CSS classes for print. The report's
+//! plots are a handful of line charts and one engineering drawing, which this module covers
+//! in a few hundred lines with output that is byte-for-byte deterministic.
+//!
+//! Every plot carries `data-x-domain`, `data-x-range`, `data-y-domain` and `data-y-range` on
+//! its plotting group (data → pixel mapping), and every series carries `data-points` with the
+//! values in data units, so a test can check the data and the drawn geometry independently.
+
+use std::fmt::Write;
+
+/// Escapes text for SVG/XML content and attributes.
+pub fn esc(s: &str) -> String {
+    let mut o = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => o.push_str("&amp;"),
+            '<' => o.push_str("&lt;"),
+            '>' => o.push_str("&gt;"),
+            '"' => o.push_str("&quot;"),
+            '\'' => o.push_str("&#39;"),
+            _ => o.push(c),
+        }
+    }
+    o
+}
+
+/// Formats a pixel coordinate (2 decimals, no `-0.00`).
+pub fn px(v: f64) -> String {
+    let s = format!("{v:.2}");
+    if s == "-0.00" { "0.00".into() } else { s }
+}
+
+/// Formats a data value exactly enough to read back (shortest round-trip form).
+pub fn num(v: f64) -> String {
+    if v == 0.0 { "0".into() } else { format!("{v}") }
+}
+
+/// The colours of the series, colour-blind safe (Okabe–Ito).
+pub const COLOURS: [&str; 6] = [
+    "#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9",
+];
+
+/// A linear axis.
+#[derive(Debug, Clone)]
+pub struct Axis {
+    /// Lower end of the domain.
+    pub min: f64,
+    /// Upper end.
+    pub max: f64,
+    /// Label with unit, e.g. `collimation angle α (deg)`.
+    pub label: String,
+}
+
+impl Axis {
+    /// An axis from `min` to `max`.
+    pub fn new(min: f64, max: f64, label: &str) -> Self {
+        let (min, max) = if max > min {
+            (min, max)
+        } else {
+            (min - 0.5, min + 0.5)
+        };
+        Axis {
+            min,
+            max,
+            label: label.into(),
+        }
+    }
+
+    /// An axis from 0 (or `lo` if negative) to a round number above `hi`.
+    pub fn nice(lo: f64, hi: f64, label: &str) -> Self {
+        let step = nice_step((hi - lo).abs().max(f64::MIN_POSITIVE), 5);
+        let max = (hi / step).ceil() * step;
+        let min = (lo / step).floor() * step;
+        Axis::new(min, max, label)
+    }
+
+    /// Round tick values inside the domain, about `n` of them.
+    pub fn ticks(&self, n: usize) -> Vec<f64> {
+        let step = nice_step(self.max - self.min, n);
+        let first = (self.min / step).ceil();
+        let mut v = Vec::new();
+        let mut k = first;
+        while k * step <= self.max + step * 1e-9 {
+            let t = k * step;
+            v.push(if t.abs() < step * 1e-9 { 0.0 } else { t });
+            k += 1.0;
+            if v.len() > 50 {
+                break;
+            }
+        }
+        v
+    }
+}
+
+/// A round step (1, 2 or 5 × 10ⁿ) giving about `n` intervals over `range`.
+pub fn nice_step(range: f64, n: usize) -> f64 {
+    let raw = range / n.max(1) as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    let r = raw / mag;
+    let m = if r <= 1.0 {
+        1.0
+    } else if r <= 2.0 {
+        2.0
+    } else if r <= 5.0 {
+        5.0
+    } else {
+        10.0
+    };
+    m * mag
+}
+
+/// Formats a tick label: up to 6 significant digits, no trailing zeros.
+pub fn tick_label(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    let a = v.abs();
+    if !(1e-4..1e6).contains(&a) {
+        return format!("{v:.1e}");
+    }
+    let s = format!("{}", crate::units::round_sig(v, 6));
+    s
+}
+
+/// A data series drawn as a polyline.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend text and `data-series` value.
+    pub name: String,
+    /// (x, y) in data units.
+    pub points: Vec<(f64, f64)>,
+    /// Colour index into [`COLOURS`].
+    pub colour: usize,
+    /// Dashed line.
+    pub dashed: bool,
+    /// Extra `data-*` attributes (name without the prefix, value).
+    pub data: Vec<(String, String)>,
+}
+
+/// A marked point with a label.
+#[derive(Debug, Clone)]
+pub struct Marker {
+    /// x, data units.
+    pub x: f64,
+    /// y, data units.
+    pub y: f64,
+    /// Label drawn beside it.
+    pub label: String,
+    /// Colour index.
+    pub colour: usize,
+}
+
+/// A horizontal (`horizontal = true`, at y) or vertical (at x) reference line.
+#[derive(Debug, Clone)]
+pub struct RefLine {
+    /// Horizontal or vertical.
+    pub horizontal: bool,
+    /// Position in data units.
+    pub at: f64,
+    /// Label.
+    pub label: String,
+}
+
+/// A line chart.
+#[derive(Debug, Clone)]
+pub struct Chart {
+    /// Element id of the `<svg>`.
+    pub id: String,
+    /// Accessible title.
+    pub title: String,
+    /// Width, px.
+    pub width: f64,
+    /// Height, px.
+    pub height: f64,
+    /// x axis.
+    pub x: Axis,
+    /// y axis.
+    pub y: Axis,
+    /// Series.
+    pub series: Vec<Series>,
+    /// Markers.
+    pub markers: Vec<Marker>,
+    /// Reference lines.
+    pub lines: Vec<RefLine>,
+}
+
+const ML: f64 = 72.0;
+const MR: f64 = 18.0;
+const MT: f64 = 16.0;
+const MB: f64 = 46.0;
+
+impl Chart {
+    /// A chart with the standard size (640 × 360 px).
+    pub fn new(id: &str, title: &str, x: Axis, y: Axis) -> Self {
+        Chart {
+            id: id.into(),
+            title: title.into(),
+            width: 640.0,
+            height: 360.0,
+            x,
+            y,
+            series: Vec::new(),
+            markers: Vec::new(),
+            lines: Vec::new(),
+        }
+    }
+
+    fn sx(&self, v: f64) -> f64 {
+        ML + (v - self.x.min) / (self.x.max - self.x.min) * (self.width - ML - MR)
+    }
+
+    fn sy(&self, v: f64) -> f64 {
+        self.height - MB - (v - self.y.min) / (self.y.max - self.y.min) * (self.height - MT - MB)
+    }
+
+    /// Renders the chart as an `<svg>` element.
+    pub fn render(&self) -> String {
+        let mut s = String::new();
+        let (w, h) = (self.width, self.height);
+        let (x0, x1, y0, y1) = (ML, w - MR, h - MB, MT);
+        let _ = write!(
+            s,
+            r#"<svg xmlns="http://www.w3.org/2000/svg" id="{}" class="chart" viewBox="0 0 {} {}" width="{}" height="{}" role="img" font-family="Helvetica, Arial, sans-serif" font-size="12"><title>{}</title>"#,
+            esc(&self.id),
+            w,
+            h,
+            w,
+            h,
+            esc(&self.title)
+        );
+        let _ = write!(
+            s,
+            r##"<rect x="0" y="0" width="{w}" height="{h}" fill="#ffffff"/><g class="plot" data-x-domain="{} {}" data-x-range="{} {}" data-y-domain="{} {}" data-y-range="{} {}">"##,
+            num(self.x.min),
+            num(self.x.max),
+            px(x0),
+            px(x1),
+            num(self.y.min),
+            num(self.y.max),
+            px(y0),
+            px(y1)
+        );
+        // Grid and ticks.
+        for t in self.x.ticks(8) {
+            let x = self.sx(t);
+            let _ = write!(
+                s,
+                r##"<line x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="#e3e3e3"/><text x="{0}" y="{3}" text-anchor="middle">{4}</text>"##,
+                px(x),
+                px(y0),
+                px(y1),
+                px(y0 + 16.0),
+                esc(&tick_label(t))
+            );
+        }
+        for t in self.y.ticks(6) {
+            let y = self.sy(t);
+            let _ = write!(
+                s,
+                r##"<line x1="{1}" y1="{0}" x2="{2}" y2="{0}" stroke="#e3e3e3"/><text x="{3}" y="{4}" text-anchor="end">{5}</text>"##,
+                px(y),
+                px(x0),
+                px(x1),
+                px(x0 - 6.0),
+                px(y + 4.0),
+                esc(&tick_label(t))
+            );
+        }
+        let _ = write!(
+            s,
+            r##"<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#333333"/>"##,
+            px(x0),
+            px(y1),
+            px(x1 - x0),
+            px(y0 - y1)
+        );
+        let _ = write!(
+            s,
+            r#"<text x="{}" y="{}" text-anchor="middle">{}</text><text transform="translate({} {}) rotate(-90)" text-anchor="middle">{}</text>"#,
+            px((x0 + x1) / 2.0),
+            px(h - 8.0),
+            esc(&self.x.label),
+            px(16.0),
+            px((y0 + y1) / 2.0),
+            esc(&self.y.label)
+        );
+        // Clip the data to the plot area.
+        let clip = format!("{}-clip", self.id);
+        let _ = write!(
+            s,
+            r#"<clipPath id="{}"><rect x="{}" y="{}" width="{}" height="{}"/></clipPath><g clip-path="url(#{})">"#,
+            esc(&clip),
+            px(x0),
+            px(y1),
+            px(x1 - x0),
+            px(y0 - y1),
+            esc(&clip)
+        );
+        for l in &self.lines {
+            let (a, b, c, d) = if l.horizontal {
+                let y = self.sy(l.at);
+                (x0, y, x1, y)
+            } else {
+                let x = self.sx(l.at);
+                (x, y0, x, y1)
+            };
+            let _ = write!(
+                s,
+                r##"<line class="refline" data-at="{}" data-orientation="{}" x1="{}" y1="{}" x2="{}" y2="{}" stroke="#555555" stroke-dasharray="2 3"/>"##,
+                num(l.at),
+                if l.horizontal { "horizontal" } else { "vertical" },
+                px(a),
+                px(b),
+                px(c),
+                px(d)
+            );
+        }
+        for se in &self.series {
+            let pts: Vec<String> = se
+                .points
+                .iter()
+                .map(|&(x, y)| format!("{},{}", px(self.sx(x)), px(self.sy(y))))
+                .collect();
+            let data: Vec<String> = se
+                .points
+                .iter()
+                .map(|&(x, y)| format!("{},{}", num(x), num(y)))
+                .collect();
+            let extra: String = se
+                .data
+                .iter()
+                .map(|(k, v)| format!(r#" data-{}="{}""#, esc(k), esc(v)))
+                .collect();
+            let _ = write!(
+                s,
+                r#"<polyline class="series" data-series="{}"{} data-points="{}" points="{}" fill="none" stroke="{}" stroke-width="2"{}/>"#,
+                esc(&se.name),
+                extra,
+                data.join(" "),
+                pts.join(" "),
+                COLOURS[se.colour % COLOURS.len()],
+                if se.dashed {
+                    r#" stroke-dasharray="6 4""#
+                } else {
+                    ""
+                }
+            );
+        }
+        s.push_str("</g>");
+        for l in &self.lines {
+            let (x, y, anchor) = if l.horizontal {
+                (x1 - 4.0, self.sy(l.at) - 4.0, "end")
+            } else {
+                (self.sx(l.at) + 4.0, y1 + 12.0, "start")
+            };
+            let _ = write!(
+                s,
+                r##"<text x="{}" y="{}" text-anchor="{}" fill="#333333">{}</text>"##,
+                px(x),
+                px(y),
+                anchor,
+                esc(&l.label)
+            );
+        }
+        for m in &self.markers {
+            let (x, y) = (self.sx(m.x), self.sy(m.y));
+            let right = x < (x0 + x1) / 2.0;
+            let _ = write!(
+                s,
+                r##"<circle class="marker" data-x="{}" data-y="{}" cx="{}" cy="{}" r="5" fill="{}" stroke="#000000"/><text x="{}" y="{}" text-anchor="{}">{}</text>"##,
+                num(m.x),
+                num(m.y),
+                px(x),
+                px(y),
+                COLOURS[m.colour % COLOURS.len()],
+                px(if right { x + 8.0 } else { x - 8.0 }),
+                px(y - 8.0),
+                if right { "start" } else { "end" },
+                esc(&m.label)
+            );
+        }
+        // Legend, top left inside the plot.
+        let mut ly = y1 + 14.0;
+        for se in &self.series {
+            let _ = write!(
+                s,
+                r##"<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="{}" stroke-width="2"{}/><text x="{}" y="{}">{}</text>"##,
+                px(x0 + 8.0),
+                px(ly - 4.0),
+                px(x0 + 32.0),
+                px(ly - 4.0),
+                COLOURS[se.colour % COLOURS.len()],
+                if se.dashed {
+                    r#" stroke-dasharray="6 4""#
+                } else {
+                    ""
+                },
+                px(x0 + 38.0),
+                px(ly),
+                esc(&se.name)
+            );
+            ly += 16.0;
+        }
+        s.push_str("</g></svg>");
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_are_round() {
+        let a = Axis::new(0.0, 90.0, "x");
+        assert_eq!(a.ticks(8), vec![0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0]);
+        let b = Axis::nice(0.0, 0.123, "y");
+        assert!((b.max - 0.15).abs() < 1e-12, "{}", b.max);
+        assert_eq!(esc("a<b & \"c\""), "a&lt;b &amp; &quot;c&quot;");
+    }
+}
