@@ -435,9 +435,10 @@ pub fn simulate(design: &Design, opts: &PsfOptions) -> Result<Psf, crate::Error>
             k
         }
         Mode::CellAverage { phases: None } if separable => {
-            // Missing support at each edge ≤ (w / N)·(d / H): keep it under a quarter pixel.
-            let k = (4.0 * c.pitch * d / (c.height * pixel)).ceil();
-            k.clamp(16.0, 8192.0) as usize
+            // Missing support at each edge ≤ (w / N)·(d / H): keep it under 1/50 pixel, so
+            // that pixel quantisation (±½ pixel per edge) dominates.
+            let k = (50.0 * c.pitch * d / (c.height * pixel)).ceil();
+            k.clamp(16.0, 16384.0) as usize
         }
         Mode::CellAverage { phases: None } => 8,
     };

@@ -1,0 +1,278 @@
+//! PSF simulation: support against Eq. 3, transmitted fraction against Eq. 5 in the far
+//! field, the paper's Fig. 7 comparison (same blur, ≈ 3.8× the light), bent designs, and the
+//! PNG/CSV/JSON outputs.
+//!
+//! Reference values are derived here from the geometry, not taken from soller's output:
+//! for a flat square lattice, tan(α/2) = a/H, so b = 2·a·d/H.
+
+use std::path::Path;
+
+use soller::design::{self, Design};
+use soller::psf::{self, Mode, PsfOptions};
+
+fn example(name: &str) -> Design {
+    design::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("examples").join(name)).unwrap()
+}
+
+fn with_collimator(c: &str) -> Design {
+    design::parse_str(&format!(
+        r#"{{"name": "t", "collimator": {c}, "optics": {{"distances": ["30 mm", "130 mm"]}}}}"#
+    ))
+    .unwrap()
+}
+
+#[test]
+fn support_is_eq3_within_one_pixel() {
+    // Prototype: a = 0.8 mm, H = 6 mm → b = 2·0.8·d/6.
+    let proto = example("prototype.json");
+    for d in [30.0, 130.0, 12.0] {
+        let b = 2.0 * 0.8 * d / 6.0;
+        let p = psf::simulate(&proto, &PsfOptions::new(d)).unwrap();
+        let s = &p.stats;
+        assert!(
+            (s.support_x_mm - b).abs() <= s.pixel_mm,
+            "d = {d}: support {} vs b = {b}, pixel {}",
+            s.support_x_mm,
+            s.pixel_mm
+        );
+        assert!((s.support_y_mm - b).abs() <= s.pixel_mm);
+        assert!((s.eq3_blur_diameter_mm - b).abs() < 1e-9);
+        assert!(!s.clipped);
+    }
+    // 300 µm design: a = 40 µm, H = 300 µm → b = 2·0.04·30/0.3 = 8 mm, pixel = 1.4·8/255.
+    let thin = example("thin-300um.json");
+    let p = psf::simulate(&thin, &PsfOptions::new(30.0)).unwrap();
+    assert!((p.stats.support_x_mm - 8.0).abs() <= p.stats.pixel_mm, "{:?}", p.stats);
+}
+
+#[test]
+fn single_emitter_support_is_narrower_than_b() {
+    // A single emitter over a hole centre (prototype, d = 30 mm): the last lit hole on each
+    // side is the one whose near edge is within a·(d − H)/H = 3.2 mm of the emitter, i.e. the
+    // hole centred 3.2 mm away, whose far edge is at 3.6 mm: support 7.2 mm, not b = 8 mm.
+    let proto = example("prototype.json");
+    let mut o = PsfOptions::new(30.0);
+    o.mode = Mode::Single;
+    o.pixels = 1001;
+    let p = psf::simulate(&proto, &o).unwrap();
+    assert!((p.stats.support_x_mm - 7.2).abs() <= p.stats.pixel_mm, "{:?}", p.stats);
+}
+
+#[test]
+fn transmitted_fraction_tends_to_eq5() {
+    // Single emitter over a hole centre, exact 1D visibility along each axis.
+    let proto = example("prototype.json");
+    let f = (1.6 - 0.8) / (2.0 * 1.6);
+    let frac = |d: f64| {
+        let mut o = PsfOptions::new(d);
+        o.mode = Mode::Single;
+        o.pixels = 101;
+        o.profile_samples = 400_001;
+        psf::simulate(&proto, &o).unwrap().stats
+    };
+    for d in [600.0, 2400.0] {
+        let s = frac(d);
+        assert!(
+            (s.transmitted_fraction_x - f).abs() < 2e-3,
+            "d = {d}: {} vs {f}",
+            s.transmitted_fraction_x
+        );
+        assert!((s.transmitted_fraction_y - f).abs() < 2e-3);
+        assert_eq!(s.eq5_transmission_1d, f);
+    }
+    // Close to the plate it is not Eq. 5: with the emitter 1 mm above the top (d = 7 mm) the
+    // 1D count is 0.43 (shared/reference/optics.md, Eq. 4/5).
+    let near = frac(7.0);
+    assert!(
+        (near.transmitted_fraction_x - 0.43).abs() < 0.01,
+        "{}",
+        near.transmitted_fraction_x
+    );
+    // The 300 µm design far away: (41 − 1)/(2·41).
+    let thin = example("thin-300um.json");
+    let mut o = PsfOptions::new(60.0);
+    o.mode = Mode::Single;
+    o.pixels = 101;
+    o.profile_samples = 400_001;
+    let s = psf::simulate(&thin, &o).unwrap().stats;
+    assert!((s.transmitted_fraction_x - 40.0 / 82.0).abs() < 2e-3, "{s:?}");
+}
+
+#[test]
+fn cell_average_fraction_is_eq5_at_every_distance() {
+    // Averaged over emitter positions the 1D visibility at offset ξ is (a − |ξ|·H/d)/w:
+    // its integral over b = 2ad/H is a²d/(wH), i.e. a fraction a/(2w) = f of b.
+    let proto = example("prototype.json");
+    for d in [7.0, 30.0] {
+        let s = psf::simulate(&proto, &PsfOptions::new(d)).unwrap().stats;
+        assert!((s.transmitted_fraction_x - 0.25).abs() < 2e-3, "d = {d}: {s:?}");
+        assert!((s.transmitted_fraction_2d - 0.0625).abs() < 1e-3, "d = {d}: {s:?}");
+    }
+}
+
+#[test]
+fn fig7_same_blur_and_about_3_8_times_the_light() {
+    // Both at α = 2·atan(a/H) with a/H = 0.8/6 = 0.04/0.3: the same b at every d. The cell
+    // average PSF per axis is the triangle (a − |ξ|H/d)/w of base b and peak a/w, so with b
+    // and the cos³θ/d² weighting equal, the power gathered scales as (a/w)² = (2f)²: the ratio
+    // is (f_thin/f_proto)² with f = (w − g)/(2w): (40/82 ÷ 0.8/3.2)² = 3.807.
+    let proto = example("prototype.json");
+    let thin = example("thin-300um.json");
+    let expected = ((40.0_f64 / 82.0) / (0.8 / 3.2)).powi(2);
+    assert!((expected - 3.807).abs() < 1e-3);
+    for d in [30.0, 130.0] {
+        let a = psf::simulate(&proto, &PsfOptions::new(d)).unwrap().stats;
+        let b = psf::simulate(&thin, &PsfOptions::new(d)).unwrap().stats;
+        assert!(
+            (a.support_x_mm - b.support_x_mm).abs() <= a.pixel_mm,
+            "d = {d}: {} vs {}",
+            a.support_x_mm,
+            b.support_x_mm
+        );
+        let ratio = b.light_gathered_vs_open_plane / a.light_gathered_vs_open_plane;
+        assert!(
+            (ratio - expected).abs() / expected < 0.01,
+            "d = {d}: ratio {ratio}, expected {expected}"
+        );
+        // The paper's "approximately quadruples" and its L values 0.004096 / 0.001089.
+        assert!((ratio - 0.004096 / 0.001089).abs() < 0.1, "{ratio}");
+    }
+}
+
+#[test]
+fn hexagonal_cell_average_fraction() {
+    // Averaged over emitter positions, the lit area is (d/H)²·A_hole²/A_cell (the integral of
+    // the hole's autocorrelation), so the 2D fraction of b² is (√3/8)·(a/w)² for hexagons
+    // (A_hole = (√3/2)a², A_cell = (√3/2)w², b = 2ad/H).
+    let d = with_collimator(
+        r#"{"height": "2 mm", "pitch": "0.6 mm", "wall": "0.2 mm", "lattice": "hexagonal",
+            "outline": {"circle": {"diameter": "20 mm"}}}"#,
+    );
+    let mut o = PsfOptions::new(30.0);
+    o.pixels = 151;
+    o.mode = Mode::CellAverage { phases: Some(12) };
+    let s = psf::simulate(&d, &o).unwrap().stats;
+    let expected = 3f64.sqrt() / 8.0 * (0.4f64 / 0.6).powi(2);
+    assert!(
+        (s.transmitted_fraction_2d - expected).abs() / expected < 0.03,
+        "{} vs {expected}",
+        s.transmitted_fraction_2d
+    );
+    // Across flats (x) the support is at most b = 2·0.4·30/2 = 12 mm (+ one pixel), and the
+    // corners reach farther along y: 2/√3 · b.
+    assert!(s.support_x_mm <= 12.0 + s.pixel_mm, "{s:?}");
+    assert!(s.support_x_mm > 12.0 * 0.85, "{s:?}");
+    assert!(s.support_y_mm > s.support_x_mm, "{s:?}");
+}
+
+#[test]
+fn gentle_bend_tends_to_flat() {
+    let flat = example("prototype.json");
+    let mut bent = flat.clone();
+    bent.collimator.bend_radius = Some(1e6);
+    for r in [1e6, -1e6] {
+        bent.collimator.bend_radius = Some(r);
+        let mut o = PsfOptions::new(30.0);
+        o.pixels = 63;
+        o.mode = Mode::Single;
+        let a = psf::simulate(&flat, &o).unwrap();
+        let b = psf::simulate(&bent, &o).unwrap();
+        let diff: f64 = a
+            .irradiance
+            .iter()
+            .zip(&b.irradiance)
+            .map(|(x, y)| (x - y).abs())
+            .sum::<f64>()
+            / a.irradiance.iter().sum::<f64>();
+        assert!(diff < 1e-3, "r = {r}: relative L1 difference {diff}");
+    }
+}
+
+#[test]
+fn convex_bend_tilts_cones_outward() {
+    // A convex plate (r = 60 mm) under an emitter above its apex: away from the apex the
+    // hole axes tilt away from the emitter, so the lit region along x (the bend) is narrower
+    // than along y, where nothing is bent. The flat plate is symmetric.
+    let mut d = example("prototype.json");
+    d.collimator.bend_radius = Some(60.0);
+    let mut o = PsfOptions::new(130.0);
+    o.pixels = 101;
+    o.mode = Mode::CellAverage { phases: Some(8) };
+    let s = psf::simulate(&d, &o).unwrap().stats;
+    assert!(s.support_x_mm < s.support_y_mm - 2.0 * s.pixel_mm, "{s:?}");
+    assert!(s.gathered_w > 0.0);
+}
+
+#[test]
+fn outputs_png16_csv_json() {
+    let proto = example("prototype.json");
+    let mut o = PsfOptions::new(30.0);
+    o.pixels = 65;
+    o.profile_samples = 301;
+    let p = psf::simulate(&proto, &o).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let paths = p.write(dir.path()).unwrap();
+    assert_eq!(paths.len(), 3);
+    let dec = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(dir.path().join("psf.png")).unwrap(),
+    ));
+    let mut r = dec.read_info().unwrap();
+    let info = r.info();
+    assert_eq!((info.width, info.height), (65, 65));
+    assert_eq!(info.bit_depth, png::BitDepth::Sixteen);
+    assert_eq!(info.color_type, png::ColorType::Grayscale);
+    let mut buf = vec![0; r.output_buffer_size().unwrap()];
+    r.next_frame(&mut buf).unwrap();
+    let px: Vec<u16> = buf
+        .chunks(2)
+        .map(|c| u16::from_be_bytes([c[0], c[1]]))
+        .collect();
+    assert_eq!(*px.iter().max().unwrap(), 65535);
+    let peak = p.stats.peak_irradiance_w_per_mm2;
+    for (i, &v) in px.iter().enumerate().step_by(97) {
+        let want = (p.irradiance[i] / peak * 65535.0).round() as u16;
+        assert_eq!(v, want, "pixel {i}");
+    }
+    // The centre pixel sits on the foot point, above a hole centre: the brightest.
+    assert_eq!(px[32 * 65 + 32], 65535);
+    let csv = std::fs::read_to_string(dir.path().join("psf-profile.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert!(lines[0].starts_with('#') && lines[0].contains("W/mm2"));
+    assert_eq!(lines[1], "x_mm,irradiance_w_per_mm2,visibility");
+    assert_eq!(lines.len(), 2 + 301);
+    let mid: Vec<f64> = lines[2 + 150].split(',').map(|v| v.parse().unwrap()).collect();
+    assert!(mid[0].abs() < 1e-9 && mid[2] > 0.0);
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("psf.json")).unwrap())
+            .unwrap();
+    assert_eq!(j["units"]["length"], "mm");
+    assert_eq!(j["eq3_blur_diameter_mm"].as_f64().unwrap(), p.stats.eq3_blur_diameter_mm);
+    // Deterministic.
+    let q = psf::simulate(&proto, &o).unwrap();
+    assert_eq!(p.png(16).unwrap(), q.png(16).unwrap());
+    assert_eq!(p.profile_csv(), q.profile_csv());
+}
+
+#[test]
+fn psf_cli_writes_files_and_rejects_bad_distance() {
+    let dir = tempfile::tempdir().unwrap();
+    let ex = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/prototype.json");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_soller"))
+        .args(["psf", ex.to_str().unwrap(), "--distance", "30 mm", "--pixels", "51", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for f in ["psf.png", "psf-profile.csv", "psf.json"] {
+        assert!(dir.path().join(f).is_file(), "{f}");
+    }
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_soller"))
+        .args(["psf", ex.to_str().unwrap(), "--distance", "5 mm", "--out"])
+        .arg(dir.path().join("bad"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--distance") && err.contains("6 mm"), "{err}");
+    assert!(!dir.path().join("bad").exists());
+}
