@@ -1,0 +1,269 @@
+//! Design reports: the plotted data read back from the SVG files (not from soller's
+//! functions), self-containment, determinism, templates, build statistics and speed.
+
+use std::path::{Path, PathBuf};
+
+use regex::Regex;
+use serde_json::json;
+use soller::design::{self, Design};
+use soller::report;
+
+fn example(name: &str) -> Design {
+    design::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("examples").join(name)).unwrap()
+}
+
+fn attr(tag: &str, name: &str) -> Option<String> {
+    let re = Regex::new(&format!(r#"\s{}="([^"]*)""#, regex::escape(name))).unwrap();
+    re.captures(tag).map(|c| c[1].to_string())
+}
+
+fn pairs(s: &str) -> Vec<(f64, f64)> {
+    s.split_whitespace()
+        .map(|p| {
+            let (x, y) = p.split_once(',').unwrap();
+            (x.parse().unwrap(), y.parse().unwrap())
+        })
+        .collect()
+}
+
+/// Each `<polyline class="series">` of an SVG: (data-series, data points, pixel points).
+fn series(svg: &str) -> Vec<(String, Vec<(f64, f64)>, Vec<(f64, f64)>, String)> {
+    let re = Regex::new(r#"<polyline class="series"[^>]*/>"#).unwrap();
+    re.find_iter(svg)
+        .filter_map(|m| {
+            let t = m.as_str();
+            Some((
+                attr(t, "data-series")?,
+                pairs(&attr(t, "data-points")?),
+                pairs(&attr(t, "points")?),
+                t.to_string(),
+            ))
+        })
+        .collect()
+}
+
+/// The data → pixel calibration of the chart's plot group.
+fn calibration(svg: &str) -> ([f64; 2], [f64; 2], [f64; 2], [f64; 2]) {
+    let re = Regex::new(r#"<g class="plot"[^>]*>"#).unwrap();
+    let g = re.find(svg).unwrap().as_str();
+    let two = |n: &str| {
+        let v: Vec<f64> = attr(g, n)
+            .unwrap()
+            .split_whitespace()
+            .map(|x| x.parse().unwrap())
+            .collect();
+        [v[0], v[1]]
+    };
+    (
+        two("data-x-domain"),
+        two("data-x-range"),
+        two("data-y-domain"),
+        two("data-y-range"),
+    )
+}
+
+fn write(design: &Design, summary: Option<&serde_json::Value>) -> (tempfile::TempDir, Vec<PathBuf>) {
+    let dir = tempfile::tempdir().unwrap();
+    let paths = report::write_report(design, summary, dir.path(), None).unwrap();
+    (dir, paths)
+}
+
+#[test]
+fn fig8_curves_at_90_degrees_are_f2_sin2_45() {
+    let (dir, _) = write(&example("prototype.json"), None);
+    let svg = std::fs::read_to_string(dir.path().join("figures/fig-light-gathering.svg")).unwrap();
+    let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    assert!(html.contains(svg.trim_start_matches("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n").trim_end()));
+    let (xd, xr, yd, yr) = calibration(&svg);
+    let s = series(&svg);
+    let half = 45f64.to_radians().sin().powi(2);
+    let mut seen = Vec::new();
+    for (name, data, pix, tag) in &s {
+        let f: f64 = attr(tag, "data-f").unwrap().parse().unwrap();
+        let (x, y) = *data.iter().find(|p| p.0 == 90.0).unwrap_or_else(|| panic!("{name}: no α = 90°"));
+        assert_eq!(x, 90.0);
+        let want = f * f * half;
+        assert!((y - want).abs() <= 1e-12 * want, "{name}: L(90°) = {y}, want {want}");
+        // The drawn geometry agrees: invert the pixel point at α = 90°.
+        let i = data.iter().position(|p| p.0 == 90.0).unwrap();
+        let (px, py) = pix[i];
+        let xb = xd[0] + (px - xr[0]) / (xr[1] - xr[0]) * (xd[1] - xd[0]);
+        let yb = yd[0] + (py - yr[0]) / (yr[1] - yr[0]) * (yd[1] - yd[0]);
+        let tol_y = 0.01 / (yr[0] - yr[1]).abs() * (yd[1] - yd[0]);
+        assert!((xb - 90.0).abs() < 0.01, "{name}: x from pixels {xb}");
+        assert!((yb - want).abs() < tol_y, "{name}: y from pixels {yb} vs {want}");
+        seen.push(f);
+    }
+    seen.sort_by(f64::total_cmp);
+    assert_eq!(seen, vec![0.25, 0.375, 0.5]);
+    // The design is marked at α = 2·atan(0.8/6) and L = (sin(α/2)·0.25)² = 0.0010917.
+    let m = Regex::new(r#"<circle class="marker"[^>]*>"#).unwrap().find(&svg).unwrap().as_str().to_string();
+    let mx: f64 = attr(&m, "data-x").unwrap().parse().unwrap();
+    let my: f64 = attr(&m, "data-y").unwrap().parse().unwrap();
+    assert!((mx - 15.18928674).abs() < 1e-6, "{mx}");
+    assert!((my - 0.0010917).abs() < 5e-8, "{my}");
+}
+
+#[test]
+fn fig8_adds_the_design_curve_when_f_differs() {
+    let (dir, _) = write(&example("thin-300um.json"), None);
+    let svg = std::fs::read_to_string(dir.path().join("figures/fig-light-gathering.svg")).unwrap();
+    let s = series(&svg);
+    assert_eq!(s.len(), 4);
+    let own = s.iter().find(|x| x.0.starts_with("this design")).unwrap();
+    let f: f64 = attr(&own.3, "data-f").unwrap().parse().unwrap();
+    assert!((f - 40.0 / 82.0).abs() < 1e-9);
+}
+
+#[test]
+fn fig9_and_blur_data() {
+    let d = example("prototype.json");
+    let (dir, _) = write(&d, None);
+    let svg = std::fs::read_to_string(dir.path().join("figures/fig-alpha-curvature.svg")).unwrap();
+    let s = series(&svg);
+    assert_eq!(s.len(), 3);
+    for (name, data, _, tag) in &s {
+        let h: f64 = attr(tag, "data-height-mm").unwrap().parse().unwrap();
+        // At κ = 0 each curve is the flat α = 2·atan(a/H), a = 0.8 mm.
+        let (_, a0) = *data.iter().find(|p| p.0.abs() < 1e-12).unwrap_or_else(|| panic!("{name}"));
+        assert!((a0 - 2.0 * (0.8 / h).atan().to_degrees()).abs() < 1e-9, "{name}: {a0}");
+        // Convex bends widen the acceptance (α grows with κ for κ > 0).
+        let pos: Vec<_> = data.iter().filter(|p| p.0 > 0.0).collect();
+        assert!(pos.windows(2).all(|w| w[1].1 > w[0].1), "{name}");
+    }
+    let heights: Vec<f64> = s.iter().map(|x| attr(&x.3, "data-height-mm").unwrap().parse().unwrap()).collect();
+    assert!(heights.iter().any(|&h| (h - 6.0).abs() < 1e-12));
+    assert!(heights.iter().any(|&h| (h - 0.8).abs() < 1e-9)); // flat α = 90° ⇔ H = a
+    // Blur: b = 2·(a/H)·d = 0.2667·d.
+    let svg = std::fs::read_to_string(dir.path().join("figures/fig-blur.svg")).unwrap();
+    let s = series(&svg);
+    let b = s.iter().find(|x| x.0.starts_with("b = ")).unwrap();
+    for &(dd, bb) in &b.1 {
+        assert!((bb - 2.0 * 0.8 / 6.0 * dd).abs() < 1e-9 * (1.0 + bb), "{dd} {bb}");
+    }
+    // PSF panels: the simulated support is Eq. 3's b within one pixel.
+    let svg = std::fs::read_to_string(dir.path().join("figures/fig-psf.svg")).unwrap();
+    let re = Regex::new(r#"<g class="psf-panel"[^>]*>"#).unwrap();
+    let panels: Vec<_> = re.find_iter(&svg).map(|m| m.as_str().to_string()).collect();
+    assert_eq!(panels.len(), 2);
+    for p in panels {
+        let d: f64 = attr(&p, "data-distance-mm").unwrap().parse().unwrap();
+        let sx: f64 = attr(&p, "data-support-x-mm").unwrap().parse().unwrap();
+        let px: f64 = attr(&p, "data-pixel-mm").unwrap().parse().unwrap();
+        assert!((sx - 2.0 * 0.8 * d / 6.0).abs() <= px, "d = {d}: {sx}");
+    }
+}
+
+#[test]
+fn resolution_target_line() {
+    let d = design::parse_str(
+        r#"{"name": "t", "collimator": {"height": "6 mm", "pitch": "1.6 mm", "wall": "0.8 mm",
+            "outline": {"rectangle": {"width": "60 mm", "depth": "60 mm"}}},
+            "optics": {"resolution_target": "4 mm"}}"#,
+    )
+    .unwrap();
+    let (dir, _) = write(&d, None);
+    let svg = std::fs::read_to_string(dir.path().join("figures/fig-blur.svg")).unwrap();
+    let re = Regex::new(r#"<line class="refline"[^>]*>"#).unwrap();
+    let lines: Vec<_> = re.find_iter(&svg).map(|m| m.as_str().to_string()).collect();
+    let at = |o: &str| -> f64 {
+        attr(lines.iter().find(|l| l.contains(o)).unwrap(), "data-at").unwrap().parse().unwrap()
+    };
+    assert_eq!(at("horizontal"), 4.0);
+    // b = 4 mm at d = 4 / (2·0.8/6) = 15 mm.
+    assert!((at("vertical") - 15.0).abs() < 1e-9);
+}
+
+#[test]
+fn self_contained_deterministic_and_complete() {
+    let d = example("prototype.json");
+    let (a, pa) = write(&d, None);
+    let (b, _) = write(&d, None);
+    for p in &pa {
+        let rel = p.strip_prefix(a.path()).unwrap();
+        assert_eq!(std::fs::read(p).unwrap(), std::fs::read(b.path().join(rel)).unwrap(), "{rel:?}");
+    }
+    let html = std::fs::read_to_string(a.path().join("report.html")).unwrap();
+    assert!(!html.to_ascii_lowercase().contains("<script"));
+    // No external resources: every URL is the SVG namespace or a data URI.
+    let url = Regex::new(r##"(?i)(src|href)\s*=\s*"([^"#][^"]*)""##).unwrap();
+    for c in url.captures_iter(&html) {
+        assert!(c[2].starts_with("data:image/png;base64,"), "external reference {}", &c[2]);
+    }
+    assert!(!html.contains("@import") && !html.contains("url(http"));
+    for needle in [
+        "Eq. 1", "Eq. 3", "Eq. 5", "Eq. 6", "PASS at every wavelength", "PolyJet (Stratasys J750)",
+        "full base width", "figure of merit", "id=\"fig-light-gathering\"", "id=\"fig-alpha-curvature\"",
+        "id=\"fig-blur\"", "id=\"fig-psf\"", "id=\"fig-section\"", "@media print",
+    ] {
+        assert!(html.contains(needle), "missing {needle}");
+    }
+    let md = std::fs::read_to_string(a.path().join("report.md")).unwrap();
+    assert!(md.contains("| collimation angle | α | 15.1893 | deg |"), "{md}");
+    assert!(md.contains("](figures/fig-psf.svg)"));
+    assert!(!html.contains("id=\"mesh\""));
+}
+
+#[test]
+fn build_summary_adds_mesh_and_files() {
+    let summary = json!({
+        "holes": 1296, "triangles": 31110, "vertices": 15556, "genus": 1296,
+        "volume_mm3": 19353.6, "analytic_volume_mm3": 19353.6, "bbox_mm": [[-30, -30, 0], [30, 30, 6]],
+        "files": [{"path": "collimator.stl", "bytes": 1555584, "format": "binary STL", "unit": "mm, Z up",
+                   "sha256": "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"}],
+        "layout": {"explanation": "36 × 36 holes, centred"},
+        "validation": {"watertight": true, "oriented": true, "genus": 1296}
+    });
+    let (dir, _) = write(&example("prototype.json"), Some(&summary));
+    let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    assert!(html.contains("id=\"mesh\""));
+    assert!(html.contains("ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"));
+    assert!(html.contains("36 × 36 holes, centred"));
+    let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    assert!(md.contains("| `collimator.stl` | 1555584 |"), "{md}");
+}
+
+#[test]
+fn user_templates() {
+    let t = tempfile::tempdir().unwrap();
+    std::fs::write(t.path().join("report.html.j2"), "<p>{{ name }}: {{ optics_rows[0].value }} {{ optics_rows[0].unit }}</p>").unwrap();
+    let out = tempfile::tempdir().unwrap();
+    report::write_report(&example("prototype.json"), None, out.path(), Some(t.path())).unwrap();
+    assert_eq!(std::fs::read_to_string(out.path().join("report.html")).unwrap(), "<p>prototype-6mm: 15.1893 deg</p>");
+    // The Markdown twin stays built-in.
+    assert!(std::fs::read_to_string(out.path().join("report.md")).unwrap().starts_with("# Söller"));
+    // A broken template: exit code 2, the file and the line named, nothing written.
+    std::fs::write(t.path().join("report.html.j2"), "line one\n{% for x in %}").unwrap();
+    let out2 = tempfile::tempdir().unwrap();
+    let ex = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/prototype.json");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_soller"))
+        .args(["report", ex.to_str().unwrap(), "--template"])
+        .arg(t.path())
+        .arg("--out")
+        .arg(out2.path())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("report.html.j2") && err.contains("line 2"), "{err}");
+    assert!(!out2.path().join("report.html").exists());
+    // An undefined variable is an error too (strict), not a silent blank.
+    std::fs::write(t.path().join("report.html.j2"), "{{ no_such_thing }}").unwrap();
+    let e = report::write_report(&example("prototype.json"), None, out2.path(), Some(t.path())).unwrap_err();
+    assert_eq!(e.exit_code(), 2);
+}
+
+#[test]
+fn every_example_reports_and_fast() {
+    for name in ["prototype.json", "thin-300um.json", "lithography-7p5um.json", "honeycomb-disc.json"] {
+        let d = example(name);
+        let t = std::time::Instant::now();
+        let (dir, paths) = write(&d, None);
+        let dt = t.elapsed().as_secs_f64();
+        assert_eq!(paths.len(), 7, "{name}");
+        assert!(dir.path().join("report.html").is_file());
+        if name == "prototype.json" {
+            assert!(dt < 1.0, "prototype report took {dt} s");
+        }
+    }
+}
