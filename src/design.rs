@@ -501,7 +501,7 @@ pub fn resolve_process(p: &ProcessFile) -> Result<crate::fab::ProcessChoice, cra
         let Some(t) = t else { return Ok(None) };
         let field = format!("process.{name}");
         let v = units::parse_number(&field, &t.0)?;
-        if !(v > 0.0) {
+        if v.is_nan() || v <= 0.0 {
             return Err(out_of_range(&field, t.0.trim(), "must be a positive ratio (> 0)").into());
         }
         Ok(Some(v))

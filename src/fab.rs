@@ -413,13 +413,7 @@ impl Dimensions {
     }
 }
 
-fn min_check(
-    id: &'static str,
-    field: &'static str,
-    name: &str,
-    value: f64,
-    lim: &Limit,
-) -> Check {
+fn min_check(id: &'static str, field: &'static str, name: &str, value: f64, lim: &Limit) -> Check {
     let margin = value / lim.value;
     let pass = margin >= 1.0 - REL_TOL;
     let message = if pass {
@@ -544,11 +538,7 @@ pub fn check_dimensions(preset: Preset, limits: &Limits, dims: &Dimensions) -> P
         let m1 = (bx / w).min(by / d);
         let m2 = (bx / d).min(by / w);
         let (lim, val) = if m1 >= m2 {
-            if bx / w <= by / d {
-                (bx, w)
-            } else {
-                (by, d)
-            }
+            if bx / w <= by / d { (bx, w) } else { (by, d) }
         } else if bx / d <= by / w {
             (bx, d)
         } else {
@@ -692,8 +682,8 @@ pub fn constrain(problem: &mut Problem, limits: &Limits) -> Vec<String> {
     let mut notes = Vec::new();
     if problem.wall.is_none() && problem.pitch.is_none() && problem.min_wall.is_none() {
         if problem.alpha_deg.is_some() && problem.height.is_none() {
-            let h = (limits.max_aspect_wall.value * limits.min_wall.value)
-                .min(limits.max_height.value);
+            let h =
+                (limits.max_aspect_wall.value * limits.min_wall.value).min(limits.max_height.value);
             problem.height = Some(h);
             notes.push(format!(
                 "height H = {} = min(max H/g {} × minimum wall {}, maximum height {}): the tallest plate, hence the widest hole and the most light, the process allows",

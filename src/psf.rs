@@ -13,8 +13,8 @@
 //! A passing ray deposits the irradiance cos θ / R² (θ the angle of incidence on the LC, R
 //! the distance), which on a flat LC is cos³θ / d².
 //!
-//! Bent designs: the plate is bent about the y axis; the LC side lies at radius r (signed: r
-//! > 0 convex, r < 0 concave), the scene side at r + H, and the walls are radial. A point at
+//! Bent designs: the plate is bent about the y axis; the LC side lies at radius r (signed:
+//! positive convex, negative concave), the scene side at r + H, and the walls are radial. A point at
 //! arc length u along x, y = v and height z above the LC is at
 //! `(x, y, z) = ((r + z)·sin(u/r), v, (r + z)·cos(u/r) − r)`; the lattice is laid out in
 //! (u, v) on the LC side. The square lattice's walls are then planes (radial planes and
@@ -440,7 +440,11 @@ pub fn simulate(design: &Design, opts: &PsfOptions) -> Result<Psf, crate::Error>
             let k = (50.0 * c.pitch * d / (c.height * pixel)).ceil();
             k.clamp(16.0, 16384.0) as usize
         }
-        Mode::CellAverage { phases: None } => 8,
+        Mode::CellAverage { phases: None } => {
+            // Non-separable: every pixel tests N² emitter positions; spend about 1.5·10⁶ rays.
+            let k = (1.5e6 / (n * n) as f64).sqrt().floor();
+            k.clamp(8.0, 64.0) as usize
+        }
     };
     let (ph_x, ph_y) = match opts.mode {
         Mode::Single => (vec![0.0], vec![0.0]),
@@ -598,6 +602,15 @@ pub fn simulate(design: &Design, opts: &PsfOptions) -> Result<Psf, crate::Error>
             format_length(b),
             format_length(c.outline.smaller_dimension())
         ));
+    }
+    if !separable && matches!(opts.mode, Mode::CellAverage { .. }) {
+        let short = px.max(py) / nph as f64 * d / c.height;
+        if short > pixel {
+            notes.push(format!(
+                "cell average over {nph} × {nph} emitter positions: the support may come out up to {} short at each edge (period / N · d / H); raise --phases to resolve it",
+                format_length(short)
+            ));
+        }
     }
     if clipped {
         notes.push("the lit region touches the image border: enlarge the window".into());

@@ -9,7 +9,12 @@ use soller::design::{self, Design};
 use soller::fab::{self, Preset};
 
 fn example(name: &str) -> Design {
-    design::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("examples").join(name)).unwrap()
+    design::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples")
+            .join(name),
+    )
+    .unwrap()
 }
 
 fn soller(args: &[&str]) -> (Option<i32>, String, String) {
@@ -52,7 +57,11 @@ fn lithography_version_fails_polyjet_on_the_wall_and_passes_deep_xray() {
     assert_eq!(p.binding, "wall");
     assert_eq!(p.binding_field, "collimator.wall");
     assert!(p.summary.contains("collimator.wall"), "{}", p.summary);
-    assert!(p.summary.contains("1 µm") && p.summary.contains("800 µm"), "{}", p.summary);
+    assert!(
+        p.summary.contains("1 µm") && p.summary.contains("800 µm"),
+        "{}",
+        p.summary
+    );
     let x = r.get(Preset::DeepXray).unwrap();
     assert!(x.pass, "{}", x.summary);
     // H/g = 7.5 µm / 1 µm, far inside the 50–100 aspect ratios of deep X-ray lithography.
@@ -61,7 +70,11 @@ fn lithography_version_fails_polyjet_on_the_wall_and_passes_deep_xray() {
     // Two-photon: sub-µm capable, but the 0.4 mm part needs stitching of 200 µm fields.
     let tp = r.get(Preset::TwoPhoton).unwrap();
     assert!(tp.pass, "{}", tp.summary);
-    assert!(tp.notes.iter().any(|n| n.contains("stitched")), "{:?}", tp.notes);
+    assert!(
+        tp.notes.iter().any(|n| n.contains("stitched")),
+        "{:?}",
+        tp.notes
+    );
 }
 
 #[test]
@@ -79,29 +92,56 @@ fn process_section_overrides_and_errors() {
     assert!(p.pass, "{}", p.summary);
     assert_eq!(p.limits.min_wall.source, fab::Source::Design);
     // Ratios are plain numbers; they round-trip through the resolved design.
-    let d = with(r#"{"preset": "deep-xray", "max_aspect_wall": "50", "max_height": "1 mm"}"#)
-        .unwrap();
-    assert_eq!(design::parse_str(&d.resolved_json().to_string()).unwrap(), d);
+    let d =
+        with(r#"{"preset": "deep-xray", "max_aspect_wall": "50", "max_height": "1 mm"}"#).unwrap();
+    assert_eq!(
+        design::parse_str(&d.resolved_json().to_string()).unwrap(),
+        d
+    );
     // Errors name the field.
-    let e = with(r#"{"preset": "laser-sintering"}"#).unwrap_err().to_string();
-    assert!(e.contains("process.preset") && e.contains("deep-xray"), "{e}");
-    let e = with(r#"{"preset": "sla", "min_wall": "0.3"}"#).unwrap_err().to_string();
-    assert!(e.contains("process.min_wall") && e.contains("no unit"), "{e}");
-    let e = with(r#"{"preset": "sla", "max_aspect_hole": "-3"}"#).unwrap_err().to_string();
+    let e = with(r#"{"preset": "laser-sintering"}"#)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("process.preset") && e.contains("deep-xray"),
+        "{e}"
+    );
+    let e = with(r#"{"preset": "sla", "min_wall": "0.3"}"#)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("process.min_wall") && e.contains("no unit"),
+        "{e}"
+    );
+    let e = with(r#"{"preset": "sla", "max_aspect_hole": "-3"}"#)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("process.max_aspect_hole"), "{e}");
-    let e = with(r#"{"preset": "sla", "nozzle": "0.4 mm"}"#).unwrap_err().to_string();
+    let e = with(r#"{"preset": "sla", "nozzle": "0.4 mm"}"#)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("nozzle"), "{e}");
     // The schema has the section.
     let s = design::schema();
     let txt = s.to_string();
-    assert!(txt.contains("ProcessFile") && txt.contains("max_aspect_wall"), "{txt}");
+    assert!(
+        txt.contains("ProcessFile") && txt.contains("max_aspect_wall"),
+        "{txt}"
+    );
 }
 
 #[test]
 fn solve_with_process() {
     // α and H with PolyJet: the thinnest wall the process allows, 0.8 mm.
     let (code, out, err) = soller(&[
-        "solve", "--alpha", "15.19 deg", "--height", "6 mm", "--process", "polyjet", "--json",
+        "solve",
+        "--alpha",
+        "15.19 deg",
+        "--height",
+        "6 mm",
+        "--process",
+        "polyjet",
+        "--json",
     ]);
     assert_eq!(code, Some(0), "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
@@ -109,19 +149,41 @@ fn solve_with_process() {
     assert_eq!(v["fabrication"]["pass"], true);
     // α alone with deep X-ray lithography: H = min(100 × 1 µm, 3 mm) = 100 µm, g = 1 µm,
     // a = 100 µm · tan(7.595°).
-    let (code, out, err) = soller(&["solve", "--alpha", "15.19 deg", "--process", "deep-xray", "--json"]);
+    let (code, out, err) = soller(&[
+        "solve",
+        "--alpha",
+        "15.19 deg",
+        "--process",
+        "deep-xray",
+        "--json",
+    ]);
     assert_eq!(code, Some(0), "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
-    assert!((v["height_mm"].as_f64().unwrap() - 0.1).abs() < 1e-12, "{v}");
+    assert!(
+        (v["height_mm"].as_f64().unwrap() - 0.1).abs() < 1e-12,
+        "{v}"
+    );
     assert!((v["wall_mm"].as_f64().unwrap() - 0.001).abs() < 1e-15);
     let a = v["pitch_mm"].as_f64().unwrap() - 0.001;
-    assert!((a - 0.1 * (15.19f64.to_radians() / 2.0).tan()).abs() < 1e-9, "{a}");
+    assert!(
+        (a - 0.1 * (15.19f64.to_radians() / 2.0).tan()).abs() < 1e-9,
+        "{a}"
+    );
     // A 6 mm plate is too tall for deep X-ray lithography: exit 2, naming the limit.
     let (code, _, err) = soller(&[
-        "solve", "--alpha", "15.19 deg", "--height", "6 mm", "--process", "deep-xray",
+        "solve",
+        "--alpha",
+        "15.19 deg",
+        "--height",
+        "6 mm",
+        "--process",
+        "deep-xray",
     ]);
     assert_eq!(code, Some(2));
-    assert!(err.contains("collimator.height") && err.contains("3 mm"), "{err}");
+    assert!(
+        err.contains("collimator.height") && err.contains("3 mm"),
+        "{err}"
+    );
     let (code, _, err) = soller(&["solve", "--alpha", "15.19 deg", "--process", "cnc"]);
     assert_eq!(code, Some(2));
     assert!(err.contains("--process"), "{err}");

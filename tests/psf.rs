@@ -11,7 +11,12 @@ use soller::design::{self, Design};
 use soller::psf::{self, Mode, PsfOptions};
 
 fn example(name: &str) -> Design {
-    design::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("examples").join(name)).unwrap()
+    design::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples")
+            .join(name),
+    )
+    .unwrap()
 }
 
 fn with_collimator(c: &str) -> Design {
@@ -42,7 +47,11 @@ fn support_is_eq3_within_one_pixel() {
     // 300 µm design: a = 40 µm, H = 300 µm → b = 2·0.04·30/0.3 = 8 mm, pixel = 1.4·8/255.
     let thin = example("thin-300um.json");
     let p = psf::simulate(&thin, &PsfOptions::new(30.0)).unwrap();
-    assert!((p.stats.support_x_mm - 8.0).abs() <= p.stats.pixel_mm, "{:?}", p.stats);
+    assert!(
+        (p.stats.support_x_mm - 8.0).abs() <= p.stats.pixel_mm,
+        "{:?}",
+        p.stats
+    );
 }
 
 #[test]
@@ -55,7 +64,11 @@ fn single_emitter_support_is_narrower_than_b() {
     o.mode = Mode::Single;
     o.pixels = 1001;
     let p = psf::simulate(&proto, &o).unwrap();
-    assert!((p.stats.support_x_mm - 7.2).abs() <= p.stats.pixel_mm, "{:?}", p.stats);
+    assert!(
+        (p.stats.support_x_mm - 7.2).abs() <= p.stats.pixel_mm,
+        "{:?}",
+        p.stats
+    );
 }
 
 #[test]
@@ -95,7 +108,10 @@ fn transmitted_fraction_tends_to_eq5() {
     o.pixels = 101;
     o.profile_samples = 400_001;
     let s = psf::simulate(&thin, &o).unwrap().stats;
-    assert!((s.transmitted_fraction_x - 40.0 / 82.0).abs() < 2e-3, "{s:?}");
+    assert!(
+        (s.transmitted_fraction_x - 40.0 / 82.0).abs() < 2e-3,
+        "{s:?}"
+    );
 }
 
 #[test]
@@ -105,8 +121,14 @@ fn cell_average_fraction_is_eq5_at_every_distance() {
     let proto = example("prototype.json");
     for d in [7.0, 30.0] {
         let s = psf::simulate(&proto, &PsfOptions::new(d)).unwrap().stats;
-        assert!((s.transmitted_fraction_x - 0.25).abs() < 2e-3, "d = {d}: {s:?}");
-        assert!((s.transmitted_fraction_2d - 0.0625).abs() < 1e-3, "d = {d}: {s:?}");
+        assert!(
+            (s.transmitted_fraction_x - 0.25).abs() < 2e-3,
+            "d = {d}: {s:?}"
+        );
+        assert!(
+            (s.transmitted_fraction_2d - 0.0625).abs() < 1e-3,
+            "d = {d}: {s:?}"
+        );
     }
 }
 
@@ -240,13 +262,19 @@ fn outputs_png16_csv_json() {
     assert!(lines[0].starts_with('#') && lines[0].contains("W/mm2"));
     assert_eq!(lines[1], "x_mm,irradiance_w_per_mm2,visibility");
     assert_eq!(lines.len(), 2 + 301);
-    let mid: Vec<f64> = lines[2 + 150].split(',').map(|v| v.parse().unwrap()).collect();
+    let mid: Vec<f64> = lines[2 + 150]
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
     assert!(mid[0].abs() < 1e-9 && mid[2] > 0.0);
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("psf.json")).unwrap())
             .unwrap();
     assert_eq!(j["units"]["length"], "mm");
-    assert_eq!(j["eq3_blur_diameter_mm"].as_f64().unwrap(), p.stats.eq3_blur_diameter_mm);
+    assert_eq!(
+        j["eq3_blur_diameter_mm"].as_f64().unwrap(),
+        p.stats.eq3_blur_diameter_mm
+    );
     // Deterministic.
     let q = psf::simulate(&proto, &o).unwrap();
     assert_eq!(p.png(16).unwrap(), q.png(16).unwrap());
@@ -258,11 +286,23 @@ fn psf_cli_writes_files_and_rejects_bad_distance() {
     let dir = tempfile::tempdir().unwrap();
     let ex = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/prototype.json");
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_soller"))
-        .args(["psf", ex.to_str().unwrap(), "--distance", "30 mm", "--pixels", "51", "--out"])
+        .args([
+            "psf",
+            ex.to_str().unwrap(),
+            "--distance",
+            "30 mm",
+            "--pixels",
+            "51",
+            "--out",
+        ])
         .arg(dir.path())
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     for f in ["psf.png", "psf-profile.csv", "psf.json"] {
         assert!(dir.path().join(f).is_file(), "{f}");
     }

@@ -9,7 +9,12 @@ use soller::design::{self, Design};
 use soller::report;
 
 fn example(name: &str) -> Design {
-    design::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("examples").join(name)).unwrap()
+    design::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples")
+            .join(name),
+    )
+    .unwrap()
 }
 
 fn attr(tag: &str, name: &str) -> Option<String> {
@@ -26,8 +31,11 @@ fn pairs(s: &str) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Each `<polyline class="series">` of an SVG: (data-series, data points, pixel points).
-fn series(svg: &str) -> Vec<(String, Vec<(f64, f64)>, Vec<(f64, f64)>, String)> {
+/// (data-series, data points, pixel points, the whole tag).
+type Polyline = (String, Vec<(f64, f64)>, Vec<(f64, f64)>, String);
+
+/// Each `<polyline class="series">` of an SVG.
+fn series(svg: &str) -> Vec<Polyline> {
     let re = Regex::new(r#"<polyline class="series"[^>]*/>"#).unwrap();
     re.find_iter(svg)
         .filter_map(|m| {
@@ -62,7 +70,10 @@ fn calibration(svg: &str) -> ([f64; 2], [f64; 2], [f64; 2], [f64; 2]) {
     )
 }
 
-fn write(design: &Design, summary: Option<&serde_json::Value>) -> (tempfile::TempDir, Vec<PathBuf>) {
+fn write(
+    design: &Design,
+    summary: Option<&serde_json::Value>,
+) -> (tempfile::TempDir, Vec<PathBuf>) {
     let dir = tempfile::tempdir().unwrap();
     let paths = report::write_report(design, summary, dir.path(), None).unwrap();
     (dir, paths)
@@ -73,17 +84,28 @@ fn fig8_curves_at_90_degrees_are_f2_sin2_45() {
     let (dir, _) = write(&example("prototype.json"), None);
     let svg = std::fs::read_to_string(dir.path().join("figures/fig-light-gathering.svg")).unwrap();
     let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
-    assert!(html.contains(svg.trim_start_matches("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n").trim_end()));
+    assert!(
+        html.contains(
+            svg.trim_start_matches("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n")
+                .trim_end()
+        )
+    );
     let (xd, xr, yd, yr) = calibration(&svg);
     let s = series(&svg);
     let half = 45f64.to_radians().sin().powi(2);
     let mut seen = Vec::new();
     for (name, data, pix, tag) in &s {
         let f: f64 = attr(tag, "data-f").unwrap().parse().unwrap();
-        let (x, y) = *data.iter().find(|p| p.0 == 90.0).unwrap_or_else(|| panic!("{name}: no α = 90°"));
+        let (x, y) = *data
+            .iter()
+            .find(|p| p.0 == 90.0)
+            .unwrap_or_else(|| panic!("{name}: no α = 90°"));
         assert_eq!(x, 90.0);
         let want = f * f * half;
-        assert!((y - want).abs() <= 1e-12 * want, "{name}: L(90°) = {y}, want {want}");
+        assert!(
+            (y - want).abs() <= 1e-12 * want,
+            "{name}: L(90°) = {y}, want {want}"
+        );
         // The drawn geometry agrees: invert the pixel point at α = 90°.
         let i = data.iter().position(|p| p.0 == 90.0).unwrap();
         let (px, py) = pix[i];
@@ -91,13 +113,21 @@ fn fig8_curves_at_90_degrees_are_f2_sin2_45() {
         let yb = yd[0] + (py - yr[0]) / (yr[1] - yr[0]) * (yd[1] - yd[0]);
         let tol_y = 0.01 / (yr[0] - yr[1]).abs() * (yd[1] - yd[0]);
         assert!((xb - 90.0).abs() < 0.01, "{name}: x from pixels {xb}");
-        assert!((yb - want).abs() < tol_y, "{name}: y from pixels {yb} vs {want}");
+        assert!(
+            (yb - want).abs() < tol_y,
+            "{name}: y from pixels {yb} vs {want}"
+        );
         seen.push(f);
     }
     seen.sort_by(f64::total_cmp);
     assert_eq!(seen, vec![0.25, 0.375, 0.5]);
     // The design is marked at α = 2·atan(0.8/6) and L = (sin(α/2)·0.25)² = 0.0010917.
-    let m = Regex::new(r#"<circle class="marker"[^>]*>"#).unwrap().find(&svg).unwrap().as_str().to_string();
+    let m = Regex::new(r#"<circle class="marker"[^>]*>"#)
+        .unwrap()
+        .find(&svg)
+        .unwrap()
+        .as_str()
+        .to_string();
     let mx: f64 = attr(&m, "data-x").unwrap().parse().unwrap();
     let my: f64 = attr(&m, "data-y").unwrap().parse().unwrap();
     assert!((mx - 15.18928674).abs() < 1e-6, "{mx}");
@@ -125,13 +155,22 @@ fn fig9_and_blur_data() {
     for (name, data, _, tag) in &s {
         let h: f64 = attr(tag, "data-height-mm").unwrap().parse().unwrap();
         // At κ = 0 each curve is the flat α = 2·atan(a/H), a = 0.8 mm.
-        let (_, a0) = *data.iter().find(|p| p.0.abs() < 1e-12).unwrap_or_else(|| panic!("{name}"));
-        assert!((a0 - 2.0 * (0.8 / h).atan().to_degrees()).abs() < 1e-9, "{name}: {a0}");
+        let (_, a0) = *data
+            .iter()
+            .find(|p| p.0.abs() < 1e-12)
+            .unwrap_or_else(|| panic!("{name}"));
+        assert!(
+            (a0 - 2.0 * (0.8 / h).atan().to_degrees()).abs() < 1e-9,
+            "{name}: {a0}"
+        );
         // Convex bends widen the acceptance (α grows with κ for κ > 0).
         let pos: Vec<_> = data.iter().filter(|p| p.0 > 0.0).collect();
         assert!(pos.windows(2).all(|w| w[1].1 > w[0].1), "{name}");
     }
-    let heights: Vec<f64> = s.iter().map(|x| attr(&x.3, "data-height-mm").unwrap().parse().unwrap()).collect();
+    let heights: Vec<f64> = s
+        .iter()
+        .map(|x| attr(&x.3, "data-height-mm").unwrap().parse().unwrap())
+        .collect();
     assert!(heights.iter().any(|&h| (h - 6.0).abs() < 1e-12));
     assert!(heights.iter().any(|&h| (h - 0.8).abs() < 1e-9)); // flat α = 90° ⇔ H = a
     // Blur: b = 2·(a/H)·d = 0.2667·d.
@@ -139,7 +178,10 @@ fn fig9_and_blur_data() {
     let s = series(&svg);
     let b = s.iter().find(|x| x.0.starts_with("b = ")).unwrap();
     for &(dd, bb) in &b.1 {
-        assert!((bb - 2.0 * 0.8 / 6.0 * dd).abs() < 1e-9 * (1.0 + bb), "{dd} {bb}");
+        assert!(
+            (bb - 2.0 * 0.8 / 6.0 * dd).abs() < 1e-9 * (1.0 + bb),
+            "{dd} {bb}"
+        );
     }
     // PSF panels: the simulated support is Eq. 3's b within one pixel.
     let svg = std::fs::read_to_string(dir.path().join("figures/fig-psf.svg")).unwrap();
@@ -167,7 +209,10 @@ fn resolution_target_line() {
     let re = Regex::new(r#"<line class="refline"[^>]*>"#).unwrap();
     let lines: Vec<_> = re.find_iter(&svg).map(|m| m.as_str().to_string()).collect();
     let at = |o: &str| -> f64 {
-        attr(lines.iter().find(|l| l.contains(o)).unwrap(), "data-at").unwrap().parse().unwrap()
+        attr(lines.iter().find(|l| l.contains(o)).unwrap(), "data-at")
+            .unwrap()
+            .parse()
+            .unwrap()
     };
     assert_eq!(at("horizontal"), 4.0);
     // b = 4 mm at d = 4 / (2·0.8/6) = 15 mm.
@@ -181,25 +226,47 @@ fn self_contained_deterministic_and_complete() {
     let (b, _) = write(&d, None);
     for p in &pa {
         let rel = p.strip_prefix(a.path()).unwrap();
-        assert_eq!(std::fs::read(p).unwrap(), std::fs::read(b.path().join(rel)).unwrap(), "{rel:?}");
+        assert_eq!(
+            std::fs::read(p).unwrap(),
+            std::fs::read(b.path().join(rel)).unwrap(),
+            "{rel:?}"
+        );
     }
     let html = std::fs::read_to_string(a.path().join("report.html")).unwrap();
     assert!(!html.to_ascii_lowercase().contains("<script"));
     // No external resources: every URL is the SVG namespace or a data URI.
     let url = Regex::new(r##"(?i)(src|href)\s*=\s*"([^"#][^"]*)""##).unwrap();
     for c in url.captures_iter(&html) {
-        assert!(c[2].starts_with("data:image/png;base64,"), "external reference {}", &c[2]);
+        assert!(
+            c[2].starts_with("data:image/png;base64,"),
+            "external reference {}",
+            &c[2]
+        );
     }
     assert!(!html.contains("@import") && !html.contains("url(http"));
     for needle in [
-        "Eq. 1", "Eq. 3", "Eq. 5", "Eq. 6", "PASS at every wavelength", "PolyJet (Stratasys J750)",
-        "full base width", "figure of merit", "id=\"fig-light-gathering\"", "id=\"fig-alpha-curvature\"",
-        "id=\"fig-blur\"", "id=\"fig-psf\"", "id=\"fig-section\"", "@media print",
+        "Eq. 1",
+        "Eq. 3",
+        "Eq. 5",
+        "Eq. 6",
+        "PASS at every wavelength",
+        "PolyJet (Stratasys J750)",
+        "full base width",
+        "figure of merit",
+        "id=\"fig-light-gathering\"",
+        "id=\"fig-alpha-curvature\"",
+        "id=\"fig-blur\"",
+        "id=\"fig-psf\"",
+        "id=\"fig-section\"",
+        "@media print",
     ] {
         assert!(html.contains(needle), "missing {needle}");
     }
     let md = std::fs::read_to_string(a.path().join("report.md")).unwrap();
-    assert!(md.contains("| collimation angle | α | 15.1893 | deg |"), "{md}");
+    assert!(
+        md.contains("| collimation angle | α | 15.1893 | deg |"),
+        "{md}"
+    );
     assert!(md.contains("](figures/fig-psf.svg)"));
     assert!(!html.contains("id=\"mesh\""));
 }
@@ -226,12 +293,23 @@ fn build_summary_adds_mesh_and_files() {
 #[test]
 fn user_templates() {
     let t = tempfile::tempdir().unwrap();
-    std::fs::write(t.path().join("report.html.j2"), "<p>{{ name }}: {{ optics_rows[0].value }} {{ optics_rows[0].unit }}</p>").unwrap();
+    std::fs::write(
+        t.path().join("report.html.j2"),
+        "<p>{{ name }}: {{ optics_rows[0].value }} {{ optics_rows[0].unit }}</p>",
+    )
+    .unwrap();
     let out = tempfile::tempdir().unwrap();
     report::write_report(&example("prototype.json"), None, out.path(), Some(t.path())).unwrap();
-    assert_eq!(std::fs::read_to_string(out.path().join("report.html")).unwrap(), "<p>prototype-6mm: 15.1893 deg</p>");
+    assert_eq!(
+        std::fs::read_to_string(out.path().join("report.html")).unwrap(),
+        "<p>prototype-6mm: 15.1893 deg</p>"
+    );
     // The Markdown twin stays built-in.
-    assert!(std::fs::read_to_string(out.path().join("report.md")).unwrap().starts_with("# Söller"));
+    assert!(
+        std::fs::read_to_string(out.path().join("report.md"))
+            .unwrap()
+            .starts_with("# Söller")
+    );
     // A broken template: exit code 2, the file and the line named, nothing written.
     std::fs::write(t.path().join("report.html.j2"), "line one\n{% for x in %}").unwrap();
     let out2 = tempfile::tempdir().unwrap();
@@ -245,17 +323,31 @@ fn user_templates() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("report.html.j2") && err.contains("line 2"), "{err}");
+    assert!(
+        err.contains("report.html.j2") && err.contains("line 2"),
+        "{err}"
+    );
     assert!(!out2.path().join("report.html").exists());
     // An undefined variable is an error too (strict), not a silent blank.
     std::fs::write(t.path().join("report.html.j2"), "{{ no_such_thing }}").unwrap();
-    let e = report::write_report(&example("prototype.json"), None, out2.path(), Some(t.path())).unwrap_err();
+    let e = report::write_report(
+        &example("prototype.json"),
+        None,
+        out2.path(),
+        Some(t.path()),
+    )
+    .unwrap_err();
     assert_eq!(e.exit_code(), 2);
 }
 
 #[test]
 fn every_example_reports_and_fast() {
-    for name in ["prototype.json", "thin-300um.json", "lithography-7p5um.json", "honeycomb-disc.json"] {
+    for name in [
+        "prototype.json",
+        "thin-300um.json",
+        "lithography-7p5um.json",
+        "honeycomb-disc.json",
+    ] {
         let d = example(name);
         let t = std::time::Instant::now();
         let (dir, paths) = write(&d, None);

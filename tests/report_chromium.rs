@@ -19,7 +19,9 @@ use soller::design;
 static CHROMIUM_LOCK: Mutex<()> = Mutex::new(());
 
 fn chromium() -> PathBuf {
-    let p = PathBuf::from(std::env::var("SOLLER_CHROMIUM").unwrap_or_else(|_| "/usr/bin/chromium".into()));
+    let p = PathBuf::from(
+        std::env::var("SOLLER_CHROMIUM").unwrap_or_else(|_| "/usr/bin/chromium".into()),
+    );
     assert!(
         p.is_file(),
         "Chromium not found at {} (set SOLLER_CHROMIUM, or run scripts/setup-chromium.sh): the report render test cannot run",
@@ -46,7 +48,10 @@ fn shoot(page: &Path, w: u32, h: u32) -> (String, Vec<u8>, u32, u32) {
             "--enable-logging=stderr",
             "--v=0",
         ])
-        .arg(format!("--user-data-dir={}", profile.path().join("profile").display()))
+        .arg(format!(
+            "--user-data-dir={}",
+            profile.path().join("profile").display()
+        ))
         .arg(format!("--screenshot={}", shot.display()))
         .arg(format!("--window-size={w},{h}"))
         .arg(format!("file://{}", page.display()))
@@ -57,7 +62,9 @@ fn shoot(page: &Path, w: u32, h: u32) -> (String, Vec<u8>, u32, u32) {
     let mut dec = png::Decoder::new(std::io::BufReader::new(
         std::fs::File::open(&shot).unwrap_or_else(|e| panic!("no screenshot ({e}): {stderr}")),
     ));
-    dec.set_transformations(png::Transformations::normalize_to_color8() | png::Transformations::ALPHA);
+    dec.set_transformations(
+        png::Transformations::normalize_to_color8() | png::Transformations::ALPHA,
+    );
     let mut r = dec.read_info().unwrap();
     let mut buf = vec![0; r.output_buffer_size().unwrap()];
     let info = r.next_frame(&mut buf).unwrap();
@@ -69,7 +76,11 @@ fn shoot(page: &Path, w: u32, h: u32) -> (String, Vec<u8>, u32, u32) {
 fn console_lines(stderr: &str) -> Vec<&str> {
     stderr
         .lines()
-        .filter(|l| l.contains(":CONSOLE") || l.contains("Uncaught") || l.contains("Failed to load resource"))
+        .filter(|l| {
+            l.contains(":CONSOLE")
+                || l.contains("Uncaught")
+                || l.contains("Failed to load resource")
+        })
         .collect()
 }
 
@@ -102,12 +113,24 @@ fn report_renders_in_chromium() {
     let dir = tempfile::tempdir().unwrap();
     // Negative control: the console detector sees a script error.
     let bad = dir.path().join("bad.html");
-    std::fs::write(&bad, "<html><body><script>throw new Error('kaput')</script></body></html>").unwrap();
+    std::fs::write(
+        &bad,
+        "<html><body><script>throw new Error('kaput')</script></body></html>",
+    )
+    .unwrap();
     let (stderr, ..) = shoot(&bad, 400, 300);
-    assert!(!console_lines(&stderr).is_empty(), "the console detector saw nothing in a failing page: {stderr}");
+    assert!(
+        !console_lines(&stderr).is_empty(),
+        "the console detector saw nothing in a failing page: {stderr}"
+    );
 
     for example in ["prototype.json", "honeycomb-disc.json"] {
-        let d = design::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("examples").join(example)).unwrap();
+        let d = design::load(
+            &Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("examples")
+                .join(example),
+        )
+        .unwrap();
         let out = dir.path().join(&d.name);
         soller::report::write_report(&d, None, &out, None).unwrap();
         let page = out.join("report.html");
@@ -116,7 +139,10 @@ fn report_renders_in_chromium() {
         assert!(msgs.is_empty(), "{example}: console messages: {msgs:?}");
         assert_eq!((w, h), (1200, 3000));
         let (non_white, dark) = ink(&rgba);
-        assert!(non_white > 50_000 && dark > 5_000, "{example}: page nearly blank ({non_white}, {dark})");
+        assert!(
+            non_white > 50_000 && dark > 5_000,
+            "{example}: page nearly blank ({non_white}, {dark})"
+        );
 
         let html = std::fs::read_to_string(&page).unwrap();
         // Control: hiding everything but a missing id leaves a blank page.
@@ -124,7 +150,10 @@ fn report_renders_in_chromium() {
         std::fs::write(&ctl, isolate(&html, "no-such-figure")).unwrap();
         let (_, rgba, ..) = shoot(&ctl, 1200, 1000);
         let (nw, _) = ink(&rgba);
-        assert!(nw < 50, "{example}: isolation control not blank: {nw} pixels");
+        assert!(
+            nw < 50,
+            "{example}: isolation control not blank: {nw} pixels"
+        );
 
         for (id, min_dark) in [
             ("fig-section", 800),
@@ -134,11 +163,17 @@ fn report_renders_in_chromium() {
             // Four PSF images, mostly black, 180 × 180 px each.
             ("fig-psf", 4 * 180 * 180 / 3),
         ] {
-            assert!(html.contains(&format!("<figure id=\"{id}\">")), "{example}: no figure {id}");
+            assert!(
+                html.contains(&format!("<figure id=\"{id}\">")),
+                "{example}: no figure {id}"
+            );
             let p = out.join(format!("isolated-{id}.html"));
             std::fs::write(&p, isolate(&html, id)).unwrap();
             let (stderr, rgba, ..) = shoot(&p, 1200, 1000);
-            assert!(console_lines(&stderr).is_empty(), "{example} {id}: {stderr}");
+            assert!(
+                console_lines(&stderr).is_empty(),
+                "{example} {id}: {stderr}"
+            );
             let (nw, dark) = ink(&rgba);
             assert!(
                 nw > 5_000 && dark > min_dark,

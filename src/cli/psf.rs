@@ -77,21 +77,22 @@ pub fn run(args: &PsfArgs) -> Result<u8, crate::Error> {
         }
     };
     let p = psf::simulate(&design, &o).map_err(|e| match e {
-        crate::Error::Psf(psf::PsfError::OutOfRange { field, value, limit })
-            if !field.starts_with("--") =>
-        {
-            crate::Error::Psf(psf::PsfError::OutOfRange {
-                field: format!("--{}", field.replace(' ', "-")),
-                value,
-                limit,
-            })
-        }
+        crate::Error::Psf(psf::PsfError::OutOfRange {
+            field,
+            value,
+            limit,
+        }) if !field.starts_with("--") => crate::Error::Psf(psf::PsfError::OutOfRange {
+            field: format!("--{}", field.replace(' ', "-")),
+            value,
+            limit,
+        }),
         other => other,
     })?;
     let out = args.out.clone().unwrap_or_else(|| {
-        PathBuf::from("out")
-            .join(&design.name)
-            .join(format!("psf-{}", units::length_to_string(distance).replace(' ', "")))
+        PathBuf::from("out").join(&design.name).join(format!(
+            "psf-{}",
+            units::length_to_string(distance).replace(' ', "")
+        ))
     });
     let paths = p.write(&out)?;
     if args.json {
@@ -101,8 +102,15 @@ pub fn run(args: &PsfArgs) -> Result<u8, crate::Error> {
         );
     } else {
         let s = &p.stats;
-        println!("design       {} at d = {}", s.design, units::format_length(s.distance_mm));
-        println!("mode         {} ({} emitter positions per axis)", s.mode, s.phases_per_axis);
+        println!(
+            "design       {} at d = {}",
+            s.design,
+            units::format_length(s.distance_mm)
+        );
+        println!(
+            "mode         {} ({} emitter positions per axis)",
+            s.mode, s.phases_per_axis
+        );
         println!(
             "support      {} along x, {} along y; Eq. 3 b = {} ({:+.2} pixels of {})",
             units::format_length(s.support_x_mm),

@@ -157,10 +157,9 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
         .into());
     }
     if let Some(name) = &args.process {
-        process = Some(crate::fab::ProcessChoice::preset(crate::fab::Preset::parse(
-            "--process",
-            name,
-        )?));
+        process = Some(crate::fab::ProcessChoice::preset(
+            crate::fab::Preset::parse("--process", name)?,
+        ));
     }
     let limits = process.as_ref().map(|c| c.limits());
     let notes = match &limits {

@@ -344,9 +344,9 @@ pub fn context(
         }
         Outline::Circle { diameter } => format!("disc Ø {}", format_length(diameter)),
     };
-    let bend = c
-        .bend_radius
-        .map_or("flat".to_string(), |r| format!("bent to r = {}", format_length(r)));
+    let bend = c.bend_radius.map_or("flat".to_string(), |r| {
+        format!("bent to r = {}", format_length(r))
+    });
     let headline = format!(
         "H = {}, w = {}, g = {}, α = {}°; {shape}; {outline}; {bend}",
         format_length(c.height),
@@ -364,11 +364,31 @@ pub fn context(
         row("plate height", "H", format_length(c.height), ""),
         row("hole pitch", "w", format_length(c.pitch), "hole + wall"),
         row("wall thickness", "g", format_length(c.wall), ""),
-        row("hole width", "a", format_length(a), "a = w − g (across flats for hexagons)"),
-        row("collimation angle", "α", format!("{}°", s6(c.alpha_deg)), "Eq. 1, with curvature when bent"),
+        row(
+            "hole width",
+            "a",
+            format_length(a),
+            "a = w − g (across flats for hexagons)",
+        ),
+        row(
+            "collimation angle",
+            "α",
+            format!("{}°", s6(c.alpha_deg)),
+            "Eq. 1, with curvature when bent",
+        ),
         row("lattice", "", shape.into(), ""),
-        row("outline", "", outline, "centred on the origin; x is the bend direction"),
-        row("border", "", format_length(c.border), "solid rim; holes lie inside the outline shrunk by it"),
+        row(
+            "outline",
+            "",
+            outline,
+            "centred on the origin; x is the bend direction",
+        ),
+        row(
+            "border",
+            "",
+            format_length(c.border),
+            "solid rim; holes lie inside the outline shrunk by it",
+        ),
         row(
             "bend radius",
             "r",
@@ -378,25 +398,45 @@ pub fn context(
         row(
             "wavelengths",
             "λ",
-            design.optics.wavelengths.iter().map(|&l| format_length(l)).collect::<Vec<_>>().join(", "),
+            design
+                .optics
+                .wavelengths
+                .iter()
+                .map(|&l| format_length(l))
+                .collect::<Vec<_>>()
+                .join(", "),
             "diffraction check",
         ),
         row(
             "emitter distances",
             "d",
-            design.optics.distances.iter().map(|&d| format_length(d)).collect::<Vec<_>>().join(", "),
+            design
+                .optics
+                .distances
+                .iter()
+                .map(|&d| format_length(d))
+                .collect::<Vec<_>>()
+                .join(", "),
             "from the LC plane",
         ),
         row(
             "resolution target",
             "",
-            design.optics.resolution_target.map_or("— (not set)".into(), format_length),
+            design
+                .optics
+                .resolution_target
+                .map_or("— (not set)".into(), format_length),
             "largest acceptable b (optics.resolution_target)",
         ),
         row(
             "fabrication process",
             "",
-            design.process.as_ref().map_or("— (not set: every preset is checked)".into(), |p| p.preset.title().to_string()),
+            design
+                .process
+                .as_ref()
+                .map_or("— (not set: every preset is checked)".into(), |p| {
+                    p.preset.title().to_string()
+                }),
             "process section",
         ),
     ];
@@ -415,26 +455,96 @@ pub fn context(
         equation: e.into(),
     };
     let mut optics_rows = vec![
-        orow("collimation angle", "α", r.alpha_deg, "deg", "Eq. 1: 2·arccos(H·√(1 − (aκ/2)²) / √(a² + a²Hκ + H²))"),
-        orow("collimation angle, flat", "α₀", r.alpha_flat_deg, "deg", "Eq. 1, κ = 0: 2·atan(a/H)"),
+        orow(
+            "collimation angle",
+            "α",
+            r.alpha_deg,
+            "deg",
+            "Eq. 1: 2·arccos(H·√(1 − (aκ/2)²) / √(a² + a²Hκ + H²))",
+        ),
+        orow(
+            "collimation angle, flat",
+            "α₀",
+            r.alpha_flat_deg,
+            "deg",
+            "Eq. 1, κ = 0: 2·atan(a/H)",
+        ),
         orow("bend angle", "β", r.beta_deg, "deg", "Eq. 2: W·κ"),
         orow("field of view", "FOV", r.fov_deg, "deg", "Eq. 2: α + |β|"),
-        orow("transmitted fraction (1D)", "f", r.transmission_1d, "1", "Eq. 5: (w − g)/(2w)"),
-        orow("open-area fraction (2D)", "", r.open_area_fraction, "1", "hole area / cell area"),
-        orow("numerical aperture", "NA", r.numerical_aperture, "1", "Eq. 6: η·sin(α/2), η = 1"),
-        orow("light-gathering ability", "L", r.light_gathering, "1", "Eq. 6: (NA·f)²"),
-        orow("light-gathering ability, paper's rounding", "L", r.light_gathering_paper, "1", "Eq. 6: round(NA·f, 3)²"),
-        orow("light-gathering bound", "", r.light_gathering_bound, "1", "Eq. 6: NA²/4 (g → 0)"),
+        orow(
+            "transmitted fraction (1D)",
+            "f",
+            r.transmission_1d,
+            "1",
+            "Eq. 5: (w − g)/(2w)",
+        ),
+        orow(
+            "open-area fraction (2D)",
+            "",
+            r.open_area_fraction,
+            "1",
+            "hole area / cell area",
+        ),
+        orow(
+            "numerical aperture",
+            "NA",
+            r.numerical_aperture,
+            "1",
+            "Eq. 6: η·sin(α/2), η = 1",
+        ),
+        orow(
+            "light-gathering ability",
+            "L",
+            r.light_gathering,
+            "1",
+            "Eq. 6: (NA·f)²",
+        ),
+        orow(
+            "light-gathering ability, paper's rounding",
+            "L",
+            r.light_gathering_paper,
+            "1",
+            "Eq. 6: round(NA·f, 3)²",
+        ),
+        orow(
+            "light-gathering bound",
+            "",
+            r.light_gathering_bound,
+            "1",
+            "Eq. 6: NA²/4 (g → 0)",
+        ),
     ];
     for (b, rc) in r.blur.iter().zip(&r.ray_count) {
         let d = format_length(b.distance_mm);
-        optics_rows.push(orow(&format!("blur diameter at d = {d}"), "b", b.diameter_mm, "mm", "Eq. 3: 2·tan(α/2)·d (PSF base width)"));
-        optics_rows.push(orow(&format!("blur FWHM at d = {d}"), "", b.fwhm_mm, "mm", "≈ b/2"));
-        optics_rows.push(orow(&format!("ray-count fraction at d = {d}"), "f", rc.transmission_1d, "1", "Eq. 4: exact 1D count, emitter over a hole"));
+        optics_rows.push(orow(
+            &format!("blur diameter at d = {d}"),
+            "b",
+            b.diameter_mm,
+            "mm",
+            "Eq. 3: 2·tan(α/2)·d (PSF base width)",
+        ));
+        optics_rows.push(orow(
+            &format!("blur FWHM at d = {d}"),
+            "",
+            b.fwhm_mm,
+            "mm",
+            "≈ b/2",
+        ));
+        optics_rows.push(orow(
+            &format!("ray-count fraction at d = {d}"),
+            "f",
+            rc.transmission_1d,
+            "1",
+            "Eq. 4: exact 1D count, emitter over a hole",
+        ));
     }
     for p in &r.pinhole {
         optics_rows.push(orow(
-            &format!("optimal pinhole, λ = {} nm, d = {}", s6(p.wavelength_nm), format_length(p.distance_mm)),
+            &format!(
+                "optimal pinhole, λ = {} nm, d = {}",
+                s6(p.wavelength_nm),
+                format_length(p.distance_mm)
+            ),
             "",
             p.diameter_mm,
             "mm",
@@ -449,7 +559,10 @@ pub fn context(
             hole_um: s6(d.hole_um),
             paper_cutoff_um: s6(d.paper_cutoff_um),
             mode_cutoff_um: s6(d.mode_cutoff_um),
-            margin: format!("×{}", round_sig(d.hole_um / d.paper_cutoff_um.max(d.mode_cutoff_um), 4)),
+            margin: format!(
+                "×{}",
+                round_sig(d.hole_um / d.paper_cutoff_um.max(d.mode_cutoff_um), 4)
+            ),
             verdict: if d.ok { "PASS" } else { "FAIL" },
             pass: d.ok,
         })

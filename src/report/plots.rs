@@ -32,7 +32,10 @@ pub fn light_gathering(design: &Design) -> String {
         (0..=steps)
             .map(|i| {
                 let a = i as f64 * 0.5;
-                (a, optics::light_gathering(optics::numerical_aperture(a.to_radians()), f))
+                (
+                    a,
+                    optics::light_gathering(optics::numerical_aperture(a.to_radians()), f),
+                )
             })
             .collect()
     };
@@ -46,9 +49,13 @@ pub fn light_gathering(design: &Design) -> String {
         Axis::new(0.0, alpha_max, "collimation angle α (deg)"),
         Axis::new(0.0, top * 1.04, "light-gathering ability L = (NA·f)² (1)"),
     );
-    for (k, (name, f)) in [("f = 1/2 (g = 0)", 0.5), ("f = 3/8", 0.375), ("f = 1/4 (g = w/2)", 0.25)]
-        .into_iter()
-        .enumerate()
+    for (k, (name, f)) in [
+        ("f = 1/2 (g = 0)", 0.5),
+        ("f = 3/8", 0.375),
+        ("f = 1/4 (g = w/2)", 0.25),
+    ]
+    .into_iter()
+    .enumerate()
     {
         ch.series.push(Series {
             name: name.into(),
@@ -58,7 +65,10 @@ pub fn light_gathering(design: &Design) -> String {
             data: vec![("f".into(), num(f))],
         });
     }
-    if [0.5, 0.375, 0.25].iter().all(|&f| (f - f_design).abs() > 1e-9) {
+    if [0.5, 0.375, 0.25]
+        .iter()
+        .all(|&f| (f - f_design).abs() > 1e-9)
+    {
         ch.series.push(Series {
             name: format!("this design, f = {}", round_sig(f_design, 4)),
             points: curve(f_design),
@@ -67,7 +77,10 @@ pub fn light_gathering(design: &Design) -> String {
             data: vec![("f".into(), num(f_design))],
         });
     }
-    let l = optics::light_gathering(optics::numerical_aperture(c.alpha_deg.to_radians()), f_design);
+    let l = optics::light_gathering(
+        optics::numerical_aperture(c.alpha_deg.to_radians()),
+        f_design,
+    );
     ch.markers.push(Marker {
         x: c.alpha_deg,
         y: l,
@@ -88,9 +101,16 @@ pub fn fig9_heights(design: &Design) -> Vec<(f64, String)> {
     let c = &design.collimator;
     let a = c.hole();
     let a0 = optics::alpha_flat_rad(c.height, a).to_degrees();
-    let mut v = vec![(c.height, format!("H = {} (this design)", format_length(c.height)))];
+    let mut v = vec![(
+        c.height,
+        format!("H = {} (this design)", format_length(c.height)),
+    )];
     for target in [2.0_f64, 90.0] {
-        let t = if (target - a0).abs() < 5.0 { 45.0 } else { target };
+        let t = if (target - a0).abs() < 5.0 {
+            45.0
+        } else {
+            target
+        };
         let h = a / (t.to_radians() / 2.0).tan();
         v.push((h, format!("H = {} (flat α = {}°)", format_length(h), t)));
     }
@@ -161,12 +181,7 @@ pub fn alpha_curvature(design: &Design) -> String {
 pub fn blur(design: &Design) -> String {
     let c = &design.collimator;
     let alpha = c.alpha_deg.to_radians();
-    let dmax_design = design
-        .optics
-        .distances
-        .iter()
-        .copied()
-        .fold(0.0, f64::max);
+    let dmax_design = design.optics.distances.iter().copied().fold(0.0, f64::max);
     let mut dmax = dmax_design * 1.25;
     if let Some(t) = design.optics.resolution_target {
         dmax = dmax.max(1.25 * t / (2.0 * (alpha / 2.0).tan()));
@@ -182,7 +197,10 @@ pub fn blur(design: &Design) -> String {
             .collect()
     };
     let bmax = optics::blur_diameter(alpha, xa.max);
-    let top = design.optics.resolution_target.map_or(bmax, |t| t.max(bmax));
+    let top = design
+        .optics
+        .resolution_target
+        .map_or(bmax, |t| t.max(bmax));
     let mut ch = Chart::new(
         "fig-blur-svg",
         "Blur diameter against distance",
@@ -366,7 +384,11 @@ pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, crate::Error> {
             let _ = write!(
                 s,
                 r#"<polyline class="series" data-series="{}" points="{}" fill="none" stroke="{}" stroke-width="{}"/>"#,
-                if j == 0 { "cell average" } else { "single emitter" },
+                if j == 0 {
+                    "cell average"
+                } else {
+                    "single emitter"
+                },
                 pts.join(" "),
                 svg::COLOURS[j],
                 if j == 0 { 2 } else { 1 }
@@ -402,7 +424,7 @@ pub fn cross_section(design: &Design) -> String {
     let c = &design.collimator;
     let (hh, w, g) = (c.height, c.pitch, c.wall);
     let a = w - g;
-    let (vw, vh) = (640.0, 380.0);
+    let (vw, vh) = (640.0, 410.0);
     let (bx, by, bw, bh) = (110.0, 50.0, 420.0, 270.0);
     // Three cells: walls centred at 0, w, 2w, 3w, half walls at the ends.
     let span = 3.0 * w;
@@ -462,7 +484,7 @@ pub fn cross_section(design: &Design) -> String {
     );
     let _ = write!(
         s,
-        r##"<text x="{}" y="{}" fill="#D55E00">α = {}°</text><text x="{}" y="{}" fill="#D55E00">(α/2 = atan(a/H) each side of the axis)</text>"##,
+        r##"<text x="{}" y="{}" fill="#D55E00">α = {}°</text><text x="{}" y="{}" fill="#D55E00">α/2 = atan(a/H)</text>"##,
         px(x(span) + 16.0),
         px((y(0.0) + y(hh)) / 2.0),
         round_sig(c.alpha_deg, 5),
@@ -470,7 +492,15 @@ pub fn cross_section(design: &Design) -> String {
         px((y(0.0) + y(hh)) / 2.0 + 16.0)
     );
     // Dimension lines.
-    let dim = |s: &mut String, x1: f64, y1: f64, x2: f64, y2: f64, label: &str, lx: f64, ly: f64, anchor: &str| {
+    let dim = |s: &mut String,
+               x1: f64,
+               y1: f64,
+               x2: f64,
+               y2: f64,
+               label: &str,
+               lx: f64,
+               ly: f64,
+               anchor: &str| {
         let _ = write!(
             s,
             r##"<line class="dim" x1="{}" y1="{}" x2="{}" y2="{}" stroke="#000000" marker-start="url(#arr)" marker-end="url(#arr)"/><text x="{}" y="{}" text-anchor="{}">{}</text>"##,
@@ -485,13 +515,53 @@ pub fn cross_section(design: &Design) -> String {
         );
     };
     let left = x(0.0) - 28.0;
-    dim(&mut s, left, y(0.0), left, y(hh), &format!("H = {}", format_length(hh)), left - 6.0, (y(0.0) + y(hh)) / 2.0, "end");
+    dim(
+        &mut s,
+        left,
+        y(0.0),
+        left,
+        y(hh),
+        &format!("H = {}", format_length(hh)),
+        left - 6.0,
+        (y(0.0) + y(hh)) / 2.0,
+        "end",
+    );
     let top = y(hh) - 12.0;
-    dim(&mut s, x(w), top, x(2.0 * w), top, &format!("w = {}", format_length(w)), x(1.5 * w), top - 6.0, "middle");
+    dim(
+        &mut s,
+        x(w),
+        top,
+        x(2.0 * w),
+        top,
+        &format!("w = {}", format_length(w)),
+        x(1.5 * w),
+        top - 6.0,
+        "middle",
+    );
     let bot = y(0.0) + 26.0;
-    dim(&mut s, x(hl), bot, x(hr), bot, &format!("a = w − g = {}", format_length(a)), x(1.5 * w), bot + 16.0, "middle");
+    dim(
+        &mut s,
+        x(hl),
+        bot,
+        x(hr),
+        bot,
+        &format!("a = w − g = {}", format_length(a)),
+        x(1.5 * w),
+        bot + 16.0,
+        "middle",
+    );
     let bot2 = y(0.0) + 58.0;
-    dim(&mut s, x(2.0 * w - g / 2.0), bot2, x(2.0 * w + g / 2.0), bot2, &format!("g = {}", format_length(g)), x(2.0 * w + g / 2.0) + 6.0, bot2 + 4.0, "start");
+    dim(
+        &mut s,
+        x(2.0 * w - g / 2.0),
+        bot2,
+        x(2.0 * w + g / 2.0),
+        bot2,
+        &format!("g = {}", format_length(g)),
+        x(2.0 * w + g / 2.0) + 6.0,
+        bot2 + 4.0,
+        "start",
+    );
     let lat = match c.lattice {
         Lattice::Square => "square lattice, square holes",
         Lattice::Hexagonal => "hexagonal lattice, hexagonal holes (a across flats)",

@@ -314,7 +314,11 @@ impl Chart {
                 s,
                 r##"<line class="refline" data-at="{}" data-orientation="{}" x1="{}" y1="{}" x2="{}" y2="{}" stroke="#555555" stroke-dasharray="2 3"/>"##,
                 num(l.at),
-                if l.horizontal { "horizontal" } else { "vertical" },
+                if l.horizontal {
+                    "horizontal"
+                } else {
+                    "vertical"
+                },
                 px(a),
                 px(b),
                 px(c),
@@ -419,7 +423,12 @@ mod tests {
     #[test]
     fn ticks_are_round() {
         let a = Axis::new(0.0, 90.0, "x");
-        assert_eq!(a.ticks(8), vec![0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0]);
+        // 90 / 8 = 11.25 per interval → the next 1-2-5 step is 20.
+        assert_eq!(a.ticks(8), vec![0.0, 20.0, 40.0, 60.0, 80.0]);
+        assert_eq!(
+            a.ticks(9),
+            vec![0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0]
+        );
         let b = Axis::nice(0.0, 0.123, "y");
         assert!((b.max - 0.15).abs() < 1e-12, "{}", b.max);
         assert_eq!(esc("a<b & \"c\""), "a&lt;b &amp; &quot;c&quot;");
