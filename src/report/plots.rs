@@ -425,7 +425,7 @@ pub fn cross_section(design: &Design) -> String {
     let (hh, w, g) = (c.height, c.pitch, c.wall);
     let a = w - g;
     let (vw, vh) = (640.0, 410.0);
-    let (bx, by, bw, bh) = (110.0, 50.0, 420.0, 270.0);
+    let (bx, by, bw, bh) = (110.0, 66.0, 420.0, 260.0);
     // Three cells: walls centred at 0, w, 2w, 3w, half walls at the ends.
     let span = 3.0 * w;
     let scale = (bw / span).min(bh / hh);
@@ -568,11 +568,14 @@ pub fn cross_section(design: &Design) -> String {
     };
     let bend = match c.bend_radius {
         None => "flat".to_string(),
-        Some(r) => format!("drawn flat; bent to r = {} about y", format_length(r)),
+        Some(r) => format!(
+            "drawn flat; bent to r = {} about y (α above includes the bend)",
+            format_length(r)
+        ),
     };
     let _ = write!(
         s,
-        r##"<text x="10" y="20">Section through hole centres, to scale (1 mm = {} px); {}; {}</text></svg>"##,
+        r##"<text x="10" y="16">Section through hole centres, to scale (1 mm = {} px)</text><text x="10" y="32">{}; {}</text></svg>"##,
         round_sig(scale, 4),
         esc(lat),
         esc(&bend)
