@@ -86,4 +86,7 @@ else
     echo "$node_stamp" >"$NODEDIR/.soller-stamp"
 fi
 
+# ---------------------------------------------------------------- chromium (report render test)
+bash "$ROOT/scripts/setup-chromium.sh" || die "chromium install failed"
+
 say "ready: SOLLER_PYTHON=$PYENV/bin/python NODE_PATH=$NODEDIR/node_modules"

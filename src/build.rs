@@ -109,6 +109,10 @@ pub struct BuildOptions {
     pub formats: Vec<Format>,
     /// Show a progress bar on stderr (hidden anyway when stderr is not a terminal).
     pub progress: bool,
+    /// Also write the design report (`report.html`, `report.md`, figures).
+    pub report: bool,
+    /// A user template folder or file for the report.
+    pub template: Option<PathBuf>,
 }
 
 /// One written file, as listed in `summary.json`.
@@ -211,7 +215,33 @@ pub fn build(design: &Design, opts: &BuildOptions) -> Result<BuildOutcome, Error
         serde_json::to_value(&optics),
     );
     summary["warnings"] = json!(warnings);
-    output::write_atomic(&opts.out_dir.join("summary.json"), &pretty(&summary))?;
+    summary["fabrication"] = serde_json::to_value(crate::fab::check(design)).unwrap_or(Value::Null);
+    let summary_path = opts.out_dir.join("summary.json");
+    output::write_atomic(&summary_path, &pretty(&summary))?;
+    if opts.report {
+        // The report reads the summary (mesh statistics, checksums); the summary then lists
+        // the report's files too.
+        let written = crate::report::write_report(
+            design,
+            Some(&summary),
+            &opts.out_dir,
+            opts.template.as_deref(),
+        )?;
+        let mut listed = summary["files"].as_array().cloned().unwrap_or_default();
+        for p in written {
+            let (bytes, sha256) = output::file_digest(&p)?;
+            let rel = p.strip_prefix(&opts.out_dir).unwrap_or(&p);
+            listed.push(json!({
+                "path": rel.display().to_string(),
+                "bytes": bytes,
+                "sha256": sha256,
+                "format": report_format(&p),
+                "unit": "as labelled in the report",
+            }));
+        }
+        summary["files"] = Value::Array(listed);
+        output::write_atomic(&summary_path, &pretty(&summary))?;
+    }
     Ok(BuildOutcome {
         holes: plate.holes(),
         report,
@@ -343,6 +373,15 @@ fn write_one(
             b.flush().map_err(io_err(path))?;
             Ok(None)
         }
+    }
+}
+
+fn report_format(p: &Path) -> &'static str {
+    match p.extension().and_then(|e| e.to_str()) {
+        Some("html") => "design report (HTML, self-contained)",
+        Some("md") => "design report (Markdown)",
+        Some("svg") => "figure (SVG)",
+        _ => "report file",
     }
 }
 

@@ -22,6 +22,12 @@ pub struct BuildArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Skip the design report (report.html, report.md).
+    #[arg(long)]
+    pub no_report: bool,
+    /// Report template: a folder with report.html.j2 / report.md.j2, or one such file.
+    #[arg(long, value_name = "PATH")]
+    pub template: Option<PathBuf>,
 }
 
 /// Runs `soller build`.
@@ -36,6 +42,8 @@ pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
         out_dir,
         formats,
         progress: !args.quiet && std::io::stderr().is_terminal(),
+        report: !args.no_report,
+        template: args.template.clone(),
     };
     let start = std::time::Instant::now();
     let outcome = crate::build::build(&design, &opts)?;
