@@ -158,6 +158,8 @@ pub struct Design {
     pub optics: OpticsSettings,
     /// Mesh settings.
     pub mesh: MeshSettings,
+    /// The LC film under the collimator, when the file has an `lc` section.
+    pub lc: Option<crate::lc::Lc>,
 }
 
 /// Errors in a design file or in the flags that stand for one.
@@ -312,6 +314,9 @@ pub struct DesignFile {
     /// Mesh settings (default chord tolerance 10 um).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mesh: Option<MeshFile>,
+    /// The luminescent-concentrator film and its edge apertures (see `soller lc`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lc: Option<crate::lc::LcFile>,
     /// Derived figures written by soller into resolved designs; ignored when read.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub derived: Option<serde_json::Map<String, serde_json::Value>>,
@@ -742,6 +747,7 @@ pub fn resolve(f: &DesignFile) -> Result<Design, crate::Error> {
         },
         optics: optics_settings,
         mesh,
+        lc: f.lc.as_ref().map(crate::lc::design::resolve).transpose()?,
     })
 }
 
@@ -795,6 +801,7 @@ impl Design {
             mesh: Some(MeshFile {
                 chord_tolerance: Some(len_text(self.mesh.chord_tolerance)),
             }),
+            lc: self.lc.as_ref().map(crate::lc::Lc::to_file),
             derived: Some(self.derived()),
         };
         serde_json::to_value(&file).unwrap_or(serde_json::Value::Null)

@@ -30,6 +30,9 @@ pub enum Error {
     /// A mesh failed one of the named invariant checks.
     #[error("mesh validation failed: {0}")]
     Validation(#[from] crate::mesh::validate::ValidationError),
+    /// An LC output could not be produced (not an input error).
+    #[error(transparent)]
+    Lc(#[from] crate::lc::LcError),
     /// Writing an output file failed.
     #[error(transparent)]
     Output(#[from] crate::output::OutputError),

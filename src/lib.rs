@@ -17,6 +17,8 @@
 //! * [`design`] is the design-file format and its validation.
 //! * [`geometry`] turns a validated plate into a conforming triangle stream.
 //! * [`mesh`] holds the sink trait, the exporters and the validator.
+//! * [`lc`] is the luminescent-concentrator film: edge-aperture cut, fibres, Radon sampling,
+//!   light transport and the camera stack.
 //! * [`build`] wires a design to files on disk; [`cli`] is the command line.
 
 pub mod build;
@@ -24,6 +26,7 @@ pub mod cli;
 pub mod design;
 pub mod error;
 pub mod geometry;
+pub mod lc;
 pub mod mesh;
 pub mod optics;
 pub mod output;

@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 
 pub mod build;
 pub mod check;
+pub mod lc;
 pub mod optics;
 pub mod schema;
 pub mod solve;
@@ -34,6 +35,9 @@ pub enum Command {
     Build(build::BuildArgs),
     /// Check a mesh file (STL or GLB): watertight, oriented, genus, volume.
     Check(check::CheckArgs),
+    /// LC film: laser-cut paths, film solid, fibre layout, Radon sampling, transport matrix,
+    /// camera stack.
+    Lc(lc::LcArgs),
 }
 
 /// Entry point of the binary.
@@ -53,6 +57,7 @@ pub fn main() -> ExitCode {
         Command::Schema(a) => schema::run(a),
         Command::Build(a) => build::run(a),
         Command::Check(a) => check::run(a),
+        Command::Lc(a) => lc::run(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),
