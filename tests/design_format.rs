@@ -300,12 +300,18 @@ fn validate(v: &Value, s: &Value, root: &Value) -> Result<(), String> {
             "array" => v.is_array(),
             "null" => v.is_null(),
             "number" => v.is_number(),
+            "integer" => v.is_i64() || v.is_u64(),
             "boolean" => v.is_boolean(),
             _ => false,
         });
         if !ok {
             return Err(format!("{v} is not {types:?}"));
         }
+    }
+    if let (Some(min), Some(x)) = (s.get("minimum").and_then(Value::as_f64), v.as_f64())
+        && x < min
+    {
+        return Err(format!("{x} < minimum {min}"));
     }
     if let Some(c) = s.get("const")
         && v != c

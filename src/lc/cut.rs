@@ -132,7 +132,7 @@ fn ccw(mut poly: Vec<P2>) -> Vec<P2> {
 }
 
 impl Sheet {
-    /// Lays out the cut of a validated film.
+    /// Lays out the cut of a validated film ([`super::design::resolve`]).
     pub fn new(lc: &Lc) -> Sheet {
         let half = lc.sensing_side / 2.0;
         let h = lc.chamber_depth;
@@ -140,7 +140,8 @@ impl Sheet {
         let w = lc.neck_width;
         let outer = half + h;
         let apex_v = outer - lc.bridge_width;
-        let n = lc.apertures_per_edge;
+        // A validated film has at least one aperture per edge; never index below zero.
+        let n = lc.apertures_per_edge.max(1);
         let u = |i: usize| -half + (i as f64 + 0.5) * p;
         let mut apertures = Vec::with_capacity(4 * n);
         let mut slits = Vec::with_capacity(4 * n);

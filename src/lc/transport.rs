@@ -180,10 +180,12 @@ impl Transport {
         self.val.len()
     }
 
-    /// Row `j` as (columns, values).
+    /// Row `j` as (columns, values); empty when `j` is out of range.
     pub fn row(&self, j: usize) -> (&[u32], &[f64]) {
-        let (a, b) = (self.row_ptr[j], self.row_ptr[j + 1]);
-        (&self.col[a..b], &self.val[a..b])
+        match (self.row_ptr.get(j), self.row_ptr.get(j + 1)) {
+            (Some(&a), Some(&b)) => (&self.col[a..b], &self.val[a..b]),
+            _ => (&[], &[]),
+        }
     }
 
     /// Sum of each row.
@@ -208,7 +210,7 @@ fn row_entries(m: &Measurement, lc: &Lc, n: usize) -> (Vec<u32>, Vec<f64>) {
     let w = wedge_poly(m, half, lc.chamber_depth);
     let mut cols = Vec::new();
     let mut vals = Vec::new();
-    if w.n < 3 {
+    if w.n < 3 || n == 0 {
         return (cols, vals);
     }
     let cell = |x: f64| (x.max(0.0) / delta).floor().min((n - 1) as f64) as usize;
@@ -243,7 +245,8 @@ fn row_entries(m: &Measurement, lc: &Lc, n: usize) -> (Vec<u32>, Vec<f64>) {
     (cols, vals)
 }
 
-/// Computes T for an `pixels × pixels` grid (rows in parallel, deterministic).
+/// Computes T for a `pixels × pixels` grid (rows in parallel, deterministic). A grid of 0
+/// pixels gives a matrix without columns.
 pub fn transport(lc: &Lc, ms: &[Measurement], pixels: usize) -> Transport {
     let rows: Vec<(Vec<u32>, Vec<f64>)> =
         ms.par_iter().map(|m| row_entries(m, lc, pixels)).collect();
