@@ -33,11 +33,7 @@ fn best<F: FnMut()>(runs: usize, mut f: F) -> Duration {
 }
 
 fn rate(tris: u64, d: Duration) -> String {
-    format!(
-        "{:8.3} s  {:7.2} M triangles/s",
-        d.as_secs_f64(),
-        tris as f64 / d.as_secs_f64() / 1e6
-    )
+    format!("{:8.3} s  {:7.2} M triangles/s", d.as_secs_f64(), tris as f64 / d.as_secs_f64() / 1e6)
 }
 
 fn emit<S: MeshSink>(plate: &Plate, mut sink: S) -> S {
@@ -47,10 +43,7 @@ fn emit<S: MeshSink>(plate: &Plate, mut sink: S) -> S {
 
 fn main() {
     // `cargo bench` passes `--bench`; ignore arguments.
-    let n: usize = std::env::var("SOLLER_BENCH_N")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(1000);
+    let n: usize = std::env::var("SOLLER_BENCH_N").ok().and_then(|s| s.parse().ok()).unwrap_or(1000);
     let (w, g, b) = (1.6, 0.8, 1.0);
     let side = n as f64 * w + 2.0 * b;
     let spec = PlateSpec {
@@ -58,10 +51,7 @@ fn main() {
         pitch: w,
         wall: g,
         height: 6.0,
-        outline: Outline::Rectangle {
-            width: side,
-            depth: side,
-        },
+        outline: Outline::Rectangle { width: side, depth: side },
         border: b,
         chord_tolerance: 0.01,
     };
@@ -70,15 +60,8 @@ fn main() {
     let plan = t.elapsed();
     let tris = plate.header().triangles;
     let stl_bytes = 84 + 50 * tris;
-    println!(
-        "square plate {n} x {n}: {} holes, {tris} triangles, STL {:.1} MB",
-        plate.holes(),
-        stl_bytes as f64 / 1e6
-    );
-    println!(
-        "placement + rim triangulation   {:8.3} s",
-        plan.as_secs_f64()
-    );
+    println!("square plate {n} x {n}: {} holes, {tris} triangles, STL {:.1} MB", plate.holes(), stl_bytes as f64 / 1e6);
+    println!("placement + rim triangulation   {:8.3} s", plan.as_secs_f64());
 
     let d = best(3, || {
         emit(&plate, Counter::default());
@@ -115,10 +98,7 @@ fn main() {
         f.flush().expect("flush");
     });
     println!("raw write of the same bytes     {}", rate(tris, d_raw));
-    println!(
-        "STL writing / raw writing       {:8.2}x",
-        d_stl.as_secs_f64() / d_raw.as_secs_f64()
-    );
+    println!("STL writing / raw writing       {:8.2}x", d_stl.as_secs_f64() / d_raw.as_secs_f64());
     let _ = std::fs::remove_file(&raw);
     let _ = std::fs::remove_file(&path);
 }

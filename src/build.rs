@@ -305,11 +305,7 @@ fn write_meshes(
     let digests = written.into_iter().collect::<Result<Vec<_>, _>>()?;
     let report =
         report?.ok_or_else(|| MeshError::Protocol("no validation report was produced".into()))?;
-    Ok((
-        report,
-        staged.into_iter().map(|(_, f)| f).collect(),
-        digests,
-    ))
+    Ok((report, staged.into_iter().map(|(_, f)| f).collect(), digests))
 }
 
 fn write_one(
@@ -339,7 +335,8 @@ fn write_one(
         Format::Glb => {
             let a = BufWriter::with_capacity(WRITE_BUFFER, file.file());
             let b = BufWriter::with_capacity(WRITE_BUFFER, file.reopen()?);
-            let mut glb = GlbWriter::new(a, b, "collimator").with_path(path.display().to_string());
+            let mut glb =
+                GlbWriter::new(a, b, "collimator").with_path(path.display().to_string());
             plate.emit_with_progress(&mut glb, &mut tick)?;
             let (mut a, mut b) = glb.into_inner();
             a.flush().map_err(io_err(path))?;
