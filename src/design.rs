@@ -169,6 +169,8 @@ pub struct Design {
     pub mesh: MeshSettings,
     /// The fabrication process the design is meant for, when it names one.
     pub process: Option<crate::fab::ProcessChoice>,
+    /// The LC film under the collimator, when the file has an `lc` section.
+    pub lc: Option<crate::lc::Lc>,
 }
 
 /// Errors in a design file or in the flags that stand for one.
@@ -327,6 +329,9 @@ pub struct DesignFile {
     /// reports then check every preset).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub process: Option<ProcessFile>,
+    /// The luminescent-concentrator film and its edge apertures (see `soller lc`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lc: Option<crate::lc::LcFile>,
     /// Derived figures written by soller into resolved designs; ignored when read.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub derived: Option<serde_json::Map<String, serde_json::Value>>,
@@ -904,6 +909,7 @@ pub fn resolve(f: &DesignFile) -> Result<Design, crate::Error> {
         optics: optics_settings,
         mesh,
         process,
+        lc: f.lc.as_ref().map(crate::lc::design::resolve).transpose()?,
     })
 }
 
@@ -960,6 +966,7 @@ impl Design {
                 bend_tolerance: Some(len_text(self.mesh.bend_tolerance)),
             }),
             process: self.process.as_ref().map(process_file),
+            lc: self.lc.as_ref().map(crate::lc::Lc::to_file),
             derived: Some(self.derived()),
         };
         serde_json::to_value(&file).unwrap_or(serde_json::Value::Null)

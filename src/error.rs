@@ -36,6 +36,9 @@ pub enum Error {
     /// A report template is invalid or failed to render.
     #[error(transparent)]
     Report(#[from] crate::report::ReportError),
+    /// An LC output could not be produced (not an input error).
+    #[error(transparent)]
+    Lc(#[from] crate::lc::LcError),
     /// Writing an output file failed.
     #[error(transparent)]
     Output(#[from] crate::output::OutputError),

@@ -19,6 +19,8 @@
 //! * [`mesh`] holds the sink trait, the exporters and the validator.
 //! * [`fab`] checks a design against fabrication processes; [`psf`] simulates its PSF;
 //!   [`report`] renders the design report (HTML and Markdown).
+//! * [`lc`] is the luminescent-concentrator film: edge-aperture cut, fibres, Radon sampling,
+//!   light transport and the camera stack.
 //! * [`build`] wires a design to files on disk; [`cli`] is the command line.
 
 pub mod build;
@@ -27,6 +29,7 @@ pub mod design;
 pub mod error;
 pub mod fab;
 pub mod geometry;
+pub mod lc;
 pub mod mesh;
 pub mod optics;
 pub mod output;

@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 
 pub mod build;
 pub mod check;
+pub mod lc;
 pub mod optics;
 pub mod psf;
 pub mod report;
@@ -40,6 +41,9 @@ pub enum Command {
     Report(report::ReportArgs),
     /// Simulate the point-spread function: 16-bit PNG, CSV line profile, JSON stats.
     Psf(psf::PsfArgs),
+    /// LC film: laser-cut paths, film solid, fibre layout, Radon sampling, transport matrix,
+    /// camera stack.
+    Lc(lc::LcArgs),
 }
 
 /// Entry point of the binary.
@@ -61,6 +65,7 @@ pub fn main() -> ExitCode {
         Command::Check(a) => check::run(a),
         Command::Report(a) => report::run(a),
         Command::Psf(a) => psf::run(a),
+        Command::Lc(a) => lc::run(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),
