@@ -32,6 +32,10 @@ use crate::output::{self, AtomicFile, HashingWriter};
 /// Relative tolerance of the build-time volume check.
 pub const VOLUME_REL_TOL: f64 = 1e-9;
 
+/// Image grid of the LC light-transport matrix written by `soller build` (`soller lc` takes
+/// `--pixels`); the paper's reconstructions are 64 × 64.
+pub const LC_PIXELS: usize = 64;
+
 /// Size of the write buffer of mesh files.
 const WRITE_BUFFER: usize = 1 << 20;
 
@@ -216,6 +220,9 @@ pub fn build(design: &Design, opts: &BuildOptions) -> Result<BuildOutcome, Error
     );
     summary["warnings"] = json!(warnings);
     summary["fabrication"] = serde_json::to_value(crate::fab::check(design)).unwrap_or(Value::Null);
+    if design.lc.is_some() {
+        summary["lc"] = crate::lc::write_lc_outputs(design, &opts.out_dir, LC_PIXELS)?;
+    }
     let summary_path = opts.out_dir.join("summary.json");
     output::write_atomic(&summary_path, &pretty(&summary))?;
     if opts.report {

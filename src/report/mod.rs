@@ -313,8 +313,8 @@ pub struct ReportContext {
     pub figures: Vec<Figure>,
     /// Mesh statistics, when a build summary was given.
     pub mesh: Option<MeshStats>,
-    /// The LC section (layout drawing, Radon sampling), when the design has an LC; the
-    /// design format has no LC section yet, so this is always `None`.
+    /// The LC section (layout drawing, Radon sampling), when the design has an LC and its
+    /// files are in the output folder.
     pub lc: Option<Value>,
     /// Assumptions and approximations.
     pub assumptions: Vec<String>,
@@ -864,6 +864,35 @@ pub fn write_report(
     write_report_with(design, build_summary, out_dir, &templates)
 }
 
+/// The LC section: the cut layout and the Radon sampling plot written by `soller lc` (or by
+/// `soller build` for a design with an `lc` section) into `out_dir`, inlined so the report
+/// stays self-contained, with the counts from the build summary. `None` when the LC files
+/// are not there.
+fn lc_section(out_dir: &Path, build_summary: Option<&Value>) -> Option<Value> {
+    let inline = |name: &str| -> Option<String> {
+        let text = std::fs::read_to_string(out_dir.join(name)).ok()?;
+        // Drop the XML declaration; inside HTML the <svg> element stands on its own.
+        let start = text.find("<svg")?;
+        Some(format!(
+            "<figure class=\"figure lc\">{}<figcaption>{name}</figcaption></figure>",
+            text[start..].trim_end()
+        ))
+    };
+    let cut = inline("lc_cut.svg")?;
+    let radon = inline("radon_sampling.svg")?;
+    let counts = build_summary
+        .and_then(|s| s.get("lc"))
+        .and_then(|l| l.get("counts"))
+        .cloned()
+        .unwrap_or(Value::Null);
+    Some(serde_json::json!({
+        "svg": format!("{cut}\n{radon}"),
+        "counts": counts,
+        "files": ["lc_cut.svg", "lc_cut.dxf", "lc.stl", "lc.glb", "fibres.csv", "fibres.json",
+                  "transport.mtx", "transport.json", "radon_sampling.svg", "assembly.glb"],
+    }))
+}
+
 /// [`write_report`] with templates already loaded.
 pub fn write_report_with(
     design: &Design,
@@ -871,7 +900,10 @@ pub fn write_report_with(
     out_dir: &Path,
     templates: &Templates,
 ) -> Result<Vec<PathBuf>, crate::Error> {
-    let ctx = context(design, build_summary)?;
+    let mut ctx = context(design, build_summary)?;
+    if design.lc.is_some() {
+        ctx.lc = lc_section(out_dir, build_summary);
+    }
     let (html, md) = render(&ctx, templates)?;
     let fig_dir = out_dir.join("figures");
     output::create_dir(&fig_dir)?;
