@@ -33,6 +33,9 @@ pub enum Error {
     /// Writing an output file failed.
     #[error(transparent)]
     Output(#[from] crate::output::OutputError),
+    /// Writing a CAD file (STEP) failed.
+    #[error(transparent)]
+    Cad(#[from] crate::cad::CadError),
 }
 
 impl Error {

@@ -17,9 +17,11 @@
 //! * [`design`] is the design-file format and its validation.
 //! * [`geometry`] turns a validated plate into a conforming triangle stream.
 //! * [`mesh`] holds the sink trait, the exporters and the validator.
+//! * [`cad`] writes the CAD and print formats: STEP (exact and faceted B-rep) and 3MF.
 //! * [`build`] wires a design to files on disk; [`cli`] is the command line.
 
 pub mod build;
+pub mod cad;
 pub mod cli;
 pub mod design;
 pub mod error;

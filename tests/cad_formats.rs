@@ -1,0 +1,357 @@
+//! STEP and 3MF exporters, checked by independent readers.
+//!
+//! * truck (`truck-stepio`'s reader) reads every STEP file back; the face, edge and vertex
+//!   counts must match the closed form and the solid truck's own `builder::tsweep` makes from
+//!   the same profile.
+//! * OpenCascade (PyPI `cadquery-ocp-novtk`, through `tests/py/check_cad.py`) must find one
+//!   closed, valid solid whose volume is the analytic value to 1e-6 (exact B-rep) or 1e-9
+//!   (faceted, planar faces only).
+//! * 3MF packages are unzipped and parsed here, then loaded by trimesh (with lxml and
+//!   networkx): watertight, winding consistent, Euler number 2 − 2·holes, volume to 1e-9.
+//!
+//! The Python interpreter is `$SOLLER_PYTHON` (default `target/pyenv/bin/python`); a missing
+//! interpreter or package fails the test, it never skips it.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use soller::cad::step::{self, StepInfo};
+use soller::cad::threemf;
+use soller::design::{Lattice, Outline};
+use soller::geometry::{Plate, PlateSpec};
+use soller::mesh::{IndexedMesh, MeshSink};
+
+fn plate(lattice: Lattice, outline: Outline, border: f64) -> Plate {
+    Plate::new(PlateSpec {
+        lattice,
+        pitch: 1.6,
+        wall: 0.8,
+        height: 6.0,
+        outline,
+        border,
+        chord_tolerance: 0.01,
+    })
+    .expect("plate")
+}
+
+const RECT: Outline = Outline::Rectangle {
+    width: 20.0,
+    depth: 12.0,
+};
+const DISC: Outline = Outline::Circle { diameter: 17.0 };
+
+fn designs() -> Vec<(&'static str, Plate)> {
+    vec![
+        ("square-rect", plate(Lattice::Square, RECT, 1.0)),
+        ("hex-rect", plate(Lattice::Hexagonal, RECT, 1.0)),
+        ("square-disc", plate(Lattice::Square, DISC, 0.7)),
+        ("hex-disc", plate(Lattice::Hexagonal, DISC, 0.7)),
+    ]
+}
+
+/// Faces of the exact B-rep, derived: top + bottom, one side face per outline edge (one
+/// cylinder for a circle), one per hole side (4 square, 6 hexagon).
+fn expected_faces(p: &Plate) -> u64 {
+    let outline_faces = match p.spec().outline {
+        Outline::Circle { .. } => 1,
+        Outline::Rectangle { .. } => p.outline.vertices().len() as u64,
+    };
+    2 + outline_faces + p.layout.lattice.sides() as u64 * p.holes()
+}
+
+fn python() -> PathBuf {
+    match std::env::var_os("SOLLER_PYTHON") {
+        Some(p) => PathBuf::from(p),
+        None => Path::new(env!("CARGO_MANIFEST_DIR")).join("target/pyenv/bin/python"),
+    }
+}
+
+/// Runs `tests/py/check_cad.py` and returns its JSON report; panics loudly on any failure.
+fn check_cad(args: &[String]) -> serde_json::Value {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/check_cad.py");
+    let py = python();
+    let out = Command::new(&py)
+        .arg(&script)
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| {
+            panic!(
+                "cannot run {} (set SOLLER_PYTHON to a Python with cadquery-ocp-novtk, trimesh, \
+                 lxml, networkx): {e}",
+                py.display()
+            )
+        });
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "check_cad.py {args:?} failed ({}):\n{stdout}\n{stderr}",
+        out.status
+    );
+    eprintln!("{}", stdout.trim());
+    serde_json::from_str(stdout.trim()).unwrap_or_else(|e| panic!("bad JSON {stdout:?}: {e}"))
+}
+
+fn truck_shell(
+    path: &Path,
+) -> truck_topology::compress::CompressedShell<
+    truck_modeling::Point3,
+    truck_stepio::r#in::alias::Curve3D,
+    truck_stepio::r#in::alias::Surface,
+> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let table = truck_stepio::r#in::Table::from_step(&text).expect("truck-stepio parses the file");
+    assert_eq!(table.shell.len(), 1, "one shell");
+    let shell = table.shell.values().next().unwrap();
+    table
+        .to_compressed_shell(shell)
+        .expect("truck-stepio converts the shell")
+}
+
+/// The same solid built by truck: planar face with one inner wire per hole, `tsweep` by H.
+fn truck_tsweep(p: &Plate) -> truck_modeling::Solid {
+    use truck_modeling::*;
+    let wire = |pts: &[[f64; 2]]| -> Wire {
+        let vs: Vec<Vertex> = pts
+            .iter()
+            .map(|q| builder::vertex(Point3::new(q[0], q[1], 0.0)))
+            .collect();
+        (0..vs.len())
+            .map(|k| builder::line(&vs[k], &vs[(k + 1) % vs.len()]))
+            .collect()
+    };
+    let lat = p.layout.lattice;
+    let mut wires = vec![wire(p.outline.vertices())];
+    for r in &p.layout.rows {
+        for i in r.holes.0..=r.holes.1 {
+            let c = lat.centre(i, r.j);
+            let mut hole: Vec<[f64; 2]> = (0..lat.sides())
+                .map(|k| lat.polygon_vertex(c, lat.hole, k))
+                .collect();
+            hole.reverse(); // inner wires run clockwise
+            wires.push(wire(&hole));
+        }
+    }
+    let face = builder::try_attach_plane(&wires).expect("planar face");
+    builder::tsweep(&face, Vector3::new(0.0, 0.0, p.spec().height))
+}
+
+fn write_step(dir: &Path, name: &str, p: &Plate) -> (PathBuf, StepInfo) {
+    let path = dir.join(format!("{name}.step"));
+    let info = step::write_step(p, &path).expect("write STEP");
+    (path, info)
+}
+
+#[test]
+fn exact_step_counts_and_truck_cross_check() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, p) in designs() {
+        let (path, info) = write_step(dir.path(), name, &p);
+        let faces = expected_faces(&p);
+        assert_eq!(info.faces, faces, "{name}");
+        assert_eq!(
+            (info.solid_kind, info.unit, info.shells),
+            ("exact B-rep", "mm", 1)
+        );
+        let rel = (info.volume_mm3 - step::exact_volume(&p)).abs() / step::exact_volume(&p);
+        assert!(
+            rel < 1e-12,
+            "{name}: {} vs {}",
+            info.volume_mm3,
+            step::exact_volume(&p)
+        );
+        let shell = truck_shell(&path);
+        assert_eq!(
+            shell.faces.len() as u64,
+            faces,
+            "{name}: truck reads the faces"
+        );
+        assert_eq!(shell.edges.len() as u64, info.edges, "{name}");
+        assert_eq!(shell.vertices.len() as u64, info.vertices, "{name}");
+        // Top and bottom faces carry the outer wire and one inner wire per hole.
+        let mut bounds: Vec<usize> = shell.faces.iter().map(|f| f.boundaries.len()).collect();
+        bounds.sort_unstable();
+        assert_eq!(
+            &bounds[bounds.len() - 2..],
+            &[1 + p.holes() as usize; 2],
+            "{name}"
+        );
+        let (size, sha) = soller::output::file_digest(&path).unwrap();
+        assert_eq!(
+            (size, sha),
+            (info.bytes, info.sha256.clone()),
+            "{name}: digest"
+        );
+        // Deterministic.
+        let (path2, _) = write_step(dir.path(), &format!("{name}-again"), &p);
+        let strip = |s: String| s.replace(&format!("{name}-again.step"), &format!("{name}.step"));
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            strip(std::fs::read_to_string(&path2).unwrap()),
+            "{name}: not byte-identical"
+        );
+        if matches!(p.spec().outline, Outline::Rectangle { .. }) {
+            // truck's own tsweep of the same profile has the same topology and vertices.
+            let solid = truck_tsweep(&p).compress();
+            assert_eq!(solid.boundaries.len(), 1);
+            let t = &solid.boundaries[0];
+            assert_eq!(
+                (t.faces.len(), t.edges.len(), t.vertices.len()),
+                (shell.faces.len(), shell.edges.len(), shell.vertices.len()),
+                "{name}: tsweep topology"
+            );
+            let key = |q: &truck_modeling::Point3| [q.x.to_bits(), q.y.to_bits(), q.z.to_bits()];
+            let mut a: Vec<_> = t.vertices.iter().map(key).collect();
+            let mut b: Vec<_> = shell.vertices.iter().map(key).collect();
+            a.sort_unstable();
+            b.sort_unstable();
+            assert_eq!(a, b, "{name}: vertices differ from tsweep's");
+        }
+    }
+}
+
+#[test]
+fn exact_step_opencascade_volume() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, p) in designs() {
+        let (path, _) = write_step(dir.path(), name, &p);
+        let v = step::exact_volume(&p);
+        let r = check_cad(&[
+            "step".into(),
+            path.display().to_string(),
+            "--faces".into(),
+            expected_faces(&p).to_string(),
+            "--volume".into(),
+            format!("{v:.17e}"),
+            "--rel".into(),
+            "1e-6".into(),
+        ]);
+        assert_eq!(r["solids"], 1, "{name}");
+        assert!(
+            r["volume_rel_error"].as_f64().unwrap() <= 1e-6,
+            "{name}: {r}"
+        );
+    }
+}
+
+/// The circle is exact: its volume is π·R²·H less the holes, which the mesh's inscribed
+/// polygon misses by the sagitta's share.
+#[test]
+fn circle_outline_is_a_true_cylinder() {
+    let p = plate(Lattice::Hexagonal, DISC, 0.7);
+    let dir = tempfile::tempdir().unwrap();
+    let (path, info) = write_step(dir.path(), "disc", &p);
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(text.matches("CYLINDRICAL_SURFACE(").count(), 1);
+    assert_eq!(text.matches("CIRCLE(").count(), 2);
+    let holes = p.holes() as f64 * p.layout.lattice.hole_area();
+    let by_hand = (std::f64::consts::PI * 8.5 * 8.5 - holes) * 6.0;
+    assert!((info.volume_mm3 - by_hand).abs() < 1e-9 * by_hand);
+    assert!(info.volume_mm3 > p.analytic_volume());
+}
+
+fn mesh_of(p: &Plate) -> IndexedMesh {
+    let mut m = IndexedMesh::default();
+    p.emit(&mut m).unwrap();
+    m
+}
+
+#[test]
+fn faceted_step_truck_and_opencascade() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, p) in [
+        ("square-rect", plate(Lattice::Square, RECT, 1.0)),
+        ("hex-disc", plate(Lattice::Hexagonal, DISC, 0.7)),
+    ] {
+        let mesh = mesh_of(&p);
+        let path = dir.path().join(format!("{name}-faceted.step"));
+        let info = step::write_faceted_step(&mesh, &path).unwrap();
+        let t = mesh.triangles.len() as u64;
+        assert_eq!(
+            (info.faces, info.vertices),
+            (t, mesh.positions.len() as u64)
+        );
+        assert_eq!(info.edges, 3 * t / 2, "{name}: closed mesh has 3T/2 edges");
+        assert_eq!(info.solid_kind, "faceted B-rep");
+        let shell = truck_shell(&path);
+        assert_eq!(shell.faces.len() as u64, t, "{name}");
+        let v = p.analytic_volume();
+        let r = check_cad(&[
+            "step".into(),
+            path.display().to_string(),
+            "--faces".into(),
+            t.to_string(),
+            "--volume".into(),
+            format!("{v:.17e}"),
+            "--rel".into(),
+            "1e-9".into(),
+        ]);
+        assert_eq!(r["faces"].as_u64(), Some(t), "{name}");
+    }
+}
+
+/// Parses our own model XML back (vertex coordinates exactly, triangles in order).
+fn parse_model(model: &str) -> IndexedMesh {
+    let attr = |line: &str, key: &str| -> String {
+        let start = line.find(&format!(" {key}=\"")).unwrap() + key.len() + 3;
+        line[start..].split('"').next().unwrap().to_string()
+    };
+    let mut m = IndexedMesh::default();
+    for line in model.lines().map(str::trim) {
+        if line.starts_with("<vertex ") {
+            m.positions
+                .push(["x", "y", "z"].map(|k| attr(line, k).parse::<f64>().unwrap()));
+        } else if line.starts_with("<triangle ") {
+            m.triangles
+                .push(["v1", "v2", "v3"].map(|k| attr(line, k).parse::<u32>().unwrap()));
+        }
+    }
+    m
+}
+
+#[test]
+fn threemf_round_trip_and_trimesh() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, p) in designs() {
+        let path = dir.path().join(format!("{name}.3mf"));
+        threemf::write_3mf(&path, "collimator", |s: &mut dyn MeshSink| p.emit(s)).unwrap();
+        let mut z = zip::ZipArchive::new(std::fs::File::open(&path).unwrap()).unwrap();
+        let mut model = String::new();
+        z.by_name(threemf::MODEL_PATH)
+            .unwrap()
+            .read_to_string(&mut model)
+            .unwrap();
+        assert!(model.contains("<model unit=\"millimeter\""), "{name}");
+        let mesh = mesh_of(&p);
+        assert_eq!(
+            parse_model(&model),
+            mesh,
+            "{name}: 3MF mesh differs from the plate's"
+        );
+        let path2 = dir.path().join(format!("{name}-again.3mf"));
+        threemf::write_3mf(&path2, "collimator", |s: &mut dyn MeshSink| p.emit(s)).unwrap();
+        assert_eq!(
+            std::fs::read(&path).unwrap(),
+            std::fs::read(&path2).unwrap()
+        );
+        let h = p.header();
+        let r = check_cad(&[
+            "3mf".into(),
+            path.display().to_string(),
+            "--vertices".into(),
+            h.vertices.to_string(),
+            "--triangles".into(),
+            h.triangles.to_string(),
+            "--holes".into(),
+            p.holes().to_string(),
+            "--volume".into(),
+            format!("{:.17e}", p.analytic_volume()),
+        ]);
+        assert_eq!(
+            r["euler_number"].as_i64(),
+            Some(2 - 2 * p.holes() as i64),
+            "{name}"
+        );
+    }
+}

@@ -1,0 +1,176 @@
+"""Independent checks of soller's STEP and 3MF files.
+
+Usage:
+  check_cad.py step FILE --faces N --volume V [--rel R]
+      OpenCascade (PyPI `cadquery-ocp-novtk`) reads the STEP file; there must be exactly one
+      solid, made of closed shells, valid for BRepCheck, with N faces and volume V mm³ within
+      relative R (OpenCascade converts lengths to millimetres, so a wrong unit shows as a
+      volume off by 10^3k).
+  check_cad.py 3mf FILE --vertices N --triangles T --holes G --volume V [--rel R]
+      The package is unzipped, its parts parsed as XML (well-formed), the model must be in
+      millimetres with one object whose mesh has N vertices (no two equal) and T triangles;
+      trimesh (with lxml and networkx) then loads the file and must find a watertight,
+      winding-consistent mesh with Euler number 2 − 2·G and volume V within R.
+
+Prints one JSON line with what was measured; exits 1 on any failed check, 2 on bad usage.
+"""
+
+import argparse
+import json
+import sys
+import zipfile
+import xml.etree.ElementTree as ET
+
+CORE = "{http://schemas.microsoft.com/3dmanufacturing/core/2015/02}"
+
+
+def fail(msg, found):
+    found["error"] = msg
+    print(json.dumps(found))
+    sys.exit(1)
+
+
+def rel_err(a, b):
+    return abs(a - b) / abs(b)
+
+
+def check_step(args):
+    from OCP.STEPControl import STEPControl_Reader
+    from OCP.IFSelect import IFSelect_RetDone
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopAbs import TopAbs_SOLID, TopAbs_SHELL, TopAbs_FACE
+    from OCP.TopoDS import TopoDS
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepCheck import BRepCheck_Analyzer
+    from OCP.GProp import GProp_GProps
+    from OCP.BRepGProp import BRepGProp
+
+    found = {"file": args.file}
+    reader = STEPControl_Reader()
+    status = reader.ReadFile(args.file)
+    if status != IFSelect_RetDone:
+        fail(f"OpenCascade could not read the file (status {status})", found)
+    reader.TransferRoots()
+    shape = reader.OneShape()
+
+    def count(s, kind):
+        e = TopExp_Explorer(s, kind)
+        n = 0
+        while e.More():
+            n += 1
+            e.Next()
+        return n
+
+    found["solids"] = count(shape, TopAbs_SOLID)
+    found["faces"] = count(shape, TopAbs_FACE)
+    if found["solids"] != 1:
+        fail("expected exactly one solid", found)
+    e = TopExp_Explorer(shape, TopAbs_SOLID)
+    solid = TopoDS.Solid(e.Current())
+    shells = []
+    es = TopExp_Explorer(solid, TopAbs_SHELL)
+    while es.More():
+        shells.append(BRep_Tool.IsClosed_s(TopoDS.Shell(es.Current())))
+        es.Next()
+    found["shells"] = len(shells)
+    found["shells_closed"] = all(shells)
+    found["valid"] = BRepCheck_Analyzer(solid).IsValid()
+    props = GProp_GProps()
+    BRepGProp.VolumeProperties_s(solid, props)
+    found["volume_mm3"] = props.Mass()
+    found["volume_rel_error"] = rel_err(found["volume_mm3"], args.volume)
+    if found["shells"] != 1 or not found["shells_closed"]:
+        fail("expected one closed shell", found)
+    if not found["valid"]:
+        fail("BRepCheck_Analyzer finds the solid invalid", found)
+    if found["faces"] != args.faces:
+        fail(f"expected {args.faces} faces", found)
+    if not found["volume_rel_error"] <= args.rel:
+        fail(f"volume differs from {args.volume} by more than {args.rel} relative", found)
+    print(json.dumps(found))
+
+
+def check_3mf(args):
+    found = {"file": args.file}
+    with zipfile.ZipFile(args.file) as z:
+        names = z.namelist()
+        found["parts"] = names
+        for required in ("[Content_Types].xml", "_rels/.rels", "3D/3dmodel.model"):
+            if required not in names:
+                fail(f"missing part {required}", found)
+        if z.testzip() is not None:
+            fail("a ZIP entry is corrupt", found)
+        types = ET.fromstring(z.read("[Content_Types].xml"))
+        exts = {d.get("Extension"): d.get("ContentType") for d in types}
+        if exts.get("model") != "application/vnd.ms-package.3dmanufacturing-3dmodel+xml":
+            fail("content type of .model is wrong", found)
+        rels = ET.fromstring(z.read("_rels/.rels"))
+        targets = [r.get("Target") for r in rels]
+        if "/3D/3dmodel.model" not in targets:
+            fail("no relationship to /3D/3dmodel.model", found)
+        model = ET.fromstring(z.read("3D/3dmodel.model"))
+    found["unit"] = model.get("unit")
+    if model.tag != CORE + "model" or found["unit"] != "millimeter":
+        fail("root must be a 3MF Core <model unit=\"millimeter\">", found)
+    objects = model.findall(f"{CORE}resources/{CORE}object")
+    found["objects"] = len(objects)
+    if len(objects) != 1:
+        fail("expected one object", found)
+    verts = objects[0].findall(f"{CORE}mesh/{CORE}vertices/{CORE}vertex")
+    tris = objects[0].findall(f"{CORE}mesh/{CORE}triangles/{CORE}triangle")
+    found["vertices"] = len(verts)
+    found["triangles"] = len(tris)
+    coords = {(v.get("x"), v.get("y"), v.get("z")) for v in verts}
+    found["distinct_vertices"] = len(coords)
+    if len(verts) != args.vertices or len(tris) != args.triangles:
+        fail(f"expected {args.vertices} vertices and {args.triangles} triangles", found)
+    if len(coords) != len(verts):
+        fail("duplicate vertices", found)
+    if len(model.findall(f"{CORE}build/{CORE}item")) != 1:
+        fail("expected one build item", found)
+
+    import trimesh
+
+    mesh = trimesh.load(args.file, force="mesh", process=False)
+    found["trimesh_vertices"] = len(mesh.vertices)
+    found["trimesh_faces"] = len(mesh.faces)
+    found["watertight"] = bool(mesh.is_watertight)
+    found["winding_consistent"] = bool(mesh.is_winding_consistent)
+    found["euler_number"] = int(mesh.euler_number)
+    found["volume_mm3"] = float(mesh.volume)
+    found["volume_rel_error"] = rel_err(found["volume_mm3"], args.volume)
+    if found["trimesh_vertices"] != args.vertices or found["trimesh_faces"] != args.triangles:
+        fail("trimesh sees different counts", found)
+    if not (found["watertight"] and found["winding_consistent"]):
+        fail("trimesh: not watertight or winding inconsistent", found)
+    if found["euler_number"] != 2 - 2 * args.holes:
+        fail(f"euler number must be {2 - 2 * args.holes}", found)
+    if not found["volume_rel_error"] <= args.rel:
+        fail(f"volume differs from {args.volume} by more than {args.rel} relative", found)
+    print(json.dumps(found))
+
+
+def main():
+    p = argparse.ArgumentParser()
+    sub = p.add_subparsers(dest="cmd", required=True)
+    s = sub.add_parser("step")
+    s.add_argument("file")
+    s.add_argument("--faces", type=int, required=True)
+    s.add_argument("--volume", type=float, required=True)
+    s.add_argument("--rel", type=float, default=1e-6)
+    t = sub.add_parser("3mf")
+    t.add_argument("file")
+    t.add_argument("--vertices", type=int, required=True)
+    t.add_argument("--triangles", type=int, required=True)
+    t.add_argument("--holes", type=int, required=True)
+    t.add_argument("--volume", type=float, required=True)
+    t.add_argument("--rel", type=float, default=1e-9)
+    args = p.parse_args()
+    if args.cmd == "step":
+        check_step(args)
+    else:
+        check_3mf(args)
+
+
+if __name__ == "__main__":
+    main()
