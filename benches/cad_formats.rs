@@ -1,0 +1,170 @@
+//! Timing of the CAD and print exporters (a plain harness: `cargo bench --bench cad_formats`).
+//!
+//! For a flat square plate of N × N holes (pitch 1.6 mm, wall 0.8 mm, H 6 mm, border 1 mm;
+//! N from `SOLLER_BENCH_N`, default 100) it measures, each as the best of three runs:
+//!
+//! * the exact-B-rep STEP into `io::sink()` and into a file in `target/` (target: < 2 s);
+//! * for comparison, truck building the same solid (`try_attach_plane` + `tsweep`), compressing
+//!   it and formatting its STEP text with `truck-stepio` (not a product path);
+//! * 3MF: generation + the streaming 3MF sink into a file;
+//! * the faceted-B-rep STEP of the plate's triangle mesh (what bent designs get).
+
+use std::io::BufWriter;
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use soller::cad::{step, threemf};
+use soller::design::{Lattice, Outline};
+use soller::geometry::{Plate, PlateSpec};
+use soller::mesh::{IndexedMesh, MeshSink};
+
+fn best<T, F: FnMut() -> T>(runs: usize, mut f: F) -> (Duration, T) {
+    let mut out = None;
+    let mut best = Duration::MAX;
+    for _ in 0..runs {
+        let t = Instant::now();
+        let v = f();
+        best = best.min(t.elapsed());
+        out = Some(v);
+    }
+    (best, out.expect("at least one run"))
+}
+
+fn secs(d: Duration) -> String {
+    format!("{:8.3} s", d.as_secs_f64())
+}
+
+fn truck_step(plate: &Plate) -> (Duration, Duration, Duration, usize) {
+    use truck_modeling::*;
+    let t = Instant::now();
+    let wire = |pts: &[[f64; 2]]| -> Wire {
+        let vs: Vec<Vertex> = pts
+            .iter()
+            .map(|q| builder::vertex(Point3::new(q[0], q[1], 0.0)))
+            .collect();
+        (0..vs.len())
+            .map(|k| builder::line(&vs[k], &vs[(k + 1) % vs.len()]))
+            .collect()
+    };
+    let lat = plate.layout.lattice;
+    let mut wires = vec![wire(plate.outline.vertices())];
+    for r in &plate.layout.rows {
+        for i in r.holes.0..=r.holes.1 {
+            let c = lat.centre(i, r.j);
+            let mut h: Vec<[f64; 2]> = (0..lat.sides())
+                .map(|k| lat.polygon_vertex(c, lat.hole, k))
+                .collect();
+            h.reverse();
+            wires.push(wire(&h));
+        }
+    }
+    let face = builder::try_attach_plane(&wires).expect("plane");
+    let solid = builder::tsweep(&face, Vector3::new(0.0, 0.0, plate.spec().height));
+    let built = t.elapsed();
+    let c = solid.compress();
+    let compressed = t.elapsed();
+    let text = truck_stepio::out::CompleteStepDisplay::new(
+        truck_stepio::out::StepModel::from(&c),
+        truck_stepio::out::StepHeaderDescriptor {
+            time_stamp: String::new(),
+            ..Default::default()
+        },
+    )
+    .to_string();
+    (
+        built,
+        compressed - built,
+        t.elapsed() - compressed,
+        text.len(),
+    )
+}
+
+fn main() {
+    let n: usize = std::env::var("SOLLER_BENCH_N")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(100);
+    let (w, g, b) = (1.6, 0.8, 1.0);
+    let side = n as f64 * w + 2.0 * b;
+    let plate = Plate::new(PlateSpec {
+        lattice: Lattice::Square,
+        pitch: w,
+        wall: g,
+        height: 6.0,
+        outline: Outline::Rectangle {
+            width: side,
+            depth: side,
+        },
+        border: b,
+        chord_tolerance: 0.01,
+    })
+    .expect("plate");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/bench-cad");
+    std::fs::create_dir_all(&dir).expect("bench folder");
+    println!(
+        "flat square plate, {n} x {n} = {} holes, {} triangles",
+        plate.holes(),
+        plate.header().triangles
+    );
+
+    let (d, info) = best(3, || {
+        step::write_step_into(&plate, std::io::sink(), "collimator.step", "<sink>")
+            .expect("step")
+            .0
+    });
+    println!(
+        "STEP exact B-rep, encode only   {}  {} faces, {} entities, {:.1} MB",
+        secs(d),
+        info.faces,
+        info.entities,
+        info.bytes as f64 / 1e6
+    );
+    let path = dir.join("collimator.step");
+    let (d, _) = best(3, || step::write_step(&plate, &path).expect("step"));
+    println!(
+        "STEP exact B-rep, to file       {}  (target < 2 s)",
+        secs(d)
+    );
+
+    let (d, (built, compressed, text, bytes)) = best(1, || truck_step(&plate));
+    println!(
+        "truck tsweep + stepio (compare) {}  build {:.3} s, compress {:.3} s, format {:.3} s, {:.1} MB",
+        secs(d),
+        built.as_secs_f64(),
+        compressed.as_secs_f64(),
+        text.as_secs_f64(),
+        bytes as f64 / 1e6
+    );
+
+    let path = dir.join("collimator.3mf");
+    let (d, _) = best(3, || {
+        threemf::write_3mf(&path, "collimator", |s: &mut dyn MeshSink| plate.emit(s)).expect("3mf")
+    });
+    let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+    println!(
+        "3MF (generation + write)        {}  {:.1} MB (deflate level {})",
+        secs(d),
+        size as f64 / 1e6,
+        threemf::DEFLATE_LEVEL
+    );
+    let (d, _) = best(3, || {
+        let f = std::fs::File::create(dir.join("sink.3mf")).expect("file");
+        let mut s = threemf::ThreeMfWriter::new(BufWriter::new(f), "collimator");
+        plate.emit(&mut s).expect("3mf");
+        s.into_inner().expect("3mf")
+    });
+    println!("3MF sink without atomic commit  {}", secs(d));
+
+    let mut mesh = IndexedMesh::default();
+    plate.emit(&mut mesh).expect("mesh");
+    let path = dir.join("faceted.step");
+    let (d, info) = best(3, || {
+        step::write_faceted_step(&mesh, &path).expect("faceted")
+    });
+    println!(
+        "STEP faceted B-rep of the mesh  {}  {} faces, {:.1} MB",
+        secs(d),
+        info.faces,
+        info.bytes as f64 / 1e6
+    );
+}
