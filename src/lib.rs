@@ -21,9 +21,11 @@
 //!   [`report`] renders the design report (HTML and Markdown).
 //! * [`lc`] is the luminescent-concentrator film: edge-aperture cut, fibres, Radon sampling,
 //!   light transport and the camera stack.
+//! * [`cad`] writes the CAD and print formats: STEP (exact and faceted B-rep) and 3MF.
 //! * [`build`] wires a design to files on disk; [`cli`] is the command line.
 
 pub mod build;
+pub mod cad;
 pub mod cli;
 pub mod design;
 pub mod error;
