@@ -80,10 +80,12 @@ fn truck_step(plate: &Plate) -> (Duration, Duration, Duration, usize) {
 }
 
 fn main() {
+    // Under `cargo test --all-targets` (no `--bench`) this is a smoke run on a small plate.
+    let benching = std::env::args().any(|a| a == "--bench");
     let n: usize = std::env::var("SOLLER_BENCH_N")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(100);
+        .unwrap_or(if benching { 100 } else { 8 });
     let (w, g, b) = (1.6, 0.8, 1.0);
     let side = n as f64 * w + 2.0 * b;
     let plate = Plate::new(PlateSpec {
@@ -97,6 +99,8 @@ fn main() {
         },
         border: b,
         chord_tolerance: 0.01,
+        bend_radius: None,
+        bend_tolerance: 0.001,
     })
     .expect("plate");
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/bench-cad");

@@ -46,6 +46,10 @@ pub enum Format {
     Stl,
     /// glTF 2.0 binary, metres, +Y up.
     Glb,
+    /// 3MF Core, millimetres, z up (one object).
+    ThreeMf,
+    /// STEP AP214, millimetres, z up: exact B-rep when flat, faceted B-rep when bent.
+    Step,
 }
 
 impl Format {
@@ -54,6 +58,8 @@ impl Format {
         match self {
             Format::Stl => "collimator.stl",
             Format::Glb => "collimator.glb",
+            Format::ThreeMf => "collimator.3mf",
+            Format::Step => "collimator.step",
         }
     }
 
@@ -62,13 +68,15 @@ impl Format {
         match self {
             Format::Stl => "binary STL",
             Format::Glb => "glTF 2.0 binary (GLB)",
+            Format::ThreeMf => "3MF Core",
+            Format::Step => "STEP AP214 (ISO 10303-21)",
         }
     }
 
     /// Length unit and axes of the file.
     pub fn unit(self) -> &'static str {
         match self {
-            Format::Stl => "mm, Z up",
+            Format::Stl | Format::ThreeMf | Format::Step => "mm, Z up",
             Format::Glb => "m, +Y up",
         }
     }
@@ -80,11 +88,13 @@ impl Format {
             let f = match part.to_ascii_lowercase().as_str() {
                 "stl" => Format::Stl,
                 "glb" | "gltf" => Format::Glb,
+                "3mf" => Format::ThreeMf,
+                "step" | "stp" => Format::Step,
                 _ => {
                     return Err(crate::design::DesignError::OutOfRange {
                         field: "--format".into(),
                         value: part.into(),
-                        limit: "must be a comma-separated list of: stl, glb".into(),
+                        limit: "must be a comma-separated list of: stl, glb, 3mf, step".into(),
                     });
                 }
             };
@@ -96,7 +106,7 @@ impl Format {
             return Err(crate::design::DesignError::OutOfRange {
                 field: "--format".into(),
                 value: s.into(),
-                limit: "must name at least one of: stl, glb".into(),
+                limit: "must name at least one of: stl, glb, 3mf, step".into(),
             });
         }
         v.sort();
@@ -187,9 +197,13 @@ pub fn build(design: &Design, opts: &BuildOptions) -> Result<BuildOutcome, Error
     output::write_atomic(&design_path, &pretty(&design.resolved_json()))?;
 
     let mut files = Vec::new();
-    for (f, digest) in opts.formats.iter().zip(digests) {
+    let mut step_info = None;
+    for (f, written) in opts.formats.iter().zip(digests) {
         let path = opts.out_dir.join(f.file_name());
-        let (bytes, sha256) = match digest {
+        if written.step.is_some() {
+            step_info = written.step;
+        }
+        let (bytes, sha256) = match written.digest {
             Some(d) => d,
             None => output::file_digest(&path)?,
         };
@@ -219,6 +233,9 @@ pub fn build(design: &Design, opts: &BuildOptions) -> Result<BuildOutcome, Error
         serde_json::to_value(&optics),
     );
     summary["warnings"] = json!(warnings);
+    if let Some(info) = step_info {
+        summary["step"] = serde_json::to_value(info).unwrap_or(Value::Null);
+    }
     summary["fabrication"] = serde_json::to_value(crate::fab::check(design)).unwrap_or(Value::Null);
     if design.lc.is_some() {
         summary["lc"] = crate::lc::write_lc_outputs(design, &opts.out_dir, LC_PIXELS)?;
@@ -303,14 +320,14 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> MeshError + '_ {
 /// Streams the plate into one sink per format and into the validator, each pass in its own
 /// thread (generation is cheap next to encoding and writing, so separate passes beat one
 /// shared pass on a multi-core machine); returns the validator's report and the staged
-/// (uncommitted) files with, where computed while writing, their size and SHA-256.
-#[allow(clippy::type_complexity)]
+/// (uncommitted) files with what each writer learned (size and SHA-256 when computed while
+/// writing; the STEP writer's account of its solid).
 fn write_meshes(
     plate: &Plate,
     dir: &Path,
     formats: &[Format],
     bar: &indicatif::ProgressBar,
-) -> Result<(MeshReport, Vec<AtomicFile>, Vec<Option<(u64, String)>>), Error> {
+) -> Result<(MeshReport, Vec<AtomicFile>, Vec<Written>), Error> {
     let mut staged = Vec::new();
     for f in formats {
         staged.push((*f, AtomicFile::create(&dir.join(f.file_name()))?));
@@ -326,7 +343,7 @@ fn write_meshes(
             .collect();
         let mut validator = StreamValidator::new();
         let validated = plate.emit(&mut validator).map(|()| validator.into_report());
-        let written: Vec<Result<Option<(u64, String)>, Error>> = writers
+        let written: Vec<Result<Written, Error>> = writers
             .into_iter()
             .map(|h| {
                 h.join().unwrap_or_else(|_| {
@@ -346,13 +363,22 @@ fn write_meshes(
     ))
 }
 
+/// What a writer reports about the file it wrote.
+#[derive(Debug, Default)]
+struct Written {
+    /// Size and SHA-256, when computed on the way out.
+    digest: Option<(u64, String)>,
+    /// The STEP writer's account of the solid.
+    step: Option<crate::cad::step::StepInfo>,
+}
+
 fn write_one(
     plate: &Plate,
     format: Format,
     file: &AtomicFile,
     show_progress: bool,
     bar: &indicatif::ProgressBar,
-) -> Result<Option<(u64, String)>, Error> {
+) -> Result<Written, Error> {
     let path = file.target();
     let mut tick = |rows: usize| {
         if show_progress {
@@ -368,7 +394,10 @@ fn write_one(
             let mut w = stl.into_inner();
             w.flush().map_err(io_err(path))?;
             let (_, bytes, sha) = w.finish();
-            Ok(Some((bytes, sha)))
+            Ok(Written {
+                digest: Some((bytes, sha)),
+                step: None,
+            })
         }
         Format::Glb => {
             let a = BufWriter::with_capacity(WRITE_BUFFER, file.file());
@@ -378,7 +407,33 @@ fn write_one(
             let (mut a, mut b) = glb.into_inner();
             a.flush().map_err(io_err(path))?;
             b.flush().map_err(io_err(path))?;
-            Ok(None)
+            Ok(Written::default())
+        }
+        Format::ThreeMf => {
+            let w = BufWriter::with_capacity(WRITE_BUFFER, file.file());
+            let mut tmf = crate::cad::threemf::ThreeMfWriter::new(w, "collimator")
+                .with_path(path.display().to_string());
+            plate.emit_with_progress(&mut tmf, &mut tick)?;
+            tmf.into_inner()?.flush().map_err(io_err(path))?;
+            Ok(Written::default())
+        }
+        Format::Step => {
+            let w = BufWriter::with_capacity(WRITE_BUFFER, file.file());
+            let shown = path.display().to_string();
+            // Flat plates are exact prisms; a bent plate is written as the faceted B-rep of
+            // its validated mesh (held in memory).
+            let (info, mut w) = if plate.bend().is_none() {
+                crate::cad::step::write_step_into(plate, w, "collimator.step", &shown)?
+            } else {
+                let mut mesh = crate::mesh::IndexedMesh::default();
+                plate.emit_with_progress(&mut mesh, &mut tick)?;
+                crate::cad::step::write_faceted_step_into(&mesh, w, "collimator.step", &shown)?
+            };
+            w.flush().map_err(io_err(path))?;
+            Ok(Written {
+                digest: None,
+                step: Some(info),
+            })
         }
     }
 }

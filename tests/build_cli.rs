@@ -302,14 +302,32 @@ fn a_design_with_an_lc_section_builds_the_camera_stack_and_reports_it() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o");
     let design = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/lc-camera.json");
-    let st = soller().arg("build").arg(&design).arg("--out").arg(&out).output().unwrap();
-    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let st = soller()
+        .arg("build")
+        .arg(&design)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
     let s = read_json(&out.join("summary.json"));
     // The paper: 32 apertures per edge, 27 fibres each, l = 54 × 32 × 4 = 6912 measurements.
     assert_eq!(s["lc"]["counts"]["apertures"], 128);
     assert_eq!(s["lc"]["counts"]["fibres"], 3456);
     assert_eq!(s["lc"]["counts"]["measurements"], 6912);
-    for f in ["lc_cut.svg", "lc_cut.dxf", "lc.stl", "lc.glb", "assembly.glb", "transport.mtx", "fibres.csv"] {
+    for f in [
+        "lc_cut.svg",
+        "lc_cut.dxf",
+        "lc.stl",
+        "lc.glb",
+        "assembly.glb",
+        "transport.mtx",
+        "fibres.csv",
+    ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();

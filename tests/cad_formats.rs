@@ -31,6 +31,8 @@ fn plate(lattice: Lattice, outline: Outline, border: f64) -> Plate {
         outline,
         border,
         chord_tolerance: 0.01,
+        bend_radius: None,
+        bend_tolerance: 0.001,
     })
     .expect("plate")
 }

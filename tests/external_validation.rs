@@ -178,7 +178,7 @@ fn build(name: &str, out: &Path, log_dir: &Path, tag: &str) {
         .arg(design_path(name))
         .arg("--out")
         .arg(out)
-        .args(["--format", "stl,glb"]);
+        .args(["--format", "stl,glb,3mf"]);
     let (ok, code, stdout, stderr) = run(cmd, log_dir, tag);
     assert!(
         ok,
@@ -211,7 +211,7 @@ fn check_design(name: &str) {
         .arg(out.join("summary.json"))
         .arg("--design")
         .arg(design_path(name))
-        .args(["--formats", "stl,glb"]);
+        .args(["--formats", "stl,glb,3mf"]);
     let (ok, code, stdout, stderr) = run(py, tmp.path(), "validate_mesh");
     assert!(
         ok,

@@ -13,8 +13,8 @@ pub struct BuildArgs {
     /// Output folder [default: out/<design name>/].
     #[arg(long, short)]
     pub out: Option<PathBuf>,
-    /// Mesh formats to write, comma-separated: stl, glb.
-    #[arg(long, default_value = "stl,glb")]
+    /// Formats to write, comma-separated: stl, glb, 3mf, step.
+    #[arg(long, default_value = "stl,glb,3mf,step")]
     pub format: String,
     /// Print summary.json to stdout instead of the readable summary.
     #[arg(long)]

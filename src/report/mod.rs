@@ -613,7 +613,7 @@ pub fn context(
     };
 
     // Figures.
-    let panels = plots::simulate_panels(design)?;
+    let (panels, psf_skipped) = plots::simulate_panels(design)?;
     let psf_rows = panels
         .iter()
         .map(|p| {
@@ -691,7 +691,8 @@ pub fn context(
     );
 
     let mesh = build_summary.map(mesh_stats);
-    let assumptions = assumptions(design);
+    let mut assumptions = assumptions(design);
+    assumptions.extend(psf_skipped);
     let mut design_json =
         serde_json::to_string_pretty(&design.resolved_json()).unwrap_or_else(|_| "{}".into());
     design_json.push('\n');

@@ -255,11 +255,28 @@ pub struct PsfPanel {
 }
 
 /// Simulates the report's PSFs at every design distance (coarse and fast: 101 × 101 px).
-pub fn simulate_panels(design: &Design) -> Result<Vec<PsfPanel>, crate::Error> {
+/// A distance the simulation refuses (an emitter at the centre of curvature of a concave
+/// plate) is left out, and the reason is returned beside the panels for the report to say.
+pub fn simulate_panels(design: &Design) -> Result<(Vec<PsfPanel>, Vec<String>), crate::Error> {
+    let mut panels = Vec::new();
+    let mut skipped = Vec::new();
+    for &d in &design.optics.distances {
+        match simulate_panel(design, d) {
+            Ok(p) => panels.push(p),
+            Err(e) if e.exit_code() == 2 => skipped.push(format!(
+                "No PSF is simulated at d = {}: {e}.",
+                crate::units::format_length(d)
+            )),
+            Err(e) => return Err(e),
+        }
+    }
+    Ok((panels, skipped))
+}
+
+fn simulate_panel(design: &Design, d: f64) -> Result<PsfPanel, crate::Error> {
     let c = &design.collimator;
     let alpha = c.alpha_deg.to_radians();
-    let mut v = Vec::new();
-    for &d in &design.optics.distances {
+    {
         let b = optics::blur_diameter(alpha, d);
         let mut o = PsfOptions::new(d);
         o.pixels = REPORT_PSF_PIXELS;
@@ -273,9 +290,8 @@ pub fn simulate_panels(design: &Design) -> Result<Vec<PsfPanel>, crate::Error> {
             s.window = Some(30.0 * c.pitch);
         }
         let single = psf::simulate(design, &s)?;
-        v.push(PsfPanel { average, single });
+        Ok(PsfPanel { average, single })
     }
-    Ok(v)
 }
 
 fn png_uri(p: &Psf) -> Result<String, crate::Error> {

@@ -579,6 +579,30 @@ def unbend(v, r):
     return np.stack([r * theta, Y, s * rho - r], 1)
 
 
+def check_3mf_container(path: Path, rep: Report) -> None:
+    """3MF Core package: the OPC parts, one object, unit millimetre."""
+    import re
+    import zipfile
+
+    where = path.name
+    try:
+        z = zipfile.ZipFile(path)
+    except zipfile.BadZipFile as e:
+        rep.fail(where, f"not a ZIP (3MF) package: {e}")
+        return
+    names = set(z.namelist())
+    for part in ("[Content_Types].xml", "_rels/.rels", "3D/3dmodel.model"):
+        rep.expect(part in names, where, f"3MF part {part} missing")
+    if "3D/3dmodel.model" in names:
+        head = z.read("3D/3dmodel.model")[:4096].decode("utf-8", "replace")
+        m = re.search(r'unit="([a-z]+)"', head)
+        rep.expect(m is not None and m.group(1) == "millimeter", where,
+                   f"3MF model unit {m.group(1) if m else None!r}, expected 'millimeter'")
+        model = z.read("3D/3dmodel.model").decode("utf-8", "replace")
+        objects = model.count("<object ")
+        rep.expect(objects == 1, where, f"{objects} objects in the 3MF model, expected 1")
+
+
 def validate_file(path: Path, fmt: str, des: Design, summary: dict, rep: Report) -> None:
     import manifold3d
     import numpy as np
@@ -588,9 +612,14 @@ def validate_file(path: Path, fmt: str, des: Design, summary: dict, rep: Report)
     res = rep.checks.setdefault(where, {"format": fmt})
     if fmt == "stl":
         check_stl_container(path, rep, summary)
-    else:
+    elif fmt == "glb":
         if parse_glb(path, rep) is None:
             return
+    elif fmt == "3mf":
+        check_3mf_container(path, rep)
+    else:
+        rep.fail(where, f"unknown format {fmt!r}")
+        return
     try:
         v, f, raw_vertices = load_triangles(path, fmt)
     except Exception as e:
