@@ -51,7 +51,7 @@ section "soller build plate-$N (stl,glb)"
 rm -rf "$OUT/soller-$N"; mkdir -p "$OUT/soller-$N"
 soller_ok=1
 if /usr/bin/time -v -o "$OUT/soller-$N.time" "$SOLLER" build $PLATE \
-        --out "$OUT/soller-$N" --format stl,glb >"$OUT/soller-$N.log" 2>&1 \
+        --out "$OUT/soller-$N" --format stl,glb --no-report >"$OUT/soller-$N.log" 2>&1 \
         && [[ -f "$OUT/soller-$N/summary.json" ]]; then
     soller_s=$(wall_s "$OUT/soller-$N.time")
     soller_rss=$(rss_kb "$OUT/soller-$N.time")
@@ -89,7 +89,7 @@ if [[ -z "${SKIP_1000:-}" && $soller_ok == 1 ]]; then
     section "soller build plate-$BIG (stl only)"
     rm -rf "$OUT/soller-$BIG"; mkdir -p "$OUT/soller-$BIG"
     /usr/bin/time -v -o "$OUT/soller-$BIG.time" "$SOLLER" build $PLATE_BIG \
-        --out "$OUT/soller-$BIG" --format stl >"$OUT/soller-$BIG.log" 2>&1
+        --out "$OUT/soller-$BIG" --format stl --no-report >"$OUT/soller-$BIG.log" 2>&1
     s1000=$(wall_s "$OUT/soller-$BIG.time")
     rss1000=$(rss_kb "$OUT/soller-$BIG.time")
     tri1000=$("$PY" -c 'import json,sys; print(json.load(open(sys.argv[1]))["triangles"])' "$OUT/soller-$BIG/summary.json")

@@ -5,7 +5,7 @@
 //!
 //! * the paper's prototype (`examples/prototype.json`): meshes, summary and the full report
 //!   (target: under 2 s);
-//! * a bent 100 × 100-hole plate (r = 200 mm): STL + GLB (target with 3MF: under 1 s);
+//! * a bent 100 × 100-hole plate (r = 200 mm): STL + GLB + 3MF (target: under 1 s);
 //! * a flat 200 × 200-hole plate: STL + GLB, no report.
 
 use std::path::{Path, PathBuf};
@@ -79,18 +79,18 @@ fn main() {
     );
     let n = if benching { 100 } else { 10 };
     case(
-        &format!("bent {n} x {n} (r = 200 mm): STL + GLB"),
-        "< 1 s with 3MF",
+        &format!("bent {n} x {n} (r = 200 mm): STL + GLB + 3MF"),
+        "< 1 s",
         runs,
         &plate("bent", n, Some("200 mm")),
         &out.join("bent"),
-        vec![Format::Stl, Format::Glb],
+        vec![Format::Stl, Format::Glb, Format::ThreeMf],
         false,
     );
     let n = if benching { 200 } else { 10 };
     case(
         &format!("flat {n} x {n}: STL + GLB"),
-        "100x faster than manifold3d (benches/compare.sh)",
+        "100x faster than manifold3d: benches/compare.sh",
         runs,
         &plate("flat", n, None),
         &out.join("flat"),
