@@ -10,6 +10,7 @@
 //! the rim, so it is conforming by construction and costs O(holes).
 
 pub mod bend;
+pub mod cdt;
 pub mod lattice;
 pub mod layout;
 pub mod outline;

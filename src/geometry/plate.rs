@@ -22,7 +22,7 @@
 //! exactly this order and the triangles of each row right after its vertices, so sinks see
 //! edges close together and memory stays bounded by one row plus the rim.
 
-use std::collections::{BTreeMap, HashMap, VecDeque};
+use std::collections::{BTreeMap, HashMap};
 
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
@@ -523,47 +523,13 @@ impl Plate {
                 )));
             }
         }
-        // Flood fill: faces touching the convex hull (the outline) are rim; crossing a
-        // constraint edge flips between rim and not-rim.
-        let nf = cdt.num_inner_faces();
-        // Face indices include the outer face (index 0).
-        let mut label: Vec<Option<bool>> = vec![None; nf + 1];
-        let mut queue = VecDeque::new();
-        for face in cdt.inner_faces() {
-            if face
-                .adjacent_edges()
-                .iter()
-                .any(|e| e.rev().face().is_outer())
-            {
-                label[face.fix().index()] = Some(true);
-                queue.push_back(face.fix());
-            }
-        }
-        while let Some(f) = queue.pop_front() {
-            let here = label[f.index()].unwrap_or(false);
-            for e in cdt.face(f).adjacent_edges() {
-                let Some(nb) = e.rev().face().as_inner() else {
-                    continue;
-                };
-                let constrained = cdt.is_constraint_edge(e.fix().as_undirected());
-                let want = if constrained { !here } else { here };
-                match label[nb.fix().index()] {
-                    None => {
-                        label[nb.fix().index()] = Some(want);
-                        queue.push_back(nb.fix());
-                    }
-                    Some(l) if l != want => {
-                        return Err(GeometryError::Triangulation(
-                            "rim classification is inconsistent".into(),
-                        ));
-                    }
-                    Some(_) => {}
-                }
-            }
-        }
+        // Faces touching the convex hull (the outline) are rim; crossing a constraint edge
+        // flips between rim and not-rim.
+        let rim = super::cdt::inside_faces(&cdt)
+            .map_err(|e| GeometryError::Triangulation(format!("rim: {e}")))?;
         let mut faces = Vec::new();
         for face in cdt.inner_faces() {
-            if label[face.fix().index()] == Some(true) {
+            if rim[face.fix().index()] {
                 let v = face.vertices().map(|v| refs[v.fix().index()]);
                 faces.push(v);
             }

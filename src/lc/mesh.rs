@@ -19,8 +19,6 @@
 //! Vertex ids: top layer `0..n` (outline corners, then the slits in order), bottom layer
 //! `n..2n` in the same order.
 
-use std::collections::VecDeque;
-
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
 use super::LcError;
@@ -62,55 +60,13 @@ pub fn triangulate_face(sheet: &Sheet) -> Result<(Vec<P2>, Vec<[u32; 3]>), LcErr
             }
         }
     }
-    let mut label: Vec<Option<bool>> = vec![None; cdt.num_inner_faces() + 1];
-    let mut queue = VecDeque::new();
-    for face in cdt.inner_faces() {
-        if face
-            .adjacent_edges()
-            .iter()
-            .any(|e| e.rev().face().is_outer())
-        {
-            label[face.fix().index()] = Some(true);
-            queue.push_back(face.fix());
-        }
-    }
-    while let Some(f) = queue.pop_front() {
-        let here = label[f.index()].unwrap_or(false);
-        for e in cdt.face(f).adjacent_edges() {
-            let Some(nb) = e.rev().face().as_inner() else {
-                continue;
-            };
-            let want = if cdt.is_constraint_edge(e.fix().as_undirected()) {
-                !here
-            } else {
-                here
-            };
-            match label[nb.fix().index()] {
-                None => {
-                    label[nb.fix().index()] = Some(want);
-                    queue.push_back(nb.fix());
-                }
-                Some(l) if l != want => {
-                    return Err(LcError::Triangulation(
-                        "film face classification is inconsistent".into(),
-                    ));
-                }
-                Some(_) => {}
-            }
-        }
-    }
-    let mut tris = Vec::new();
-    for face in cdt.inner_faces() {
-        match label[face.fix().index()] {
-            Some(true) => tris.push(face.vertices().map(|v| v.fix().index() as u32)),
-            Some(false) => {}
-            None => {
-                return Err(LcError::Triangulation(
-                    "a face triangle was not reached by the classification".into(),
-                ));
-            }
-        }
-    }
+    let inside = crate::geometry::cdt::inside_faces(&cdt)
+        .map_err(|e| LcError::Triangulation(format!("film face: {e}")))?;
+    let tris = cdt
+        .inner_faces()
+        .filter(|face| inside[face.fix().index()])
+        .map(|face| face.vertices().map(|v| v.fix().index() as u32))
+        .collect();
     Ok((pts, tris))
 }
 
