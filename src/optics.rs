@@ -155,6 +155,14 @@ pub fn check_bend(height: f64, hole: f64, curvature: f64) -> Result<f64, OpticsE
 /// (κ = 0 gives the flat α = 2·atan(a/H)).
 ///
 /// Errors when |a·κ/2| ≥ 1, a² + a²·H·κ + H² ≤ 0, or κ < 0 with |r| ≤ H.
+///
+/// ```
+/// // The paper's printed prototype: H = 6 mm, a = 1.6 − 0.8 mm gives α = 15.19°.
+/// let a = soller::optics::alpha_rad(6.0, 0.8, 0.0).unwrap();
+/// assert!((a.to_degrees() - 15.19).abs() < 0.005);
+/// // Bent convex (r = 100 mm), the angle opens up a little (Fig. 9).
+/// assert!(soller::optics::alpha_rad(6.0, 0.8, 0.01).unwrap() > a);
+/// ```
 pub fn alpha_rad(height: f64, hole: f64, curvature: f64) -> Result<f64, OpticsError> {
     positive("height", height)?;
     positive("hole width", hole)?;

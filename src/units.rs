@@ -213,6 +213,15 @@ fn parse_kind(field: &str, s: &str, kind: Kind) -> Result<f64, UnitError> {
 }
 
 /// Parses a length of any sign (e.g. `"-150 mm"`) into millimetres.
+///
+/// ```
+/// use soller::units::parse_length;
+/// assert_eq!(parse_length("h", "6 mm").unwrap(), 6.0);
+/// assert_eq!(parse_length("h", "800um").unwrap(), 0.8);
+/// assert_eq!(parse_length("h", "-15 cm").unwrap(), -150.0);
+/// // A bare number is refused: the message asks for a unit.
+/// assert!(parse_length("collimator.height", "6").unwrap_err().to_string().contains("unit"));
+/// ```
 pub fn parse_length(field: &str, s: &str) -> Result<f64, UnitError> {
     parse_kind(field, s, Kind::Length)
 }

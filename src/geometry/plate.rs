@@ -93,6 +93,31 @@ struct RowIds {
 
 /// A plate ready to stream. Construction does the placement and the rim triangulation;
 /// [`Plate::emit`] can then be called any number of times, from several threads at once.
+///
+/// ```
+/// use soller::design::{Lattice, Outline};
+/// use soller::geometry::{Plate, PlateSpec};
+/// use soller::mesh::Counter;
+///
+/// let plate = Plate::new(PlateSpec {
+///     lattice: Lattice::Square,
+///     pitch: 1.6,
+///     wall: 0.8,
+///     height: 6.0,
+///     outline: Outline::Rectangle { width: 20.0, depth: 12.0 },
+///     border: 1.0,
+///     chord_tolerance: 0.01,
+///     bend_radius: None,
+///     bend_tolerance: 0.001,
+/// })
+/// .unwrap();
+/// // floor((20 − 2 − 0.8)/1.6) + 1 = 11 columns, floor((12 − 2 − 0.8)/1.6) + 1 = 6 rows.
+/// assert_eq!(plate.holes(), 66);
+/// let mut count = Counter::default();
+/// plate.emit(&mut count).unwrap();
+/// assert_eq!(count.triangles, plate.header().triangles);
+/// assert!((plate.analytic_volume() - (240.0 - 66.0 * 0.64) * 6.0).abs() < 1e-9);
+/// ```
 #[derive(Debug, Clone)]
 pub struct Plate {
     spec: PlateSpec,
