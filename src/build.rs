@@ -180,7 +180,7 @@ pub fn build(design: &Design, opts: &BuildOptions) -> Result<BuildOutcome, Error
     output::create_dir(&opts.out_dir)?;
 
     let bar = progress_bar(opts.progress, plate.rows() as u64);
-    let (report, staged, digests) = write_meshes(&plate, &opts.out_dir, &opts.formats, &bar)?;
+    let (report, staged, written) = write_meshes(&plate, &opts.out_dir, &opts.formats, &bar)?;
     bar.finish_and_clear();
 
     let expect = Expect {
@@ -198,7 +198,7 @@ pub fn build(design: &Design, opts: &BuildOptions) -> Result<BuildOutcome, Error
 
     let mut files = Vec::new();
     let mut step_info = None;
-    for (f, written) in opts.formats.iter().zip(digests) {
+    for (f, written) in opts.formats.iter().zip(written) {
         let path = opts.out_dir.join(f.file_name());
         if written.step.is_some() {
             step_info = written.step;

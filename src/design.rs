@@ -560,8 +560,17 @@ fn process_file(c: &crate::fab::ProcessChoice) -> ProcessFile {
 /// Parses JSON text into the file types (no validation beyond the format). `file` names the
 /// source in messages.
 pub fn parse_file(json: &str, file: &str) -> Result<DesignFile, crate::Error> {
+    Ok(parse_json(json, file)?)
+}
+
+/// Parses JSON text into any serde file type, with errors that name the key path (or, for
+/// syntax errors, the line and column). Shared by every file format soller reads.
+pub fn parse_json<T: serde::de::DeserializeOwned>(
+    json: &str,
+    file: &str,
+) -> Result<T, DesignError> {
     let de = &mut serde_json::Deserializer::from_str(json);
-    let raw: DesignFile = serde_path_to_error::deserialize(de).map_err(|e| {
+    serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let syntax = e.inner().is_syntax() || e.inner().is_eof();
         let path = if syntax || path.is_empty() || path == "." {
@@ -574,8 +583,7 @@ pub fn parse_file(json: &str, file: &str) -> Result<DesignFile, crate::Error> {
             path,
             message: e.into_inner().to_string(),
         }
-    })?;
-    Ok(raw)
+    })
 }
 
 /// Reads, parses and validates a design file.

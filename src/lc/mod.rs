@@ -140,20 +140,7 @@ pub fn parse_lc_design(json: &str, file: &str) -> Result<LcDesign, crate::Error>
         let d = crate::design::resolve(&crate::design::parse_file(json, file)?)?;
         return LcDesign::from_design(&d);
     }
-    let de = &mut serde_json::Deserializer::from_str(json);
-    let raw: LcOnlyFile = serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = e.path().to_string();
-        let path = if path.is_empty() || path == "." {
-            String::new()
-        } else {
-            format!("{path}: ")
-        };
-        DesignError::Format {
-            file: file.to_string(),
-            path,
-            message: e.into_inner().to_string(),
-        }
-    })?;
+    let raw: LcOnlyFile = crate::design::parse_json(json, file)?;
     crate::design::check_name(&raw.name)?;
     let mut mesh = MeshSettings::default();
     if let Some(t) = raw.mesh.as_ref().and_then(|m| m.chord_tolerance.as_ref()) {
