@@ -14,9 +14,9 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use soller::cad::{step, threemf};
-use soller::design::{Lattice, Outline};
 use soller::geometry::{Plate, PlateSpec};
 use soller::mesh::{IndexedMesh, MeshSink};
+use soller::model::{Lattice, Outline};
 
 fn best<T, F: FnMut() -> T>(runs: usize, mut f: F) -> (Duration, T) {
     let mut out = None;

@@ -15,11 +15,11 @@
 use std::io::{BufWriter, Write};
 use std::time::{Duration, Instant};
 
-use soller::design::{Lattice, Outline};
 use soller::geometry::{Plate, PlateSpec};
 use soller::mesh::stl::StlWriter;
 use soller::mesh::validate::StreamValidator;
 use soller::mesh::{Counter, MeshSink};
+use soller::model::{Lattice, Outline};
 
 fn best<F: FnMut()>(runs: usize, mut f: F) -> Duration {
     (0..runs)

@@ -28,133 +28,10 @@ use crate::optics;
 use crate::solve::{self, Labels, Problem, SolveError};
 use crate::units::{self, format_length};
 
-/// Lattice of holes; the hole shape follows the lattice.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Lattice {
-    /// Square lattice of square holes (the paper's); the default.
-    #[default]
-    Square,
-    /// Hexagonal (triangular) lattice of hexagonal holes, flats facing neighbours (honeycomb).
-    Hexagonal,
-}
-
-/// The plate's outline in the xy plane, centred on the origin.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Outline {
-    /// Width along x (the bend direction) and depth along y, millimetres.
-    Rectangle {
-        /// Along x, mm.
-        width: f64,
-        /// Along y, mm.
-        depth: f64,
-    },
-    /// A disc of this diameter, mm.
-    Circle {
-        /// Diameter, mm.
-        diameter: f64,
-    },
-}
-
-impl Outline {
-    /// The width along the bend (x): rectangle width or circle diameter, mm. This is the W of
-    /// Eq. 2 (β = W·κ).
-    pub fn bend_width(&self) -> f64 {
-        match *self {
-            Outline::Rectangle { width, .. } => width,
-            Outline::Circle { diameter } => diameter,
-        }
-    }
-
-    /// The smaller of the outline's dimensions (rectangle: min(width, depth); circle: diameter).
-    pub fn smaller_dimension(&self) -> f64 {
-        match *self {
-            Outline::Rectangle { width, depth } => width.min(depth),
-            Outline::Circle { diameter } => diameter,
-        }
-    }
-}
-
-/// The collimator, every dimension resolved (millimetres, degrees).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Collimator {
-    /// Plate height H, mm.
-    pub height: f64,
-    /// Hole pitch w (hole + wall), mm.
-    pub pitch: f64,
-    /// Wall thickness g, mm.
-    pub wall: f64,
-    /// Collimation angle α (Eq. 1, with curvature when bent), degrees.
-    pub alpha_deg: f64,
-    /// Lattice and hole shape.
-    pub lattice: Lattice,
-    /// Outline of the plate.
-    pub outline: Outline,
-    /// Solid border: holes lie wholly inside the outline shrunk by this, mm.
-    pub border: f64,
-    /// Signed bend radius of the LC side, mm; `None` when flat.
-    pub bend_radius: Option<f64>,
-}
-
-impl Collimator {
-    /// Hole width a = w − g, mm.
-    pub fn hole(&self) -> f64 {
-        self.pitch - self.wall
-    }
-
-    /// Signed curvature κ = 1/r, 1/mm; 0 when flat.
-    pub fn curvature(&self) -> f64 {
-        self.bend_radius.map_or(0.0, |r| 1.0 / r)
-    }
-}
-
-/// Optical evaluation settings.
-#[derive(Debug, Clone, PartialEq)]
-pub struct OpticsSettings {
-    /// Wavelengths for the diffraction check, mm.
-    pub wavelengths: Vec<f64>,
-    /// Emitter distances for the blur table, mm.
-    pub distances: Vec<f64>,
-    /// Largest acceptable blur diameter b (Eq. 3), mm; drawn on the blur plot.
-    pub resolution_target: Option<f64>,
-}
-
-impl Default for OpticsSettings {
-    /// 450, 550, 650 nm and 3 cm, 13 cm (as the CLI).
-    fn default() -> Self {
-        OpticsSettings {
-            wavelengths: optics::DEFAULT_WAVELENGTHS.to_vec(),
-            distances: optics::DEFAULT_DISTANCES.to_vec(),
-            resolution_target: None,
-        }
-    }
-}
-
-/// Meshing settings.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MeshSettings {
-    /// Largest distance between a curved outline and its polygon, mm.
-    pub chord_tolerance: f64,
-    /// Largest distance between a facet of a bent mesh and the true surface, mm
-    /// (default min(1 µm, 1% of the wall)).
-    pub bend_tolerance: f64,
-}
-
-/// Upper limit of the default bend tolerance, mm (the default is min(1 µm, 1% of the wall)).
-pub const DEFAULT_BEND_TOLERANCE_MAX: f64 = 0.001;
-/// Default chord tolerance, mm (10 µm).
-pub const DEFAULT_CHORD_TOLERANCE: f64 = 0.01;
-/// Upper limit of the default border, mm (the default is min(1 mm, smaller dimension / 10)).
-pub const DEFAULT_BORDER_MAX: f64 = 1.0;
-
-impl Default for MeshSettings {
-    /// 0.01 mm.
-    fn default() -> Self {
-        MeshSettings {
-            chord_tolerance: DEFAULT_CHORD_TOLERANCE,
-            bend_tolerance: DEFAULT_BEND_TOLERANCE_MAX,
-        }
-    }
-}
+pub use crate::model::{
+    Collimator, DEFAULT_BEND_TOLERANCE_MAX, DEFAULT_BORDER_MAX, DEFAULT_CHORD_TOLERANCE, Lattice,
+    MeshSettings, OpticsSettings, Outline,
+};
 
 /// A validated design.
 #[derive(Debug, Clone, PartialEq)]
@@ -983,12 +860,12 @@ impl Design {
     fn derived(&self) -> serde_json::Map<String, serde_json::Value> {
         use serde_json::json;
         let c = &self.collimator;
-        let a = c.hole();
+        let a = c.hole_width();
         let alpha = c.alpha_deg.to_radians();
         let na = optics::numerical_aperture(alpha);
         let f = optics::transmission_1d(c.pitch, c.wall);
         let beta = optics::beta_rad(c.outline.bend_width(), c.curvature());
-        let shape = optics::hole_shape_of(c.lattice);
+        let shape = c.lattice.hole_shape();
         let r = |x: f64| units::round_sig(x, 12);
         let mut m = serde_json::Map::new();
         m.insert("note".into(), json!("written by soller; ignored when read"));

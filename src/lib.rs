@@ -33,6 +33,7 @@ pub mod fab;
 pub mod geometry;
 pub mod lc;
 pub mod mesh;
+pub mod model;
 pub mod optics;
 pub mod output;
 pub mod psf;

@@ -17,7 +17,7 @@
 use serde::{Serialize, Serializer};
 use thiserror::Error;
 
-use crate::design::{Design, Lattice, Outline};
+use crate::design::{Design, Outline};
 use crate::units::{format_length, round_sig};
 
 /// Errors when the optics of a geometry are undefined.
@@ -63,18 +63,7 @@ pub enum OpticsError {
     },
 }
 
-/// Shape of the holes (the lattice follows it: square holes on a square lattice, hexagons on
-/// a hexagonal lattice, circles on a square lattice).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum HoleShape {
-    /// Square holes of side a on a square lattice (the paper's).
-    Square,
-    /// Regular hexagons, a across flats, on a hexagonal lattice (honeycomb).
-    Hexagon,
-    /// Round holes of diameter a on a square lattice.
-    Circle,
-}
+pub use crate::model::{DEFAULT_DISTANCES, DEFAULT_WAVELENGTHS, HoleShape};
 
 fn positive(field: &str, v: f64) -> Result<(), OpticsError> {
     if v.is_finite() && v > 0.0 {
@@ -405,11 +394,6 @@ pub struct OpticsInput {
     pub distances: Vec<f64>,
 }
 
-/// The default wavelengths, mm: 450, 550, 650 nm.
-pub const DEFAULT_WAVELENGTHS: [f64; 3] = [450e-6, 550e-6, 650e-6];
-/// The default emitter distances, mm: 3 cm and 13 cm (the paper's test distances).
-pub const DEFAULT_DISTANCES: [f64; 2] = [30.0, 130.0];
-
 /// Serialises an `f64` rounded to 12 significant digits; refuses non-finite values.
 fn ser_f64<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
     if !x.is_finite() {
@@ -697,14 +681,6 @@ pub fn report(input: &OpticsInput) -> Result<OpticsReport, OpticsError> {
     })
 }
 
-/// The hole shape a lattice implies.
-pub fn hole_shape_of(lattice: Lattice) -> HoleShape {
-    match lattice {
-        Lattice::Square => HoleShape::Square,
-        Lattice::Hexagonal => HoleShape::Hexagon,
-    }
-}
-
 /// The [`OpticsInput`] of a design: its collimator, FOV width = rectangle width or circle
 /// diameter, hole shape from the lattice, wavelengths and distances from `optics`.
 pub fn input_for_design(d: &Design) -> OpticsInput {
@@ -719,7 +695,7 @@ pub fn input_for_design(d: &Design) -> OpticsInput {
         wall: c.wall,
         bend_radius: c.bend_radius,
         width: Some(width),
-        hole: hole_shape_of(c.lattice),
+        hole: c.lattice.hole_shape(),
         wavelengths: d.optics.wavelengths.clone(),
         distances: d.optics.distances.clone(),
     }

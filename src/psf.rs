@@ -405,7 +405,7 @@ pub fn simulate(design: &Design, opts: &PsfOptions) -> Result<Psf, crate::Error>
     let scene = Scene {
         lattice: c.lattice,
         pitch: c.pitch,
-        hole: c.hole(),
+        hole: c.hole_width(),
         height: c.height,
         bend: c.bend_radius,
     };

@@ -1,10 +1,10 @@
 //! Bent plates: closed, oriented, genus = holes, volume within the chord-error bound of
 //! V_flat·(1 + H/(2r)); walls radial; α measured on the mesh equals Eq. 1.
 
-use soller::design::{Lattice, Outline};
 use soller::geometry::{Plate, PlateSpec};
 use soller::mesh::IndexedMesh;
 use soller::mesh::validate::check_mesh;
+use soller::model::{Lattice, Outline};
 
 fn spec(lattice: Lattice, outline: Outline, r: f64) -> PlateSpec {
     PlateSpec {

@@ -18,9 +18,9 @@ use std::process::Command;
 
 use soller::cad::step::{self, StepInfo};
 use soller::cad::threemf;
-use soller::design::{Lattice, Outline};
 use soller::geometry::{Plate, PlateSpec};
 use soller::mesh::{IndexedMesh, MeshSink};
+use soller::model::{Lattice, Outline};
 
 fn plate(lattice: Lattice, outline: Outline, border: f64) -> Plate {
     Plate::new(PlateSpec {

@@ -2,10 +2,10 @@
 //! validator (`check_mesh`) — closed, 2-manifold, oriented outward, genus = holes, volume.
 
 use proptest::prelude::*;
-use soller::design::{Lattice, Outline};
 use soller::geometry::{Plate, PlateSpec};
 use soller::mesh::IndexedMesh;
 use soller::mesh::validate::{Expect, check_mesh};
+use soller::model::{Lattice, Outline};
 
 fn mesh(p: &Plate) -> IndexedMesh {
     let mut m = IndexedMesh::default();

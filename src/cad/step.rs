@@ -51,9 +51,9 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::CadError;
-use crate::design::Outline;
 use crate::geometry::Plate;
 use crate::mesh::{IndexedMesh, Point3};
+use crate::model::Outline;
 use crate::output::{AtomicFile, HashingWriter};
 
 /// The `FILE_SCHEMA` of every file: AP214 (automotive design), IS edition.

@@ -88,7 +88,7 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
         if let Some(pf) = &f.process {
             process = Some(crate::design::resolve_process(pf)?);
         }
-        hole = optics::hole_shape_of(inp.lattice);
+        hole = inp.lattice.hole_shape();
         if let Some(o) = &f.optics {
             if let Some(ws) = &o.wavelengths {
                 wavelengths = ws

@@ -19,7 +19,7 @@
 //! `X = 2i + p` for a centre's abscissa in half-pitch units, the six corners lie on four levels
 //! `2j − 1 … 2j + 2` at abscissae `X`, `X ± 1`.
 
-use crate::design::Lattice;
+use crate::model::Lattice;
 
 /// √3.
 const SQRT3: f64 = 1.732_050_807_568_877_2;

@@ -16,7 +16,7 @@
 
 use super::lattice::CellLattice;
 use super::outline::OutlinePolygon;
-use crate::design::Lattice;
+use crate::model::Lattice;
 
 /// Slack, in pitches, granted to the fit tests against floating-point round-off, so that a
 /// design whose holes fit exactly on paper keeps them. A hole may overlap the border by at

@@ -31,8 +31,8 @@ use super::bend::{Bend, BendSink, BendTable};
 use super::lattice::{CellLattice, CornerKey};
 use super::layout::{Layout, Row};
 use super::outline::OutlinePolygon;
-use crate::design::{Lattice, Outline};
 use crate::mesh::{Aabb, MeshError, MeshHeader, MeshSink, Point3};
+use crate::model::{Lattice, Outline};
 
 /// Everything the mesher needs: a flat plate, millimetres.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -95,7 +95,7 @@ struct RowIds {
 /// [`Plate::emit`] can then be called any number of times, from several threads at once.
 ///
 /// ```
-/// use soller::design::{Lattice, Outline};
+/// use soller::model::{Lattice, Outline};
 /// use soller::geometry::{Plate, PlateSpec};
 /// use soller::mesh::Counter;
 ///

@@ -333,7 +333,7 @@ pub fn context(
 ) -> Result<ReportContext, crate::Error> {
     let c = &design.collimator;
     let r = optics::report_for_design(design)?;
-    let a = c.hole();
+    let a = c.hole_width();
     let shape = match c.lattice {
         Lattice::Square => "square holes on a square lattice",
         Lattice::Hexagonal => "hexagonal holes on a hexagonal lattice",

@@ -99,7 +99,7 @@ pub fn light_gathering(design: &Design) -> String {
 /// 2° and 90° (45° replaces one that is within 5° of the design's).
 pub fn fig9_heights(design: &Design) -> Vec<(f64, String)> {
     let c = &design.collimator;
-    let a = c.hole();
+    let a = c.hole_width();
     let a0 = optics::alpha_flat_rad(c.height, a).to_degrees();
     let mut v = vec![(
         c.height,
@@ -122,7 +122,7 @@ pub fn fig9_heights(design: &Design) -> Vec<(f64, String)> {
 /// β = 180°), each curve drawn where Eq. 1 is defined.
 pub fn alpha_curvature(design: &Design) -> String {
     let c = &design.collimator;
-    let a = c.hole();
+    let a = c.hole_width();
     let k_design = c.curvature();
     let width = c.outline.bend_width();
     let km = (std::f64::consts::PI / width)

@@ -1,0 +1,263 @@
+//! The domain model: what a collimator *is*, independent of any file format.
+//!
+//! # Design
+//!
+//! This is the bottom of the house after [`crate::units`]: every pure query (`optics`,
+//! `solve`, `fab`, `psf`, `wave`, `lc`, `camera`, `geometry`) takes these types and plain
+//! numbers, and nothing here knows about design files, outputs or the command line. Lengths
+//! are `f64` millimetres and angles degrees (fields named `_deg`) or radians (`_rad`).
+//!
+//! The one input-error shape, [`InputError`] `{ field, value, limit }`, lives here too, so
+//! that every layer that refuses a value says the same three things: which field (a design
+//! path such as `collimator.wall` or a flag such as `--height`), the value as written, and the
+//! limit it breaks.
+
+use serde::Serialize;
+use thiserror::Error;
+
+/// A value the user gave is out of its range: the field (design path or flag), the value as
+/// written, and the limit it breaks. Printed as one line, `field = value: limit`.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error("{field} = {value}: {limit}")]
+pub struct InputError {
+    /// The field or flag, e.g. `collimator.wall` or `--height`.
+    pub field: String,
+    /// The value given, as written.
+    pub value: String,
+    /// The limit it breaks.
+    pub limit: String,
+}
+
+impl InputError {
+    /// An input error for `field` whose `value` breaks `limit`.
+    pub fn new(
+        field: impl Into<String>,
+        value: impl Into<String>,
+        limit: impl Into<String>,
+    ) -> Self {
+        InputError {
+            field: field.into(),
+            value: value.into(),
+            limit: limit.into(),
+        }
+    }
+}
+
+/// Lattice of holes; the hole shape follows the lattice.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Lattice {
+    /// Square lattice of square holes (the paper's); the default.
+    #[default]
+    Square,
+    /// Hexagonal (triangular) lattice of hexagonal holes, flats facing neighbours (honeycomb).
+    Hexagonal,
+}
+
+impl Lattice {
+    /// The hole shape this lattice carries: square holes on the square lattice, hexagons on
+    /// the hexagonal one.
+    pub fn hole_shape(self) -> HoleShape {
+        match self {
+            Lattice::Square => HoleShape::Square,
+            Lattice::Hexagonal => HoleShape::Hexagon,
+        }
+    }
+}
+
+/// Shape of the holes (the lattice follows it: square holes on a square lattice, hexagons on
+/// a hexagonal lattice, circles on a square lattice).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum HoleShape {
+    /// Square holes of side a on a square lattice (the paper's).
+    Square,
+    /// Regular hexagons, a across flats, on a hexagonal lattice (honeycomb).
+    Hexagon,
+    /// Round holes of diameter a on a square lattice.
+    Circle,
+}
+
+/// The plate's outline in the xy plane, centred on the origin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Outline {
+    /// Width along x (the bend direction) and depth along y, millimetres.
+    Rectangle {
+        /// Along x, mm.
+        width: f64,
+        /// Along y, mm.
+        depth: f64,
+    },
+    /// A disc of this diameter, mm.
+    Circle {
+        /// Diameter, mm.
+        diameter: f64,
+    },
+}
+
+impl Outline {
+    /// The width along the bend (x): rectangle width or circle diameter, mm. This is the W of
+    /// Eq. 2 (β = W·κ).
+    pub fn bend_width(&self) -> f64 {
+        match *self {
+            Outline::Rectangle { width, .. } => width,
+            Outline::Circle { diameter } => diameter,
+        }
+    }
+
+    /// The smaller of the outline's dimensions (rectangle: min(width, depth); circle: diameter).
+    pub fn smaller_dimension(&self) -> f64 {
+        match *self {
+            Outline::Rectangle { width, depth } => width.min(depth),
+            Outline::Circle { diameter } => diameter,
+        }
+    }
+
+    /// The area enclosed by the outline, mm².
+    pub fn area(&self) -> f64 {
+        match *self {
+            Outline::Rectangle { width, depth } => width * depth,
+            Outline::Circle { diameter } => std::f64::consts::PI * diameter * diameter / 4.0,
+        }
+    }
+}
+
+/// The collimator, every dimension resolved (millimetres, degrees).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Collimator {
+    /// Plate height H, mm.
+    pub height: f64,
+    /// Hole pitch w (hole + wall), mm.
+    pub pitch: f64,
+    /// Wall thickness g, mm.
+    pub wall: f64,
+    /// Collimation angle α (Eq. 1, with curvature when bent), degrees.
+    pub alpha_deg: f64,
+    /// Lattice and hole shape.
+    pub lattice: Lattice,
+    /// Outline of the plate.
+    pub outline: Outline,
+    /// Solid border: holes lie wholly inside the outline shrunk by this, mm.
+    pub border: f64,
+    /// Signed bend radius of the LC side, mm; `None` when flat.
+    pub bend_radius: Option<f64>,
+}
+
+impl Collimator {
+    /// Hole width a = w − g (across flats for hexagons), mm.
+    pub fn hole_width(&self) -> f64 {
+        self.pitch - self.wall
+    }
+
+    /// Signed curvature κ = 1/r, 1/mm; 0 when flat.
+    pub fn curvature(&self) -> f64 {
+        self.bend_radius.map_or(0.0, |r| 1.0 / r)
+    }
+
+    /// The hole shape of the lattice.
+    pub fn hole_shape(&self) -> HoleShape {
+        self.lattice.hole_shape()
+    }
+}
+
+/// Default wavelengths of the diffraction check, mm (450, 550, 650 nm).
+pub const DEFAULT_WAVELENGTHS: [f64; 3] = [450e-6, 550e-6, 650e-6];
+/// Default emitter distances of the blur table, mm (3 cm and 13 cm, the paper's Fig. 6).
+pub const DEFAULT_DISTANCES: [f64; 2] = [30.0, 130.0];
+
+/// Optical evaluation settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OpticsSettings {
+    /// Wavelengths for the diffraction check, mm.
+    pub wavelengths: Vec<f64>,
+    /// Emitter distances for the blur table, mm.
+    pub distances: Vec<f64>,
+    /// Largest acceptable blur diameter b (Eq. 3), mm; drawn on the blur plot.
+    pub resolution_target: Option<f64>,
+}
+
+impl Default for OpticsSettings {
+    /// 450, 550, 650 nm and 3 cm, 13 cm (as the CLI).
+    fn default() -> Self {
+        OpticsSettings {
+            wavelengths: DEFAULT_WAVELENGTHS.to_vec(),
+            distances: DEFAULT_DISTANCES.to_vec(),
+            resolution_target: None,
+        }
+    }
+}
+
+/// Meshing settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshSettings {
+    /// Largest distance between a curved outline and its polygon, mm.
+    pub chord_tolerance: f64,
+    /// Largest distance between a facet of a bent mesh and the true surface, mm
+    /// (default min(1 µm, 1% of the wall)).
+    pub bend_tolerance: f64,
+}
+
+/// Upper limit of the default bend tolerance, mm (the default is min(1 µm, 1% of the wall)).
+pub const DEFAULT_BEND_TOLERANCE_MAX: f64 = 0.001;
+/// Default chord tolerance, mm (10 µm).
+pub const DEFAULT_CHORD_TOLERANCE: f64 = 0.01;
+/// Upper limit of the default border, mm (the default is min(1 mm, smaller dimension / 10)).
+pub const DEFAULT_BORDER_MAX: f64 = 1.0;
+
+impl Default for MeshSettings {
+    /// 10 µm chord tolerance, 1 µm bend tolerance.
+    fn default() -> Self {
+        MeshSettings {
+            chord_tolerance: DEFAULT_CHORD_TOLERANCE,
+            bend_tolerance: DEFAULT_BEND_TOLERANCE_MAX,
+        }
+    }
+}
+
+impl MeshSettings {
+    /// The default settings for a wall of thickness `wall`: bend tolerance min(1 µm, 1 % of
+    /// the wall).
+    pub fn for_wall(wall: f64) -> Self {
+        MeshSettings {
+            chord_tolerance: DEFAULT_CHORD_TOLERANCE,
+            bend_tolerance: DEFAULT_BEND_TOLERANCE_MAX.min(0.01 * wall),
+        }
+    }
+}
+
+/// The default border for an outline: min(1 mm, smaller dimension / 10).
+pub fn default_border(outline: &Outline) -> f64 {
+    DEFAULT_BORDER_MAX.min(outline.smaller_dimension() / 10.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hole_shape_follows_lattice() {
+        assert_eq!(Lattice::Square.hole_shape(), HoleShape::Square);
+        assert_eq!(Lattice::Hexagonal.hole_shape(), HoleShape::Hexagon);
+    }
+
+    #[test]
+    fn outline_area_and_bend_width() {
+        let c = Outline::Circle { diameter: 2.0 };
+        assert!((c.area() - std::f64::consts::PI).abs() < 1e-15);
+        assert_eq!(c.bend_width(), 2.0);
+        let r = Outline::Rectangle {
+            width: 3.0,
+            depth: 2.0,
+        };
+        assert_eq!(r.area(), 6.0);
+        assert_eq!(r.smaller_dimension(), 2.0);
+    }
+
+    #[test]
+    fn input_error_is_one_line() {
+        let e = InputError::new("collimator.wall", "2 mm", "must be less than the pitch");
+        assert_eq!(
+            e.to_string(),
+            "collimator.wall = 2 mm: must be less than the pitch"
+        );
+    }
+}
