@@ -47,12 +47,14 @@ fn case(
         out_dir: out.to_path_buf(),
         formats,
         progress: false,
-        report,
-        template: None,
     };
+    let attachment = soller::report::ReportAttachment {
+        templates: soller::report::Templates::default(),
+    };
+    let report = report.then_some(&attachment as &dyn soller::build::Attachment);
     let mut triangles = 0;
     let d = best(runs, || {
-        let o = build(&design, &opts).expect("build");
+        let o = build(&design, &opts, report).expect("build");
         triangles = o.report.triangles;
     });
     println!(

@@ -1,14 +1,20 @@
 //! The top-level error and its exit codes.
 //!
-//! Each layer has its own `thiserror` enum; this one wraps them so that the binary can map
-//! any failure to an exit code: 2 for bad input (the user can fix it), 1 for everything
-//! else (I/O, a failed mesh validation, which would be a bug in soller).
+//! Each layer has its own `thiserror` enum; this one, used only by the command line, wraps
+//! them so that the binary can map any failure to an exit code: 2 for bad input (the user can
+//! fix it), 1 for everything else (I/O, a failed mesh validation, which would be a bug in
+//! soller). It sits at the top of the house: no other layer returns it.
 
 use thiserror::Error;
+
+use crate::build::BuildError;
 
 /// Any error soller can report.
 #[derive(Debug, Error)]
 pub enum Error {
+    /// A value is out of range.
+    #[error(transparent)]
+    Input(#[from] crate::model::InputError),
     /// A quantity could not be parsed (missing or unknown unit, not a number).
     #[error(transparent)]
     Unit(#[from] crate::units::UnitError),
@@ -41,17 +47,47 @@ pub enum Error {
     Lc(#[from] crate::lc::LcError),
     /// Writing an output file failed.
     #[error(transparent)]
-    Output(#[from] crate::output::OutputError),
+    Stage(#[from] crate::build::StageError),
     /// Writing a CAD file (STEP) failed.
     #[error(transparent)]
     Cad(#[from] crate::cad::CadError),
+    /// Any other failure of the build (a JSON encoding, an attachment that is not a report).
+    #[error(transparent)]
+    Build(BuildError),
+}
+
+impl From<BuildError> for Error {
+    /// Unwraps the build's error into the layer it came from, so that exit codes follow it.
+    fn from(e: BuildError) -> Self {
+        match e {
+            BuildError::Input(e) => Error::Input(e),
+            BuildError::Design(e) => Error::Design(e),
+            BuildError::Optics(e) => Error::Optics(e),
+            BuildError::Geometry(e) => Error::Geometry(e),
+            BuildError::Mesh(e) => Error::Mesh(e),
+            BuildError::Validation(e) => Error::Validation(e),
+            BuildError::Stage(e) => Error::Stage(e),
+            BuildError::Cad(e) => Error::Cad(e),
+            BuildError::Lc(e) => Error::Lc(e),
+            BuildError::Psf(e) => Error::Psf(e),
+            BuildError::Attachment(b) => match b.downcast::<crate::report::ReportError>() {
+                Ok(r) => Error::Report(*r),
+                Err(b) => Error::Build(BuildError::Attachment(b)),
+            },
+            other => Error::Build(other),
+        }
+    }
 }
 
 impl Error {
     /// The process exit code for this error: 2 for input the user must change, 1 otherwise.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Error::Unit(_) | Error::Design(_) | Error::Optics(_) | Error::Solve(_) => 2,
+            Error::Input(_)
+            | Error::Unit(_)
+            | Error::Design(_)
+            | Error::Optics(_)
+            | Error::Solve(_) => 2,
             Error::Geometry(e) if e.is_input_error() => 2,
             Error::Mesh(e) if e.is_input_error() => 2,
             Error::Psf(crate::psf::PsfError::OutOfRange { .. }) => 2,

@@ -20,7 +20,7 @@
 
 use serde::Serialize;
 
-use crate::design::{Design, DesignError, Outline};
+use crate::model::{Collimator, InputError, Outline};
 use crate::solve::{Problem, SolveError};
 use crate::units::{format_length, round_sig};
 
@@ -80,7 +80,7 @@ impl Preset {
 
     /// Parses a preset name (case-insensitive; `deep-x-ray`, `liga`, `2pp` and `j750` are
     /// accepted as aliases). `field` names the field or flag in the error.
-    pub fn parse(field: &str, s: &str) -> Result<Preset, DesignError> {
+    pub fn parse(field: &str, s: &str) -> Result<Preset, InputError> {
         let k = s.trim().to_ascii_lowercase().replace('_', "-");
         Ok(match k.as_str() {
             "fdm" => Preset::Fdm,
@@ -89,11 +89,11 @@ impl Preset {
             "two-photon" | "2pp" => Preset::TwoPhoton,
             "deep-xray" | "deep-x-ray" | "liga" => Preset::DeepXray,
             _ => {
-                return Err(DesignError::OutOfRange {
-                    field: field.to_string(),
-                    value: format!("\"{}\"", s.trim()),
-                    limit: format!("must be one of {PRESET_NAMES}"),
-                });
+                return Err(InputError::new(
+                    field,
+                    format!("\"{}\"", s.trim()),
+                    format!("must be one of {PRESET_NAMES}"),
+                ));
             }
         })
     }
@@ -400,9 +400,8 @@ pub struct Dimensions {
 }
 
 impl Dimensions {
-    /// The dimensions of a design.
-    pub fn of(design: &Design) -> Self {
-        let c = &design.collimator;
+    /// The dimensions of a collimator.
+    pub fn of(c: &Collimator) -> Self {
         Dimensions {
             height: c.height,
             pitch: c.pitch,
@@ -645,11 +644,11 @@ pub fn check_dimensions(preset: Preset, limits: &Limits, dims: &Dimensions) -> P
 
 /// Checks a design against every preset; the design's own process (with its overrides)
 /// replaces the preset of the same name and is marked `selected`.
-pub fn check(design: &Design) -> FabReport {
-    let dims = Dimensions::of(design);
+pub fn check(collimator: &Collimator, process: Option<&ProcessChoice>) -> FabReport {
+    let dims = Dimensions::of(collimator);
     let mut processes = Vec::new();
     for p in PRESETS {
-        let (limits, selected) = match &design.process {
+        let (limits, selected) = match process {
             Some(choice) if choice.preset == p => (choice.limits(), true),
             _ => (p.limits(), false),
         };
@@ -663,7 +662,7 @@ pub fn check(design: &Design) -> FabReport {
         .map(|p| p.process)
         .collect();
     FabReport {
-        selected: design.process.as_ref().map(|c| c.preset.key()),
+        selected: process.map(|c| c.preset.key()),
         processes,
         feasible,
     }

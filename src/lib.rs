@@ -35,7 +35,6 @@ pub mod lc;
 pub mod mesh;
 pub mod model;
 pub mod optics;
-pub mod output;
 pub mod psf;
 pub mod report;
 pub mod solve;

@@ -17,7 +17,7 @@
 use serde::{Serialize, Serializer};
 use thiserror::Error;
 
-use crate::design::{Design, Outline};
+use crate::model::{Collimator, OpticsSettings, Outline};
 use crate::units::{format_length, round_sig};
 
 /// Errors when the optics of a geometry are undefined.
@@ -681,10 +681,9 @@ pub fn report(input: &OpticsInput) -> Result<OpticsReport, OpticsError> {
     })
 }
 
-/// The [`OpticsInput`] of a design: its collimator, FOV width = rectangle width or circle
-/// diameter, hole shape from the lattice, wavelengths and distances from `optics`.
-pub fn input_for_design(d: &Design) -> OpticsInput {
-    let c = &d.collimator;
+/// The [`OpticsInput`] of a collimator and its optics settings: FOV width = rectangle width or
+/// circle diameter, hole shape from the lattice, wavelengths and distances from the settings.
+pub fn input_for(c: &Collimator, settings: &OpticsSettings) -> OpticsInput {
     let width = match c.outline {
         Outline::Rectangle { width, .. } => width,
         Outline::Circle { diameter } => diameter,
@@ -696,14 +695,14 @@ pub fn input_for_design(d: &Design) -> OpticsInput {
         bend_radius: c.bend_radius,
         width: Some(width),
         hole: c.lattice.hole_shape(),
-        wavelengths: d.optics.wavelengths.clone(),
-        distances: d.optics.distances.clone(),
+        wavelengths: settings.wavelengths.clone(),
+        distances: settings.distances.clone(),
     }
 }
 
-/// The report of a design, identical to `soller optics --design FILE --json`.
-pub fn report_for_design(d: &Design) -> Result<OpticsReport, OpticsError> {
-    report(&input_for_design(d))
+/// The report of a collimator, identical to `soller optics --design FILE --json`.
+pub fn report_for(c: &Collimator, settings: &OpticsSettings) -> Result<OpticsReport, OpticsError> {
+    report(&input_for(c, settings))
 }
 
 /// Renders a report as the readable table `soller optics` prints: one row per figure with

@@ -37,14 +37,11 @@
 //!   flat lattice the average is separable and uses enough emitter positions that the
 //!   support is resolved to a pixel.
 
-use std::path::Path;
-
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::design::{Design, Lattice};
+use crate::model::{Collimator, Lattice};
 use crate::optics;
-use crate::output;
 use crate::units::format_length;
 
 /// √3.
@@ -66,6 +63,9 @@ pub enum PsfError {
     /// Encoding the PNG failed.
     #[error("PNG encoding failed: {0}")]
     Png(String),
+    /// Serialising the statistics failed.
+    #[error("psf.json: {0}")]
+    Json(String),
 }
 
 /// Which PSF to compute.
@@ -365,9 +365,9 @@ fn phases(n: usize, period: f64) -> Vec<f64> {
         .collect()
 }
 
-/// Simulates the PSF of `design` for `opts`.
-pub fn simulate(design: &Design, opts: &PsfOptions) -> Result<Psf, crate::Error> {
-    let c = &design.collimator;
+/// Simulates the PSF of the collimator `c` (of the design called `name`, which the statistics
+/// and the CSV header carry) for `opts`.
+pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, PsfError> {
     let d = opts.distance;
     if !(d.is_finite() && d > c.height) {
         return Err(bad(
@@ -377,8 +377,7 @@ pub fn simulate(design: &Design, opts: &PsfOptions) -> Result<Psf, crate::Error>
                 "must exceed the collimator height {} (the emitter is above the plate)",
                 format_length(c.height)
             ),
-        )
-        .into());
+        ));
     }
     if let Some(r) = c.bend_radius
         && r < 0.0
@@ -388,19 +387,17 @@ pub fn simulate(design: &Design, opts: &PsfOptions) -> Result<Psf, crate::Error>
             "distance",
             format_length(d),
             "an emitter at the centre of curvature of a concave plate sees every hole edge-on",
-        )
-        .into());
+        ));
     }
     if !(3..=8193).contains(&opts.pixels) {
-        return Err(bad("pixels", opts.pixels.to_string(), "must be 3 to 8193").into());
+        return Err(bad("pixels", opts.pixels.to_string(), "must be 3 to 8193"));
     }
     if !(3..=1_000_001).contains(&opts.profile_samples) {
         return Err(bad(
             "profile samples",
             opts.profile_samples.to_string(),
             "must be 3 to 1000001",
-        )
-        .into());
+        ));
     }
     let scene = Scene {
         lattice: c.lattice,
@@ -413,7 +410,7 @@ pub fn simulate(design: &Design, opts: &PsfOptions) -> Result<Psf, crate::Error>
     let b = optics::blur_diameter(alpha, d);
     let window = match opts.window {
         Some(w) if w.is_finite() && w > 0.0 => w,
-        Some(w) => return Err(bad("window", format!("{w}"), "must be a positive length").into()),
+        Some(w) => return Err(bad("window", format!("{w}"), "must be a positive length")),
         None => 1.4 * b,
     };
     let n = opts.pixels;
@@ -430,7 +427,7 @@ pub fn simulate(design: &Design, opts: &PsfOptions) -> Result<Psf, crate::Error>
         Mode::Single => 1,
         Mode::CellAverage { phases: Some(k) } => {
             if !(1..=65536).contains(&k) {
-                return Err(bad("phases", k.to_string(), "must be 1 to 65536").into());
+                return Err(bad("phases", k.to_string(), "must be 1 to 65536"));
             }
             k
         }
@@ -616,7 +613,7 @@ pub fn simulate(design: &Design, opts: &PsfOptions) -> Result<Psf, crate::Error>
         notes.push("the lit region touches the image border: enlarge the window".into());
     }
     let stats = PsfStats {
-        design: design.name.clone(),
+        design: name.to_string(),
         mode: match opts.mode {
             Mode::Single => "single emitter".into(),
             Mode::CellAverage { .. } => "cell average".into(),
@@ -714,19 +711,17 @@ impl Psf {
         out
     }
 
-    /// Writes `psf.png` (16-bit grey), `psf-profile.csv` and `psf.json` into `dir`
-    /// (created if missing), each atomically. Returns the paths.
-    pub fn write(&self, dir: &Path) -> Result<Vec<std::path::PathBuf>, crate::Error> {
-        output::create_dir(dir)?;
-        let png_path = dir.join("psf.png");
-        let csv_path = dir.join("psf-profile.csv");
-        let json_path = dir.join("psf.json");
-        output::write_atomic(&png_path, &self.png(16)?)?;
-        output::write_atomic(&csv_path, self.profile_csv().as_bytes())?;
-        let mut j = serde_json::to_string_pretty(&self.stats).unwrap_or_else(|_| "{}".into());
+    /// The three output files in memory, by file name: `psf.png` (16-bit grey),
+    /// `psf-profile.csv` and `psf.json`. The caller stages them.
+    pub fn files(&self) -> Result<Vec<(&'static str, Vec<u8>)>, PsfError> {
+        let mut j =
+            serde_json::to_string_pretty(&self.stats).map_err(|e| PsfError::Json(e.to_string()))?;
         j.push('\n');
-        output::write_atomic(&json_path, j.as_bytes())?;
-        Ok(vec![png_path, csv_path, json_path])
+        Ok(vec![
+            ("psf.png", self.png(16)?),
+            ("psf-profile.csv", self.profile_csv().into_bytes()),
+            ("psf.json", j.into_bytes()),
+        ])
     }
 }
 

@@ -179,7 +179,7 @@ fn exact_step_counts_and_truck_cross_check() {
             &[1 + p.holes() as usize; 2],
             "{name}"
         );
-        let (size, sha) = soller::output::file_digest(&path).unwrap();
+        let (size, sha) = soller::build::stage::file_digest(&path).unwrap();
         assert_eq!(
             (size, sha),
             (info.bytes, info.sha256.clone()),

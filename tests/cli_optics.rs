@@ -198,7 +198,7 @@ fn optics_from_design_equals_report_for_design() {
     ] {
         let v = json_of(&["optics", "--json", "--design", &example(f)]);
         let d = soller::design::load(std::path::Path::new(&example(f))).unwrap();
-        let r = serde_json::to_value(soller::optics::report_for_design(&d).unwrap()).unwrap();
+        let r = serde_json::to_value(d.optics_report().unwrap()).unwrap();
         assert_eq!(v, r, "{f}");
     }
 }

@@ -68,7 +68,7 @@ fn paper_examples_resolve() {
 fn resolved_json_round_trips() {
     for p in examples() {
         let d = design::load(&p).unwrap();
-        let v = d.resolved_json();
+        let v = d.resolved_json().unwrap();
         let c = &v["collimator"];
         for k in [
             "alpha", "height", "pitch", "wall", "lattice", "border", "outline",
@@ -86,7 +86,7 @@ fn resolved_json_round_trips() {
             "outline": {"circle": {"diameter": "3 mm"}}, "bend_radius": "-40 mm"}}"#,
     )
     .unwrap();
-    let again = design::parse_str(&d.resolved_json().to_string()).unwrap();
+    let again = design::parse_str(&d.resolved_json().unwrap().to_string()).unwrap();
     assert_eq!(again, d);
     // Concave r = −40 mm shrinks α by about H·κ/2 = 0.375 %, so the hole must grow by as much
     // over the flat a = 300 µm · tan(7.595°) = 40.0019 µm.
@@ -103,7 +103,7 @@ fn resolved_json_round_trips() {
 #[test]
 fn report_for_design_uses_outline_width() {
     let d = example("honeycomb-disc.json");
-    let r = soller::optics::report_for_design(&d).unwrap();
+    let r = d.optics_report().unwrap();
     // β = W·κ = 20 mm / 150 mm rad = 7.639°.
     assert!((r.beta_deg - (20.0f64 / 150.0).to_degrees()).abs() < 1e-9);
     assert_eq!(r.inputs.width_mm, Some(20.0));
@@ -363,7 +363,7 @@ fn validate(v: &Value, s: &Value, root: &Value) -> Result<(), String> {
 
 #[test]
 fn schema_describes_the_format() {
-    let s = design::schema();
+    let s = design::schema().unwrap();
     // Valid JSON that re-parses, with the required keys and closed objects.
     let s: Value = serde_json::from_str(&serde_json::to_string(&s).unwrap()).unwrap();
     assert_eq!(s["required"], json!(["name", "collimator"]));
@@ -383,7 +383,7 @@ fn schema_describes_the_format() {
         let v: Value = serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
         validate(&v, &s, &s).unwrap_or_else(|e| panic!("{p:?}: {e}"));
         // And the resolved form too.
-        let r = design::load(&p).unwrap().resolved_json();
+        let r = design::load(&p).unwrap().resolved_json().unwrap();
         validate(&r, &s, &s).unwrap_or_else(|e| panic!("{p:?} resolved: {e}"));
     }
     // The schema refuses what the parser refuses.

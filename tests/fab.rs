@@ -32,7 +32,7 @@ fn soller(args: &[&str]) -> (Option<i32>, String, String) {
 #[test]
 fn prototype_passes_polyjet() {
     // The paper printed it on a J750: 800 µm walls and holes, H = 6 mm, 60 × 60 mm.
-    let r = fab::check(&example("prototype.json"));
+    let r = example("prototype.json").fab_report();
     let p = r.get(Preset::Polyjet).unwrap();
     assert!(p.pass, "{}", p.summary);
     assert!(p.checks.iter().all(|c| c.pass));
@@ -48,7 +48,7 @@ fn prototype_passes_polyjet() {
 #[test]
 fn lithography_version_fails_polyjet_on_the_wall_and_passes_deep_xray() {
     let d = example("lithography-7p5um.json");
-    let r = fab::check(&d);
+    let r = d.fab_report();
     let p = r.get(Preset::Polyjet).unwrap();
     assert!(!p.pass);
     let wall = p.checks.iter().find(|c| c.id == "wall").unwrap();
@@ -84,18 +84,18 @@ fn process_section_overrides_and_errors() {
     let with = |p: &str| design::parse_str(&base.replace("PROC", p));
     // 0.6 mm walls fail the paper's practical 0.8 mm, pass the vendor's 0.6 mm as override.
     let d = with(r#"{"preset": "polyjet"}"#).unwrap();
-    let r = fab::check(&d);
+    let r = d.fab_report();
     let p = r.get(Preset::Polyjet).unwrap();
     assert!(p.selected && !p.pass && p.binding == "wall");
     let d = with(r#"{"preset": "polyjet", "min_wall": "0.6 mm", "min_hole": "0.5 mm"}"#).unwrap();
-    let p = fab::check(&d).get(Preset::Polyjet).unwrap().clone();
+    let p = d.fab_report().get(Preset::Polyjet).unwrap().clone();
     assert!(p.pass, "{}", p.summary);
     assert_eq!(p.limits.min_wall.source, fab::Source::Design);
     // Ratios are plain numbers; they round-trip through the resolved design.
     let d =
         with(r#"{"preset": "deep-xray", "max_aspect_wall": "50", "max_height": "1 mm"}"#).unwrap();
     assert_eq!(
-        design::parse_str(&d.resolved_json().to_string()).unwrap(),
+        design::parse_str(&d.resolved_json().unwrap().to_string()).unwrap(),
         d
     );
     // Errors name the field.
@@ -122,7 +122,7 @@ fn process_section_overrides_and_errors() {
         .to_string();
     assert!(e.contains("nozzle"), "{e}");
     // The schema has the section.
-    let s = design::schema();
+    let s = design::schema().unwrap();
     let txt = s.to_string();
     assert!(
         txt.contains("ProcessFile") && txt.contains("max_aspect_wall"),

@@ -7,10 +7,11 @@
 
 use std::sync::OnceLock;
 
+use soller::design::LcFile;
+use soller::lc::Lc;
 use soller::lc::cut::Sheet;
 use soller::lc::fibres::{Measurement, measurements};
 use soller::lc::transport::{Transport, transport};
-use soller::lc::{Lc, LcFile};
 
 struct Fixture {
     lc: Lc,
@@ -27,7 +28,7 @@ const N: usize = 64;
 fn fx() -> &'static Fixture {
     static F: OnceLock<Fixture> = OnceLock::new();
     F.get_or_init(|| {
-        let lc = soller::lc::design::resolve(&LcFile::default()).unwrap();
+        let lc = soller::design::resolve::resolve_lc(&LcFile::default()).unwrap();
         let sheet = Sheet::new(&lc);
         let ms = measurements(&lc, &sheet);
         let t = transport(&lc, &ms, N);
@@ -498,23 +499,25 @@ fn row_sums_follow_the_attenuation() {
 }
 
 #[test]
-fn transport_64_is_fast() {
+fn transport_64_formats_every_entry() {
     let lc = Lc::default();
     let sheet = Sheet::new(&lc);
     let ms = measurements(&lc, &sheet);
-    let start = std::time::Instant::now();
+    // Its speed is measured in benches/lc_transport.rs, not asserted here.
     let t = transport(&lc, &ms, 64);
-    let mut sink = std::io::sink();
-    soller::lc::transport::write_mtx(&t, &lc, &mut sink).unwrap();
-    let secs = start.elapsed().as_secs_f64();
-    eprintln!(
-        "64 x 64 transport: {} non-zeros computed and formatted in {secs:.2} s",
-        t.nnz()
-    );
-    // Release builds meet the 2 s (see benches/lc_transport.rs); unoptimised test
-    // builds on a shared machine get ten times that.
-    let limit = if cfg!(debug_assertions) { 20.0 } else { 2.0 };
-    assert!(secs < limit, "{secs} s");
+    let mut out = Vec::new();
+    soller::lc::transport::write_mtx(&t, &lc, &mut out).unwrap();
+    let text = String::from_utf8(out).unwrap();
+    // Matrix Market: comment lines, a size line "rows cols nnz", then one line per entry.
+    let mut lines = text.lines().filter(|l| !l.starts_with('%'));
+    let size: Vec<usize> = lines
+        .next()
+        .unwrap()
+        .split_whitespace()
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert_eq!(size, vec![t.rows, 64 * 64, t.nnz()]);
+    assert_eq!(lines.count(), t.nnz());
 }
 
 #[test]

@@ -58,7 +58,7 @@ fn lc_only_design_writes_every_file() {
         s["assembly"]["nodes"],
         json!(["lc layer 0: green", "lc layer 1: red"])
     );
-    for f in soller::lc::FILES {
+    for f in soller::build::lc::FILES {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     let listed: Vec<&str> = s["files"]
@@ -67,11 +67,11 @@ fn lc_only_design_writes_every_file() {
         .iter()
         .map(|f| f["path"].as_str().unwrap())
         .collect();
-    assert_eq!(listed, soller::lc::FILES.to_vec());
+    assert_eq!(listed, soller::build::lc::FILES.to_vec());
     // Sizes and hashes in the summary are those of the files.
     for f in s["files"].as_array().unwrap() {
         let (bytes, sha) =
-            soller::output::file_digest(&out.join(f["path"].as_str().unwrap())).unwrap();
+            soller::build::stage::file_digest(&out.join(f["path"].as_str().unwrap())).unwrap();
         assert_eq!(f["bytes"], bytes);
         assert_eq!(f["sha256"], sha);
     }
@@ -160,7 +160,7 @@ fn same_design_gives_identical_files() {
         ]);
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     }
-    for f in soller::lc::FILES.iter().chain(&["lc_summary.json"]) {
+    for f in soller::build::lc::FILES.iter().chain(&["lc_summary.json"]) {
         let a = std::fs::read(dir.path().join("a").join(f)).unwrap();
         let b = std::fs::read(dir.path().join("b").join(f)).unwrap();
         assert!(a == b, "{f} differs between runs");

@@ -22,7 +22,7 @@ fn env_path(var: &str, default: &str) -> PathBuf {
 
 /// The paper's prototype collimator (60 mm, H 6 mm, w 1.6 mm, g 0.8 mm) on the default film
 /// with two layers, as in Fig. 2.
-fn build(dir: &Path) -> (soller::lc::LcDesign, soller::geometry::Plate) {
+fn build(dir: &Path) -> (soller::design::LcDesign, soller::geometry::Plate) {
     let design = json!({
         "name": "stack",
         "collimator": {"alpha": "15.19 deg", "height": "6 mm", "pitch": "1.6 mm", "wall": "0.8 mm",
@@ -32,10 +32,14 @@ fn build(dir: &Path) -> (soller::lc::LcDesign, soller::geometry::Plate) {
             {"name": "red", "dye": "Makrofol LISA Red", "colour": "#d03030"}
         ]}
     });
-    let d = soller::lc::parse_lc_design(&design.to_string(), "<test>").unwrap();
-    soller::lc::write_lc(&d, dir, 16).unwrap();
+    let d = soller::design::parse_lc_design(&design.to_string(), "<test>").unwrap();
+    soller::build::build_lc(&d, dir, 16).unwrap();
     let full = d.design.clone().unwrap();
-    let plate = soller::geometry::Plate::new(soller::build::plate_spec(&full).unwrap()).unwrap();
+    let plate = soller::geometry::Plate::new(soller::geometry::PlateSpec::new(
+        &full.collimator,
+        &full.mesh,
+    ))
+    .unwrap();
     (d, plate)
 }
 

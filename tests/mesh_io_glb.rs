@@ -219,7 +219,7 @@ fn round_trip_gives_the_mesh_back_in_mm_z_up() {
 fn works_with_atomic_file_handles() {
     let dir = tempfile::tempdir().unwrap();
     let target = dir.path().join("atomic.glb");
-    let af = soller::output::AtomicFile::create(&target).unwrap();
+    let af = soller::build::stage::AtomicFile::create(&target).unwrap();
     {
         let mut w = GlbWriter::new(af.file(), af.reopen().unwrap(), "collimator");
         two_hole_plate().replay(&mut w).unwrap();

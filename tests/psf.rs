@@ -8,7 +8,7 @@
 use std::path::Path;
 
 use soller::design::{self, Design};
-use soller::psf::{self, Mode, PsfOptions};
+use soller::psf::{Mode, PsfOptions};
 
 fn example(name: &str) -> Design {
     design::load(
@@ -32,7 +32,7 @@ fn support_is_eq3_within_one_pixel() {
     let proto = example("prototype.json");
     for d in [30.0, 130.0, 12.0] {
         let b = 2.0 * 0.8 * d / 6.0;
-        let p = psf::simulate(&proto, &PsfOptions::new(d)).unwrap();
+        let p = proto.psf(&PsfOptions::new(d)).unwrap();
         let s = &p.stats;
         assert!(
             (s.support_x_mm - b).abs() <= s.pixel_mm,
@@ -46,7 +46,7 @@ fn support_is_eq3_within_one_pixel() {
     }
     // 300 µm design: a = 40 µm, H = 300 µm → b = 2·0.04·30/0.3 = 8 mm, pixel = 1.4·8/255.
     let thin = example("thin-300um.json");
-    let p = psf::simulate(&thin, &PsfOptions::new(30.0)).unwrap();
+    let p = thin.psf(&PsfOptions::new(30.0)).unwrap();
     assert!(
         (p.stats.support_x_mm - 8.0).abs() <= p.stats.pixel_mm,
         "{:?}",
@@ -63,7 +63,7 @@ fn single_emitter_support_is_narrower_than_b() {
     let mut o = PsfOptions::new(30.0);
     o.mode = Mode::Single;
     o.pixels = 1001;
-    let p = psf::simulate(&proto, &o).unwrap();
+    let p = proto.psf(&o).unwrap();
     assert!(
         (p.stats.support_x_mm - 7.2).abs() <= p.stats.pixel_mm,
         "{:?}",
@@ -81,7 +81,7 @@ fn transmitted_fraction_tends_to_eq5() {
         o.mode = Mode::Single;
         o.pixels = 101;
         o.profile_samples = 400_001;
-        psf::simulate(&proto, &o).unwrap().stats
+        proto.psf(&o).unwrap().stats
     };
     for d in [600.0, 2400.0] {
         let s = frac(d);
@@ -107,7 +107,7 @@ fn transmitted_fraction_tends_to_eq5() {
     o.mode = Mode::Single;
     o.pixels = 101;
     o.profile_samples = 400_001;
-    let s = psf::simulate(&thin, &o).unwrap().stats;
+    let s = thin.psf(&o).unwrap().stats;
     assert!(
         (s.transmitted_fraction_x - 40.0 / 82.0).abs() < 2e-3,
         "{s:?}"
@@ -120,7 +120,7 @@ fn cell_average_fraction_is_eq5_at_every_distance() {
     // its integral over b = 2ad/H is a²d/(wH), i.e. a fraction a/(2w) = f of b.
     let proto = example("prototype.json");
     for d in [7.0, 30.0] {
-        let s = psf::simulate(&proto, &PsfOptions::new(d)).unwrap().stats;
+        let s = proto.psf(&PsfOptions::new(d)).unwrap().stats;
         assert!(
             (s.transmitted_fraction_x - 0.25).abs() < 2e-3,
             "d = {d}: {s:?}"
@@ -143,8 +143,8 @@ fn fig7_same_blur_and_about_3_8_times_the_light() {
     let expected = ((40.0_f64 / 82.0) / (0.8 / 3.2)).powi(2);
     assert!((expected - 3.807).abs() < 1e-3);
     for d in [30.0, 130.0] {
-        let a = psf::simulate(&proto, &PsfOptions::new(d)).unwrap().stats;
-        let b = psf::simulate(&thin, &PsfOptions::new(d)).unwrap().stats;
+        let a = proto.psf(&PsfOptions::new(d)).unwrap().stats;
+        let b = thin.psf(&PsfOptions::new(d)).unwrap().stats;
         assert!(
             (a.support_x_mm - b.support_x_mm).abs() <= a.pixel_mm,
             "d = {d}: {} vs {}",
@@ -173,7 +173,7 @@ fn hexagonal_cell_average_fraction() {
     let mut o = PsfOptions::new(30.0);
     o.pixels = 151;
     o.mode = Mode::CellAverage { phases: Some(12) };
-    let s = psf::simulate(&d, &o).unwrap().stats;
+    let s = d.psf(&o).unwrap().stats;
     let expected = 3f64.sqrt() / 8.0 * (0.4f64 / 0.6).powi(2);
     assert!(
         (s.transmitted_fraction_2d - expected).abs() / expected < 0.03,
@@ -197,8 +197,8 @@ fn gentle_bend_tends_to_flat() {
         let mut o = PsfOptions::new(30.0);
         o.pixels = 63;
         o.mode = Mode::Single;
-        let a = psf::simulate(&flat, &o).unwrap();
-        let b = psf::simulate(&bent, &o).unwrap();
+        let a = flat.psf(&o).unwrap();
+        let b = bent.psf(&o).unwrap();
         let diff: f64 = a
             .irradiance
             .iter()
@@ -220,7 +220,7 @@ fn convex_bend_tilts_cones_outward() {
     let mut o = PsfOptions::new(130.0);
     o.pixels = 101;
     o.mode = Mode::CellAverage { phases: Some(8) };
-    let s = psf::simulate(&d, &o).unwrap().stats;
+    let s = d.psf(&o).unwrap().stats;
     assert!(s.support_x_mm < s.support_y_mm - 2.0 * s.pixel_mm, "{s:?}");
     assert!(s.gathered_w > 0.0);
 }
@@ -231,10 +231,13 @@ fn outputs_png16_csv_json() {
     let mut o = PsfOptions::new(30.0);
     o.pixels = 65;
     o.profile_samples = 301;
-    let p = psf::simulate(&proto, &o).unwrap();
+    let p = proto.psf(&o).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let paths = p.write(dir.path()).unwrap();
-    assert_eq!(paths.len(), 3);
+    let files = p.files().unwrap();
+    assert_eq!(files.len(), 3);
+    for (name, bytes) in &files {
+        std::fs::write(dir.path().join(name), bytes).unwrap();
+    }
     let dec = png::Decoder::new(std::io::BufReader::new(
         std::fs::File::open(dir.path().join("psf.png")).unwrap(),
     ));
@@ -276,7 +279,7 @@ fn outputs_png16_csv_json() {
         p.stats.eq3_blur_diameter_mm
     );
     // Deterministic.
-    let q = psf::simulate(&proto, &o).unwrap();
+    let q = proto.psf(&o).unwrap();
     assert_eq!(p.png(16).unwrap(), q.png(16).unwrap());
     assert_eq!(p.profile_csv(), q.profile_csv());
 }

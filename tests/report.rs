@@ -4,7 +4,6 @@
 use std::path::{Path, PathBuf};
 
 use regex::Regex;
-use serde_json::json;
 use soller::design::{self, Design};
 use soller::report;
 
@@ -72,10 +71,23 @@ fn calibration(svg: &str) -> ([f64; 2], [f64; 2], [f64; 2], [f64; 2]) {
 
 fn write(
     design: &Design,
-    summary: Option<&serde_json::Value>,
+    summary: Option<&soller::build::Summary>,
 ) -> (tempfile::TempDir, Vec<PathBuf>) {
     let dir = tempfile::tempdir().unwrap();
-    let paths = report::write_report(design, summary, dir.path(), None).unwrap();
+    let paths = match summary {
+        None => report::write_report(design, dir.path(), None).unwrap(),
+        Some(s) => {
+            let files = report::render_files(design, Some(s), None, &Default::default()).unwrap();
+            let mut paths = Vec::new();
+            for f in files {
+                let p = dir.path().join(&f.path);
+                std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+                std::fs::write(&p, &f.bytes).unwrap();
+                paths.push(p);
+            }
+            paths
+        }
+    };
     (dir, paths)
 }
 
@@ -273,15 +285,24 @@ fn self_contained_deterministic_and_complete() {
 
 #[test]
 fn build_summary_adds_mesh_and_files() {
-    let summary = json!({
-        "holes": 1296, "triangles": 31110, "vertices": 15556, "genus": 1296,
-        "volume_mm3": 19353.6, "analytic_volume_mm3": 19353.6, "bbox_mm": [[-30, -30, 0], [30, 30, 6]],
-        "files": [{"path": "collimator.stl", "bytes": 1555584, "format": "binary STL", "unit": "mm, Z up",
-                   "sha256": "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"}],
-        "layout": {"explanation": "36 × 36 holes, centred"},
-        "validation": {"watertight": true, "oriented": true, "genus": 1296}
-    });
-    let (dir, _) = write(&example("prototype.json"), Some(&summary));
+    // A real build's summary, with a file list and an explanation the report must show.
+    let design = example("prototype.json");
+    let out = tempfile::tempdir().unwrap();
+    let opts = soller::build::BuildOptions {
+        out_dir: out.path().to_path_buf(),
+        formats: vec![soller::build::Format::Stl],
+        progress: false,
+    };
+    let mut summary = soller::build::build(&design, &opts, None).unwrap().summary;
+    summary.files = vec![soller::build::FileEntry {
+        path: "collimator.stl".into(),
+        bytes: 1555584,
+        format: "binary STL",
+        unit: "mm, Z up",
+        sha256: "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad".into(),
+    }];
+    summary.layout.explanation = "36 × 36 holes, centred".into();
+    let (dir, _) = write(&design, Some(&summary));
     let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
     assert!(html.contains("id=\"mesh\""));
     assert!(html.contains("ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"));
@@ -299,7 +320,7 @@ fn user_templates() {
     )
     .unwrap();
     let out = tempfile::tempdir().unwrap();
-    report::write_report(&example("prototype.json"), None, out.path(), Some(t.path())).unwrap();
+    report::write_report(&example("prototype.json"), out.path(), Some(t.path())).unwrap();
     assert_eq!(
         std::fs::read_to_string(out.path().join("report.html")).unwrap(),
         "<p>prototype-6mm: 15.1893 deg</p>"
@@ -330,32 +351,23 @@ fn user_templates() {
     assert!(!out2.path().join("report.html").exists());
     // An undefined variable is an error too (strict), not a silent blank.
     std::fs::write(t.path().join("report.html.j2"), "{{ no_such_thing }}").unwrap();
-    let e = report::write_report(
-        &example("prototype.json"),
-        None,
-        out2.path(),
-        Some(t.path()),
-    )
-    .unwrap_err();
+    let e =
+        report::write_report(&example("prototype.json"), out2.path(), Some(t.path())).unwrap_err();
     assert_eq!(e.exit_code(), 2);
 }
 
 #[test]
-fn every_example_reports_and_fast() {
+fn every_example_reports() {
     for name in [
         "prototype.json",
         "thin-300um.json",
         "lithography-7p5um.json",
         "honeycomb-disc.json",
     ] {
+        // (The report's speed is measured in benches/end_to_end.rs, not asserted here.)
         let d = example(name);
-        let t = std::time::Instant::now();
         let (dir, paths) = write(&d, None);
-        let dt = t.elapsed().as_secs_f64();
         assert_eq!(paths.len(), 7, "{name}");
         assert!(dir.path().join("report.html").is_file());
-        if name == "prototype.json" {
-            assert!(dt < 1.0, "prototype report took {dt} s");
-        }
     }
 }

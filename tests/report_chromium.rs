@@ -132,7 +132,7 @@ fn report_renders_in_chromium() {
         )
         .unwrap();
         let out = dir.path().join(&d.name);
-        soller::report::write_report(&d, None, &out, None).unwrap();
+        soller::report::write_report(&d, &out, None).unwrap();
         let page = out.join("report.html");
         let (stderr, rgba, w, h) = shoot(&page, 1200, 3000);
         let msgs = console_lines(&stderr);

@@ -51,10 +51,10 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::CadError;
+use crate::build::stage::{AtomicFile, HashingWriter};
 use crate::geometry::Plate;
 use crate::mesh::{IndexedMesh, Point3};
 use crate::model::Outline;
-use crate::output::{AtomicFile, HashingWriter};
 
 /// The `FILE_SCHEMA` of every file: AP214 (automotive design), IS edition.
 pub const SCHEMA: &str = "AUTOMOTIVE_DESIGN { 1 0 10303 214 1 1 1 1 }";

@@ -41,8 +41,8 @@ use std::path::Path;
 use zip::CompressionMethod;
 use zip::write::{SimpleFileOptions, ZipWriter};
 
+use crate::build::stage::AtomicFile;
 use crate::mesh::{MeshError, MeshHeader, MeshSink, Point3};
-use crate::output::AtomicFile;
 
 /// Path of the model part inside the package.
 pub const MODEL_PATH: &str = "3D/3dmodel.model";

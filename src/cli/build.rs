@@ -4,6 +4,7 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use crate::build::{BuildOptions, Format};
+use crate::report::{ReportAttachment, Templates};
 
 /// Arguments of `soller build`.
 #[derive(Debug, clap::Args)]
@@ -42,52 +43,61 @@ pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
         out_dir,
         formats,
         progress: !args.quiet && std::io::stderr().is_terminal(),
-        report: !args.no_report,
-        template: args.template.clone(),
+    };
+    let report = if args.no_report {
+        None
+    } else {
+        Some(ReportAttachment {
+            templates: match &args.template {
+                Some(t) => Templates::from_path(t)?,
+                None => Templates::default(),
+            },
+        })
     };
     let start = std::time::Instant::now();
-    let outcome = crate::build::build(&design, &opts)?;
+    let outcome = crate::build::build(
+        &design,
+        &opts,
+        report.as_ref().map(|r| r as &dyn crate::build::Attachment),
+    )?;
+    let s = &outcome.summary;
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&outcome.summary).unwrap_or_default()
-        );
+        let text = crate::build::summary::to_json_bytes(s).map_err(|source| {
+            crate::build::BuildError::Json {
+                what: "summary.json",
+                source,
+            }
+        })?;
+        super::print_bytes(&text)?;
         return Ok(0);
     }
-    let s = &outcome.summary;
     let r = &outcome.report;
-    println!("design     {}", design.name);
-    println!(
-        "holes      {} (genus {})",
-        outcome.holes,
+    let mut out = format!("design     {}\n", design.name);
+    out += &format!(
+        "holes      {} (genus {})\n",
+        s.holes,
         r.genus.map_or("undefined".into(), |g| g.to_string())
     );
-    println!("triangles  {}", r.triangles);
-    println!("vertices   {}", r.vertices);
-    println!(
-        "volume     {:.6} mm³ (analytic {:.6} mm³, relative error {:.1e})",
-        r.volume_mm3,
-        s["analytic_volume_mm3"].as_f64().unwrap_or(f64::NAN),
-        s["volume_rel_error"].as_f64().unwrap_or(f64::NAN)
+    out += &format!("triangles  {}\n", r.triangles);
+    out += &format!("vertices   {}\n", r.vertices);
+    out += &format!(
+        "volume     {:.6} mm³ (analytic {:.6} mm³, relative error {:.1e})\n",
+        r.volume_mm3, s.analytic_volume_mm3, s.volume_rel_error
     );
-    println!("checks     watertight, 2-manifold, oriented outward, genus = holes, volume: ok");
-    if let Some(files) = s["files"].as_array() {
-        for f in files {
-            println!(
-                "wrote      {} ({} bytes, {})",
-                outcome
-                    .out_dir
-                    .join(f["path"].as_str().unwrap_or(""))
-                    .display(),
-                f["bytes"],
-                f["unit"].as_str().unwrap_or("")
-            );
-        }
+    out += "checks     watertight, 2-manifold, oriented outward, genus = holes, volume: ok\n";
+    for f in &s.files {
+        out += &format!(
+            "wrote      {} ({} bytes, {})\n",
+            outcome.out_dir.join(&f.path).display(),
+            f.bytes,
+            f.unit
+        );
     }
-    println!(
-        "wrote      {}",
+    out += &format!(
+        "wrote      {}\n",
         outcome.out_dir.join("summary.json").display()
     );
-    println!("time       {:.3} s", start.elapsed().as_secs_f64());
+    out += &format!("time       {:.3} s\n", start.elapsed().as_secs_f64());
+    super::print_bytes(out.as_bytes())?;
     Ok(0)
 }

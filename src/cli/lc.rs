@@ -25,22 +25,26 @@ pub struct LcArgs {
 
 /// Runs `soller lc`.
 pub fn run(args: &LcArgs) -> Result<u8, crate::Error> {
-    let d = crate::lc::load_lc_design(&args.design)?;
+    let d = crate::design::load_lc_design(&args.design)?;
     let out_dir = args
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&d.name));
     let start = std::time::Instant::now();
-    let summary = crate::lc::write_lc(&d, &out_dir, args.pixels)?;
-    let mut text = serde_json::to_string_pretty(&summary).unwrap_or_default();
-    text.push('\n');
+    let outputs = crate::build::build_lc(&d, &out_dir, args.pixels)?;
+    let summary = &outputs.summary;
     let summary_path = out_dir.join("lc_summary.json");
-    crate::output::write_atomic(&summary_path, text.as_bytes())?;
     if args.json {
-        print!("{text}");
+        let text = crate::build::summary::to_json_bytes(summary).map_err(|source| {
+            crate::build::BuildError::Json {
+                what: "lc_summary.json",
+                source,
+            }
+        })?;
+        super::print_bytes(&text)?;
         return Ok(0);
     }
-    let c = &summary["counts"];
+    let c = &summary.counts;
     let lc = &d.lc;
     println!("design        {}", d.name);
     println!(
@@ -52,7 +56,7 @@ pub fn run(args: &LcArgs) -> Result<u8, crate::Error> {
     );
     println!(
         "apertures     {} ({} per edge, pitch {} mm, neck {} mm, chamber depth {} mm)",
-        c["apertures"],
+        c.apertures,
         lc.apertures_per_edge,
         lc.pitch(),
         lc.neck_width,
@@ -60,37 +64,32 @@ pub fn run(args: &LcArgs) -> Result<u8, crate::Error> {
     );
     println!(
         "fibres        {} ({} per aperture, {} mm)",
-        c["fibres"], lc.fibres_per_aperture, lc.fibre_diameter
+        c.fibres, lc.fibres_per_aperture, lc.fibre_diameter
     );
     println!(
         "measurements  {} ({} samples per fibre)",
-        c["measurements"], lc.samples_per_fibre
+        c.measurements, lc.samples_per_fibre
     );
-    println!("slits         {} (film genus)", c["slits"]);
-    let t = &summary["transport"];
+    println!("slits         {} (film genus)", c.slits);
+    let t = &summary.transport;
     println!(
         "transport     {} x {} ({}x{} pixels), {} non-zeros",
-        t["shape"][0], t["shape"][1], args.pixels, args.pixels, t["nnz"]
+        t.shape[0], t.shape[1], args.pixels, args.pixels, t.nnz
     );
+    let m = &summary.film_mesh;
     println!(
         "checks        film watertight, oriented, genus {}, volume {:.6} mm³ (analytic {:.6} mm³)",
-        summary["film_mesh"]["genus"],
-        summary["film_mesh"]["volume_mm3"]
-            .as_f64()
-            .unwrap_or(f64::NAN),
-        summary["film_mesh"]["analytic_volume_mm3"]
-            .as_f64()
-            .unwrap_or(f64::NAN)
+        m.genus.map_or("undefined".to_string(), |g| g.to_string()),
+        m.volume_mm3,
+        m.analytic_volume_mm3
     );
-    if let Some(files) = summary["files"].as_array() {
-        for f in files {
-            println!(
-                "wrote         {} ({} bytes, {})",
-                out_dir.join(f["path"].as_str().unwrap_or("")).display(),
-                f["bytes"],
-                f["unit"].as_str().unwrap_or("")
-            );
-        }
+    for f in &summary.files {
+        println!(
+            "wrote         {} ({} bytes, {})",
+            out_dir.join(&f.path).display(),
+            f.bytes,
+            f.unit
+        );
     }
     println!("wrote         {}", summary_path.display());
     println!("time          {:.3} s", start.elapsed().as_secs_f64());

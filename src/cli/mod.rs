@@ -46,6 +46,21 @@ pub enum Command {
     Lc(lc::LcArgs),
 }
 
+/// Writes `bytes` to standard output. A closed pipe (`soller … | head`) is not an error: the
+/// reader has what it wanted.
+pub(crate) fn print_bytes(bytes: &[u8]) -> Result<(), crate::Error> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(bytes).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(crate::build::StageError::Io {
+            path: "<stdout>".into(),
+            source: e,
+        }
+        .into()),
+        _ => Ok(()),
+    }
+}
+
 /// Entry point of the binary.
 pub fn main() -> ExitCode {
     let cli = match Cli::try_parse() {

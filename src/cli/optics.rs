@@ -141,7 +141,7 @@ pub(crate) fn bend_context(
         (
             optics::OpticsError::BadBend { .. } | optics::OpticsError::HoleTooWideForBend { .. },
             Some(v),
-        ) => crate::design::DesignError::OutOfRange {
+        ) => crate::model::InputError {
             field: flag.to_string(),
             value: v.trim().to_string(),
             limit: e.to_string(),
@@ -164,7 +164,7 @@ pub(crate) fn bend_context(
                 "wall" => "--wall",
                 other => other,
             };
-            crate::design::DesignError::OutOfRange {
+            crate::model::InputError {
                 field: flag.to_string(),
                 value: value.clone(),
                 limit: limit.clone(),
@@ -181,7 +181,7 @@ pub fn report_for_args(args: &OpticsArgs) -> Result<OpticsReport, crate::Error> 
     let distances = parse_list("--distance", &args.distances)?;
     if let Some(path) = &args.design {
         let d = crate::design::load(path)?;
-        let mut input = optics::input_for_design(&d);
+        let mut input = optics::input_for(&d.collimator, &d.optics);
         if let Some(w) = wavelengths {
             input.wavelengths = w;
         }
@@ -202,7 +202,7 @@ pub fn report_for_args(args: &OpticsArgs) -> Result<OpticsReport, crate::Error> 
     let pitch = req("--pitch", &args.pitch)?;
     let wall = req("--wall", &args.wall)?;
     if wall >= pitch {
-        return Err(crate::design::DesignError::OutOfRange {
+        return Err(crate::model::InputError {
             field: "--wall".into(),
             value: args.wall.clone().unwrap_or_default().trim().to_string(),
             limit: format!(

@@ -76,16 +76,16 @@ pub fn run(args: &PsfArgs) -> Result<u8, crate::Error> {
             phases: args.phases,
         }
     };
-    let p = psf::simulate(&design, &o).map_err(|e| match e {
-        crate::Error::Psf(psf::PsfError::OutOfRange {
+    let p = design.psf(&o).map_err(|e| match e {
+        psf::PsfError::OutOfRange {
             field,
             value,
             limit,
-        }) if !field.starts_with("--") => crate::Error::Psf(psf::PsfError::OutOfRange {
+        } if !field.starts_with("--") => psf::PsfError::OutOfRange {
             field: format!("--{}", field.replace(' ', "-")),
             value,
             limit,
-        }),
+        },
         other => other,
     })?;
     let out = args.out.clone().unwrap_or_else(|| {
@@ -94,12 +94,31 @@ pub fn run(args: &PsfArgs) -> Result<u8, crate::Error> {
             units::length_to_string(distance).replace(' ', "")
         ))
     });
-    let paths = p.write(&out)?;
+    let kind = |format| crate::build::Kind {
+        format,
+        unit: "mm (W/mm2 for irradiance)",
+    };
+    let files: Vec<(String, Vec<u8>, crate::build::Kind)> = p
+        .files()?
+        .into_iter()
+        .map(|(name, bytes)| {
+            let k = match name {
+                "psf.png" => kind("PNG, 16-bit grey"),
+                "psf-profile.csv" => kind("CSV"),
+                _ => kind("JSON"),
+            };
+            (name.to_string(), bytes, k)
+        })
+        .collect();
+    crate::build::write_files(&out, &files)?;
+    let paths: Vec<PathBuf> = files.iter().map(|(n, _, _)| out.join(n)).collect();
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&p.stats).unwrap_or_default()
-        );
+        let json = files
+            .iter()
+            .find(|(n, _, _)| n == "psf.json")
+            .map(|(_, b, _)| b.as_slice())
+            .unwrap_or_default();
+        super::print_bytes(json)?;
     } else {
         let s = &p.stats;
         println!(

@@ -30,7 +30,7 @@ pub fn run(args: &ReportArgs) -> Result<u8, crate::Error> {
         Some(t) => Templates::from_path(t)?,
         None => Templates::default(),
     };
-    let paths = report::write_report_with(&design, None, &out_dir, &templates)?;
+    let paths = report::write_report_with(&design, &out_dir, &templates)?;
     for p in paths {
         println!("wrote {}", p.display());
     }

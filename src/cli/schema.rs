@@ -7,8 +7,12 @@ pub struct SchemaArgs {}
 
 /// Runs `soller schema`; returns the exit code on success.
 pub fn run(_args: &SchemaArgs) -> Result<u8, crate::Error> {
-    // Serialising a `serde_json::Value` cannot fail.
-    let s = serde_json::to_string_pretty(&crate::design::schema()).unwrap_or_default();
-    println!("{s}");
+    let schema = crate::design::schema()
+        .and_then(|s| serde_json::to_string_pretty(&s))
+        .map_err(|source| crate::build::BuildError::Json {
+            what: "the design schema",
+            source,
+        })?;
+    super::print_bytes(format!("{schema}\n").as_bytes())?;
     Ok(0)
 }

@@ -149,7 +149,7 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
     if let (Some(w), Some(g)) = (p.pitch, p.wall)
         && g >= w
     {
-        return Err(crate::design::DesignError::OutOfRange {
+        return Err(crate::model::InputError {
             field: "--wall".into(),
             value: units::format_length(g),
             limit: format!("must be less than --pitch = {}", units::format_length(w)),

@@ -32,7 +32,7 @@ use super::lattice::{CellLattice, CornerKey};
 use super::layout::{Layout, Row};
 use super::outline::OutlinePolygon;
 use crate::mesh::{Aabb, MeshError, MeshHeader, MeshSink, Point3};
-use crate::model::{Lattice, Outline};
+use crate::model::{Collimator, Lattice, MeshSettings, Outline};
 
 /// Everything the mesher needs: a flat plate, millimetres.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -55,6 +55,23 @@ pub struct PlateSpec {
     pub bend_radius: Option<f64>,
     /// Largest distance between a facet of the bent mesh and the true surface, mm.
     pub bend_tolerance: f64,
+}
+
+impl PlateSpec {
+    /// The plate of a collimator, meshed with `mesh`'s tolerances.
+    pub fn new(c: &Collimator, mesh: &MeshSettings) -> Self {
+        PlateSpec {
+            lattice: c.lattice,
+            pitch: c.pitch,
+            wall: c.wall,
+            height: c.height,
+            outline: c.outline,
+            border: c.border,
+            chord_tolerance: mesh.chord_tolerance,
+            bend_radius: c.bend_radius,
+            bend_tolerance: mesh.bend_tolerance,
+        }
+    }
 }
 
 /// A vertex of the plate before numbering.

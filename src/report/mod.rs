@@ -17,20 +17,23 @@
 //! * Deterministic: no dates, no host names; the same design and summary give identical bytes.
 //!   The PSFs are simulated at 101 × 101 pixels so that a report costs well under a second.
 
+pub mod context;
 pub mod plots;
 pub mod svg;
 
 use std::path::{Path, PathBuf};
 
-use serde::Serialize;
-use serde_json::Value;
 use thiserror::Error;
 
-use crate::design::{Design, Lattice, Outline};
-use crate::fab::{self, FabReport};
-use crate::optics;
-use crate::output;
-use crate::units::{format_length, round_sig};
+use crate::build::{AttachInput, Attached, Attachment, Kind, LcFigures, StageError, Summary};
+use crate::design::Design;
+use crate::optics::OpticsError;
+use crate::psf::PsfError;
+
+pub use context::{
+    DesignRow, DiffractionRow, FabCheckRow, FabRow, Figure, FileRow, LcSection, MeshStats,
+    OpticsRow, PsfRow, ReportContext, assumptions, context,
+};
 
 /// The built-in HTML template (`templates/report.html.j2`).
 pub const HTML_TEMPLATE: &str = include_str!("../../templates/report.html.j2");
@@ -56,12 +59,36 @@ pub enum ReportError {
         /// What is wrong.
         message: String,
     },
+    /// The design's optics are undefined.
+    #[error(transparent)]
+    Optics(#[from] OpticsError),
+    /// A PSF of the report could not be simulated or encoded.
+    #[error(transparent)]
+    Psf(#[from] PsfError),
+    /// A JSON value of the report could not be serialised.
+    #[error("report JSON: {0}")]
+    Json(String),
+    /// Writing the report's files failed.
+    #[error(transparent)]
+    Stage(#[from] StageError),
 }
 
 impl ReportError {
-    /// True when the user can fix this (a template of theirs): exit code 2.
+    /// True when the user can fix this (a template of theirs, a design whose optics are
+    /// undefined): exit code 2.
     pub fn is_input_error(&self) -> bool {
-        true
+        match self {
+            ReportError::Template { .. }
+            | ReportError::TemplatePath { .. }
+            | ReportError::Optics(_) => true,
+            ReportError::Psf(e) => matches!(e, PsfError::OutOfRange { .. }),
+            ReportError::Json(_) | ReportError::Stage(_) => false,
+        }
+    }
+
+    /// The process exit code: 2 for input the user must change, 1 otherwise.
+    pub fn exit_code(&self) -> u8 {
+        if self.is_input_error() { 2 } else { 1 }
     }
 }
 
@@ -131,682 +158,6 @@ impl Templates {
     }
 }
 
-/// A row of the design table.
-#[derive(Debug, Clone, Serialize)]
-pub struct DesignRow {
-    /// Quantity.
-    pub quantity: String,
-    /// Symbol.
-    pub symbol: String,
-    /// Value with unit.
-    pub value: String,
-    /// Given or solved, and other remarks.
-    pub note: String,
-}
-
-/// A row of the optics table.
-#[derive(Debug, Clone, Serialize)]
-pub struct OpticsRow {
-    /// Quantity.
-    pub quantity: String,
-    /// Symbol.
-    pub symbol: String,
-    /// Value.
-    pub value: String,
-    /// Unit.
-    pub unit: String,
-    /// Equation number and form.
-    pub equation: String,
-}
-
-/// A row of the diffraction table.
-#[derive(Debug, Clone, Serialize)]
-pub struct DiffractionRow {
-    /// λ, nm.
-    pub wavelength_nm: String,
-    /// Hole a, µm.
-    pub hole_um: String,
-    /// Paper's cut-off 3.68λ/(2π), µm.
-    pub paper_cutoff_um: String,
-    /// Lowest-mode cut-off of the hole shape, µm.
-    pub mode_cutoff_um: String,
-    /// a / max(cut-offs).
-    pub margin: String,
-    /// PASS or FAIL.
-    pub verdict: &'static str,
-    /// True when passing.
-    pub pass: bool,
-}
-
-/// A row of the PSF table.
-#[derive(Debug, Clone, Serialize)]
-pub struct PsfRow {
-    /// Distance.
-    pub distance: String,
-    /// Eq. 3 b.
-    pub eq3_b: String,
-    /// Measured support along x (cell average).
-    pub support: String,
-    /// Pixel size.
-    pub pixel: String,
-    /// Transmitted fraction per axis, measured.
-    pub fraction: String,
-    /// Eq. 5 f.
-    pub eq5_f: String,
-    /// Light gathered vs an open plane.
-    pub vs_open_plane: String,
-    /// Light gathered vs an open support square.
-    pub vs_open_support: String,
-}
-
-/// A figure.
-#[derive(Debug, Clone, Serialize)]
-pub struct Figure {
-    /// Element id (`fig-…`).
-    pub id: String,
-    /// Figure number.
-    pub number: usize,
-    /// Title.
-    pub title: String,
-    /// Caption.
-    pub caption: String,
-    /// The SVG element.
-    pub svg: String,
-    /// File name under `figures/`.
-    pub file: String,
-}
-
-/// A row of the fabrication table.
-#[derive(Debug, Clone, Serialize)]
-pub struct FabRow {
-    /// Process title.
-    pub process: String,
-    /// True for the design's own process.
-    pub selected: bool,
-    /// PASS or FAIL.
-    pub verdict: &'static str,
-    /// True when passing.
-    pub pass: bool,
-    /// The binding check's field.
-    pub binding: String,
-    /// Summary sentence.
-    pub summary: String,
-    /// Check lines.
-    pub checks: Vec<FabCheckRow>,
-    /// Notes.
-    pub notes: Vec<String>,
-}
-
-/// One fabrication check.
-#[derive(Debug, Clone, Serialize)]
-pub struct FabCheckRow {
-    /// What.
-    pub what: String,
-    /// Value.
-    pub value: String,
-    /// Limit.
-    pub limit: String,
-    /// Source of the limit.
-    pub source: String,
-    /// PASS or FAIL.
-    pub verdict: &'static str,
-    /// True when passing.
-    pub pass: bool,
-    /// True for the binding check.
-    pub binding: bool,
-}
-
-/// Mesh and file statistics from a build summary.
-#[derive(Debug, Clone, Serialize)]
-pub struct MeshStats {
-    /// Rows: (quantity, value).
-    pub rows: Vec<(String, String)>,
-    /// Validation rows: (check, value).
-    pub validation: Vec<(String, String)>,
-    /// The layout explanation.
-    pub layout: String,
-    /// Files.
-    pub files: Vec<FileRow>,
-}
-
-/// A built file.
-#[derive(Debug, Clone, Serialize)]
-pub struct FileRow {
-    /// Path relative to the output folder.
-    pub path: String,
-    /// Size in bytes.
-    pub bytes: String,
-    /// SHA-256.
-    pub sha256: String,
-    /// Format.
-    pub format: String,
-    /// Unit.
-    pub unit: String,
-}
-
-/// Everything a report template can show.
-#[derive(Debug, Clone, Serialize)]
-pub struct ReportContext {
-    /// Design name.
-    pub name: String,
-    /// `soller x.y.z`.
-    pub generator: String,
-    /// One-line description of the collimator.
-    pub headline: String,
-    /// Design table.
-    pub design_rows: Vec<DesignRow>,
-    /// Optics table.
-    pub optics_rows: Vec<OpticsRow>,
-    /// Diffraction table.
-    pub diffraction_rows: Vec<DiffractionRow>,
-    /// True when every wavelength passes.
-    pub diffraction_pass: bool,
-    /// PSF table (cell average at each distance).
-    pub psf_rows: Vec<PsfRow>,
-    /// Fabrication table.
-    pub fab_rows: Vec<FabRow>,
-    /// Processes that can make the design.
-    pub fab_feasible: String,
-    /// The raw fabrication report.
-    pub fab: FabReport,
-    /// Figures.
-    pub figures: Vec<Figure>,
-    /// Mesh statistics, when a build summary was given.
-    pub mesh: Option<MeshStats>,
-    /// The LC section (layout drawing, Radon sampling), when the design has an LC and its
-    /// files are in the output folder.
-    pub lc: Option<Value>,
-    /// Assumptions and approximations.
-    pub assumptions: Vec<String>,
-    /// The resolved design file, pretty JSON.
-    pub design_json: String,
-}
-
-fn s6(v: f64) -> String {
-    format!("{}", round_sig(v, 6))
-}
-
-/// Builds the context of a report.
-pub fn context(
-    design: &Design,
-    build_summary: Option<&Value>,
-) -> Result<ReportContext, crate::Error> {
-    let c = &design.collimator;
-    let r = optics::report_for_design(design)?;
-    let a = c.hole_width();
-    let shape = match c.lattice {
-        Lattice::Square => "square holes on a square lattice",
-        Lattice::Hexagonal => "hexagonal holes on a hexagonal lattice",
-    };
-    let outline = match c.outline {
-        Outline::Rectangle { width, depth } => {
-            format!("{} × {}", format_length(width), format_length(depth))
-        }
-        Outline::Circle { diameter } => format!("disc Ø {}", format_length(diameter)),
-    };
-    let bend = c.bend_radius.map_or("flat".to_string(), |r| {
-        format!("bent to r = {}", format_length(r))
-    });
-    let headline = format!(
-        "H = {}, w = {}, g = {}, α = {}°; {shape}; {outline}; {bend}",
-        format_length(c.height),
-        format_length(c.pitch),
-        format_length(c.wall),
-        round_sig(c.alpha_deg, 5)
-    );
-    let row = |q: &str, s: &str, v: String, n: &str| DesignRow {
-        quantity: q.into(),
-        symbol: s.into(),
-        value: v,
-        note: n.into(),
-    };
-    let mut design_rows = vec![
-        row("plate height", "H", format_length(c.height), ""),
-        row("hole pitch", "w", format_length(c.pitch), "hole + wall"),
-        row("wall thickness", "g", format_length(c.wall), ""),
-        row(
-            "hole width",
-            "a",
-            format_length(a),
-            "a = w − g (across flats for hexagons)",
-        ),
-        row(
-            "collimation angle",
-            "α",
-            format!("{}°", s6(c.alpha_deg)),
-            "Eq. 1, with curvature when bent",
-        ),
-        row("lattice", "", shape.into(), ""),
-        row(
-            "outline",
-            "",
-            outline,
-            "centred on the origin; x is the bend direction",
-        ),
-        row(
-            "border",
-            "",
-            format_length(c.border),
-            "solid rim; holes lie inside the outline shrunk by it",
-        ),
-        row(
-            "bend radius",
-            "r",
-            c.bend_radius.map_or("— (flat)".into(), format_length),
-            "LC side, about the y axis; > 0 convex",
-        ),
-        row(
-            "wavelengths",
-            "λ",
-            design
-                .optics
-                .wavelengths
-                .iter()
-                .map(|&l| format_length(l))
-                .collect::<Vec<_>>()
-                .join(", "),
-            "diffraction check",
-        ),
-        row(
-            "emitter distances",
-            "d",
-            design
-                .optics
-                .distances
-                .iter()
-                .map(|&d| format_length(d))
-                .collect::<Vec<_>>()
-                .join(", "),
-            "from the LC plane",
-        ),
-        row(
-            "resolution target",
-            "",
-            design
-                .optics
-                .resolution_target
-                .map_or("— (not set)".into(), format_length),
-            "largest acceptable b (optics.resolution_target)",
-        ),
-        row(
-            "fabrication process",
-            "",
-            design
-                .process
-                .as_ref()
-                .map_or("— (not set: every preset is checked)".into(), |p| {
-                    p.preset.title().to_string()
-                }),
-            "process section",
-        ),
-    ];
-    design_rows.push(row(
-        "mesh chord tolerance",
-        "",
-        format_length(design.mesh.chord_tolerance),
-        "curved outlines only",
-    ));
-
-    let orow = |q: &str, s: &str, v: f64, u: &str, e: &str| OpticsRow {
-        quantity: q.into(),
-        symbol: s.into(),
-        value: s6(v),
-        unit: u.into(),
-        equation: e.into(),
-    };
-    let mut optics_rows = vec![
-        orow(
-            "collimation angle",
-            "α",
-            r.alpha_deg,
-            "deg",
-            "Eq. 1: 2·arccos(H·√(1 − (aκ/2)²) / √(a² + a²Hκ + H²))",
-        ),
-        orow(
-            "collimation angle, flat",
-            "α₀",
-            r.alpha_flat_deg,
-            "deg",
-            "Eq. 1, κ = 0: 2·atan(a/H)",
-        ),
-        orow("bend angle", "β", r.beta_deg, "deg", "Eq. 2: W·κ"),
-        orow("field of view", "FOV", r.fov_deg, "deg", "Eq. 2: α + |β|"),
-        orow(
-            "transmitted fraction (1D)",
-            "f",
-            r.transmission_1d,
-            "1",
-            "Eq. 5: (w − g)/(2w)",
-        ),
-        orow(
-            "open-area fraction (2D)",
-            "",
-            r.open_area_fraction,
-            "1",
-            "hole area / cell area",
-        ),
-        orow(
-            "numerical aperture",
-            "NA",
-            r.numerical_aperture,
-            "1",
-            "Eq. 6: η·sin(α/2), η = 1",
-        ),
-        orow(
-            "light-gathering ability",
-            "L",
-            r.light_gathering,
-            "1",
-            "Eq. 6: (NA·f)²",
-        ),
-        orow(
-            "light-gathering ability, paper's rounding",
-            "L",
-            r.light_gathering_paper,
-            "1",
-            "Eq. 6: round(NA·f, 3)²",
-        ),
-        orow(
-            "light-gathering bound",
-            "",
-            r.light_gathering_bound,
-            "1",
-            "Eq. 6: NA²/4 (g → 0)",
-        ),
-    ];
-    for (b, rc) in r.blur.iter().zip(&r.ray_count) {
-        let d = format_length(b.distance_mm);
-        optics_rows.push(orow(
-            &format!("blur diameter at d = {d}"),
-            "b",
-            b.diameter_mm,
-            "mm",
-            "Eq. 3: 2·tan(α/2)·d (PSF base width)",
-        ));
-        optics_rows.push(orow(
-            &format!("blur FWHM at d = {d}"),
-            "",
-            b.fwhm_mm,
-            "mm",
-            "≈ b/2",
-        ));
-        optics_rows.push(orow(
-            &format!("ray-count fraction at d = {d}"),
-            "f",
-            rc.transmission_1d,
-            "1",
-            "Eq. 4: exact 1D count, emitter over a hole",
-        ));
-    }
-    for p in &r.pinhole {
-        optics_rows.push(orow(
-            &format!(
-                "optimal pinhole, λ = {} nm, d = {}",
-                s6(p.wavelength_nm),
-                format_length(p.distance_mm)
-            ),
-            "",
-            p.diameter_mm,
-            "mm",
-            "Section 2: √(2.44·λ·d), for comparison",
-        ));
-    }
-    let diffraction_rows: Vec<DiffractionRow> = r
-        .diffraction
-        .iter()
-        .map(|d| DiffractionRow {
-            wavelength_nm: s6(d.wavelength_nm),
-            hole_um: s6(d.hole_um),
-            paper_cutoff_um: s6(d.paper_cutoff_um),
-            mode_cutoff_um: s6(d.mode_cutoff_um),
-            margin: format!(
-                "×{}",
-                round_sig(d.hole_um / d.paper_cutoff_um.max(d.mode_cutoff_um), 4)
-            ),
-            verdict: if d.ok { "PASS" } else { "FAIL" },
-            pass: d.ok,
-        })
-        .collect();
-    let diffraction_pass = diffraction_rows.iter().all(|d| d.pass);
-
-    // Fabrication.
-    let fab = fab::check(design);
-    let fab_rows = fab
-        .processes
-        .iter()
-        .map(|p| FabRow {
-            process: p.title.to_string(),
-            selected: p.selected,
-            verdict: if p.pass { "PASS" } else { "FAIL" },
-            pass: p.pass,
-            binding: p.binding_field.to_string(),
-            summary: p.summary.clone(),
-            notes: p.notes.clone(),
-            checks: p
-                .checks
-                .iter()
-                .map(|k| {
-                    let show = |v: f64| {
-                        if k.unit == "mm" {
-                            format_length(v)
-                        } else {
-                            s6(v)
-                        }
-                    };
-                    FabCheckRow {
-                        what: k.what.clone(),
-                        value: show(k.value),
-                        limit: show(k.limit),
-                        source: k.source.label().to_string(),
-                        verdict: if k.pass { "PASS" } else { "FAIL" },
-                        pass: k.pass,
-                        binding: k.id == p.binding,
-                    }
-                })
-                .collect(),
-        })
-        .collect();
-    let fab_feasible = if fab.feasible.is_empty() {
-        "none of the presets".to_string()
-    } else {
-        fab.feasible.join(", ")
-    };
-
-    // Figures.
-    let (panels, psf_skipped) = plots::simulate_panels(design)?;
-    let psf_rows = panels
-        .iter()
-        .map(|p| {
-            let s = &p.average.stats;
-            PsfRow {
-                distance: format_length(s.distance_mm),
-                eq3_b: format_length(s.eq3_blur_diameter_mm),
-                support: format_length(s.support_x_mm),
-                pixel: format_length(s.pixel_mm),
-                fraction: s6(s.transmitted_fraction_x),
-                eq5_f: s6(s.eq5_transmission_1d),
-                vs_open_plane: s6(s.light_gathered_vs_open_plane),
-                vs_open_support: s6(s.light_gathered_vs_open_support),
-            }
-        })
-        .collect();
-    let mut figures = Vec::new();
-    let mut fig = |id: &str, title: &str, caption: String, svg: String| {
-        let number = figures.len() + 1;
-        figures.push(Figure {
-            id: id.into(),
-            number,
-            title: title.into(),
-            caption,
-            svg,
-            file: format!("figures/{id}.svg"),
-        });
-    };
-    fig(
-        "fig-section",
-        "Cross-section",
-        format!(
-            "Three cells through the hole centres, to scale. The orange rays are the steepest that pass one hole; they make α/2 = atan(a/H) = {}° with the hole axis.",
-            round_sig(r.alpha_flat_deg / 2.0, 5)
-        ),
-        plots::cross_section(design),
-    );
-    fig(
-        "fig-light-gathering",
-        "Light gathering against collimation angle (cf. the paper's Fig. 8)",
-        "L = (sin(α/2)·f)² for f = 1/2 (no walls), 3/8 and 1/4 (wall = hole); this design marked. L is a figure of merit, not a measured throughput.".into(),
-        plots::light_gathering(design),
-    );
-    fig(
-        "fig-alpha-curvature",
-        "Collimation angle against curvature (cf. the paper's Fig. 9)",
-        format!(
-            "Eq. 1 for the hole width a = {} at this design's height and two others; κ > 0 convex (holes widen toward the scene), κ < 0 concave (needs |r| > H). Curves stop where Eq. 1 is undefined.",
-            format_length(a)
-        ),
-        plots::alpha_curvature(design),
-    );
-    fig(
-        "fig-blur",
-        "Blur against distance",
-        match design.optics.resolution_target {
-            Some(t) => format!(
-                "b grows linearly with the emitter distance; the resolution target {} is met up to d = {}.",
-                format_length(t),
-                format_length(t / (2.0 * (c.alpha_deg.to_radians() / 2.0).tan()))
-            ),
-            None => "b grows linearly with the emitter distance. No resolution target is set (optics.resolution_target), so no limit line is drawn.".into(),
-        },
-        plots::blur(design),
-    );
-    fig(
-        "fig-psf",
-        "Simulated point-spread functions (cf. the paper's Fig. 7)",
-        format!(
-            "Exact visibility through the lattice at {} × {} pixels, linear grey scale (white = each image's peak). Left: averaged over emitter positions across one lattice period (the shift-invariant PSF of the imaging model); middle: one emitter above a hole centre; right: profiles along x (blue: cell average, orange: single emitter), each normalised to its own peak.",
-            plots::REPORT_PSF_PIXELS,
-            plots::REPORT_PSF_PIXELS
-        ),
-        plots::psf_figure(&panels)?,
-    );
-
-    let mesh = build_summary.map(mesh_stats);
-    let mut assumptions = assumptions(design);
-    assumptions.extend(psf_skipped);
-    let mut design_json =
-        serde_json::to_string_pretty(&design.resolved_json()).unwrap_or_else(|_| "{}".into());
-    design_json.push('\n');
-    Ok(ReportContext {
-        name: design.name.clone(),
-        generator: format!("soller {}", env!("CARGO_PKG_VERSION")),
-        headline,
-        design_rows,
-        optics_rows,
-        diffraction_rows,
-        diffraction_pass,
-        psf_rows,
-        fab_rows,
-        fab_feasible,
-        fab,
-        figures,
-        mesh,
-        lc: None,
-        assumptions,
-        design_json,
-    })
-}
-
-fn scalar(v: &Value) -> String {
-    match v {
-        Value::Null => "—".into(),
-        Value::Bool(b) => if *b { "yes" } else { "no" }.into(),
-        Value::Number(n) => match n.as_f64() {
-            Some(x) if n.is_f64() => s6(x),
-            _ => n.to_string(),
-        },
-        Value::String(s) => s.clone(),
-        other => other.to_string(),
-    }
-}
-
-fn mesh_stats(s: &Value) -> MeshStats {
-    let mut rows = Vec::new();
-    for (key, label) in [
-        ("holes", "holes"),
-        ("triangles", "triangles"),
-        ("vertices", "vertices"),
-        ("genus", "genus (= holes for a valid plate)"),
-        ("volume_mm3", "volume (mm³, from the mesh)"),
-        ("analytic_volume_mm3", "volume (mm³, analytic)"),
-        ("volume_rel_error", "relative volume error"),
-    ] {
-        if let Some(v) = s.get(key) {
-            rows.push((label.to_string(), scalar(v)));
-        }
-    }
-    if let Some(b) = s.get("bbox_mm") {
-        rows.push(("bounding box (mm)".into(), b.to_string()));
-    }
-    let validation = s
-        .get("validation")
-        .and_then(Value::as_object)
-        .map(|m| {
-            m.iter()
-                .filter(|(_, v)| !v.is_object() && !v.is_array())
-                .map(|(k, v)| (k.clone(), scalar(v)))
-                .collect()
-        })
-        .unwrap_or_default();
-    let layout = s
-        .get("layout")
-        .and_then(|l| l.get("explanation"))
-        .and_then(Value::as_str)
-        .unwrap_or("")
-        .to_string();
-    let files = s
-        .get("files")
-        .and_then(Value::as_array)
-        .map(|fs| {
-            fs.iter()
-                .map(|f| FileRow {
-                    path: f.get("path").map(scalar).unwrap_or_default(),
-                    bytes: f.get("bytes").map(scalar).unwrap_or_default(),
-                    sha256: f.get("sha256").map(scalar).unwrap_or_default(),
-                    format: f.get("format").map(scalar).unwrap_or_default(),
-                    unit: f.get("unit").map(scalar).unwrap_or_default(),
-                })
-                .collect()
-        })
-        .unwrap_or_default();
-    MeshStats {
-        rows,
-        validation,
-        layout,
-        files,
-    }
-}
-
-/// The assumptions and approximations a report states.
-pub fn assumptions(design: &Design) -> Vec<String> {
-    let mut v: Vec<String> = vec![
-        "Geometric optics: walls are opaque and absorbing (no reflections off the hole walls, no light through them); diffraction enters only through the waveguide cut-off check.".into(),
-        "b (Eq. 3) is the full base width of the PSF support, b = 2·tan(α/2)·d; the FWHM of the roughly triangular profile is about b/2.".into(),
-        "f (Eq. 5) is the one-dimensional, far-field transmitted fraction; close to the plate the exact ray count (Eq. 4) depends on where the emitter sits. The 2D open-area fraction (a/w)² is a different quantity.".into(),
-        "L = (NA·f)² (Eq. 6) is a figure of merit for comparing designs, not a radiometric throughput; NA = sin(α/2) in air (η = 1). The PSF table gives the simulated radiometric fraction.".into(),
-        "Emitters are isotropic points of unit intensity; a passing ray deposits cos θ / R² (cos³θ / d² on a flat LC).".into(),
-        "The PSF simulation treats the lattice as unbounded (the outline and border are ignored) and places the emitter's foot point over a hole centre.".into(),
-        "The diffraction check uses the paper's round-guide cut-off 3.68·λ/(2π) and the hole shape's lowest mode (square: λ/2); absorption and roughness tighten it further.".into(),
-        "Fabrication limits are indicative (vendor typical figures, the paper, the literature, or soller defaults, as each row says); docs/fabrication.md cites each. Confirm with the fab before ordering.".into(),
-    ];
-    if design.collimator.bend_radius.is_some() {
-        v.push("The bend is about the y axis: the LC side at radius r, the scene side at r + H, walls radial, the lattice laid out in arc length on the LC side; FOV = α + |β|.".into());
-    }
-    if design.collimator.lattice == Lattice::Hexagonal {
-        v.push("Hexagonal holes: a is the width across flats; α uses it, so rays along the corners see a slightly wider hole.".into());
-    }
-    v
-}
-
 fn render_one(
     env: &mut minijinja::Environment<'_>,
     name: &str,
@@ -848,80 +199,101 @@ pub fn render(ctx: &ReportContext, templates: &Templates) -> Result<(String, Str
     Ok((html, md))
 }
 
-/// Writes `report.html`, `report.md` and `figures/*.svg` for `design` into `out_dir`
-/// (created if missing), every file atomically, and returns their paths. `build_summary`
-/// is the build's `summary.json` value (mesh and file statistics); `template_dir` a folder
-/// with `report.html.j2` and/or `report.md.j2` replacing the built-in templates.
+/// The report's files in memory: `figures/*.svg`, `report.md` and `report.html`, in that
+/// order. `build` is the build's summary (mesh and file statistics), `lc` its LC outputs.
+pub fn render_files(
+    design: &Design,
+    build: Option<&Summary>,
+    lc: Option<&LcFigures>,
+    templates: &Templates,
+) -> Result<Vec<Attached>, ReportError> {
+    let ctx = context(design, build, lc)?;
+    let (html, md) = render(&ctx, templates)?;
+    let mut files = Vec::new();
+    for f in &ctx.figures {
+        let mut text = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+        text.push_str(&f.svg);
+        text.push('\n');
+        files.push(Attached {
+            path: f.file.clone(),
+            bytes: text.into_bytes(),
+            kind: kind_of(&f.file),
+        });
+    }
+    for (path, text) in [("report.md", md), ("report.html", html)] {
+        files.push(Attached {
+            path: path.to_string(),
+            bytes: text.into_bytes(),
+            kind: kind_of(path),
+        });
+    }
+    Ok(files)
+}
+
+fn kind_of(path: &str) -> Kind {
+    let format = match Path::new(path).extension().and_then(|e| e.to_str()) {
+        Some("html") => "design report (HTML, self-contained)",
+        Some("md") => "design report (Markdown)",
+        Some("svg") => "figure (SVG)",
+        _ => "report file",
+    };
+    Kind {
+        format,
+        unit: "as labelled in the report",
+    }
+}
+
+/// Writes the report of `design` alone (`soller report`) into `out_dir`, every file staged
+/// and committed together; returns the paths. With an `lc` section, the LC drawings are
+/// computed in memory. `template_dir` is a folder with `report.html.j2` and/or
+/// `report.md.j2` (or one such file) replacing the built-in templates.
 pub fn write_report(
     design: &Design,
-    build_summary: Option<&Value>,
     out_dir: &Path,
     template_dir: Option<&Path>,
-) -> Result<Vec<PathBuf>, crate::Error> {
+) -> Result<Vec<PathBuf>, ReportError> {
     let templates = match template_dir {
         Some(p) => Templates::from_path(p)?,
         None => Templates::default(),
     };
-    write_report_with(design, build_summary, out_dir, &templates)
-}
-
-/// The LC section: the cut layout and the Radon sampling plot written by `soller lc` (or by
-/// `soller build` for a design with an `lc` section) into `out_dir`, inlined so the report
-/// stays self-contained, with the counts from the build summary. `None` when the LC files
-/// are not there.
-fn lc_section(out_dir: &Path, build_summary: Option<&Value>) -> Option<Value> {
-    let inline = |name: &str| -> Option<String> {
-        let text = std::fs::read_to_string(out_dir.join(name)).ok()?;
-        // Drop the XML declaration; inside HTML the <svg> element stands on its own.
-        let start = text.find("<svg")?;
-        Some(format!(
-            "<figure class=\"figure lc\">{}<figcaption>{name}</figcaption></figure>",
-            text[start..].trim_end()
-        ))
-    };
-    let cut = inline("lc_cut.svg")?;
-    let radon = inline("radon_sampling.svg")?;
-    let counts = build_summary
-        .and_then(|s| s.get("lc"))
-        .and_then(|l| l.get("counts"))
-        .cloned()
-        .unwrap_or(Value::Null);
-    Some(serde_json::json!({
-        "svg": format!("{cut}\n{radon}"),
-        "counts": counts,
-        "files": ["lc_cut.svg", "lc_cut.dxf", "lc.stl", "lc.glb", "fibres.csv", "fibres.json",
-                  "transport.mtx", "transport.json", "radon_sampling.svg", "assembly.glb"],
-    }))
+    write_report_with(design, out_dir, &templates)
 }
 
 /// [`write_report`] with templates already loaded.
 pub fn write_report_with(
     design: &Design,
-    build_summary: Option<&Value>,
     out_dir: &Path,
     templates: &Templates,
-) -> Result<Vec<PathBuf>, crate::Error> {
-    let mut ctx = context(design, build_summary)?;
-    if design.lc.is_some() {
-        ctx.lc = lc_section(out_dir, build_summary);
+) -> Result<Vec<PathBuf>, ReportError> {
+    let lc = design
+        .lc
+        .as_ref()
+        .map(|lc| crate::build::lc::lc_figures(&design.name, lc));
+    let files = render_files(design, None, lc.as_ref(), templates)?;
+    let staged: Vec<(String, Vec<u8>, Kind)> = files
+        .into_iter()
+        .map(|f| (f.path, f.bytes, f.kind))
+        .collect();
+    crate::build::write_files(out_dir, &staged)?;
+    Ok(staged.iter().map(|(p, _, _)| out_dir.join(p)).collect())
+}
+
+/// The report as a build attachment: `soller build` stages it with the meshes.
+pub struct ReportAttachment {
+    /// The templates to render with.
+    pub templates: Templates,
+}
+
+impl Attachment for ReportAttachment {
+    fn render(
+        &self,
+        input: &AttachInput<'_>,
+    ) -> Result<Vec<Attached>, Box<dyn std::error::Error + Send + Sync>> {
+        Ok(render_files(
+            input.design,
+            Some(input.summary),
+            input.lc,
+            &self.templates,
+        )?)
     }
-    let (html, md) = render(&ctx, templates)?;
-    let fig_dir = out_dir.join("figures");
-    output::create_dir(&fig_dir)?;
-    let mut paths = Vec::new();
-    for f in &ctx.figures {
-        let p = out_dir.join(&f.file);
-        let mut text = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-        text.push_str(&f.svg);
-        text.push('\n');
-        output::write_atomic(&p, text.as_bytes())?;
-        paths.push(p);
-    }
-    let md_path = out_dir.join("report.md");
-    output::write_atomic(&md_path, md.as_bytes())?;
-    let html_path = out_dir.join("report.html");
-    output::write_atomic(&html_path, html.as_bytes())?;
-    paths.push(md_path);
-    paths.push(html_path);
-    Ok(paths)
 }

@@ -6,9 +6,10 @@ use std::fmt::Write;
 
 use base64::Engine;
 
-use crate::design::{Design, Lattice};
+use crate::design::Design;
+use crate::model::Lattice;
 use crate::optics;
-use crate::psf::{self, Mode, Psf, PsfOptions};
+use crate::psf::{Mode, Psf, PsfError, PsfOptions};
 use crate::report::svg::{self, Axis, Chart, Marker, RefLine, Series, esc, num, px};
 use crate::units::{format_length, round_sig};
 
@@ -257,13 +258,13 @@ pub struct PsfPanel {
 /// Simulates the report's PSFs at every design distance (coarse and fast: 101 × 101 px).
 /// A distance the simulation refuses (an emitter at the centre of curvature of a concave
 /// plate) is left out, and the reason is returned beside the panels for the report to say.
-pub fn simulate_panels(design: &Design) -> Result<(Vec<PsfPanel>, Vec<String>), crate::Error> {
+pub fn simulate_panels(design: &Design) -> Result<(Vec<PsfPanel>, Vec<String>), PsfError> {
     let mut panels = Vec::new();
     let mut skipped = Vec::new();
     for &d in &design.optics.distances {
         match simulate_panel(design, d) {
             Ok(p) => panels.push(p),
-            Err(e) if e.exit_code() == 2 => skipped.push(format!(
+            Err(e @ PsfError::OutOfRange { .. }) => skipped.push(format!(
                 "No PSF is simulated at d = {}: {e}.",
                 crate::units::format_length(d)
             )),
@@ -273,7 +274,7 @@ pub fn simulate_panels(design: &Design) -> Result<(Vec<PsfPanel>, Vec<String>), 
     Ok((panels, skipped))
 }
 
-fn simulate_panel(design: &Design, d: f64) -> Result<PsfPanel, crate::Error> {
+fn simulate_panel(design: &Design, d: f64) -> Result<PsfPanel, PsfError> {
     let c = &design.collimator;
     let alpha = c.alpha_deg.to_radians();
     {
@@ -281,7 +282,7 @@ fn simulate_panel(design: &Design, d: f64) -> Result<PsfPanel, crate::Error> {
         let mut o = PsfOptions::new(d);
         o.pixels = REPORT_PSF_PIXELS;
         o.profile_samples = REPORT_PROFILE_SAMPLES;
-        let average = psf::simulate(design, &o)?;
+        let average = design.psf(&o)?;
         // The single-emitter view shows the lattice: zoom in when the support spans more
         // than 30 pitches (finer lattices alias at this resolution).
         let mut s = o.clone();
@@ -289,12 +290,12 @@ fn simulate_panel(design: &Design, d: f64) -> Result<PsfPanel, crate::Error> {
         if b / c.pitch > 30.0 {
             s.window = Some(30.0 * c.pitch);
         }
-        let single = psf::simulate(design, &s)?;
+        let single = design.psf(&s)?;
         Ok(PsfPanel { average, single })
     }
 }
 
-fn png_uri(p: &Psf) -> Result<String, crate::Error> {
+fn png_uri(p: &Psf) -> Result<String, PsfError> {
     let bytes = p.png(8)?;
     Ok(format!(
         "data:image/png;base64,{}",
@@ -304,7 +305,7 @@ fn png_uri(p: &Psf) -> Result<String, crate::Error> {
 
 /// **Fig. 7**: the simulated PSFs, one row per distance: the cell-average image, the
 /// single-emitter image (each with a scale bar) and both line profiles.
-pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, crate::Error> {
+pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
     let img = 180.0;
     let row_h = img + 44.0;
     let w = 2.0 * img + 40.0 + 330.0;

@@ -1,0 +1,88 @@
+//! The collimator's file formats, as `--format` names them.
+
+use crate::model::InputError;
+
+use super::stage::Kind;
+
+/// A mesh output format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Format {
+    /// Binary STL, millimetres, z up.
+    Stl,
+    /// glTF 2.0 binary, metres, +Y up.
+    Glb,
+    /// 3MF Core, millimetres, z up (one object).
+    ThreeMf,
+    /// STEP AP214, millimetres, z up: exact B-rep when flat, faceted B-rep when bent.
+    Step,
+}
+
+impl Format {
+    /// File name inside the output folder.
+    pub fn file_name(self) -> &'static str {
+        match self {
+            Format::Stl => "collimator.stl",
+            Format::Glb => "collimator.glb",
+            Format::ThreeMf => "collimator.3mf",
+            Format::Step => "collimator.step",
+        }
+    }
+
+    /// Human-readable format name for the summary.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Format::Stl => "binary STL",
+            Format::Glb => "glTF 2.0 binary (GLB)",
+            Format::ThreeMf => "3MF Core",
+            Format::Step => "STEP AP214 (ISO 10303-21)",
+        }
+    }
+
+    /// Format and unit, as the summary lists them.
+    pub fn kind(self) -> Kind {
+        Kind {
+            format: self.describe(),
+            unit: self.unit(),
+        }
+    }
+
+    /// Length unit and axes of the file.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Format::Stl | Format::ThreeMf | Format::Step => "mm, Z up",
+            Format::Glb => "m, +Y up",
+        }
+    }
+
+    /// Parses a comma-separated list such as `stl,glb`.
+    pub fn parse_list(s: &str) -> Result<Vec<Format>, InputError> {
+        let mut v = Vec::new();
+        for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+            let f = match part.to_ascii_lowercase().as_str() {
+                "stl" => Format::Stl,
+                "glb" | "gltf" => Format::Glb,
+                "3mf" => Format::ThreeMf,
+                "step" | "stp" => Format::Step,
+                _ => {
+                    return Err(InputError::new(
+                        "--format",
+                        part,
+                        "must be a comma-separated list of: stl, glb, 3mf, step",
+                    ));
+                }
+            };
+            if !v.contains(&f) {
+                v.push(f);
+            }
+        }
+        if v.is_empty() {
+            return Err(InputError::new(
+                "--format",
+                s,
+                "must name at least one of: stl, glb, 3mf, step",
+            ));
+        }
+        v.sort();
+        Ok(v)
+    }
+}

@@ -1,0 +1,529 @@
+//! `soller build`, the only orchestrator: from a design to validated files on disk.
+//!
+//! # Pipeline
+//!
+//! 1. Resolve the plate ([`Plate::new`]): placement and rim triangulation, exact counts.
+//! 2. Stream the mesh once per requested format and once into the bounded-memory
+//!    [`StreamValidator`], the passes running in parallel threads (the plate is shared
+//!    read-only; generating it again costs far less than encoding or writing it).
+//! 3. Check the validator's report against the design (genus = holes, volume = analytic to
+//!    1e-9 relative).
+//! 4. Stage `design.json`, the LC outputs ([`lc`]), the attachments (the design report, which
+//!    takes the typed [`Summary`] and the LC figures in memory) and `summary.json`, which
+//!    lists every other file with its size and SHA-256.
+//! 5. Commit the [`Stage`]: every file is renamed into place only now, so a failed or
+//!    interrupted build leaves the previous outputs untouched.
+//!
+//! Nothing written depends on time or on the machine, so the same design gives byte-identical
+//! files.
+//!
+//! # Modules
+//!
+//! * [`stage`]: the one atomic staging transaction every file goes through;
+//! * [`summary`]: the typed `summary.json`;
+//! * [`format`]: the mesh formats `--format` names;
+//! * [`lc`]: the LC film's outputs.
+
+pub mod format;
+pub mod lc;
+pub mod stage;
+pub mod summary;
+
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use thiserror::Error;
+
+use crate::cad::CadError;
+use crate::design::{Design, DesignError, LcDesign};
+use crate::fab;
+use crate::geometry::{GeometryError, PartCounts, Plate, PlateSpec};
+use crate::lc::LcError;
+use crate::mesh::MeshError;
+use crate::mesh::glb::GlbWriter;
+use crate::mesh::stl::StlWriter;
+use crate::mesh::validate::{Expect, MeshReport, StreamValidator, ValidationError};
+use crate::model::InputError;
+use crate::optics::OpticsError;
+use crate::psf::PsfError;
+
+pub use format::Format;
+pub use lc::{LC_PIXELS, LcFigures, LcOutputs};
+pub use stage::{FileEntry, Kind, Stage, StageError};
+pub use summary::{LcSummary, Summary};
+
+use stage::{AtomicFile, HashingWriter};
+use summary::{BendSummary, Candidate, LayoutSummary, Units};
+
+/// Relative tolerance of the build-time volume check.
+pub const VOLUME_REL_TOL: f64 = 1e-9;
+
+/// Size of the write buffer of mesh files.
+const WRITE_BUFFER: usize = 1 << 20;
+
+/// Errors of a build: each lower layer's error, kept whole.
+#[derive(Debug, Error)]
+pub enum BuildError {
+    /// A value is out of range (a flag, or a limit of a format).
+    #[error(transparent)]
+    Input(#[from] InputError),
+    /// The design is invalid.
+    #[error(transparent)]
+    Design(#[from] DesignError),
+    /// The optics of the design are undefined.
+    #[error(transparent)]
+    Optics(#[from] OpticsError),
+    /// The plate cannot be meshed.
+    #[error(transparent)]
+    Geometry(#[from] GeometryError),
+    /// Writing a mesh failed.
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
+    /// A mesh failed one of the named invariant checks (a bug in soller).
+    #[error("mesh validation failed: {0}")]
+    Validation(#[from] ValidationError),
+    /// Staging or committing a file failed.
+    #[error(transparent)]
+    Stage(#[from] StageError),
+    /// Writing a CAD file failed.
+    #[error(transparent)]
+    Cad(#[from] CadError),
+    /// An LC output could not be produced.
+    #[error(transparent)]
+    Lc(#[from] LcError),
+    /// A PSF could not be produced.
+    #[error(transparent)]
+    Psf(#[from] PsfError),
+    /// A JSON output could not be serialised.
+    #[error("{what}: {source}")]
+    Json {
+        /// The file.
+        what: &'static str,
+        /// serde's error.
+        #[source]
+        source: serde_json::Error,
+    },
+    /// An attachment (the design report) failed; its own error, boxed because the report
+    /// sits above the build.
+    #[error(transparent)]
+    Attachment(Box<dyn std::error::Error + Send + Sync>),
+}
+
+/// What to build and where.
+#[derive(Debug, Clone)]
+pub struct BuildOptions {
+    /// Output folder.
+    pub out_dir: PathBuf,
+    /// Mesh formats to write.
+    pub formats: Vec<Format>,
+    /// Show a progress bar on stderr (hidden anyway when stderr is not a terminal).
+    pub progress: bool,
+}
+
+/// What an attachment is given: the design, the build's summary so far (every mesh file and
+/// `design.json` listed) and the LC figures in memory.
+pub struct AttachInput<'a> {
+    /// The design.
+    pub design: &'a Design,
+    /// The summary, before the attachment's own files are listed.
+    pub summary: &'a Summary,
+    /// The LC's drawings and counts, when the design has an `lc` section.
+    pub lc: Option<&'a LcFigures>,
+}
+
+/// A file an attachment adds to the build.
+#[derive(Debug, Clone)]
+pub struct Attached {
+    /// Path relative to the output folder (may contain folders, e.g. `figures/a.svg`).
+    pub path: String,
+    /// The content.
+    pub bytes: Vec<u8>,
+    /// Format and unit, for the summary.
+    pub kind: Kind,
+}
+
+/// Files rendered from a finished build (the design report), staged and listed with the
+/// rest. Defined here and implemented above (by the report), so that the build stays the
+/// only orchestrator without depending on what it attaches.
+pub trait Attachment {
+    /// The files to add.
+    fn render(
+        &self,
+        input: &AttachInput<'_>,
+    ) -> Result<Vec<Attached>, Box<dyn std::error::Error + Send + Sync>>;
+}
+
+/// The result of a build.
+#[derive(Debug, Clone)]
+pub struct BuildOutcome {
+    /// The streaming validator's report.
+    pub report: MeshReport,
+    /// The summary as written to `summary.json`.
+    pub summary: Summary,
+    /// The output folder.
+    pub out_dir: PathBuf,
+}
+
+fn json_bytes<T: serde::Serialize>(what: &'static str, v: &T) -> Result<Vec<u8>, BuildError> {
+    summary::to_json_bytes(v).map_err(|source| BuildError::Json { what, source })
+}
+
+/// Builds every output of `design` into `opts.out_dir`, with `attachment`'s files (the
+/// report) when given; nothing is renamed into place unless everything succeeded.
+pub fn build(
+    design: &Design,
+    opts: &BuildOptions,
+    attachment: Option<&dyn Attachment>,
+) -> Result<BuildOutcome, BuildError> {
+    let optics = design.optics_report()?;
+    let plate = Plate::new(PlateSpec::new(&design.collimator, &design.mesh))?;
+    let mut stage = Stage::new(&opts.out_dir)?;
+
+    let bar = progress_bar(opts.progress, plate.rows() as u64);
+    let (report, meshes) = write_meshes(&plate, &stage, &opts.formats, &bar)?;
+    bar.finish_and_clear();
+
+    let expect = Expect {
+        genus: Some(plate.holes() as i64),
+        volume_mm3: Some(plate.analytic_volume()),
+        volume_rel_tol: VOLUME_REL_TOL + plate.volume_error_bound() / plate.analytic_volume(),
+    };
+    report.verify(&expect)?;
+
+    let mut files = Vec::new();
+    let mut step = None;
+    for (format, (file, written)) in opts.formats.iter().zip(meshes) {
+        if written.step.is_some() {
+            step = written.step;
+        }
+        files.push(stage.add(format.file_name(), file, written.digest, format.kind())?);
+    }
+    let resolved = design.resolved_json().map_err(|source| BuildError::Json {
+        what: "design.json",
+        source,
+    })?;
+    files.push(stage.write_bytes(
+        "design.json",
+        Kind {
+            format: "soller design (JSON)",
+            unit: "quantities carry units",
+        },
+        &json_bytes("design.json", &resolved)?,
+    )?);
+
+    let warnings = warnings(&plate);
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
+    let lc = match &design.lc {
+        Some(_) => Some(lc::stage_lc(
+            &mut stage,
+            &LcDesign::from_design(design)?,
+            LC_PIXELS,
+        )?),
+        None => None,
+    };
+    let mut summary = summary_of(design, &plate, &report, files, optics);
+    summary.warnings = warnings;
+    summary.step = step;
+    summary.lc = lc.as_ref().map(|o| o.summary.clone());
+
+    if let Some(a) = attachment {
+        let attached = a
+            .render(&AttachInput {
+                design,
+                summary: &summary,
+                lc: lc.as_ref().map(|o| &o.figures),
+            })
+            .map_err(BuildError::Attachment)?;
+        for f in attached {
+            let entry = stage.write_bytes(&f.path, f.kind, &f.bytes)?;
+            summary.files.push(entry);
+        }
+    }
+    stage.write_bytes(
+        "summary.json",
+        Kind {
+            format: "JSON",
+            unit: "as named in each key",
+        },
+        &json_bytes("summary.json", &summary)?,
+    )?;
+    stage.commit()?;
+    Ok(BuildOutcome {
+        report,
+        summary,
+        out_dir: opts.out_dir.clone(),
+    })
+}
+
+/// Stages the LC outputs of `d` and `lc_summary.json` into `out_dir` and commits them
+/// (`soller lc`).
+pub fn build_lc(d: &LcDesign, out_dir: &Path, pixels: usize) -> Result<LcOutputs, BuildError> {
+    let mut stage = Stage::new(out_dir)?;
+    let out = lc::stage_lc(&mut stage, d, pixels)?;
+    stage.write_bytes(
+        "lc_summary.json",
+        Kind {
+            format: "JSON",
+            unit: "as named in each key",
+        },
+        &json_bytes("lc_summary.json", &out.summary)?,
+    )?;
+    stage.commit()?;
+    Ok(out)
+}
+
+/// Stages files given in memory (`(relative path, bytes, kind)`) into `out_dir` and commits
+/// them together; returns their entries. For the commands that write a few files (`psf`,
+/// `report`).
+pub fn write_files(
+    out_dir: &Path,
+    files: &[(String, Vec<u8>, Kind)],
+) -> Result<Vec<FileEntry>, StageError> {
+    let mut stage = Stage::new(out_dir)?;
+    for (path, bytes, kind) in files {
+        stage.write_bytes(path, *kind, bytes)?;
+    }
+    stage.commit()
+}
+
+fn progress_bar(enabled: bool, rows: u64) -> indicatif::ProgressBar {
+    if !enabled {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(rows),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{spinner} meshing {bar:40} {pos}/{len} rows, {elapsed_precise} (eta {eta})",
+    ) {
+        bar.set_style(style);
+    }
+    bar
+}
+
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> MeshError + '_ {
+    move |source| MeshError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+/// Streams the plate into one sink per format and into the validator, each pass in its own
+/// thread (generation is cheap next to encoding and writing, so separate passes beat one
+/// shared pass on a multi-core machine); returns the validator's report and the staged
+/// (uncommitted) files with what each writer learned (size and SHA-256 when computed while
+/// writing; the STEP writer's account of its solid).
+type StagedMeshes = Vec<(AtomicFile, Written)>;
+
+fn write_meshes(
+    plate: &Plate,
+    stage: &Stage,
+    formats: &[Format],
+    bar: &indicatif::ProgressBar,
+) -> Result<(MeshReport, StagedMeshes), BuildError> {
+    let mut staged = Vec::new();
+    for f in formats {
+        staged.push((*f, stage.open(f.file_name())?));
+    }
+    let (report, written) = std::thread::scope(|scope| {
+        let writers: Vec<_> = staged
+            .iter()
+            .enumerate()
+            .map(|(n, (format, file))| {
+                // The first writer drives the progress bar.
+                scope.spawn(move || write_one(plate, *format, file, n == 0, bar))
+            })
+            .collect();
+        let mut validator = StreamValidator::new();
+        let validated = plate.emit(&mut validator).map(|()| validator.into_report());
+        let written: Vec<Result<Written, BuildError>> = writers
+            .into_iter()
+            .map(|h| {
+                h.join().unwrap_or_else(|_| {
+                    Err(MeshError::Protocol("a mesh writer thread panicked".into()).into())
+                })
+            })
+            .collect();
+        (validated, written)
+    });
+    let digests = written.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let report =
+        report?.ok_or_else(|| MeshError::Protocol("no validation report was produced".into()))?;
+    Ok((
+        report,
+        staged.into_iter().map(|(_, f)| f).zip(digests).collect(),
+    ))
+}
+
+/// What a writer reports about the file it wrote.
+#[derive(Debug, Default)]
+struct Written {
+    /// Size and SHA-256, when computed on the way out.
+    digest: Option<(u64, String)>,
+    /// The STEP writer's account of the solid.
+    step: Option<crate::cad::step::StepInfo>,
+}
+
+fn write_one(
+    plate: &Plate,
+    format: Format,
+    file: &AtomicFile,
+    show_progress: bool,
+    bar: &indicatif::ProgressBar,
+) -> Result<Written, BuildError> {
+    let path = file.target();
+    let mut tick = |rows: usize| {
+        if show_progress {
+            bar.set_position(rows as u64);
+        }
+    };
+    match format {
+        Format::Stl => {
+            // STL is written front to back, so it is hashed on the way out.
+            let w = HashingWriter::new(BufWriter::with_capacity(WRITE_BUFFER, file.file()));
+            let mut stl = StlWriter::with_path(w, path.display().to_string());
+            plate.emit_with_progress(&mut stl, &mut tick)?;
+            let mut w = stl.into_inner();
+            w.flush().map_err(io_err(path))?;
+            let (_, bytes, sha) = w.finish();
+            Ok(Written {
+                digest: Some((bytes, sha)),
+                step: None,
+            })
+        }
+        Format::Glb => {
+            let a = BufWriter::with_capacity(WRITE_BUFFER, file.file());
+            let b = BufWriter::with_capacity(WRITE_BUFFER, file.reopen()?);
+            let mut glb = GlbWriter::new(a, b, "collimator").with_path(path.display().to_string());
+            plate.emit_with_progress(&mut glb, &mut tick)?;
+            let (mut a, mut b) = glb.into_inner();
+            a.flush().map_err(io_err(path))?;
+            b.flush().map_err(io_err(path))?;
+            Ok(Written::default())
+        }
+        Format::ThreeMf => {
+            let w = BufWriter::with_capacity(WRITE_BUFFER, file.file());
+            let mut tmf = crate::cad::threemf::ThreeMfWriter::new(w, "collimator")
+                .with_path(path.display().to_string());
+            plate.emit_with_progress(&mut tmf, &mut tick)?;
+            tmf.into_inner()?.flush().map_err(io_err(path))?;
+            Ok(Written::default())
+        }
+        Format::Step => {
+            let w = BufWriter::with_capacity(WRITE_BUFFER, file.file());
+            let shown = path.display().to_string();
+            // Flat plates are exact prisms; a bent plate is written as the faceted B-rep of
+            // its validated mesh (held in memory).
+            let (info, mut w) = if plate.bend().is_none() {
+                crate::cad::step::write_step_into(plate, w, "collimator.step", &shown)?
+            } else {
+                let mut mesh = crate::mesh::IndexedMesh::default();
+                plate.emit_with_progress(&mut mesh, &mut tick)?;
+                crate::cad::step::write_faceted_step_into(&mesh, w, "collimator.step", &shown)?
+            };
+            w.flush().map_err(io_err(path))?;
+            Ok(Written {
+                digest: None,
+                step: Some(info),
+            })
+        }
+    }
+}
+
+/// Things the user should know that do not stop the build.
+fn warnings(plate: &Plate) -> Vec<String> {
+    let mut w = Vec::new();
+    if let Some(b) = plate.bend() {
+        let deg = b.angle(header_width(plate)).abs().to_degrees();
+        if deg > 180.0 {
+            w.push(format!(
+                "collimator.bend_radius = {} mm folds the plate by {deg:.1}°, more than 180°: \
+                 the part wraps past a half cylinder and a printer cannot support it \
+                 without internal supports",
+                b.radius
+            ));
+        }
+    }
+    w
+}
+
+/// Width of the flat plate along x (the bend direction), mm.
+fn header_width(plate: &Plate) -> f64 {
+    let v = plate.outline.vertices();
+    let lo = v.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
+    let hi = v.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max);
+    hi - lo
+}
+
+fn summary_of(
+    design: &Design,
+    plate: &Plate,
+    report: &MeshReport,
+    files: Vec<FileEntry>,
+    optics: crate::optics::OpticsReport,
+) -> Summary {
+    let header = plate.header();
+    let parts: PartCounts = plate.part_counts();
+    let spec = plate.spec();
+    let layout = &plate.layout;
+    let bend = plate.bend().map(|b| BendSummary {
+        radius_mm: b.radius,
+        curvature_per_mm: 1.0 / b.radius,
+        angle_deg: b.angle(header_width(plate)).to_degrees(),
+        axis: "parallel to y, through (0, y, -r); LC side on radius r, scene side on r + H",
+        cuts: b.cuts.len(),
+        cut_spacing_mm: b.spacing,
+        tolerance_mm: spec.bend_tolerance,
+        max_sagitta_mm: b.sagitta,
+        flat_volume_mm3: plate.flat_volume(),
+        volume_error_bound_mm3: plate.volume_error_bound(),
+        note: "analytic volume = V_flat·(1 + H/(2r)); the mesh's facets are chords, so its volume may differ by at most volume_error_bound_mm3",
+    });
+    Summary {
+        name: design.name.clone(),
+        generator: format!("soller {}", env!("CARGO_PKG_VERSION")),
+        units: Units {
+            length: "mm",
+            volume: "mm3",
+            area: "mm2",
+            angle: "deg",
+        },
+        holes: plate.holes(),
+        triangles: header.triangles,
+        vertices: header.vertices,
+        genus: report.genus,
+        euler_characteristic: report.euler_characteristic,
+        volume_mm3: report.volume_mm3,
+        analytic_volume_mm3: plate.analytic_volume(),
+        volume_rel_error: (report.volume_mm3 - plate.analytic_volume()).abs()
+            / plate.analytic_volume(),
+        bbox_mm: [header.bbox.min, header.bbox.max],
+        bend,
+        outline: summary::outline_summary(plate),
+        outline_area_mm2: plate.outline.area(),
+        hole_area_mm2: layout.lattice.hole_area(),
+        layout: LayoutSummary {
+            explanation: layout.explain(spec.border),
+            rows: layout.rows.len(),
+            origin_mm: layout.lattice.origin,
+            candidates: layout
+                .candidates
+                .iter()
+                .map(|&(origin_mm, holes)| Candidate { origin_mm, holes })
+                .collect(),
+            interior_cells: parts.interior_cells,
+            rim_holes: parts.rim_holes,
+            rim_triangles_per_face: parts.rim_triangles,
+        },
+        validation: report.clone(),
+        files,
+        optics,
+        warnings: Vec::new(),
+        step: None,
+        fabrication: fab::check(&design.collimator, design.process.as_ref()),
+        lc: None,
+    }
+}

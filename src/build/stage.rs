@@ -1,0 +1,399 @@
+//! The one atomic staging step every file soller writes goes through.
+//!
+//! # Design
+//!
+//! A [`Stage`] is a transaction on an output folder. Each file is written to a temporary file
+//! (`.soller-*.part`) beside its target, hashed (on the way out when written front to back,
+//! read back otherwise), and listed with its size and SHA-256 as a [`FileEntry`] before
+//! anything is renamed. [`Stage::commit`] renames every staged file onto its target, in the
+//! order they were staged; dropping a stage without committing deletes every temporary file
+//! and leaves the previous outputs as they were. So an interrupted or failed run never leaves
+//! a half-written file and never destroys the previous one, and the summary can list every
+//! file's digest before the first rename.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+use sha2::{Digest, Sha256};
+use thiserror::Error;
+
+/// Errors while writing output files.
+#[derive(Debug, Error)]
+pub enum StageError {
+    /// An I/O operation failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or folder concerned.
+        path: String,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StageError + '_ {
+    move |source| StageError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+/// A file being written: a temporary file beside `target`, renamed onto it by [`AtomicFile::commit`].
+/// Dropping it without committing deletes the temporary file and leaves `target` untouched.
+pub struct AtomicFile {
+    target: PathBuf,
+    tmp: tempfile::NamedTempFile,
+}
+
+impl AtomicFile {
+    /// Creates the temporary file in `target`'s folder (the folder must exist).
+    pub fn create(target: &Path) -> Result<Self, StageError> {
+        let dir = match target.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(".soller-").suffix(".part");
+        // Outputs are ordinary files (rw-r--r--), not the temporary file's private 0600.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o644));
+        }
+        let tmp = builder.tempfile_in(dir).map_err(io_err(target))?;
+        Ok(AtomicFile {
+            target: target.to_path_buf(),
+            tmp,
+        })
+    }
+
+    /// The open temporary file.
+    pub fn file(&self) -> &File {
+        self.tmp.as_file()
+    }
+
+    /// A second handle on the temporary file (for writers that fill two regions at once).
+    pub fn reopen(&self) -> Result<File, StageError> {
+        self.tmp.reopen().map_err(io_err(&self.target))
+    }
+
+    /// The final path.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// Size and SHA-256 of what has been written to the temporary file so far.
+    pub fn digest(&self) -> Result<(u64, String), StageError> {
+        file_digest(self.tmp.path()).map_err(|e| match e {
+            StageError::Io { source, .. } => StageError::Io {
+                path: self.target.display().to_string(),
+                source,
+            },
+        })
+    }
+
+    /// Flushes to disk and renames the temporary file onto the target.
+    pub fn commit(self) -> Result<(), StageError> {
+        self.tmp
+            .as_file()
+            .sync_all()
+            .map_err(io_err(&self.target))?;
+        let target = self.target;
+        self.tmp
+            .persist(&target)
+            .map_err(|e| io_err(&target)(e.error))?;
+        Ok(())
+    }
+}
+
+/// Writes `bytes` to `target` atomically (a one-file [`Stage`]).
+pub fn write_atomic(target: &Path, bytes: &[u8]) -> Result<(), StageError> {
+    let f = AtomicFile::create(target)?;
+    {
+        let mut w = BufWriter::new(f.file());
+        w.write_all(bytes).map_err(io_err(target))?;
+        w.flush().map_err(io_err(target))?;
+    }
+    f.commit()
+}
+
+/// Creates a folder and its parents.
+pub fn create_dir(dir: &Path) -> Result<(), StageError> {
+    std::fs::create_dir_all(dir).map_err(io_err(dir))
+}
+
+/// A writer that computes the size and SHA-256 of everything written through it, so that a
+/// sequentially written file need not be read back to be listed in the summary.
+pub struct HashingWriter<W> {
+    inner: W,
+    hasher: Sha256,
+    bytes: u64,
+}
+
+impl<W: Write> HashingWriter<W> {
+    /// Wraps `inner`.
+    pub fn new(inner: W) -> Self {
+        HashingWriter {
+            inner,
+            hasher: Sha256::new(),
+            bytes: 0,
+        }
+    }
+
+    /// The inner writer, the byte count and the SHA-256 (lower-case hex).
+    pub fn finish(self) -> (W, u64, String) {
+        (self.inner, self.bytes, hex(&self.hasher.finalize()))
+    }
+}
+
+impl<W: Write> Write for HashingWriter<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.hasher.update(&buf[..n]);
+        self.bytes += n as u64;
+        Ok(n)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+fn hex(digest: &[u8]) -> String {
+    digest.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Size in bytes and SHA-256 (lower-case hex) of a file.
+pub fn file_digest(path: &Path) -> Result<(u64, String), StageError> {
+    let mut f = File::open(path).map_err(io_err(path))?;
+    let mut h = Sha256::new();
+    let mut buf = vec![0u8; 1 << 20];
+    let mut n = 0u64;
+    loop {
+        let k = std::io::Read::read(&mut f, &mut buf).map_err(io_err(path))?;
+        if k == 0 {
+            break;
+        }
+        n += k as u64;
+        h.update(&buf[..k]);
+    }
+    Ok((n, hex(&h.finalize())))
+}
+
+/// One written file, as listed in `summary.json`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct FileEntry {
+    /// Path relative to the output folder (the summary does not depend on where it is).
+    pub path: String,
+    /// Size in bytes.
+    pub bytes: u64,
+    /// SHA-256, lower-case hex.
+    pub sha256: String,
+    /// File format.
+    pub format: &'static str,
+    /// Unit of lengths in the file.
+    pub unit: &'static str,
+}
+
+/// What a file is: its format and the unit of its lengths, as listed in the summary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Kind {
+    /// File format, e.g. "binary STL".
+    pub format: &'static str,
+    /// Unit of lengths and axes, e.g. "mm, Z up".
+    pub unit: &'static str,
+}
+
+/// A transaction on an output folder: files are staged (written to temporary files and
+/// hashed), then renamed into place together by [`Stage::commit`].
+pub struct Stage {
+    dir: PathBuf,
+    staged: Vec<(AtomicFile, FileEntry)>,
+}
+
+impl Stage {
+    /// A stage on `dir`, creating the folder and its parents.
+    pub fn new(dir: &Path) -> Result<Self, StageError> {
+        std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+        Ok(Stage {
+            dir: dir.to_path_buf(),
+            staged: Vec::new(),
+        })
+    }
+
+    /// The output folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Opens a temporary file for `rel` (a path relative to the folder, whose parent folders
+    /// are created), for writers that need the file itself (two handles, threads). Hand it
+    /// back with [`Stage::add`].
+    pub fn open(&self, rel: &str) -> Result<AtomicFile, StageError> {
+        let target = self.dir.join(rel);
+        if let Some(parent) = target.parent() {
+            std::fs::create_dir_all(parent).map_err(io_err(parent))?;
+        }
+        AtomicFile::create(&target)
+    }
+
+    /// Stages a file opened by [`Stage::open`]; `digest` is its size and SHA-256 when the
+    /// writer computed them, otherwise the file is read back. Returns its entry.
+    pub fn add(
+        &mut self,
+        rel: &str,
+        file: AtomicFile,
+        digest: Option<(u64, String)>,
+        kind: Kind,
+    ) -> Result<FileEntry, StageError> {
+        let (bytes, sha256) = match digest {
+            Some(d) => d,
+            None => file.digest()?,
+        };
+        let entry = FileEntry {
+            path: rel.to_string(),
+            bytes,
+            sha256,
+            format: kind.format,
+            unit: kind.unit,
+        };
+        self.staged.push((file, entry.clone()));
+        Ok(entry)
+    }
+
+    /// Stages a file written front to back by `write`, hashed on the way out.
+    pub fn write_with<E, F>(&mut self, rel: &str, kind: Kind, write: F) -> Result<FileEntry, E>
+    where
+        E: From<StageError>,
+        F: FnOnce(&mut HashingWriter<BufWriter<&File>>) -> Result<(), E>,
+    {
+        let file = self.open(rel)?;
+        let digest = {
+            let mut w = HashingWriter::new(BufWriter::with_capacity(1 << 20, file.file()));
+            write(&mut w)?;
+            w.flush().map_err(io_err(file.target()))?;
+            let (_, bytes, sha) = w.finish();
+            (bytes, sha)
+        };
+        Ok(self.add(rel, file, Some(digest), kind)?)
+    }
+
+    /// Stages a file whose bytes are in memory.
+    pub fn write_bytes(
+        &mut self,
+        rel: &str,
+        kind: Kind,
+        bytes: &[u8],
+    ) -> Result<FileEntry, StageError> {
+        self.write_with(rel, kind, |w| {
+            w.write_all(bytes).map_err(io_err(Path::new(rel)))
+        })
+    }
+
+    /// The entries staged so far, in order.
+    pub fn entries(&self) -> impl Iterator<Item = &FileEntry> {
+        self.staged.iter().map(|(_, e)| e)
+    }
+
+    /// Renames every staged file onto its target, in the order staged; returns their entries.
+    pub fn commit(self) -> Result<Vec<FileEntry>, StageError> {
+        let mut entries = Vec::with_capacity(self.staged.len());
+        for (file, entry) in self.staged {
+            file.commit()?;
+            entries.push(entry);
+        }
+        Ok(entries)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uncommitted_file_leaves_previous_intact() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("a.txt");
+        write_atomic(&p, b"old").unwrap();
+        {
+            let f = AtomicFile::create(&p).unwrap();
+            let mut w = f.file();
+            w.write_all(b"half-written").unwrap();
+            // dropped without commit
+        }
+        assert_eq!(std::fs::read(&p).unwrap(), b"old");
+        let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+        assert_eq!(leftovers.len(), 1, "temporary file not cleaned up");
+    }
+
+    #[test]
+    fn digest_of_known_bytes() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("abc");
+        write_atomic(&p, b"abc").unwrap();
+        let (n, h) = file_digest(&p).unwrap();
+        assert_eq!(n, 3);
+        // SHA-256("abc") from FIPS 180-2, appendix B.1.
+        assert_eq!(
+            h,
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
+        let mut w = HashingWriter::new(Vec::new());
+        w.write_all(b"ab").unwrap();
+        w.write_all(b"c").unwrap();
+        let (v, n2, h2) = w.finish();
+        assert_eq!((v.as_slice(), n2, h2), (&b"abc"[..], 3, h));
+    }
+}
+
+#[cfg(test)]
+mod stage_tests {
+    use super::*;
+
+    #[test]
+    fn a_stage_commits_all_or_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let kind = Kind {
+            format: "text",
+            unit: "none",
+        };
+        std::fs::write(dir.path().join("a.txt"), b"old").unwrap();
+        {
+            let mut s = Stage::new(dir.path()).unwrap();
+            s.write_bytes("a.txt", kind, b"new").unwrap();
+            s.write_bytes("sub/b.txt", kind, b"b").unwrap();
+            // dropped without commit
+        }
+        assert_eq!(std::fs::read(dir.path().join("a.txt")).unwrap(), b"old");
+        assert!(!dir.path().join("sub/b.txt").exists());
+        let parts = std::fs::read_dir(dir.path())
+            .unwrap()
+            .filter(|e| {
+                e.as_ref()
+                    .unwrap()
+                    .file_name()
+                    .to_string_lossy()
+                    .ends_with(".part")
+            })
+            .count();
+        assert_eq!(parts, 0, "temporary files left behind");
+
+        let mut s = Stage::new(dir.path()).unwrap();
+        let e = s.write_bytes("a.txt", kind, b"abc").unwrap();
+        // SHA-256("abc") from FIPS 180-2, appendix B.1.
+        assert_eq!(
+            e.sha256,
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
+        let f = s.open("c.bin").unwrap();
+        let mut w = f.file();
+        w.write_all(b"abc").unwrap();
+        let e2 = s.add("c.bin", f, None, kind).unwrap();
+        assert_eq!((e2.bytes, e2.sha256.as_str()), (3, e.sha256.as_str()));
+        let all = s.commit().unwrap();
+        assert_eq!(all.len(), 2);
+        assert_eq!(std::fs::read(dir.path().join("a.txt")).unwrap(), b"abc");
+        assert_eq!(std::fs::read(dir.path().join("c.bin")).unwrap(), b"abc");
+    }
+}

@@ -1,0 +1,723 @@
+//! The report's context: every table, figure and statistic a template may show, computed
+//! from the design, the build's typed [`Summary`] and the LC outputs in memory.
+
+use serde::Serialize;
+use serde_json::Value;
+
+use crate::build::summary::LcCounts;
+use crate::build::{LcFigures, Summary};
+use crate::design::Design;
+use crate::fab::FabReport;
+use crate::model::{Lattice, Outline};
+use crate::units::{format_length, round_sig};
+
+use super::{ReportError, plots};
+
+/// A row of the design table.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignRow {
+    /// Quantity.
+    pub quantity: String,
+    /// Symbol.
+    pub symbol: String,
+    /// Value with unit.
+    pub value: String,
+    /// Given or solved, and other remarks.
+    pub note: String,
+}
+
+/// A row of the optics table.
+#[derive(Debug, Clone, Serialize)]
+pub struct OpticsRow {
+    /// Quantity.
+    pub quantity: String,
+    /// Symbol.
+    pub symbol: String,
+    /// Value.
+    pub value: String,
+    /// Unit.
+    pub unit: String,
+    /// Equation number and form.
+    pub equation: String,
+}
+
+/// A row of the diffraction table.
+#[derive(Debug, Clone, Serialize)]
+pub struct DiffractionRow {
+    /// λ, nm.
+    pub wavelength_nm: String,
+    /// Hole a, µm.
+    pub hole_um: String,
+    /// Paper's cut-off 3.68λ/(2π), µm.
+    pub paper_cutoff_um: String,
+    /// Lowest-mode cut-off of the hole shape, µm.
+    pub mode_cutoff_um: String,
+    /// a / max(cut-offs).
+    pub margin: String,
+    /// PASS or FAIL.
+    pub verdict: &'static str,
+    /// True when passing.
+    pub pass: bool,
+}
+
+/// A row of the PSF table.
+#[derive(Debug, Clone, Serialize)]
+pub struct PsfRow {
+    /// Distance.
+    pub distance: String,
+    /// Eq. 3 b.
+    pub eq3_b: String,
+    /// Measured support along x (cell average).
+    pub support: String,
+    /// Pixel size.
+    pub pixel: String,
+    /// Transmitted fraction per axis, measured.
+    pub fraction: String,
+    /// Eq. 5 f.
+    pub eq5_f: String,
+    /// Light gathered vs an open plane.
+    pub vs_open_plane: String,
+    /// Light gathered vs an open support square.
+    pub vs_open_support: String,
+}
+
+/// A figure.
+#[derive(Debug, Clone, Serialize)]
+pub struct Figure {
+    /// Element id (`fig-…`).
+    pub id: String,
+    /// Figure number.
+    pub number: usize,
+    /// Title.
+    pub title: String,
+    /// Caption.
+    pub caption: String,
+    /// The SVG element.
+    pub svg: String,
+    /// File name under `figures/`.
+    pub file: String,
+}
+
+/// A row of the fabrication table.
+#[derive(Debug, Clone, Serialize)]
+pub struct FabRow {
+    /// Process title.
+    pub process: String,
+    /// True for the design's own process.
+    pub selected: bool,
+    /// PASS or FAIL.
+    pub verdict: &'static str,
+    /// True when passing.
+    pub pass: bool,
+    /// The binding check's field.
+    pub binding: String,
+    /// Summary sentence.
+    pub summary: String,
+    /// Check lines.
+    pub checks: Vec<FabCheckRow>,
+    /// Notes.
+    pub notes: Vec<String>,
+}
+
+/// One fabrication check.
+#[derive(Debug, Clone, Serialize)]
+pub struct FabCheckRow {
+    /// What.
+    pub what: String,
+    /// Value.
+    pub value: String,
+    /// Limit.
+    pub limit: String,
+    /// Source of the limit.
+    pub source: String,
+    /// PASS or FAIL.
+    pub verdict: &'static str,
+    /// True when passing.
+    pub pass: bool,
+    /// True for the binding check.
+    pub binding: bool,
+}
+
+/// Mesh and file statistics from a build summary.
+#[derive(Debug, Clone, Serialize)]
+pub struct MeshStats {
+    /// Rows: (quantity, value).
+    pub rows: Vec<(String, String)>,
+    /// Validation rows: (check, value).
+    pub validation: Vec<(String, String)>,
+    /// The layout explanation.
+    pub layout: String,
+    /// Files.
+    pub files: Vec<FileRow>,
+}
+
+/// A built file.
+#[derive(Debug, Clone, Serialize)]
+pub struct FileRow {
+    /// Path relative to the output folder.
+    pub path: String,
+    /// Size in bytes.
+    pub bytes: String,
+    /// SHA-256.
+    pub sha256: String,
+    /// Format.
+    pub format: String,
+    /// Unit.
+    pub unit: String,
+}
+
+/// Everything a report template can show.
+#[derive(Debug, Clone, Serialize)]
+pub struct ReportContext {
+    /// Design name.
+    pub name: String,
+    /// `soller x.y.z`.
+    pub generator: String,
+    /// One-line description of the collimator.
+    pub headline: String,
+    /// Design table.
+    pub design_rows: Vec<DesignRow>,
+    /// Optics table.
+    pub optics_rows: Vec<OpticsRow>,
+    /// Diffraction table.
+    pub diffraction_rows: Vec<DiffractionRow>,
+    /// True when every wavelength passes.
+    pub diffraction_pass: bool,
+    /// PSF table (cell average at each distance).
+    pub psf_rows: Vec<PsfRow>,
+    /// Fabrication table.
+    pub fab_rows: Vec<FabRow>,
+    /// Processes that can make the design.
+    pub fab_feasible: String,
+    /// The raw fabrication report.
+    pub fab: FabReport,
+    /// Figures.
+    pub figures: Vec<Figure>,
+    /// Mesh statistics, when a build summary was given.
+    pub mesh: Option<MeshStats>,
+    /// The LC section (layout drawing, Radon sampling), when the design has an LC and its
+    /// files are in the output folder.
+    pub lc: Option<LcSection>,
+    /// Assumptions and approximations.
+    pub assumptions: Vec<String>,
+    /// The resolved design file, pretty JSON.
+    pub design_json: String,
+}
+
+fn s6(v: f64) -> String {
+    format!("{}", round_sig(v, 6))
+}
+
+/// Builds the context of a report.
+pub fn context(
+    design: &Design,
+    build: Option<&Summary>,
+    lc: Option<&LcFigures>,
+) -> Result<ReportContext, ReportError> {
+    let c = &design.collimator;
+    let r = design.optics_report()?;
+    let a = c.hole_width();
+    let shape = match c.lattice {
+        Lattice::Square => "square holes on a square lattice",
+        Lattice::Hexagonal => "hexagonal holes on a hexagonal lattice",
+    };
+    let outline = match c.outline {
+        Outline::Rectangle { width, depth } => {
+            format!("{} × {}", format_length(width), format_length(depth))
+        }
+        Outline::Circle { diameter } => format!("disc Ø {}", format_length(diameter)),
+    };
+    let bend = c.bend_radius.map_or("flat".to_string(), |r| {
+        format!("bent to r = {}", format_length(r))
+    });
+    let headline = format!(
+        "H = {}, w = {}, g = {}, α = {}°; {shape}; {outline}; {bend}",
+        format_length(c.height),
+        format_length(c.pitch),
+        format_length(c.wall),
+        round_sig(c.alpha_deg, 5)
+    );
+    let row = |q: &str, s: &str, v: String, n: &str| DesignRow {
+        quantity: q.into(),
+        symbol: s.into(),
+        value: v,
+        note: n.into(),
+    };
+    let mut design_rows = vec![
+        row("plate height", "H", format_length(c.height), ""),
+        row("hole pitch", "w", format_length(c.pitch), "hole + wall"),
+        row("wall thickness", "g", format_length(c.wall), ""),
+        row(
+            "hole width",
+            "a",
+            format_length(a),
+            "a = w − g (across flats for hexagons)",
+        ),
+        row(
+            "collimation angle",
+            "α",
+            format!("{}°", s6(c.alpha_deg)),
+            "Eq. 1, with curvature when bent",
+        ),
+        row("lattice", "", shape.into(), ""),
+        row(
+            "outline",
+            "",
+            outline,
+            "centred on the origin; x is the bend direction",
+        ),
+        row(
+            "border",
+            "",
+            format_length(c.border),
+            "solid rim; holes lie inside the outline shrunk by it",
+        ),
+        row(
+            "bend radius",
+            "r",
+            c.bend_radius.map_or("— (flat)".into(), format_length),
+            "LC side, about the y axis; > 0 convex",
+        ),
+        row(
+            "wavelengths",
+            "λ",
+            design
+                .optics
+                .wavelengths
+                .iter()
+                .map(|&l| format_length(l))
+                .collect::<Vec<_>>()
+                .join(", "),
+            "diffraction check",
+        ),
+        row(
+            "emitter distances",
+            "d",
+            design
+                .optics
+                .distances
+                .iter()
+                .map(|&d| format_length(d))
+                .collect::<Vec<_>>()
+                .join(", "),
+            "from the LC plane",
+        ),
+        row(
+            "resolution target",
+            "",
+            design
+                .optics
+                .resolution_target
+                .map_or("— (not set)".into(), format_length),
+            "largest acceptable b (optics.resolution_target)",
+        ),
+        row(
+            "fabrication process",
+            "",
+            design
+                .process
+                .as_ref()
+                .map_or("— (not set: every preset is checked)".into(), |p| {
+                    p.preset.title().to_string()
+                }),
+            "process section",
+        ),
+    ];
+    design_rows.push(row(
+        "mesh chord tolerance",
+        "",
+        format_length(design.mesh.chord_tolerance),
+        "curved outlines only",
+    ));
+
+    let orow = |q: &str, s: &str, v: f64, u: &str, e: &str| OpticsRow {
+        quantity: q.into(),
+        symbol: s.into(),
+        value: s6(v),
+        unit: u.into(),
+        equation: e.into(),
+    };
+    let mut optics_rows = vec![
+        orow(
+            "collimation angle",
+            "α",
+            r.alpha_deg,
+            "deg",
+            "Eq. 1: 2·arccos(H·√(1 − (aκ/2)²) / √(a² + a²Hκ + H²))",
+        ),
+        orow(
+            "collimation angle, flat",
+            "α₀",
+            r.alpha_flat_deg,
+            "deg",
+            "Eq. 1, κ = 0: 2·atan(a/H)",
+        ),
+        orow("bend angle", "β", r.beta_deg, "deg", "Eq. 2: W·κ"),
+        orow("field of view", "FOV", r.fov_deg, "deg", "Eq. 2: α + |β|"),
+        orow(
+            "transmitted fraction (1D)",
+            "f",
+            r.transmission_1d,
+            "1",
+            "Eq. 5: (w − g)/(2w)",
+        ),
+        orow(
+            "open-area fraction (2D)",
+            "",
+            r.open_area_fraction,
+            "1",
+            "hole area / cell area",
+        ),
+        orow(
+            "numerical aperture",
+            "NA",
+            r.numerical_aperture,
+            "1",
+            "Eq. 6: η·sin(α/2), η = 1",
+        ),
+        orow(
+            "light-gathering ability",
+            "L",
+            r.light_gathering,
+            "1",
+            "Eq. 6: (NA·f)²",
+        ),
+        orow(
+            "light-gathering ability, paper's rounding",
+            "L",
+            r.light_gathering_paper,
+            "1",
+            "Eq. 6: round(NA·f, 3)²",
+        ),
+        orow(
+            "light-gathering bound",
+            "",
+            r.light_gathering_bound,
+            "1",
+            "Eq. 6: NA²/4 (g → 0)",
+        ),
+    ];
+    for (b, rc) in r.blur.iter().zip(&r.ray_count) {
+        let d = format_length(b.distance_mm);
+        optics_rows.push(orow(
+            &format!("blur diameter at d = {d}"),
+            "b",
+            b.diameter_mm,
+            "mm",
+            "Eq. 3: 2·tan(α/2)·d (PSF base width)",
+        ));
+        optics_rows.push(orow(
+            &format!("blur FWHM at d = {d}"),
+            "",
+            b.fwhm_mm,
+            "mm",
+            "≈ b/2",
+        ));
+        optics_rows.push(orow(
+            &format!("ray-count fraction at d = {d}"),
+            "f",
+            rc.transmission_1d,
+            "1",
+            "Eq. 4: exact 1D count, emitter over a hole",
+        ));
+    }
+    for p in &r.pinhole {
+        optics_rows.push(orow(
+            &format!(
+                "optimal pinhole, λ = {} nm, d = {}",
+                s6(p.wavelength_nm),
+                format_length(p.distance_mm)
+            ),
+            "",
+            p.diameter_mm,
+            "mm",
+            "Section 2: √(2.44·λ·d), for comparison",
+        ));
+    }
+    let diffraction_rows: Vec<DiffractionRow> = r
+        .diffraction
+        .iter()
+        .map(|d| DiffractionRow {
+            wavelength_nm: s6(d.wavelength_nm),
+            hole_um: s6(d.hole_um),
+            paper_cutoff_um: s6(d.paper_cutoff_um),
+            mode_cutoff_um: s6(d.mode_cutoff_um),
+            margin: format!(
+                "×{}",
+                round_sig(d.hole_um / d.paper_cutoff_um.max(d.mode_cutoff_um), 4)
+            ),
+            verdict: if d.ok { "PASS" } else { "FAIL" },
+            pass: d.ok,
+        })
+        .collect();
+    let diffraction_pass = diffraction_rows.iter().all(|d| d.pass);
+
+    // Fabrication.
+    let fab = design.fab_report();
+    let fab_rows = fab
+        .processes
+        .iter()
+        .map(|p| FabRow {
+            process: p.title.to_string(),
+            selected: p.selected,
+            verdict: if p.pass { "PASS" } else { "FAIL" },
+            pass: p.pass,
+            binding: p.binding_field.to_string(),
+            summary: p.summary.clone(),
+            notes: p.notes.clone(),
+            checks: p
+                .checks
+                .iter()
+                .map(|k| {
+                    let show = |v: f64| {
+                        if k.unit == "mm" {
+                            format_length(v)
+                        } else {
+                            s6(v)
+                        }
+                    };
+                    FabCheckRow {
+                        what: k.what.clone(),
+                        value: show(k.value),
+                        limit: show(k.limit),
+                        source: k.source.label().to_string(),
+                        verdict: if k.pass { "PASS" } else { "FAIL" },
+                        pass: k.pass,
+                        binding: k.id == p.binding,
+                    }
+                })
+                .collect(),
+        })
+        .collect();
+    let fab_feasible = if fab.feasible.is_empty() {
+        "none of the presets".to_string()
+    } else {
+        fab.feasible.join(", ")
+    };
+
+    // Figures.
+    let (panels, psf_skipped) = plots::simulate_panels(design)?;
+    let psf_rows = panels
+        .iter()
+        .map(|p| {
+            let s = &p.average.stats;
+            PsfRow {
+                distance: format_length(s.distance_mm),
+                eq3_b: format_length(s.eq3_blur_diameter_mm),
+                support: format_length(s.support_x_mm),
+                pixel: format_length(s.pixel_mm),
+                fraction: s6(s.transmitted_fraction_x),
+                eq5_f: s6(s.eq5_transmission_1d),
+                vs_open_plane: s6(s.light_gathered_vs_open_plane),
+                vs_open_support: s6(s.light_gathered_vs_open_support),
+            }
+        })
+        .collect();
+    let mut figures = Vec::new();
+    let mut fig = |id: &str, title: &str, caption: String, svg: String| {
+        let number = figures.len() + 1;
+        figures.push(Figure {
+            id: id.into(),
+            number,
+            title: title.into(),
+            caption,
+            svg,
+            file: format!("figures/{id}.svg"),
+        });
+    };
+    fig(
+        "fig-section",
+        "Cross-section",
+        format!(
+            "Three cells through the hole centres, to scale. The orange rays are the steepest that pass one hole; they make α/2 = atan(a/H) = {}° with the hole axis.",
+            round_sig(r.alpha_flat_deg / 2.0, 5)
+        ),
+        plots::cross_section(design),
+    );
+    fig(
+        "fig-light-gathering",
+        "Light gathering against collimation angle (cf. the paper's Fig. 8)",
+        "L = (sin(α/2)·f)² for f = 1/2 (no walls), 3/8 and 1/4 (wall = hole); this design marked. L is a figure of merit, not a measured throughput.".into(),
+        plots::light_gathering(design),
+    );
+    fig(
+        "fig-alpha-curvature",
+        "Collimation angle against curvature (cf. the paper's Fig. 9)",
+        format!(
+            "Eq. 1 for the hole width a = {} at this design's height and two others; κ > 0 convex (holes widen toward the scene), κ < 0 concave (needs |r| > H). Curves stop where Eq. 1 is undefined.",
+            format_length(a)
+        ),
+        plots::alpha_curvature(design),
+    );
+    fig(
+        "fig-blur",
+        "Blur against distance",
+        match design.optics.resolution_target {
+            Some(t) => format!(
+                "b grows linearly with the emitter distance; the resolution target {} is met up to d = {}.",
+                format_length(t),
+                format_length(t / (2.0 * (c.alpha_deg.to_radians() / 2.0).tan()))
+            ),
+            None => "b grows linearly with the emitter distance. No resolution target is set (optics.resolution_target), so no limit line is drawn.".into(),
+        },
+        plots::blur(design),
+    );
+    fig(
+        "fig-psf",
+        "Simulated point-spread functions (cf. the paper's Fig. 7)",
+        format!(
+            "Exact visibility through the lattice at {} × {} pixels, linear grey scale (white = each image's peak). Left: averaged over emitter positions across one lattice period (the shift-invariant PSF of the imaging model); middle: one emitter above a hole centre; right: profiles along x (blue: cell average, orange: single emitter), each normalised to its own peak.",
+            plots::REPORT_PSF_PIXELS,
+            plots::REPORT_PSF_PIXELS
+        ),
+        plots::psf_figure(&panels)?,
+    );
+
+    let mesh = build.map(mesh_stats).transpose()?;
+    let mut assumptions = assumptions(design);
+    assumptions.extend(psf_skipped);
+    let mut design_json = design
+        .resolved_json()
+        .and_then(|v| serde_json::to_string_pretty(&v))
+        .map_err(|e| ReportError::Json(e.to_string()))?;
+    design_json.push('\n');
+    Ok(ReportContext {
+        name: design.name.clone(),
+        generator: format!("soller {}", env!("CARGO_PKG_VERSION")),
+        headline,
+        design_rows,
+        optics_rows,
+        diffraction_rows,
+        diffraction_pass,
+        psf_rows,
+        fab_rows,
+        fab_feasible,
+        fab,
+        figures,
+        mesh,
+        lc: match (&design.lc, lc) {
+            (Some(_), Some(outputs)) => Some(lc_section(outputs)),
+            _ => None,
+        },
+        assumptions,
+        design_json,
+    })
+}
+
+fn scalar(v: &Value) -> String {
+    match v {
+        Value::Null => "—".into(),
+        Value::Bool(b) => if *b { "yes" } else { "no" }.into(),
+        Value::Number(n) => match n.as_f64() {
+            Some(x) if n.is_f64() => s6(x),
+            _ => n.to_string(),
+        },
+        Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+fn opt_int(v: Option<i64>) -> String {
+    v.map_or_else(|| "—".to_string(), |g| g.to_string())
+}
+
+/// The mesh section of a built design: its counts, the validator's figures and the files.
+fn mesh_stats(s: &Summary) -> Result<MeshStats, ReportError> {
+    let rows = vec![
+        ("holes".to_string(), s.holes.to_string()),
+        ("triangles".to_string(), s.triangles.to_string()),
+        ("vertices".to_string(), s.vertices.to_string()),
+        (
+            "genus (= holes for a valid plate)".to_string(),
+            opt_int(s.genus),
+        ),
+        ("volume (mm³, from the mesh)".to_string(), s6(s.volume_mm3)),
+        (
+            "volume (mm³, analytic)".to_string(),
+            s6(s.analytic_volume_mm3),
+        ),
+        ("relative volume error".to_string(), s6(s.volume_rel_error)),
+        (
+            "bounding box (mm)".to_string(),
+            serde_json::to_string(&s.bbox_mm).map_err(|e| ReportError::Json(e.to_string()))?,
+        ),
+    ];
+    // The validator's scalar figures, by name (its report is a flat record).
+    let validation = match serde_json::to_value(&s.validation) {
+        Ok(Value::Object(m)) => m
+            .iter()
+            .filter(|(_, v)| !v.is_object() && !v.is_array())
+            .map(|(k, v)| (k.clone(), scalar(v)))
+            .collect(),
+        Ok(_) => Vec::new(),
+        Err(e) => return Err(ReportError::Json(e.to_string())),
+    };
+    let files = s
+        .files
+        .iter()
+        .map(|f| FileRow {
+            path: f.path.clone(),
+            bytes: f.bytes.to_string(),
+            sha256: f.sha256.clone(),
+            format: f.format.to_string(),
+            unit: f.unit.to_string(),
+        })
+        .collect();
+    Ok(MeshStats {
+        rows,
+        validation,
+        layout: s.layout.explanation.clone(),
+        files,
+    })
+}
+
+/// The LC section: the cut layout and the Radon sampling plot, inlined so the report stays
+/// self-contained, with the film's counts.
+#[derive(Debug, Clone, Serialize)]
+pub struct LcSection {
+    /// Both figures as inline `<figure>` elements.
+    pub svg: String,
+    /// The film's counts.
+    pub counts: LcCounts,
+    /// The LC files, by name.
+    pub files: Vec<&'static str>,
+}
+
+fn lc_section(outputs: &LcFigures) -> LcSection {
+    let inline = |name: &str, text: &str| -> String {
+        // Drop the XML declaration; inside HTML the <svg> element stands on its own.
+        let start = text.find("<svg").unwrap_or(0);
+        format!(
+            "<figure class=\"figure lc\">{}<figcaption>{name}</figcaption></figure>",
+            text[start..].trim_end()
+        )
+    };
+    let cut = inline("lc_cut.svg", &outputs.cut_svg);
+    let radon = inline("radon_sampling.svg", &outputs.radon_svg);
+    LcSection {
+        svg: format!("{cut}\n{radon}"),
+        counts: outputs.counts.clone(),
+        files: crate::build::lc::FILES.to_vec(),
+    }
+}
+
+/// The assumptions and approximations a report states.
+pub fn assumptions(design: &Design) -> Vec<String> {
+    let mut v: Vec<String> = vec![
+        "Geometric optics: walls are opaque and absorbing (no reflections off the hole walls, no light through them); diffraction enters only through the waveguide cut-off check.".into(),
+        "b (Eq. 3) is the full base width of the PSF support, b = 2·tan(α/2)·d; the FWHM of the roughly triangular profile is about b/2.".into(),
+        "f (Eq. 5) is the one-dimensional, far-field transmitted fraction; close to the plate the exact ray count (Eq. 4) depends on where the emitter sits. The 2D open-area fraction (a/w)² is a different quantity.".into(),
+        "L = (NA·f)² (Eq. 6) is a figure of merit for comparing designs, not a radiometric throughput; NA = sin(α/2) in air (η = 1). The PSF table gives the simulated radiometric fraction.".into(),
+        "Emitters are isotropic points of unit intensity; a passing ray deposits cos θ / R² (cos³θ / d² on a flat LC).".into(),
+        "The PSF simulation treats the lattice as unbounded (the outline and border are ignored) and places the emitter's foot point over a hole centre.".into(),
+        "The diffraction check uses the paper's round-guide cut-off 3.68·λ/(2π) and the hole shape's lowest mode (square: λ/2); absorption and roughness tighten it further.".into(),
+        "Fabrication limits are indicative (vendor typical figures, the paper, the literature, or soller defaults, as each row says); docs/fabrication.md cites each. Confirm with the fab before ordering.".into(),
+    ];
+    if design.collimator.bend_radius.is_some() {
+        v.push("The bend is about the y axis: the LC side at radius r, the scene side at r + H, walls radial, the lattice laid out in arc length on the LC side; FOV = α + |β|.".into());
+    }
+    if design.collimator.lattice == Lattice::Hexagonal {
+        v.push("Hexagonal holes: a is the width across flats; α uses it, so rays along the corners see a slightly wider hole.".into());
+    }
+    v
+}
