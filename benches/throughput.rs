@@ -17,9 +17,9 @@ use std::time::{Duration, Instant};
 
 use soller::geometry::{Plate, PlateSpec};
 use soller::mesh::stl::StlWriter;
-use soller::mesh::validate::StreamValidator;
 use soller::mesh::{Counter, MeshSink};
 use soller::model::{Lattice, Outline};
+use soller::validate::StreamValidator;
 
 fn best<F: FnMut()>(runs: usize, mut f: F) -> Duration {
     (0..runs)

@@ -25,9 +25,9 @@ use crate::design::{Design, Outline};
 use crate::geometry::{PartCounts, Plate, PlateSpec};
 use crate::mesh::glb::GlbWriter;
 use crate::mesh::stl::StlWriter;
-use crate::mesh::validate::{Expect, MeshReport, StreamValidator};
 use crate::mesh::{Aabb, MeshError};
 use crate::output::{self, AtomicFile, HashingWriter};
+use crate::validate::{Expect, MeshReport, StreamValidator};
 
 /// Relative tolerance of the build-time volume check.
 pub const VOLUME_REL_TOL: f64 = 1e-9;
@@ -187,6 +187,7 @@ pub fn build(design: &Design, opts: &BuildOptions) -> Result<BuildOutcome, Error
         genus: Some(plate.holes() as i64),
         volume_mm3: Some(plate.analytic_volume()),
         volume_rel_tol: VOLUME_REL_TOL + plate.volume_error_bound() / plate.analytic_volume(),
+        min_edge_mm: None,
     };
     report.verify(&expect)?;
     for f in staged {

@@ -29,7 +29,7 @@ pub enum Error {
     Mesh(#[from] crate::mesh::MeshError),
     /// A mesh failed one of the named invariant checks.
     #[error("mesh validation failed: {0}")]
-    Validation(#[from] crate::mesh::validate::ValidationError),
+    Validation(#[from] crate::validate::ValidationError),
     /// A PSF simulation option is out of range, or its PNG could not be encoded.
     #[error(transparent)]
     Psf(#[from] crate::psf::PsfError),

@@ -16,7 +16,7 @@
 //! * [`optics`] holds the paper's equations as pure functions; [`solve`] inverts them.
 //! * [`design`] is the design-file format and its validation.
 //! * [`geometry`] turns a validated plate into a conforming triangle stream.
-//! * [`mesh`] holds the sink trait, the exporters and the validator.
+//! * [`mesh`] holds the sink trait and the exporters; [`validate`] checks meshes.
 //! * [`fab`] checks a design against fabrication processes; [`psf`] simulates its PSF;
 //!   [`report`] renders the design report (HTML and Markdown).
 //! * [`lc`] is the luminescent-concentrator film: edge-aperture cut, fibres, Radon sampling,
@@ -40,5 +40,6 @@ pub mod psf;
 pub mod report;
 pub mod solve;
 pub mod units;
+pub mod validate;
 
 pub use error::Error;

@@ -3,8 +3,8 @@
 
 use soller::geometry::{Plate, PlateSpec};
 use soller::mesh::IndexedMesh;
-use soller::mesh::validate::check_mesh;
 use soller::model::{Lattice, Outline};
+use soller::validate::check_mesh;
 
 fn spec(lattice: Lattice, outline: Outline, r: f64) -> PlateSpec {
     PlateSpec {

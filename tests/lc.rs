@@ -522,7 +522,7 @@ fn film_solid_has_genus_of_slits_and_analytic_volume() {
     let f = fx();
     let lc = &f.lc;
     let mesh = soller::lc::mesh::film_mesh(&f.sheet, lc.thickness).unwrap();
-    let rep = soller::mesh::validate::check_mesh(&mesh);
+    let rep = soller::validate::check_mesh(&mesh);
     assert!(
         rep.watertight && rep.oriented && rep.manifold,
         "{:?}",

@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 use meshes::*;
 use serde_json::{Value, json};
 use soller::mesh::glb::{GlbWriter, MATERIAL_NAME, UNITS_NOTE, read_glb};
-use soller::mesh::validate::check_mesh;
 use soller::mesh::{Aabb, IndexedMesh, MeshError, MeshHeader, MeshSink};
+use soller::validate::check_mesh;
 
 /// Writes `m` to `path` with two handles from `File::try_clone` (shared file offset).
 fn write_glb(m: &IndexedMesh, path: &Path) {

@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 
 use meshes::*;
 use soller::mesh::stl::{StlFlavor, StlWriter, read_stl, read_stl_flavor};
-use soller::mesh::validate::check_mesh;
 use soller::mesh::{Aabb, IndexedMesh, MeshError, MeshHeader, MeshSink};
+use soller::validate::check_mesh;
 
 fn stl_bytes(m: &IndexedMesh) -> Vec<u8> {
     let mut w = StlWriter::new(Vec::new());

@@ -4,8 +4,8 @@
 use proptest::prelude::*;
 use soller::geometry::{Plate, PlateSpec};
 use soller::mesh::IndexedMesh;
-use soller::mesh::validate::{Expect, check_mesh};
 use soller::model::{Lattice, Outline};
+use soller::validate::{Expect, check_mesh};
 
 fn mesh(p: &Plate) -> IndexedMesh {
     let mut m = IndexedMesh::default();
@@ -80,7 +80,7 @@ proptest! {
         let holes = plate.holes() as i64;
         let a = spec.pitch - spec.wall;
         let expected = (plate.outline.area() - holes as f64 * hole_area(spec.lattice, a)) * spec.height;
-        let r = rep.verify(&Expect { genus: Some(holes), volume_mm3: Some(expected), volume_rel_tol: 1e-9 });
+        let r = rep.verify(&Expect { genus: Some(holes), volume_mm3: Some(expected), volume_rel_tol: 1e-9, min_edge_mm: None });
         prop_assert!(r.is_ok(), "{:?}: {:?} {:?}", spec, r, rep.problems);
         prop_assert_eq!(rep.euler_characteristic, 2 - 2 * holes);
         prop_assert_eq!(rep.degenerate_triangles, 0);

@@ -6,8 +6,8 @@
 mod meshes;
 
 use meshes::*;
-use soller::mesh::validate::{Expect, MeshReport, StreamValidator, ValidationError, check_mesh};
 use soller::mesh::{IndexedMesh, MeshError, MeshSink};
+use soller::validate::{Expect, MeshReport, StreamValidator, ValidationError, check_mesh};
 
 fn both(m: &IndexedMesh) -> (MeshReport, MeshReport) {
     (check_mesh(m), stream_report(m))
@@ -86,6 +86,7 @@ fn assert_good(r: &MeshReport, v: u64, t: u64, e: u64, chi: i64, genus: i64, vol
         genus: Some(genus),
         volume_mm3: Some(vol),
         volume_rel_tol: 1e-9,
+        min_edge_mm: None,
     };
     assert_eq!(r.verify(&e), Ok(()));
     assert!(r.is_valid());
@@ -426,6 +427,7 @@ fn wrong_volume_reports_relative_error() {
         genus: Some(0),
         volume_mm3: Some(1.25),
         volume_rel_tol: 1e-6,
+        min_edge_mm: None,
     };
     match r.verify(&e) {
         Err(ValidationError::WrongVolume {

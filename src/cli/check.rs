@@ -1,5 +1,5 @@
 //! `soller check`: load a mesh file (STL or GLB, from soller or any other tool), run the full
-//! invariant check ([`crate::mesh::validate::check_mesh`]) and print a table or one JSON
+//! invariant check ([`crate::validate::check_mesh`]) and print a table or one JSON
 //! object.
 //!
 //! The format is chosen by the file's first bytes (`glTF` magic → GLB) and otherwise by its
@@ -16,8 +16,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use crate::mesh::validate::{Expect, MeshReport, check_mesh};
 use crate::mesh::{IndexedMesh, MeshError, glb, stl};
+use crate::validate::{Expect, MeshReport, check_mesh};
 
 /// Arguments of `soller check`.
 #[derive(Debug, clap::Args)]
@@ -199,6 +199,16 @@ fn print_table(file: &Path, format: &str, welded: usize, r: &MeshReport, failure
     );
     row("volume", format!("{:.6} mm³", r.volume_mm3));
     row("area", format!("{:.6} mm²", r.area_mm2));
+    row(
+        "shortest edge",
+        r.shortest_edge.map_or_else(
+            || "none".to_string(),
+            |e| {
+                let len = crate::units::format_length(e.length_mm);
+                format!("{len} (vertices {} – {})", e.a, e.b)
+            },
+        ),
+    );
     let [lo, hi] = r.bbox_mm;
     row("bbox min", format!("({}, {}, {}) mm", lo[0], lo[1], lo[2]));
     row("bbox max", format!("({}, {}, {}) mm", hi[0], hi[1], hi[2]));
@@ -245,6 +255,7 @@ pub fn run(args: &CheckArgs) -> Result<u8, crate::Error> {
         genus: args.expect_genus,
         volume_mm3: args.expect_volume,
         volume_rel_tol: args.volume_tol,
+        min_edge_mm: None,
     };
     let failure = report.verify(&expect).err().map(|e| e.to_string());
     if args.json {

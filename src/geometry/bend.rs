@@ -34,7 +34,7 @@
 
 use std::collections::HashMap;
 
-use crate::mesh::{Aabb, MeshError, MeshHeader, MeshSink, Point3};
+use crate::mesh::{Aabb, MeshError, MeshHeader, MeshSink, Point3, VertexId};
 
 /// Bend parameters and the cut planes.
 #[derive(Debug, Clone, PartialEq)]
@@ -187,7 +187,7 @@ struct Blocks {
 }
 
 /// An edge of the flat mesh (smaller id first) and a cut index.
-type CrossKey = (u32, u32, u32);
+type CrossKey = (u32, u32, usize);
 
 /// A polygon vertex while slicing: out id, flat position, and the flat edge (if any) that the
 /// polygon edge from this vertex to the next one lies on.
@@ -225,25 +225,39 @@ impl<'a, S: MeshSink> BendSink<'a, S> {
         self.out
     }
 
-    /// Out id of a flat vertex id.
-    fn out_id(&self, flat: u32) -> u32 {
+    /// Out id of a flat vertex id; a flat id before the first measured block is
+    /// [`MeshError::UnknownVertex`] (never shifted by 0 silently).
+    fn out_id(&self, flat: u32) -> Result<u32, MeshError> {
         let before = match self.table {
             Some(t) => {
                 let k = t.blocks.partition_point(|b| b.0 <= u64::from(flat));
-                t.blocks.get(k.wrapping_sub(1)).map_or(0, |b| b.2)
+                match k.checked_sub(1).and_then(|k| t.blocks.get(k)) {
+                    Some(b) => b.2,
+                    None => {
+                        return Err(MeshError::UnknownVertex {
+                            id: flat,
+                            context: "bend: flat vertex before the first measured block",
+                        });
+                    }
+                }
             }
             // Counting pass: ids are not used, only counted.
             None => 0,
         };
-        (u64::from(flat) + before) as u32
+        Ok(VertexId::new(u64::from(flat) + before)?.get())
     }
 
     fn new_crossing(&mut self, key: CrossKey, p: Point3) -> Result<u32, MeshError> {
         if let Some(id) = self.crossings.remove(&key) {
             return Ok(id);
         }
-        let (start, count, before) = self.blocks.done.last().copied().unwrap_or((0, 0, 0));
-        let id = (start + count + before + self.blocks.created_here) as u32;
+        let Some(&(start, count, before)) = self.blocks.done.last() else {
+            return Err(MeshError::UnknownVertex {
+                id: key.0,
+                context: "bend: a triangle crossed a cut before any vertex arrived",
+            });
+        };
+        let id = VertexId::new(start + count + before + self.blocks.created_here)?.get();
         self.blocks.created_here += 1;
         self.crossings.insert(key, id);
         let q = self.bend.map(p);
@@ -292,7 +306,7 @@ impl<S: MeshSink> MeshSink for BendSink<'_, S> {
         if let Some(last) = self.blocks.done.last_mut() {
             last.1 += 1;
         }
-        let out = self.out_id(id);
+        let out = self.out_id(id)?;
         self.out.vertex(out, self.bend.map(p))
     }
 
@@ -304,19 +318,26 @@ impl<S: MeshSink> MeshSink for BendSink<'_, S> {
         let mut poly: Vec<PV> = (0..3)
             .map(|k| {
                 let (a, b) = (ids[k], ids[(k + 1) % 3]);
-                PV {
-                    id: self.out_id(a),
+                Ok(PV {
+                    id: self.out_id(a)?,
                     p: p[k],
                     edge: Some((a.min(b), a.max(b))),
-                }
+                })
             })
-            .collect();
+            .collect::<Result<_, MeshError>>()?;
         if cuts.is_empty() {
             return self.emit_piece(&poly);
         }
-        let flat_pos = |id: u32| -> Point3 {
-            let k = ids.iter().position(|&i| i == id).unwrap_or(0);
-            p[k]
+        // Edges on the polygon come from this triangle's own ids, so the lookup cannot miss;
+        // if it ever did, the crossing would be placed on a wrong edge: an error, not vertex 0.
+        let flat_pos = |id: u32| -> Result<Point3, MeshError> {
+            match ids.iter().position(|&i| i == id) {
+                Some(k) => Ok(p[k]),
+                None => Err(MeshError::UnknownVertex {
+                    id,
+                    context: "bend: polygon edge end is not a vertex of its triangle",
+                }),
+            }
         };
         let snap = self.bend.snap;
         for k in cuts {
@@ -363,10 +384,10 @@ impl<S: MeshSink> MeshSink for BendSink<'_, S> {
                             "bend: a cut crossed an internal chord".into(),
                         ));
                     };
-                    let (pa, pb) = (flat_pos(ea), flat_pos(eb));
+                    let (pa, pb) = (flat_pos(ea)?, flat_pos(eb)?);
                     let t = (c - pa[0]) / (pb[0] - pa[0]);
                     let q = [c, pa[1] + t * (pb[1] - pa[1]), pa[2] + t * (pb[2] - pa[2])];
-                    let x = self.new_crossing((ea, eb, k as u32), q)?;
+                    let x = self.new_crossing((ea, eb, k), q)?;
                     let on_edge = PV {
                         id: x,
                         p: q,

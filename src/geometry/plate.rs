@@ -31,7 +31,7 @@ use super::bend::{Bend, BendSink, BendTable};
 use super::lattice::{CellLattice, CornerKey};
 use super::layout::{Layout, Row};
 use super::outline::OutlinePolygon;
-use crate::mesh::{Aabb, MeshError, MeshHeader, MeshSink, Point3};
+use crate::mesh::{Aabb, MeshError, MeshHeader, MeshSink, Point3, VertexId};
 use crate::model::{Lattice, Outline};
 
 /// Everything the mesher needs: a flat plate, millimetres.
@@ -453,8 +453,9 @@ impl Plate {
         self.levels.get(usize::try_from(l - self.level_min).ok()?)
     }
 
-    /// Id of a vertex reference on the top (`bottom = false`) or bottom layer.
-    fn id(&self, v: VRef, bottom: bool) -> u32 {
+    /// Id of a vertex reference on the top (`bottom = false`) or bottom layer; a corner
+    /// outside the numbered levels is [`MeshError::UnknownCorner`] (never vertex 0).
+    fn id(&self, v: VRef, bottom: bool) -> Result<u32, MeshError> {
         let s = self.sides() as u64;
         let n_o = self.outline.vertices().len() as u64;
         let id = match v {
@@ -462,15 +463,26 @@ impl Plate {
             VRef::RimHole(r, k) => {
                 2 * n_o + r as u64 * 2 * s + k as u64 + if bottom { s } else { 0 }
             }
-            VRef::Corner(key) => match self.level(key.0) {
-                Some(level) => {
-                    let off = level.offset(key.1).unwrap_or(0);
-                    level.base + off + if bottom { level.count } else { 0 }
-                }
-                None => 0,
-            },
+            VRef::Corner(key) => {
+                let unknown = || MeshError::UnknownCorner {
+                    level: key.0,
+                    index: key.1,
+                };
+                let level = self.level(key.0).ok_or_else(unknown)?;
+                let off = level.offset(key.1).ok_or_else(unknown)?;
+                level.base + off + if bottom { level.count } else { 0 }
+            }
         };
-        id as u32
+        Ok(VertexId::new(id)?.get())
+    }
+
+    /// Ids of three vertex references on one layer.
+    fn ids3(&self, f: [VRef; 3], bottom: bool) -> Result<[u32; 3], MeshError> {
+        Ok([
+            self.id(f[0], bottom)?,
+            self.id(f[1], bottom)?,
+            self.id(f[2], bottom)?,
+        ])
     }
 
     /// Position of a vertex reference in the plane.
@@ -625,10 +637,10 @@ impl Plate {
 
         // Rim block vertices: outline top, outline bottom, rim holes (top then bottom each).
         let ov = self.outline.vertices();
-        let mut id: u32 = 0;
+        let mut id = 0u64;
         for z in [h, 0.0] {
             for &p in ov {
-                sink.vertex(id, at(p, z))?;
+                sink.vertex(VertexId::new(id)?.get(), at(p, z))?;
                 id += 1;
             }
         }
@@ -636,7 +648,10 @@ impl Plate {
             let c = lat.centre(i, j);
             for z in [h, 0.0] {
                 for k in 0..s {
-                    sink.vertex(id, at(lat.polygon_vertex(c, lat.hole, k), z))?;
+                    sink.vertex(
+                        VertexId::new(id)?.get(),
+                        at(lat.polygon_vertex(c, lat.hole, k), z),
+                    )?;
                     id += 1;
                 }
             }
@@ -644,8 +659,8 @@ impl Plate {
         // Rim faces, top and bottom.
         for f in &self.rim_faces {
             let p = f.map(|v| self.pos2(v));
-            let top = f.map(|v| self.id(v, false));
-            let bot = f.map(|v| self.id(v, true));
+            let top = self.ids3(*f, false)?;
+            let bot = self.ids3(*f, true)?;
             sink.triangle(top, [at(p[0], h), at(p[1], h), at(p[2], h)])?;
             sink.triangle(
                 [bot[0], bot[2], bot[1]],
@@ -659,8 +674,8 @@ impl Plate {
             let (a, b) = (VRef::Outline(k), VRef::Outline(k1));
             wall_quad(
                 sink,
-                [self.id(a, true), self.id(b, true)],
-                [self.id(a, false), self.id(b, false)],
+                [self.id(a, true)?, self.id(b, true)?],
+                [self.id(a, false)?, self.id(b, false)?],
                 [ov[k], ov[k1]],
                 h,
             )?;
@@ -679,8 +694,8 @@ impl Plate {
                 );
                 wall_quad(
                     sink,
-                    [self.id(b, true), self.id(a, true)],
-                    [self.id(b, false), self.id(a, false)],
+                    [self.id(b, true)?, self.id(a, true)?],
+                    [self.id(b, false)?, self.id(a, false)?],
                     [pb, pa],
                     h,
                 )?;
@@ -714,12 +729,12 @@ impl Plate {
             let Some(level) = self.level(l) else {
                 continue;
             };
-            let mut id = level.base as u32;
+            let mut id = level.base;
             for z in [h, 0.0] {
                 for &(lo, hi, _) in &level.intervals {
                     for k in lo..=hi {
                         let p = lat.corner_position((l, k));
-                        sink.vertex(id, [p[0], p[1], z])?;
+                        sink.vertex(VertexId::new(id)?.get(), [p[0], p[1], z])?;
                         id += 1;
                     }
                 }
@@ -730,13 +745,17 @@ impl Plate {
         let mut cid = [[0u32; 6]; 2];
         for i in c0..=c1 {
             let c = lat.centre(i, row.j);
-            let base = (ids.holes_base + (i - c0) as u64 * 2 * s as u64) as u32;
+            let base = VertexId::new(ids.holes_base + (i - c0) as u64 * 2 * s as u64)?;
+            // The hole's 2·S ids `base ..= base + 2S − 1` all fit u32 (checked here once),
+            // so the u32 sums below cannot wrap.
+            base.offset(2 * s as u64 - 1)?;
+            let base = base.get();
             for k in 0..s {
                 hole[k] = lat.polygon_vertex(c, lat.hole, k);
                 let key = lat.corner_key(i, row.j, k);
                 corner[k] = lat.corner_position(key);
-                cid[0][k] = self.id(VRef::Corner(key), false);
-                cid[1][k] = self.id(VRef::Corner(key), true);
+                cid[0][k] = self.id(VRef::Corner(key), false)?;
+                cid[1][k] = self.id(VRef::Corner(key), true)?;
             }
             for (layer, z) in [(0u32, h), (1u32, 0.0)] {
                 for (k, p) in hole.iter().enumerate().take(s) {
@@ -806,7 +825,7 @@ mod tests {
     use crate::mesh::{Counter, IndexedMesh};
     use std::collections::HashSet;
 
-    /// A self-contained check (the real validator lives in `mesh::validate`): every directed
+    /// A self-contained check (the real validator lives in `crate::validate`): every directed
     /// edge once, its twin once; Euler characteristic; signed volume; no zero-area triangle.
     fn check(plate: &Plate) -> (i64, f64) {
         let mut m = IndexedMesh::default();

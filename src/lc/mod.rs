@@ -59,8 +59,8 @@ use crate::design::{Design, DesignError, MeshFile, MeshSettings};
 use crate::geometry::Plate;
 use crate::mesh::glb::GlbWriter;
 use crate::mesh::stl::StlWriter;
-use crate::mesh::validate::{Expect, check_mesh};
 use crate::output::{self, AtomicFile, HashingWriter};
+use crate::validate::{Expect, check_mesh};
 
 /// Errors of the LC outputs that are not the user's input (those are [`DesignError`]s).
 #[derive(Debug, Error)]
@@ -283,6 +283,7 @@ pub fn write_lc(d: &LcDesign, out_dir: &Path, pixels: usize) -> Result<Value, cr
         genus: Some(lc.slits() as i64),
         volume_mm3: Some(analytic_volume),
         volume_rel_tol: VOLUME_REL_TOL,
+        min_edge_mm: None,
     })?;
     let t = transport::transport(lc, &ms, pixels);
 

@@ -18,14 +18,19 @@
 //! Positions are millimetres, z up, in a right-handed frame; triangles are counter-clockwise
 //! seen from outside the solid (outward normals by the right-hand rule).
 //!
+//! Ids are u32 on the sink interface; generators that count in u64 build them through the
+//! checked [`VertexId`] / [`TriangleId`] (module `ids`), which refuse values past `u32::MAX`.
+//!
 //! Sinks: [`stl::StlWriter`] (streaming binary STL), [`glb::GlbWriter`] (streaming glTF 2.0
-//! binary), [`validate::StreamValidator`] (bounded-memory invariant checks),
+//! binary), [`crate::validate::StreamValidator`] (bounded-memory invariant checks),
 //! [`IndexedMesh`] (in memory, for tests and the full validator), [`Counter`], and
 //! [`Tee`] to feed two sinks from one pass.
 
 pub mod glb;
+mod ids;
 pub mod stl;
-pub mod validate;
+
+pub use ids::{TriangleId, VertexId};
 
 use thiserror::Error;
 
@@ -119,6 +124,33 @@ pub enum MeshError {
     /// A sink was driven against the protocol of [`MeshSink`] (a bug in the caller).
     #[error("mesh sink protocol violated: {0}")]
     Protocol(String),
+    /// An id does not fit the u32 indices of the sinks and formats ([`VertexId`],
+    /// [`TriangleId`]).
+    #[error("{kind} id {value} exceeds the u32 limit of {limit}", limit = u32::MAX)]
+    IdOverflow {
+        /// `"vertex"` or `"triangle"`.
+        kind: &'static str,
+        /// The id that does not fit.
+        value: u64,
+    },
+    /// The plate generator asked for the id of a lattice corner it never numbered (a bug:
+    /// the mesh would otherwise connect to vertex 0).
+    #[error("no vertex id for lattice corner (level {level}, index {index})")]
+    UnknownCorner {
+        /// Corner level (row of corners).
+        level: i64,
+        /// Corner index within the level.
+        index: i64,
+    },
+    /// A mesh adapter met a vertex id it has no record of (a bug in the producer or the
+    /// adapter).
+    #[error("{context}: vertex id {id} is unknown")]
+    UnknownVertex {
+        /// The id.
+        id: u32,
+        /// Where it was met.
+        context: &'static str,
+    },
 }
 
 impl MeshError {
