@@ -15,8 +15,8 @@ use crate::lc::{assembly, cut, cutfile, fibres, mesh, svg, transport};
 use crate::mesh::MeshError;
 use crate::mesh::glb::GlbWriter;
 use crate::mesh::stl::StlWriter;
-use crate::mesh::validate::{Expect, check_mesh};
 use crate::model::InputError;
+use crate::validate::{Expect, check_mesh};
 
 use super::BuildError;
 use super::stage::{Kind, Stage, StageError};
@@ -120,6 +120,7 @@ pub fn stage_lc(stage: &mut Stage, d: &LcDesign, pixels: usize) -> Result<LcOutp
         genus: Some(lc.slits() as i64),
         volume_mm3: Some(analytic_volume),
         volume_rel_tol: VOLUME_REL_TOL,
+        min_edge_mm: None,
     })?;
     let t = transport::transport(lc, &ms, pixels);
 

@@ -42,10 +42,10 @@ use crate::lc::LcError;
 use crate::mesh::MeshError;
 use crate::mesh::glb::GlbWriter;
 use crate::mesh::stl::StlWriter;
-use crate::mesh::validate::{Expect, MeshReport, StreamValidator, ValidationError};
 use crate::model::InputError;
 use crate::optics::OpticsError;
 use crate::psf::PsfError;
+use crate::validate::{Expect, MeshReport, StreamValidator, ValidationError};
 
 pub use format::Format;
 pub use lc::{LC_PIXELS, LcFigures, LcOutputs};
@@ -187,6 +187,7 @@ pub fn build(
         genus: Some(plate.holes() as i64),
         volume_mm3: Some(plate.analytic_volume()),
         volume_rel_tol: VOLUME_REL_TOL + plate.volume_error_bound() / plate.analytic_volume(),
+        min_edge_mm: None,
     };
     report.verify(&expect)?;
 

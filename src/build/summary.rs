@@ -13,9 +13,9 @@ use serde::Serialize;
 use crate::cad::step::StepInfo;
 use crate::fab::FabReport;
 use crate::geometry::Plate;
-use crate::mesh::validate::MeshReport;
 use crate::model::Outline;
 use crate::optics::OpticsReport;
+use crate::validate::MeshReport;
 
 use super::stage::FileEntry;
 
