@@ -9,13 +9,13 @@
 //! * 3MF: generation + the streaming 3MF sink into a file;
 //! * the faceted-B-rep STEP of the plate's triangle mesh (what bent designs get).
 
-use std::io::BufWriter;
+use std::io::{BufWriter, Write};
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use soller::cad::{step, threemf};
 use soller::geometry::{Plate, PlateSpec};
-use soller::mesh::{IndexedMesh, MeshSink};
+use soller::io::{step, threemf};
+use soller::mesh::IndexedMesh;
 use soller::model::{Lattice, Outline};
 
 fn best<T, F: FnMut() -> T>(runs: usize, mut f: F) -> (Duration, T) {
@@ -112,7 +112,7 @@ fn main() {
     );
 
     let (d, info) = best(3, || {
-        step::write_step_into(&plate, std::io::sink(), "collimator.step", "<sink>")
+        step::write_step(&plate, std::io::sink(), "collimator.step", "<sink>")
             .expect("step")
             .0
     });
@@ -124,7 +124,11 @@ fn main() {
         info.bytes as f64 / 1e6
     );
     let path = dir.join("collimator.step");
-    let (d, _) = best(3, || step::write_step(&plate, &path).expect("step"));
+    let (d, _) = best(3, || {
+        let f = BufWriter::with_capacity(1 << 20, std::fs::File::create(&path).expect("file"));
+        let (_, mut w) = step::write_step(&plate, f, "collimator.step", "<bench>").expect("step");
+        w.flush().expect("flush")
+    });
     println!(
         "STEP exact B-rep, to file       {}  (target < 2 s)",
         secs(d)
@@ -142,7 +146,10 @@ fn main() {
 
     let path = dir.join("collimator.3mf");
     let (d, _) = best(3, || {
-        threemf::write_3mf(&path, "collimator", |s: &mut dyn MeshSink| plate.emit(s)).expect("3mf")
+        let f = BufWriter::with_capacity(1 << 20, std::fs::File::create(&path).expect("file"));
+        let mut s = threemf::ThreeMfWriter::new(f, "collimator");
+        plate.emit(&mut s).expect("3mf");
+        s.into_inner().expect("3mf").flush().expect("flush")
     });
     let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
     println!(
@@ -157,13 +164,17 @@ fn main() {
         plate.emit(&mut s).expect("3mf");
         s.into_inner().expect("3mf")
     });
-    println!("3MF sink without atomic commit  {}", secs(d));
+    println!("3MF sink, second run           {}", secs(d));
 
     let mut mesh = IndexedMesh::default();
     plate.emit(&mut mesh).expect("mesh");
     let path = dir.join("faceted.step");
     let (d, info) = best(3, || {
-        step::write_faceted_step(&mesh, &path).expect("faceted")
+        let f = BufWriter::with_capacity(1 << 20, std::fs::File::create(&path).expect("file"));
+        let (info, mut w) =
+            step::write_faceted_step(&mesh, f, "collimator.step", "<bench>").expect("faceted");
+        w.flush().expect("flush");
+        info
     });
     println!(
         "STEP faceted B-rep of the mesh  {}  {} faces, {:.1} MB",

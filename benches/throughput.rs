@@ -16,7 +16,7 @@ use std::io::{BufWriter, Write};
 use std::time::{Duration, Instant};
 
 use soller::geometry::{Plate, PlateSpec};
-use soller::mesh::stl::StlWriter;
+use soller::io::stl::StlWriter;
 use soller::mesh::validate::StreamValidator;
 use soller::mesh::{Counter, MeshSink};
 use soller::model::{Lattice, Outline};

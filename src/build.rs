@@ -23,8 +23,8 @@ use serde_json::{Value, json};
 use crate::Error;
 use crate::design::{Design, Outline};
 use crate::geometry::{PartCounts, Plate, PlateSpec};
-use crate::mesh::glb::GlbWriter;
-use crate::mesh::stl::StlWriter;
+use crate::io::glb::GlbWriter;
+use crate::io::stl::StlWriter;
 use crate::mesh::validate::{Expect, MeshReport, StreamValidator};
 use crate::mesh::{Aabb, MeshError};
 use crate::output::{self, AtomicFile, HashingWriter};
@@ -369,7 +369,7 @@ struct Written {
     /// Size and SHA-256, when computed on the way out.
     digest: Option<(u64, String)>,
     /// The STEP writer's account of the solid.
-    step: Option<crate::cad::step::StepInfo>,
+    step: Option<crate::io::step::StepInfo>,
 }
 
 fn write_one(
@@ -411,7 +411,7 @@ fn write_one(
         }
         Format::ThreeMf => {
             let w = BufWriter::with_capacity(WRITE_BUFFER, file.file());
-            let mut tmf = crate::cad::threemf::ThreeMfWriter::new(w, "collimator")
+            let mut tmf = crate::io::threemf::ThreeMfWriter::new(w, "collimator")
                 .with_path(path.display().to_string());
             plate.emit_with_progress(&mut tmf, &mut tick)?;
             tmf.into_inner()?.flush().map_err(io_err(path))?;
@@ -423,11 +423,11 @@ fn write_one(
             // Flat plates are exact prisms; a bent plate is written as the faceted B-rep of
             // its validated mesh (held in memory).
             let (info, mut w) = if plate.bend().is_none() {
-                crate::cad::step::write_step_into(plate, w, "collimator.step", &shown)?
+                crate::io::step::write_step(plate, w, "collimator.step", &shown)?
             } else {
                 let mut mesh = crate::mesh::IndexedMesh::default();
                 plate.emit_with_progress(&mut mesh, &mut tick)?;
-                crate::cad::step::write_faceted_step_into(&mesh, w, "collimator.step", &shown)?
+                crate::io::step::write_faceted_step(&mesh, w, "collimator.step", &shown)?
             };
             w.flush().map_err(io_err(path))?;
             Ok(Written {

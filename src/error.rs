@@ -44,7 +44,7 @@ pub enum Error {
     Output(#[from] crate::output::OutputError),
     /// Writing a CAD file (STEP) failed.
     #[error(transparent)]
-    Cad(#[from] crate::cad::CadError),
+    Cad(#[from] crate::io::step::StepError),
 }
 
 impl Error {

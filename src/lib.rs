@@ -16,21 +16,21 @@
 //! * [`optics`] holds the paper's equations as pure functions; [`solve`] inverts them.
 //! * [`design`] is the design-file format and its validation.
 //! * [`geometry`] turns a validated plate into a conforming triangle stream.
-//! * [`mesh`] holds the sink trait, the exporters and the validator.
+//! * [`mesh`] holds the sink trait and the validator.
 //! * [`fab`] checks a design against fabrication processes; [`psf`] simulates its PSF;
 //!   [`report`] renders the design report (HTML and Markdown).
 //! * [`lc`] is the luminescent-concentrator film: edge-aperture cut, fibres, Radon sampling,
 //!   light transport and the camera stack.
-//! * [`cad`] writes the CAD and print formats: STEP (exact and faceted B-rep) and 3MF.
+//! * [`io`] holds the file formats (STL, GLB, 3MF, STEP), one module per format.
 //! * [`build`] wires a design to files on disk; [`cli`] is the command line.
 
 pub mod build;
-pub mod cad;
 pub mod cli;
 pub mod design;
 pub mod error;
 pub mod fab;
 pub mod geometry;
+pub mod io;
 pub mod lc;
 pub mod mesh;
 pub mod model;

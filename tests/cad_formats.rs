@@ -12,14 +12,14 @@
 //! The Python interpreter is `$SOLLER_PYTHON` (default `target/pyenv/bin/python`); a missing
 //! interpreter or package fails the test, it never skips it.
 
-use std::io::Read;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use soller::cad::step::{self, StepInfo};
-use soller::cad::threemf;
 use soller::geometry::{Plate, PlateSpec};
-use soller::mesh::{IndexedMesh, MeshSink};
+use soller::io::step::{self, StepInfo};
+use soller::io::threemf;
+use soller::mesh::IndexedMesh;
 use soller::model::{Lattice, Outline};
 
 fn plate(lattice: Lattice, outline: Outline, border: f64) -> Plate {
@@ -139,10 +139,32 @@ fn truck_tsweep(p: &Plate) -> truck_modeling::Solid {
     builder::tsweep(&face, Vector3::new(0.0, 0.0, p.spec().height))
 }
 
+/// Writes into a file named `name.step` under `dir` (the writers take any `Write`; staging
+/// files is the build's job, so the tests create their own).
 fn write_step(dir: &Path, name: &str, p: &Plate) -> (PathBuf, StepInfo) {
     let path = dir.join(format!("{name}.step"));
-    let info = step::write_step(p, &path).expect("write STEP");
+    let file = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+    let file_name = format!("{name}.step");
+    let (info, mut w) =
+        step::write_step(p, file, &file_name, &path.display().to_string()).expect("write STEP");
+    w.flush().unwrap();
     (path, info)
+}
+
+fn write_faceted(path: &Path, mesh: &IndexedMesh) -> StepInfo {
+    let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    let (info, mut w) =
+        step::write_faceted_step(mesh, file, "collimator.step", &path.display().to_string())
+            .unwrap();
+    w.flush().unwrap();
+    info
+}
+
+fn write_3mf(path: &Path, p: &Plate) {
+    let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    let mut sink = threemf::ThreeMfWriter::new(file, "collimator");
+    p.emit(&mut sink).unwrap();
+    sink.into_inner().unwrap().flush().unwrap();
 }
 
 #[test]
@@ -268,7 +290,7 @@ fn faceted_step_truck_and_opencascade() {
     ] {
         let mesh = mesh_of(&p);
         let path = dir.path().join(format!("{name}-faceted.step"));
-        let info = step::write_faceted_step(&mesh, &path).unwrap();
+        let info = write_faceted(&path, &mesh);
         let t = mesh.triangles.len() as u64;
         assert_eq!(
             (info.faces, info.vertices),
@@ -317,7 +339,7 @@ fn threemf_round_trip_and_trimesh() {
     let dir = tempfile::tempdir().unwrap();
     for (name, p) in designs() {
         let path = dir.path().join(format!("{name}.3mf"));
-        threemf::write_3mf(&path, "collimator", |s: &mut dyn MeshSink| p.emit(s)).unwrap();
+        write_3mf(&path, &p);
         let mut z = zip::ZipArchive::new(std::fs::File::open(&path).unwrap()).unwrap();
         let mut model = String::new();
         z.by_name(threemf::MODEL_PATH)
@@ -332,7 +354,7 @@ fn threemf_round_trip_and_trimesh() {
             "{name}: 3MF mesh differs from the plate's"
         );
         let path2 = dir.path().join(format!("{name}-again.3mf"));
-        threemf::write_3mf(&path2, "collimator", |s: &mut dyn MeshSink| p.emit(s)).unwrap();
+        write_3mf(&path2, &p);
         assert_eq!(
             std::fs::read(&path).unwrap(),
             std::fs::read(&path2).unwrap()

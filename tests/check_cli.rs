@@ -8,9 +8,9 @@ use std::process::Command;
 
 use meshes::*;
 use serde_json::Value;
+use soller::io::glb::GlbWriter;
+use soller::io::stl::StlWriter;
 use soller::mesh::IndexedMesh;
-use soller::mesh::glb::GlbWriter;
-use soller::mesh::stl::StlWriter;
 
 fn soller(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_soller"))

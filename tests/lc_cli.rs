@@ -194,7 +194,7 @@ fn full_design_with_collimator_puts_it_on_top() {
         json!(["collimator", "lc layer 0: green", "lc layer 1: red"])
     );
     // read_glb applies the node translations: the stack spans z = −2 × 0.3 mm … 6 mm.
-    let m = soller::mesh::glb::read_glb(&out.join("assembly.glb")).unwrap();
+    let m = soller::io::glb::read_glb(&out.join("assembly.glb")).unwrap();
     let zs: Vec<f64> = m.positions.iter().map(|p| p[2]).collect();
     let (lo, hi) = zs
         .iter()

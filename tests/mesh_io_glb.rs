@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use meshes::*;
 use serde_json::{Value, json};
-use soller::mesh::glb::{GlbWriter, MATERIAL_NAME, UNITS_NOTE, read_glb};
+use soller::io::glb::{GlbWriter, MATERIAL_NAME, UNITS_NOTE, read_glb};
 use soller::mesh::validate::check_mesh;
 use soller::mesh::{Aabb, IndexedMesh, MeshError, MeshHeader, MeshSink};
 

@@ -6,7 +6,7 @@ mod meshes;
 use std::path::{Path, PathBuf};
 
 use meshes::*;
-use soller::mesh::stl::{StlFlavor, StlWriter, read_stl, read_stl_flavor};
+use soller::io::stl::{StlFlavor, StlWriter, read_stl, read_stl_flavor};
 use soller::mesh::validate::check_mesh;
 use soller::mesh::{Aabb, IndexedMesh, MeshError, MeshHeader, MeshSink};
 

@@ -16,8 +16,9 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+use crate::io::{glb, stl};
 use crate::mesh::validate::{Expect, MeshReport, check_mesh};
-use crate::mesh::{IndexedMesh, MeshError, glb, stl};
+use crate::mesh::{IndexedMesh, MeshError};
 
 /// Arguments of `soller check`.
 #[derive(Debug, clap::Args)]

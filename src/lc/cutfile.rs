@@ -63,7 +63,7 @@ pub fn cut_svg(sheet: &Sheet, name: &str) -> String {
     let _ = writeln!(
         s,
         "<title>{} LC film cut: {} slits</title>",
-        xml_escape(name),
+        crate::io::xml::escape(name),
         sheet.slits.len()
     );
     let _ = writeln!(
@@ -90,14 +90,6 @@ pub fn cut_svg(sheet: &Sheet, name: &str) -> String {
     let _ = writeln!(s, "</g>");
     let _ = writeln!(s, "</svg>");
     s
-}
-
-/// Escapes text for XML content.
-pub fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 fn polyline(poly: &[P2], layer: &str) -> Entity {

@@ -57,8 +57,8 @@ use thiserror::Error;
 use crate::build::FileEntry;
 use crate::design::{Design, DesignError, MeshFile, MeshSettings};
 use crate::geometry::Plate;
-use crate::mesh::glb::GlbWriter;
-use crate::mesh::stl::StlWriter;
+use crate::io::glb::GlbWriter;
+use crate::io::stl::StlWriter;
 use crate::mesh::validate::{Expect, check_mesh};
 use crate::output::{self, AtomicFile, HashingWriter};
 

@@ -10,8 +10,8 @@
 use std::fmt::Write as _;
 
 use super::cut::EDGE_NAMES;
-use super::cutfile::xml_escape;
 use super::fibres::Measurement;
+use crate::io::xml::escape as xml_escape;
 
 /// Colours of the four edges (bottom, right, top, left).
 pub const EDGE_COLOURS: [&str; 4] = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"];

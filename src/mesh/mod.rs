@@ -18,13 +18,11 @@
 //! Positions are millimetres, z up, in a right-handed frame; triangles are counter-clockwise
 //! seen from outside the solid (outward normals by the right-hand rule).
 //!
-//! Sinks: [`stl::StlWriter`] (streaming binary STL), [`glb::GlbWriter`] (streaming glTF 2.0
-//! binary), [`validate::StreamValidator`] (bounded-memory invariant checks),
+//! Sinks: [`crate::io::stl::StlWriter`] (streaming binary STL), [`crate::io::glb::GlbWriter`]
+//! (streaming glTF 2.0 binary), [`validate::StreamValidator`] (bounded-memory invariant checks),
 //! [`IndexedMesh`] (in memory, for tests and the full validator), [`Counter`], and
 //! [`Tee`] to feed two sinks from one pass.
 
-pub mod glb;
-pub mod stl;
 pub mod validate;
 
 use thiserror::Error;

@@ -14,21 +14,7 @@
 
 use std::fmt::Write;
 
-/// Escapes text for SVG/XML content and attributes.
-pub fn esc(s: &str) -> String {
-    let mut o = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => o.push_str("&amp;"),
-            '<' => o.push_str("&lt;"),
-            '>' => o.push_str("&gt;"),
-            '"' => o.push_str("&quot;"),
-            '\'' => o.push_str("&#39;"),
-            _ => o.push(c),
-        }
-    }
-    o
-}
+pub use crate::io::xml::escape as esc;
 
 /// Formats a pixel coordinate (2 decimals, no `-0.00`).
 pub fn px(v: f64) -> String {

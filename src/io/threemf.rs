@@ -36,13 +36,11 @@
 
 use std::fs::File;
 use std::io::{BufReader, BufWriter, Read, Seek, SeekFrom, Write};
-use std::path::Path;
 
 use zip::CompressionMethod;
 use zip::write::{SimpleFileOptions, ZipWriter};
 
 use crate::mesh::{MeshError, MeshHeader, MeshSink, Point3};
-use crate::output::AtomicFile;
 
 /// Path of the model part inside the package.
 pub const MODEL_PATH: &str = "3D/3dmodel.model";
@@ -107,14 +105,6 @@ fn number(buf: &mut Vec<u8>, v: f64) {
     } else {
         write!(buf, "{v}")
     };
-}
-
-/// Escapes text for an XML attribute value.
-fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 impl<W: Write + Seek> ThreeMfWriter<W> {
@@ -201,7 +191,7 @@ impl<W: Write + Seek> MeshSink for ThreeMfWriter<W> {
         let large = text >= u64::from(u32::MAX);
         let spill = tempfile::tempfile().map_err(self.io())?;
         self.spill = Some(BufWriter::with_capacity(BUF_BYTES, spill));
-        let name = xml_escape(&self.name);
+        let name = crate::io::xml::escape(&self.name);
         let generator = format!("soller {}", env!("CARGO_PKG_VERSION"));
         let r: Result<(), zip::result::ZipError> = (|| {
             let z = self
@@ -334,27 +324,6 @@ impl<W: Write + Seek> MeshSink for ThreeMfWriter<W> {
         self.done = Some(w);
         Ok(())
     }
-}
-
-/// Streams `emit`'s mesh into `path` (atomically) as 3MF. `emit` drives the sink, e.g.
-/// `|s| plate.emit(s)`.
-pub fn write_3mf(
-    path: &Path,
-    name: &str,
-    emit: impl FnOnce(&mut dyn MeshSink) -> Result<(), MeshError>,
-) -> Result<(), crate::Error> {
-    let file = AtomicFile::create(path)?;
-    let w = BufWriter::with_capacity(BUF_BYTES, file.file());
-    let mut sink = ThreeMfWriter::new(w, name).with_path(path.display().to_string());
-    emit(&mut sink)?;
-    let mut w = sink.into_inner()?;
-    w.flush().map_err(|source| MeshError::Io {
-        path: path.display().to_string(),
-        source,
-    })?;
-    drop(w);
-    file.commit()?;
-    Ok(())
 }
 
 #[cfg(test)]

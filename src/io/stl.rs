@@ -16,6 +16,18 @@
 //! **welds by position**: vertices with bit-identical f32 coordinates (with −0.0 taken as
 //! 0.0) become one vertex, numbered in order of first appearance, which makes the result
 //! deterministic and lets the validator see the real topology.
+//!
+//! # Why not `stl_io`
+//!
+//! `stl_io` (0.8) writes only from a complete triangle iterator with a zeroed header, and its
+//! reader lacks every case the reader here exists for: it takes a file whose first line starts
+//! with `solid ` for ASCII, so the binary files in the wild whose header starts with `solid`
+//! fail; its binary reader never compares the announced count with the file size (a truncated
+//! or mis-counted file gives a bare end-of-file error, not the counts), accepts non-finite
+//! coordinates, and welds `-0.0` and `0.0` apart; its ASCII reader wants exactly one token
+//! layout per line, three vertices per facet (no polygon facets), one solid, and reports no
+//! line numbers. What is left here is exactly those cases, so the crate would add a
+//! dependency without removing code.
 
 use std::fs::File;
 use std::io::{BufReader, Read, Write};
@@ -23,7 +35,7 @@ use std::path::Path;
 
 use rustc_hash::FxHashMap;
 
-use super::{IndexedMesh, MeshError, MeshHeader, MeshSink, Point3};
+use crate::mesh::{IndexedMesh, MeshError, MeshHeader, MeshSink, Point3};
 
 /// Size of one binary STL triangle record in bytes.
 const RECORD: usize = 50;

@@ -1,0 +1,13 @@
+//! File formats, one module per format: the writers that turn a mesh or a plate into bytes
+//! and the readers that turn other tools' files back into meshes.
+//!
+//! Every writer takes an [`std::io::Write`] (or what its streaming needs, such as the two
+//! handles of [`glb::GlbWriter`]) and never creates, stages or renames files: the build's
+//! staging step owns the files. Mesh writers are [`crate::mesh::MeshSink`]s, so geometry
+//! streams into them without building a mesh in memory.
+
+pub mod glb;
+pub mod step;
+pub mod stl;
+pub mod threemf;
+pub mod xml;

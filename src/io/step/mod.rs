@@ -1,0 +1,186 @@
+//! STEP (ISO 10303-21 exchange structure, AP214 `AUTOMOTIVE_DESIGN` schema), millimetres.
+//!
+//! # What is written
+//!
+//! * [`write_step`]: the flat plate as an **exact B-rep** prism ([`prism`]). Its profile is
+//!   the outline with one inner wire per placed hole (from [`crate::geometry::Plate::layout`],
+//!   the same polygons the mesh uses, bit for bit), swept along +z by H — the solid truck's
+//!   `builder::tsweep` makes from the same face, which the tests check. A rectangle outline is
+//!   its exact polygon; a **circle outline is a true circle** (`CIRCLE` edges and one
+//!   `CYLINDRICAL_SURFACE` face with a seam), not the chord-tolerance polygon of the mesh, so
+//!   CAD tools see the design's cylinder and its volume is π·R²·H less the holes.
+//! * [`write_faceted_step`]: any closed, consistently oriented triangle mesh (a bent plate)
+//!   as a **faceted B-rep** ([`faceted`]).
+//!
+//! Both are an `ADVANCED_BREP_SHAPE_REPRESENTATION` holding one `MANIFOLD_SOLID_BREP` whose
+//! `CLOSED_SHELL` lists the faces, in a representation context whose length unit is
+//! `SI_UNIT(.MILLI.,.METRE.)`, attached to a minimal AP214 product structure
+//! (`PRODUCT` → `PRODUCT_DEFINITION` → `PRODUCT_DEFINITION_SHAPE` →
+//! `SHAPE_DEFINITION_REPRESENTATION`); [`part21`] spells the entities.
+//!
+//! The writers take any [`std::io::Write`] and give it back unflushed; they never create,
+//! stage or rename files (the build's staging step does).
+//!
+//! # Why our own STEP writer
+//!
+//! truck (`builder::tsweep` + `truck-stepio`) builds the same solid, and the tests use it as an
+//! independent cross-check on small designs, but it is not the product path: it keeps the
+//! whole solid and the whole file text in memory (69 MB of text for 100 × 100 holes, so
+//! gigabytes for the millions of holes the mesh pipeline handles), writes `FACE_SURFACE`
+//! entities under the schema name `ISO-10303-042` rather than AP214's `ADVANCED_FACE` under
+//! `AUTOMOTIVE_DESIGN`, and stamps the wall-clock time into the header, which breaks
+//! byte-identical output. The writers here stream entity by entity with computed ids, so
+//! memory is bounded by one hole's entities whatever the hole count.
+
+pub mod faceted;
+pub mod part21;
+pub mod prism;
+
+use std::io::Write;
+
+use serde::Serialize;
+
+use crate::geometry::Plate;
+use crate::mesh::IndexedMesh;
+use crate::model::Outline;
+
+/// The `FILE_SCHEMA` of every file: AP214 (automotive design), IS edition.
+pub const SCHEMA: &str = "AUTOMOTIVE_DESIGN { 1 0 10303 214 1 1 1 1 }";
+
+/// Relative tolerance of the writer's own volume check.
+pub const VOLUME_REL_TOL: f64 = 1e-9;
+
+/// The kind of solid written for a flat plate.
+pub const EXACT_BREP: &str = "exact B-rep";
+/// The kind of solid written from a triangle mesh.
+pub const FACETED_BREP: &str = "faceted B-rep";
+
+/// What a STEP file holds, for `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StepInfo {
+    /// Always `"STEP AP214 (ISO 10303-21)"`.
+    pub format: &'static str,
+    /// [`EXACT_BREP`] or [`FACETED_BREP`].
+    pub solid_kind: &'static str,
+    /// Length unit of the file: `"mm"`.
+    pub unit: &'static str,
+    /// How the outline is represented: `"polygon"`, `"circle (exact)"`, or `"triangles"`.
+    pub outline: &'static str,
+    /// Solids (`MANIFOLD_SOLID_BREP`): 1.
+    pub solids: u64,
+    /// Shells (`CLOSED_SHELL`): 1.
+    pub shells: u64,
+    /// Faces (`ADVANCED_FACE`).
+    pub faces: u64,
+    /// Edges (`EDGE_CURVE`).
+    pub edges: u64,
+    /// Vertices (`VERTEX_POINT`).
+    pub vertices: u64,
+    /// Entity instances in the DATA section.
+    pub entities: u64,
+    /// Volume enclosed by the written faces (divergence theorem), mm³.
+    pub volume_mm3: f64,
+    /// File size in bytes.
+    pub bytes: u64,
+    /// SHA-256 of the file, lower-case hex.
+    pub sha256: String,
+}
+
+/// Writes the exact B-rep of a flat plate into `out`, whose `FILE_NAME` is `file_name`; I/O
+/// errors name `path`. Returns what was written and the writer (not flushed).
+pub fn write_step<W: Write>(
+    plate: &Plate,
+    out: W,
+    file_name: &str,
+    path: &str,
+) -> Result<(StepInfo, W), StepError> {
+    let prism = prism::Prism::of_plate(plate);
+    let lattice = plate.layout.lattice;
+    let centres = plate
+        .layout
+        .rows
+        .iter()
+        .flat_map(move |r| (r.holes.0..=r.holes.1).map(move |i| lattice.centre(i, r.j)));
+    prism::write_prism(&prism, centres, out, file_name, path)
+}
+
+/// The volume of the exact solid [`write_step`] writes: the outline's true area (π·R² for a
+/// circle, not the mesh's inscribed polygon) less the holes, times H, mm³.
+pub fn exact_volume(plate: &Plate) -> f64 {
+    let outline = match plate.spec().outline {
+        Outline::Circle { diameter } => std::f64::consts::PI * diameter * diameter / 4.0,
+        Outline::Rectangle { .. } => plate.outline.area(),
+    };
+    (outline - plate.holes() as f64 * plate.layout.lattice.hole_area()) * plate.spec().height
+}
+
+/// Writes a closed, outward-oriented triangle mesh into `out` as a faceted B-rep; see
+/// [`faceted::write_faceted_step`].
+pub fn write_faceted_step<W: Write>(
+    mesh: &IndexedMesh,
+    out: W,
+    file_name: &str,
+    path: &str,
+) -> Result<(StepInfo, W), StepError> {
+    faceted::write_faceted_step(mesh, out, file_name, path)
+}
+
+use thiserror::Error;
+
+/// Errors while writing STEP files.
+#[derive(Debug, Error)]
+pub enum StepError {
+    /// An I/O operation failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file concerned.
+        path: String,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A boundary wire winds the wrong way, which would give a wrong solid.
+    #[error(
+        "{wire}: signed area {signed_area_mm2} mm² seen from +z, but it must be {expected}; \
+         a wire with the wrong winding turns a hole into added material"
+    )]
+    Orientation {
+        /// Which wire (e.g. `inner wire (hole template)`).
+        wire: String,
+        /// Its shoelace area seen from +z, mm².
+        signed_area_mm2: f64,
+        /// What it must be.
+        expected: &'static str,
+    },
+    /// The solid's volume computed from its faces (divergence theorem) disagrees with the
+    /// volume of its profile: the faces do not bound the intended solid (a bug).
+    #[error(
+        "B-rep volume {brep_mm3} mm³ from its faces differs from the profile's {profile_mm3} mm³ \
+         (relative {rel:e}): the faces do not bound the intended solid"
+    )]
+    Volume {
+        /// Volume from the written faces, mm³.
+        brep_mm3: f64,
+        /// Height × signed profile area, mm³.
+        profile_mm3: f64,
+        /// Relative difference.
+        rel: f64,
+    },
+    /// The geometry cannot be written (non-finite coordinates, degenerate faces, open mesh).
+    #[error("cannot write {format}: {reason}")]
+    Geometry {
+        /// The format, e.g. "STEP".
+        format: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+impl StepError {
+    pub(crate) fn io(path: &str) -> impl FnOnce(std::io::Error) -> StepError + '_ {
+        move |source| StepError::Io {
+            path: path.to_string(),
+            source,
+        }
+    }
+}
