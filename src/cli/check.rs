@@ -1,29 +1,34 @@
-//! `soller check`: load a mesh file (STL or GLB, from soller or any other tool), run the full
-//! invariant check ([`crate::mesh::validate::check_mesh`]) and print a table or one JSON
-//! object.
+//! `soller check`: load a mesh file (STL, GLB, 3MF or OBJ, from soller or any other tool),
+//! run the full invariant check ([`crate::mesh::validate::check_mesh`]) and print a table or
+//! one JSON object.
 //!
-//! The format is chosen by the file's first bytes (`glTF` magic → GLB) and otherwise by its
-//! extension (`.glb` → GLB, anything else → STL). STL is welded by position on reading (it
-//! has no shared vertices); GLB vertices are welded by exact position too (unless
-//! `--no-weld`), because other tools duplicate vertices along normal/UV seams and between
-//! primitives, which would otherwise show up as open edges.
+//! The file's kind is told from its content ([`crate::io::kind::identify`]) before any
+//! parser runs; the name's extension only decides that signature-less binary data named
+//! `.stl` is read as a (broken) binary STL, so that its reader says what is wrong with it.
+//! STEP, PLY, HTML, SVG, JSON and anything else are refused with one line naming what was
+//! found, exit code 2. STL is welded by position on reading (it has no shared vertices); GLB
+//! vertices are welded by exact position too (unless `--no-weld`), because other tools
+//! duplicate vertices along normal/UV seams and between primitives, which would otherwise
+//! show up as open edges. 3MF and OBJ index shared vertices and are checked as stored. 3MF
+//! is converted from its unit to millimetres; OBJ has no unit and is read as millimetres.
 //!
 //! Exit codes: 0 when every check passes, 1 when an invariant fails (the report is still
-//! printed), 2 when the file cannot be read or parsed, or a flag is bad.
+//! printed), 2 when the file cannot be read or parsed, is not a mesh format `check` reads,
+//! or a flag is bad.
 
-use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use crate::io::{glb, stl};
+use crate::io::kind::{FileKind, identify};
+use crate::io::{glb, obj, stl, threemf};
 use crate::mesh::validate::{Expect, MeshReport, check_mesh};
 use crate::mesh::{IndexedMesh, MeshError};
 
 /// Arguments of `soller check`.
 #[derive(Debug, clap::Args)]
 pub struct CheckArgs {
-    /// The mesh file: .stl (binary or ASCII) or .glb.
+    /// The mesh file: STL (binary or ASCII), GLB, 3MF or OBJ, told apart by content.
     pub file: PathBuf,
     /// Print one JSON object instead of a table.
     #[arg(long)]
@@ -82,36 +87,6 @@ fn parse_tolerance(s: &str) -> Result<f64, String> {
     }
 }
 
-/// Which reader a file needs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Format {
-    Stl,
-    Glb,
-}
-
-fn detect(path: &Path) -> Result<Format, MeshError> {
-    let mut magic = [0u8; 4];
-    let mut f = std::fs::File::open(path).map_err(|source| MeshError::Io {
-        path: path.display().to_string(),
-        source,
-    })?;
-    let n = f.read(&mut magic).map_err(|source| MeshError::Io {
-        path: path.display().to_string(),
-        source,
-    })?;
-    if n == 4 && &magic == b"glTF" {
-        return Ok(Format::Glb);
-    }
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase());
-    Ok(if ext.as_deref() == Some("glb") {
-        Format::Glb
-    } else {
-        Format::Stl
-    })
-}
-
 /// The units of every quantity in the JSON output.
 #[derive(Serialize)]
 struct Units {
@@ -126,41 +101,104 @@ struct JsonOut<'a> {
     format: &'static str,
     units: Units,
     welded_vertices: usize,
+    /// The file's own length unit, when it names one (3MF).
+    source_unit: Option<String>,
     passed: bool,
     failure: Option<String>,
     #[serde(flatten)]
     report: &'a MeshReport,
 }
 
-fn load(path: &Path, no_weld: bool) -> Result<(IndexedMesh, &'static str, usize), MeshError> {
-    match detect(path)? {
-        Format::Glb => {
+/// A loaded mesh and what the file said about it.
+struct Loaded {
+    mesh: IndexedMesh,
+    format: &'static str,
+    welded: usize,
+    source_unit: Option<String>,
+}
+
+/// Why a file was not checked.
+enum LoadError {
+    /// The file is not a mesh format `check` reads: what it is.
+    NotAMesh(FileKind),
+    /// Reading failed.
+    Mesh(MeshError),
+}
+
+impl From<MeshError> for LoadError {
+    fn from(e: MeshError) -> Self {
+        LoadError::Mesh(e)
+    }
+}
+
+fn load(path: &Path, no_weld: bool) -> Result<Loaded, LoadError> {
+    let kind = identify(path).map_err(|source| MeshError::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
+    let plain = |mesh, format| Loaded {
+        mesh,
+        format,
+        welded: 0,
+        source_unit: None,
+    };
+    let named_stl = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("stl"));
+    match kind {
+        FileKind::Glb => {
             let m = glb::read_glb(path)?;
             if no_weld {
-                Ok((m, "glb", 0))
+                Ok(plain(m, "glb"))
             } else {
                 let (w, merged) = m.weld_by_position();
-                Ok((w, "glb", merged))
+                Ok(Loaded {
+                    welded: merged,
+                    ..plain(w, "glb")
+                })
             }
         }
-        Format::Stl => {
-            let (m, flavor) = stl::read_stl_flavor(path)?;
-            let name = match flavor {
-                stl::StlFlavor::Binary => "stl-binary",
-                stl::StlFlavor::Ascii => "stl-ascii",
-            };
-            Ok((m, name, 0))
+        FileKind::StlBinary | FileKind::StlAscii => read_stl(path),
+        FileKind::Unknown { .. } if named_stl => read_stl(path),
+        FileKind::ThreeMf => {
+            let (m, info) = threemf::read_3mf(path)?;
+            Ok(Loaded {
+                source_unit: Some(info.unit),
+                ..plain(m, "3mf")
+            })
         }
+        FileKind::Obj => Ok(plain(obj::read_obj(path)?, "obj")),
+        other => Err(LoadError::NotAMesh(other)),
     }
+}
+
+fn read_stl(path: &Path) -> Result<Loaded, LoadError> {
+    let (m, flavor) = stl::read_stl_flavor(path)?;
+    let format = match flavor {
+        stl::StlFlavor::Binary => "stl-binary",
+        stl::StlFlavor::Ascii => "stl-ascii",
+    };
+    Ok(Loaded {
+        mesh: m,
+        format,
+        welded: 0,
+        source_unit: None,
+    })
 }
 
 fn yes_no(b: bool) -> &'static str {
     if b { "yes" } else { "no" }
 }
 
-fn print_table(file: &Path, format: &str, welded: usize, r: &MeshReport, failure: Option<&str>) {
+fn print_table(file: &Path, loaded: &Loaded, r: &MeshReport, failure: Option<&str>) {
     let row = |k: &str, v: String| println!("  {k:<22} {v}");
-    println!("{} ({format})", file.display());
+    let welded = loaded.welded;
+    println!("{} ({})", file.display(), loaded.format);
+    match (&loaded.source_unit, loaded.format) {
+        (Some(u), _) => row("file unit", format!("{u} (shown in mm)")),
+        (None, "obj") => row("file unit", "none in OBJ (read as mm)".into()),
+        _ => {}
+    }
     row("triangles", r.triangles.to_string());
     row("vertices", r.vertices.to_string());
     if welded > 0 {
@@ -232,16 +270,24 @@ fn print_table(file: &Path, format: &str, welded: usize, r: &MeshReport, failure
 /// Runs `soller check`; returns the exit code on success (0 pass, 1 invariant failed,
 /// 2 unreadable input).
 pub fn run(args: &CheckArgs) -> Result<u8, crate::Error> {
-    let (mesh, format, welded) = match load(&args.file, args.no_weld) {
+    let loaded = match load(&args.file, args.no_weld) {
         Ok(x) => x,
+        Err(LoadError::NotAMesh(kind)) => {
+            eprintln!(
+                "error: file = {}: {}: soller check reads STL, GLB, 3MF and OBJ meshes",
+                args.file.display(),
+                kind.describe()
+            );
+            return Ok(2);
+        }
         // An unreadable input file is the user's to fix: exit 2, like a parse error.
-        Err(e @ MeshError::Io { .. }) => {
+        Err(LoadError::Mesh(e @ MeshError::Io { .. })) => {
             eprintln!("error: {e}");
             return Ok(2);
         }
-        Err(e) => return Err(e.into()),
+        Err(LoadError::Mesh(e)) => return Err(e.into()),
     };
-    let report = check_mesh(&mesh);
+    let report = check_mesh(&loaded.mesh);
     let expect = Expect {
         genus: args.expect_genus,
         volume_mm3: args.expect_volume,
@@ -251,13 +297,14 @@ pub fn run(args: &CheckArgs) -> Result<u8, crate::Error> {
     if args.json {
         let out = JsonOut {
             file: args.file.display().to_string(),
-            format,
+            format: loaded.format,
             units: Units {
                 length: "mm",
                 area: "mm2",
                 volume: "mm3",
             },
-            welded_vertices: welded,
+            welded_vertices: loaded.welded,
+            source_unit: loaded.source_unit.clone(),
             passed: failure.is_none(),
             failure: failure.clone(),
             report: &report,
@@ -270,7 +317,7 @@ pub fn run(args: &CheckArgs) -> Result<u8, crate::Error> {
             }
         }
     } else {
-        print_table(&args.file, format, welded, &report, failure.as_deref());
+        print_table(&args.file, &loaded, &report, failure.as_deref());
     }
     Ok(if failure.is_none() { 0 } else { 1 })
 }

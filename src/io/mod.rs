@@ -7,6 +7,8 @@
 //! streams into them without building a mesh in memory.
 
 pub mod glb;
+pub mod kind;
+pub mod obj;
 pub mod step;
 pub mod stl;
 pub mod threemf;

@@ -1,4 +1,5 @@
-//! 3MF (3D Manufacturing Format, 3MF Core specification 1.x): a streaming [`MeshSink`].
+//! 3MF (3D Manufacturing Format, 3MF Core specification 1.x): a streaming [`MeshSink`] that
+//! writes it, and [`read::read_3mf`], which reads 3MF from any writer.
 //!
 //! # Package
 //!
@@ -33,6 +34,10 @@
 //! modification time, fixed permissions and a fixed deflate level, so the same mesh gives the
 //! same bytes. ZIP64 is switched on for the model entry when the header's counts say its text
 //! could exceed 4 GiB.
+
+pub mod read;
+
+pub use read::{ThreeMfInfo, read_3mf};
 
 use std::fs::File;
 use std::io::{BufReader, BufWriter, Read, Seek, SeekFrom, Write};
