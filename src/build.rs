@@ -39,6 +39,11 @@ pub const LC_PIXELS: usize = 64;
 /// Size of the write buffer of mesh files.
 const WRITE_BUFFER: usize = 1 << 20;
 
+/// The formats `soller build` writes unless `--format` says otherwise: STEP is written only
+/// when asked (`--format step`, or `+step` on top of these), because a large plate's STEP
+/// takes most of the build time and is rarely wanted with the meshes.
+pub const DEFAULT_FORMATS: &str = "stl,glb,3mf";
+
 /// A mesh output format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Format {
@@ -81,10 +86,18 @@ impl Format {
         }
     }
 
-    /// Parses a comma-separated list such as `stl,glb`.
+    /// Parses a comma-separated list such as `stl,glb`; entries written `+step` add to
+    /// [`DEFAULT_FORMATS`] instead of replacing them.
     pub fn parse_list(s: &str) -> Result<Vec<Format>, crate::design::DesignError> {
         let mut v = Vec::new();
-        for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let adds = s.split(',').any(|p| p.trim().starts_with('+'));
+        let defaults = DEFAULT_FORMATS.split(',').filter(|_| adds);
+        for part in defaults
+            .chain(s.split(','))
+            .map(str::trim)
+            .filter(|p| !p.is_empty())
+        {
+            let part = part.strip_prefix('+').unwrap_or(part);
             let f = match part.to_ascii_lowercase().as_str() {
                 "stl" => Format::Stl,
                 "glb" | "gltf" => Format::Glb,

@@ -379,3 +379,22 @@ fn threemf_round_trip_and_trimesh() {
         );
     }
 }
+
+/// STEP is written when asked: not by default, alone with `step`, on top of the defaults
+/// with `+step`.
+#[test]
+fn step_is_not_a_default_format() {
+    use soller::build::{DEFAULT_FORMATS, Format};
+    let d = Format::parse_list(DEFAULT_FORMATS).unwrap();
+    assert_eq!(d, vec![Format::Stl, Format::Glb, Format::ThreeMf]);
+    assert_eq!(Format::parse_list("step").unwrap(), vec![Format::Step]);
+    assert_eq!(
+        Format::parse_list("+step").unwrap(),
+        vec![Format::Stl, Format::Glb, Format::ThreeMf, Format::Step]
+    );
+    assert_eq!(
+        Format::parse_list("glb,+step").unwrap(),
+        vec![Format::Stl, Format::Glb, Format::ThreeMf, Format::Step]
+    );
+    assert!(Format::parse_list("+obj").is_err());
+}

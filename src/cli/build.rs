@@ -13,8 +13,9 @@ pub struct BuildArgs {
     /// Output folder [default: out/<design name>/].
     #[arg(long, short)]
     pub out: Option<PathBuf>,
-    /// Formats to write, comma-separated: stl, glb, 3mf, step.
-    #[arg(long, default_value = "stl,glb,3mf,step")]
+    /// Formats to write, comma-separated: stl, glb, 3mf, step; `+step` adds STEP to the
+    /// defaults.
+    #[arg(long, default_value = crate::build::DEFAULT_FORMATS)]
     pub format: String,
     /// Print summary.json to stdout instead of the readable summary.
     #[arg(long)]
