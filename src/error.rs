@@ -50,7 +50,7 @@ pub enum Error {
     Stage(#[from] crate::build::StageError),
     /// Writing a CAD file (STEP) failed.
     #[error(transparent)]
-    Cad(#[from] crate::cad::CadError),
+    Cad(#[from] crate::io::step::StepError),
     /// Any other failure of the build (a JSON encoding, an attachment that is not a report).
     #[error(transparent)]
     Build(BuildError),

@@ -10,15 +10,18 @@ use std::io::{BufWriter, Write};
 use crate::design::LcDesign;
 use crate::design::resolved::lc_file;
 use crate::geometry::{Plate, PlateSpec};
+use crate::io::glb::GlbWriter;
+use crate::io::lc_cut as cutfile;
+use crate::io::radon_svg as svg;
+use crate::io::stl::StlWriter;
 use crate::lc::Lc;
-use crate::lc::{assembly, cut, cutfile, fibres, mesh, svg, transport};
+use crate::lc::{cut, fibres, mesh, transport};
 use crate::mesh::MeshError;
-use crate::mesh::glb::GlbWriter;
-use crate::mesh::stl::StlWriter;
 use crate::model::InputError;
 use crate::validate::{Expect, check_mesh};
 
 use super::BuildError;
+use super::assembly;
 use super::stage::{Kind, Stage, StageError};
 use super::summary::{
     AssemblySummary, FilmMeshSummary, LcCounts, LcSummary, LcUnits, TransportSummary,

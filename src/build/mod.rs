@@ -22,8 +22,10 @@
 //! * [`stage`]: the one atomic staging transaction every file goes through;
 //! * [`summary`]: the typed `summary.json`;
 //! * [`format`]: the mesh formats `--format` names;
-//! * [`lc`]: the LC film's outputs.
+//! * [`lc`]: the LC film's outputs;
+//! * [`assembly`]: the camera stack `assembly.glb`.
 
+pub mod assembly;
 pub mod format;
 pub mod lc;
 pub mod stage;
@@ -34,20 +36,20 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-use crate::cad::CadError;
 use crate::design::{Design, DesignError, LcDesign};
 use crate::fab;
 use crate::geometry::{GeometryError, PartCounts, Plate, PlateSpec};
+use crate::io::glb::GlbWriter;
+use crate::io::step::StepError;
+use crate::io::stl::StlWriter;
 use crate::lc::LcError;
 use crate::mesh::MeshError;
-use crate::mesh::glb::GlbWriter;
-use crate::mesh::stl::StlWriter;
 use crate::model::InputError;
 use crate::optics::OpticsError;
 use crate::psf::PsfError;
 use crate::validate::{Expect, MeshReport, StreamValidator, ValidationError};
 
-pub use format::Format;
+pub use format::{DEFAULT_FORMATS, Format};
 pub use lc::{LC_PIXELS, LcFigures, LcOutputs};
 pub use stage::{FileEntry, Kind, Stage, StageError};
 pub use summary::{LcSummary, Summary};
@@ -87,7 +89,7 @@ pub enum BuildError {
     Stage(#[from] StageError),
     /// Writing a CAD file failed.
     #[error(transparent)]
-    Cad(#[from] CadError),
+    Cad(#[from] StepError),
     /// An LC output could not be produced.
     #[error(transparent)]
     Lc(#[from] LcError),
@@ -365,7 +367,7 @@ struct Written {
     /// Size and SHA-256, when computed on the way out.
     digest: Option<(u64, String)>,
     /// The STEP writer's account of the solid.
-    step: Option<crate::cad::step::StepInfo>,
+    step: Option<crate::io::step::StepInfo>,
 }
 
 fn write_one(
@@ -407,7 +409,7 @@ fn write_one(
         }
         Format::ThreeMf => {
             let w = BufWriter::with_capacity(WRITE_BUFFER, file.file());
-            let mut tmf = crate::cad::threemf::ThreeMfWriter::new(w, "collimator")
+            let mut tmf = crate::io::threemf::ThreeMfWriter::new(w, "collimator")
                 .with_path(path.display().to_string());
             plate.emit_with_progress(&mut tmf, &mut tick)?;
             tmf.into_inner()?.flush().map_err(io_err(path))?;
@@ -419,11 +421,11 @@ fn write_one(
             // Flat plates are exact prisms; a bent plate is written as the faceted B-rep of
             // its validated mesh (held in memory).
             let (info, mut w) = if plate.bend().is_none() {
-                crate::cad::step::write_step_into(plate, w, "collimator.step", &shown)?
+                crate::io::step::write_step(plate, w, "collimator.step", &shown)?
             } else {
                 let mut mesh = crate::mesh::IndexedMesh::default();
                 plate.emit_with_progress(&mut mesh, &mut tick)?;
-                crate::cad::step::write_faceted_step_into(&mesh, w, "collimator.step", &shown)?
+                crate::io::step::write_faceted_step(&mesh, w, "collimator.step", &shown)?
             };
             w.flush().map_err(io_err(path))?;
             Ok(Written {

@@ -17,6 +17,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 use sha2::{Digest, Sha256};
+
+pub use crate::io::hash::{HashingWriter, hex};
 use thiserror::Error;
 
 /// Errors while writing output files.
@@ -122,46 +124,6 @@ pub fn write_atomic(target: &Path, bytes: &[u8]) -> Result<(), StageError> {
 /// Creates a folder and its parents.
 pub fn create_dir(dir: &Path) -> Result<(), StageError> {
     std::fs::create_dir_all(dir).map_err(io_err(dir))
-}
-
-/// A writer that computes the size and SHA-256 of everything written through it, so that a
-/// sequentially written file need not be read back to be listed in the summary.
-pub struct HashingWriter<W> {
-    inner: W,
-    hasher: Sha256,
-    bytes: u64,
-}
-
-impl<W: Write> HashingWriter<W> {
-    /// Wraps `inner`.
-    pub fn new(inner: W) -> Self {
-        HashingWriter {
-            inner,
-            hasher: Sha256::new(),
-            bytes: 0,
-        }
-    }
-
-    /// The inner writer, the byte count and the SHA-256 (lower-case hex).
-    pub fn finish(self) -> (W, u64, String) {
-        (self.inner, self.bytes, hex(&self.hasher.finalize()))
-    }
-}
-
-impl<W: Write> Write for HashingWriter<W> {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        let n = self.inner.write(buf)?;
-        self.hasher.update(&buf[..n]);
-        self.bytes += n as u64;
-        Ok(n)
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        self.inner.flush()
-    }
-}
-
-fn hex(digest: &[u8]) -> String {
-    digest.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// Size in bytes and SHA-256 (lower-case hex) of a file.

@@ -10,9 +10,9 @@
 
 use serde::Serialize;
 
-use crate::cad::step::StepInfo;
 use crate::fab::FabReport;
 use crate::geometry::Plate;
+use crate::io::step::StepInfo;
 use crate::model::Outline;
 use crate::optics::OpticsReport;
 use crate::validate::MeshReport;

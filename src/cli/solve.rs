@@ -163,7 +163,7 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
     }
     let limits = process.as_ref().map(|c| c.limits());
     let notes = match &limits {
-        Some(l) => crate::fab::constrain(&mut p, l),
+        Some(l) => crate::solve::constrain(&mut p, l),
         None => Vec::new(),
     };
     let sol = solve::solve(&p).map_err(|e| match e {
@@ -193,7 +193,7 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
         };
         let check = crate::fab::check_dimensions(choice.preset, limits, &dims);
         if !check.pass {
-            return Err(crate::fab::infeasible(&check).into());
+            return Err(crate::solve::infeasible(&check).into());
         }
         for n in notes {
             out.method.push_str("; ");

@@ -18,24 +18,20 @@
 //!
 //! * [`design`]: the resolved film [`Lc`] and its defaults (the file section and its
 //!   validation are in the `design` layer).
-//! * [`cut`]: outline, slits and apertures in the film plane (mm).
-//! * [`cutfile`]: `lc_cut.svg` and `lc_cut.dxf`.
+//! * [`cut`]: outline, slits and apertures in the film plane (mm); `io::lc_cut` writes them
+//!   as `lc_cut.svg` and `lc_cut.dxf`.
 //! * [`fibres`]: fibres, samples and sampled lines (θ, s) → `fibres.csv`, `fibres.json`.
 //! * [`transport`]: the light-transport matrix T → `transport.mtx`, `transport.json`.
-//! * [`svg`] writes `radon_sampling.svg`.
+//! * `io::radon_svg` draws the sampling as `radon_sampling.svg`.
 //! * [`mesh`]: the film as a watertight solid with its slits (CDT + extrusion, no booleans).
-//! * [`assembly`]: a multi-mesh GLB writer and the camera stack `assembly.glb`.
 //!
 //! This layer computes and encodes; it writes no file. `build::lc` stages the outputs
 //! for `soller build` and `soller lc`.
 
-pub mod assembly;
 pub mod cut;
-pub mod cutfile;
 pub mod design;
 pub mod fibres;
 pub mod mesh;
-pub mod svg;
 pub mod transport;
 
 pub use design::{Lc, LcLayer};

@@ -21,14 +21,11 @@
 //! Ids are u32 on the sink interface; generators that count in u64 build them through the
 //! checked [`VertexId`] / [`TriangleId`] (module `ids`), which refuse values past `u32::MAX`.
 //!
-//! Sinks: [`stl::StlWriter`] (streaming binary STL), [`glb::GlbWriter`] (streaming glTF 2.0
-//! binary), [`crate::validate::StreamValidator`] (bounded-memory invariant checks),
-//! [`IndexedMesh`] (in memory, for tests and the full validator), [`Counter`], and
-//! [`Tee`] to feed two sinks from one pass.
+//! Sinks: the file writers of the `io` layer (streaming binary STL, glTF 2.0 binary, 3MF),
+//! the validator's bounded-memory `StreamValidator`, [`IndexedMesh`] (in memory, for tests and
+//! the full validator), [`Counter`], and [`Tee`] to feed two sinks from one pass.
 
-pub mod glb;
 mod ids;
-pub mod stl;
 
 pub use ids::{TriangleId, VertexId};
 

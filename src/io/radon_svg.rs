@@ -9,9 +9,9 @@
 
 use std::fmt::Write as _;
 
-use super::cut::EDGE_NAMES;
-use super::cutfile::xml_escape;
-use super::fibres::Measurement;
+use super::xml::escape as xml_escape;
+use crate::lc::cut::EDGE_NAMES;
+use crate::lc::fibres::Measurement;
 
 /// Colours of the four edges (bottom, right, top, left).
 pub const EDGE_COLOURS: [&str; 4] = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"];

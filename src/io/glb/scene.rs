@@ -1,41 +1,30 @@
-//! A small multi-mesh glTF 2.0 binary writer, and the camera stack built with it.
-//!
-//! # Scene writer
+//! A multi-mesh glTF 2.0 binary scene, written front to back into the one GLB container of
+//! [`super`].
 //!
 //! [`write_scene_glb`] writes one scene of named nodes. Each node shows one *geometry* (an
 //! indexed triangle mesh given as a [`MeshSource`]: exact header, then a stream that may be
 //! replayed) in one material, moved by a translation. Geometries are stored once and shared:
-//! nodes that show the same geometry in different materials (the LC layers) get their own
-//! glTF mesh whose primitive points at the same two accessors.
+//! nodes that show the same geometry in different materials get their own glTF mesh whose
+//! primitive points at the same two accessors.
 //!
-//! Frame and units as [`crate::mesh::glb`]: metres, +Y up; a point (x, y, z) mm is written as
-//! (x, z, −y)/1000 by [`crate::mesh::glb::to_gltf`], translations likewise. Layout:
+//! Frame and units as [`super`]: metres, +Y up; a point (x, y, z) mm is written as
+//! (x, z, −y)/1000 by [`to_gltf`], translations likewise. Layout:
 //!
 //! ```text
 //! 12-byte header · JSON chunk (space-padded) · BIN chunk:
 //!   geometry 0 positions (f32 VEC3) · geometry 0 indices (u32) · geometry 1 positions · …
 //! ```
 //!
-//! The file is written strictly front to back: the JSON needs only the headers (counts and
-//! bounding boxes); each geometry is then streamed twice, once for its positions and once for
-//! its indices, so memory does not grow with the collimator's size. Accessor min/max come
-//! from the header's box through the same f64 → f32 conversion as the vertices, and are
-//! checked against the vertices actually written. Output is deterministic (sorted JSON keys,
-//! no timestamps). The existing single-mesh [`crate::mesh::glb::GlbWriter`] is unchanged.
-//!
-//! # The camera stack
-//!
-//! [`write_assembly`] writes the paper's Fig. 2 as a model: the collimator plate (z ∈ [0, H])
-//! on top, then the LC layers in the design's order, layer i at z ∈ [−(i+1)·t, −i·t], each in
-//! its display colour. The collimator is in contact with the first layer and the layers with
-//! one another, as in the prototype stack.
+//! The JSON needs only the headers (counts and bounding boxes); each geometry is then
+//! streamed twice, once for its positions and once for its indices, so memory does not grow
+//! with the meshes' size. Accessor min/max come from [`gltf_bounds`] and are checked against
+//! the vertices actually written. Output is deterministic (sorted JSON keys, no timestamps).
 
 use std::io::Write;
 
 use serde_json::{Value, json};
 
-use crate::geometry::Plate;
-use crate::mesh::glb::{UNITS_NOTE, to_gltf};
+use super::{UNITS_NOTE, glb_preamble, gltf_bounds, to_gltf};
 use crate::mesh::{IndexedMesh, MeshError, MeshHeader, MeshSink, Point3};
 
 /// Something that can describe and stream an indexed mesh any number of times.
@@ -60,15 +49,6 @@ impl MeshSource for IndexedMesh {
     }
     fn emit(&self, mut sink: &mut dyn MeshSink) -> Result<(), MeshError> {
         self.replay(&mut sink)
-    }
-}
-
-impl MeshSource for Plate {
-    fn header(&self) -> MeshHeader {
-        Plate::header(self)
-    }
-    fn emit(&self, sink: &mut dyn MeshSink) -> Result<(), MeshError> {
-        Plate::emit(self, sink)
     }
 }
 
@@ -132,13 +112,6 @@ fn io(path: &str) -> impl Fn(std::io::Error) -> MeshError + '_ {
         path: path.to_string(),
         source,
     }
-}
-
-fn bounds(h: &MeshHeader) -> ([f32; 3], [f32; 3]) {
-    // to_gltf maps (x, y, z) → (x, z, −y): the min of −y comes from the max of y.
-    let lo = to_gltf([h.bbox.min[0], h.bbox.max[1], h.bbox.min[2]]);
-    let hi = to_gltf([h.bbox.max[0], h.bbox.min[1], h.bbox.max[2]]);
-    (lo, hi)
 }
 
 /// Streams positions (f32 VEC3) and checks ids, count and the bounding box.
@@ -221,7 +194,7 @@ fn scene_json(scene: &Scene, headers: &[MeshHeader]) -> Value {
     let mut offset = 0u64;
     for h in headers {
         let (pos, idx) = (12 * h.vertices, 12 * h.triangles);
-        let (lo, hi) = bounds(h);
+        let (lo, hi) = gltf_bounds(h);
         let exact = |v: [f32; 3]| v.map(f64::from).to_vec();
         views.push(json!({"buffer": 0, "byteOffset": offset, "byteLength": pos, "target": 34962}));
         views.push(
@@ -325,36 +298,16 @@ pub fn write_scene_glb<W: Write>(scene: &Scene, out: &mut W, path: &str) -> Resu
             });
         }
     }
-    let mut json = serde_json::to_string(&scene_json(scene, &headers))
+    let json = serde_json::to_vec(&scene_json(scene, &headers))
         .map_err(|e| MeshError::Protocol(format!("glTF JSON: {e}")))?;
-    while json.len() % 4 != 0 {
-        json.push(' ');
-    }
     let bin: u64 = headers
         .iter()
         .map(|h| 12 * (h.vertices + h.triangles))
         .sum();
-    let total = 12 + 8 + json.len() as u64 + 8 + bin;
-    if total > u64::from(u32::MAX) {
-        return Err(MeshError::FormatLimit {
-            format: "GLB",
-            what: "file length (bytes)",
-            value: total,
-            limit: u64::from(u32::MAX),
-        });
-    }
-    let mut head = Vec::with_capacity(28 + json.len());
-    head.extend_from_slice(&0x4654_6C67u32.to_le_bytes());
-    head.extend_from_slice(&2u32.to_le_bytes());
-    head.extend_from_slice(&(total as u32).to_le_bytes());
-    head.extend_from_slice(&(json.len() as u32).to_le_bytes());
-    head.extend_from_slice(&0x4E4F_534Au32.to_le_bytes());
-    head.extend_from_slice(json.as_bytes());
-    head.extend_from_slice(&(bin as u32).to_le_bytes());
-    head.extend_from_slice(&0x004E_4942u32.to_le_bytes());
+    let head = glb_preamble(json, bin)?;
     out.write_all(&head).map_err(io(path))?;
     for ((name, g), h) in scene.geometries.iter().zip(&headers) {
-        let (lo, hi) = bounds(h);
+        let (lo, hi) = gltf_bounds(h);
         let mut p = PositionPass {
             out,
             path,
@@ -390,57 +343,4 @@ pub fn write_scene_glb<W: Write>(scene: &Scene, out: &mut W, path: &str) -> Resu
         }
     }
     Ok(())
-}
-
-/// Writes the camera stack (see the module docs): `plate` on top when given, then one node per
-/// LC layer showing `film` (z ∈ [0, t]) moved down to its place.
-pub fn write_assembly<W: Write>(
-    lc: &super::Lc,
-    film: &IndexedMesh,
-    plate: Option<&Plate>,
-    out: &mut W,
-    path: &str,
-) -> Result<(), MeshError> {
-    let mut geometries: Vec<(String, &dyn MeshSource)> = vec![("lc film".into(), film)];
-    let mut materials = Vec::new();
-    let mut nodes = Vec::new();
-    if let Some(p) = plate {
-        geometries.push(("collimator".into(), p));
-        materials.push(Material::from_srgb("collimator", [0x40, 0x40, 0x40], 1.0));
-        nodes.push(Node {
-            name: "collimator".into(),
-            geometry: 1,
-            material: 0,
-            translation_mm: [0.0; 3],
-            extras: json!({"role": "Söller collimator", "height_mm": p.spec().height}),
-        });
-    }
-    for (i, layer) in lc.layers.iter().enumerate() {
-        materials.push(Material::from_srgb(
-            format!("lc {}", layer.name),
-            layer.colour,
-            1.0,
-        ));
-        nodes.push(Node {
-            name: format!("lc layer {}: {}", i, layer.name),
-            geometry: 0,
-            material: materials.len() - 1,
-            translation_mm: [0.0, 0.0, -((i + 1) as f64) * lc.thickness],
-            extras: json!({
-                "role": "luminescent concentrator layer",
-                "layer": i,
-                "dye": layer.dye,
-                "colour": layer.colour_hex(),
-                "thickness_mm": lc.thickness,
-                "z_range_mm": [-((i + 1) as f64) * lc.thickness, -(i as f64) * lc.thickness],
-            }),
-        });
-    }
-    let scene = Scene {
-        name: "camera stack".into(),
-        geometries,
-        materials,
-        nodes,
-    };
-    write_scene_glb(&scene, out, path)
 }
