@@ -204,7 +204,7 @@ pub struct ReportContext {
     pub design_json: String,
 }
 
-fn s6(v: f64) -> String {
+fn six_sig(v: f64) -> String {
     format!("{}", round_sig(v, 6))
 }
 
@@ -256,7 +256,7 @@ pub fn context(
         row(
             "collimation angle",
             "α",
-            format!("{}°", s6(c.alpha_deg)),
+            format!("{}°", six_sig(c.alpha_deg)),
             "Eq. 1, with curvature when bent",
         ),
         row("lattice", "", shape.into(), ""),
@@ -333,7 +333,7 @@ pub fn context(
     let orow = |q: &str, s: &str, v: f64, u: &str, e: &str| OpticsRow {
         quantity: q.into(),
         symbol: s.into(),
-        value: s6(v),
+        value: six_sig(v),
         unit: u.into(),
         equation: e.into(),
     };
@@ -425,7 +425,7 @@ pub fn context(
         optics_rows.push(orow(
             &format!(
                 "optimal pinhole, λ = {} nm, d = {}",
-                s6(p.wavelength_nm),
+                six_sig(p.wavelength_nm),
                 format_length(p.distance_mm)
             ),
             "",
@@ -438,10 +438,10 @@ pub fn context(
         .diffraction
         .iter()
         .map(|d| DiffractionRow {
-            wavelength_nm: s6(d.wavelength_nm),
-            hole_um: s6(d.hole_um),
-            paper_cutoff_um: s6(d.paper_cutoff_um),
-            mode_cutoff_um: s6(d.mode_cutoff_um),
+            wavelength_nm: six_sig(d.wavelength_nm),
+            hole_um: six_sig(d.hole_um),
+            paper_cutoff_um: six_sig(d.paper_cutoff_um),
+            mode_cutoff_um: six_sig(d.mode_cutoff_um),
             margin: format!(
                 "×{}",
                 round_sig(d.hole_um / d.paper_cutoff_um.max(d.mode_cutoff_um), 4)
@@ -473,7 +473,7 @@ pub fn context(
                         if k.unit == "mm" {
                             format_length(v)
                         } else {
-                            s6(v)
+                            six_sig(v)
                         }
                     };
                     FabCheckRow {
@@ -506,10 +506,10 @@ pub fn context(
                 eq3_b: format_length(s.eq3_blur_diameter_mm),
                 support: format_length(s.support_x_mm),
                 pixel: format_length(s.pixel_mm),
-                fraction: s6(s.transmitted_fraction_x),
-                eq5_f: s6(s.eq5_transmission_1d),
-                vs_open_plane: s6(s.light_gathered_vs_open_plane),
-                vs_open_support: s6(s.light_gathered_vs_open_support),
+                fraction: six_sig(s.transmitted_fraction_x),
+                eq5_f: six_sig(s.eq5_transmission_1d),
+                vs_open_plane: six_sig(s.light_gathered_vs_open_plane),
+                vs_open_support: six_sig(s.light_gathered_vs_open_support),
             }
         })
         .collect();
@@ -609,7 +609,7 @@ fn scalar(v: &Value) -> String {
         Value::Null => "—".into(),
         Value::Bool(b) => if *b { "yes" } else { "no" }.into(),
         Value::Number(n) => match n.as_f64() {
-            Some(x) if n.is_f64() => s6(x),
+            Some(x) if n.is_f64() => six_sig(x),
             _ => n.to_string(),
         },
         Value::String(s) => s.clone(),
@@ -631,12 +631,18 @@ fn mesh_stats(s: &Summary) -> Result<MeshStats, ReportError> {
             "genus (= holes for a valid plate)".to_string(),
             opt_int(s.genus),
         ),
-        ("volume (mm³, from the mesh)".to_string(), s6(s.volume_mm3)),
+        (
+            "volume (mm³, from the mesh)".to_string(),
+            six_sig(s.volume_mm3),
+        ),
         (
             "volume (mm³, analytic)".to_string(),
-            s6(s.analytic_volume_mm3),
+            six_sig(s.analytic_volume_mm3),
         ),
-        ("relative volume error".to_string(), s6(s.volume_rel_error)),
+        (
+            "relative volume error".to_string(),
+            six_sig(s.volume_rel_error),
+        ),
         (
             "bounding box (mm)".to_string(),
             serde_json::to_string(&s.bbox_mm).map_err(|e| ReportError::Json(e.to_string()))?,

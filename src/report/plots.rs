@@ -223,11 +223,11 @@ pub fn blur(design: &Design) -> String {
         data: vec![],
     });
     for &d in &design.optics.distances {
-        let b = optics::blur_diameter(alpha, d);
+        let blur = optics::blur_diameter(alpha, d);
         ch.markers.push(Marker {
             x: d,
-            y: b,
-            label: format!("d = {}: b = {}", format_length(d), format_length(b)),
+            y: blur,
+            label: format!("d = {}: b = {}", format_length(d), format_length(blur)),
             colour: 0,
         });
     }
@@ -278,7 +278,7 @@ fn simulate_panel(design: &Design, d: f64) -> Result<PsfPanel, PsfError> {
     let c = &design.collimator;
     let alpha = c.alpha_deg.to_radians();
     {
-        let b = optics::blur_diameter(alpha, d);
+        let blur = optics::blur_diameter(alpha, d);
         let mut o = PsfOptions::new(d);
         o.pixels = REPORT_PSF_PIXELS;
         o.profile_samples = REPORT_PROFILE_SAMPLES;
@@ -287,7 +287,7 @@ fn simulate_panel(design: &Design, d: f64) -> Result<PsfPanel, PsfError> {
         // than 30 pitches (finer lattices alias at this resolution).
         let mut s = o.clone();
         s.mode = Mode::Single;
-        if b / c.pitch > 30.0 {
+        if blur / c.pitch > 30.0 {
             s.window = Some(30.0 * c.pitch);
         }
         let single = design.psf(&s)?;
