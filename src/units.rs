@@ -328,6 +328,23 @@ pub fn format_length(mm: f64) -> String {
     format!("{} {unit}", sig(v, 6))
 }
 
+/// Formats a byte count for people in decimal units: `812 B`, `1.51 MB`, `24.1 GB`.
+pub fn format_bytes(bytes: u64) -> String {
+    let b = bytes as f64;
+    let (v, unit) = if b < 1e3 {
+        return format!("{bytes} B");
+    } else if b < 1e6 {
+        (b / 1e3, "kB")
+    } else if b < 1e9 {
+        (b / 1e6, "MB")
+    } else if b < 1e12 {
+        (b / 1e9, "GB")
+    } else {
+        (b / 1e12, "TB")
+    };
+    format!("{} {unit}", sig(v, 3))
+}
+
 /// Rounds to `n` significant digits and prints without trailing zeros.
 pub fn sig(x: f64, n: i32) -> String {
     if x == 0.0 || !x.is_finite() {
@@ -414,6 +431,14 @@ pub mod flag {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn bytes_in_decimal_units() {
+        assert_eq!(format_bytes(812), "812 B");
+        assert_eq!(format_bytes(1_514_484), "1.51 MB");
+        assert_eq!(format_bytes(120_000_000_000), "120 GB");
+        assert_eq!(format_bytes(20_000_000_000), "20 GB");
+    }
     use super::*;
 
     #[test]

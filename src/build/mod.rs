@@ -22,12 +22,14 @@
 //! * [`stage`]: the one atomic staging transaction every file goes through;
 //! * [`summary`]: the typed `summary.json`;
 //! * [`format`]: the mesh formats `--format` names;
+//! * [`preflight`]: counts and sizes before anything is written, and the output limit;
 //! * [`lc`]: the LC film's outputs;
 //! * [`assembly`]: the camera stack `assembly.glb`.
 
 pub mod assembly;
 pub mod format;
 pub mod lc;
+pub mod preflight;
 pub mod stage;
 pub mod summary;
 
@@ -120,6 +122,9 @@ pub struct BuildOptions {
     pub formats: Vec<Format>,
     /// Show a progress bar on stderr (hidden anyway when stderr is not a terminal).
     pub progress: bool,
+    /// Refuse the build, before writing, when its files would exceed this many bytes
+    /// (`None`: no limit, `--allow-large`).
+    pub limit_bytes: Option<u64>,
 }
 
 /// What an attachment is given: the design, the build's summary so far (every mesh file and
@@ -179,6 +184,11 @@ pub fn build(
 ) -> Result<BuildOutcome, BuildError> {
     let optics = design.optics_report()?;
     let plate = Plate::new(PlateSpec::new(&design.collimator, &design.mesh))?;
+    let plan = preflight::plan(design, &plate, &opts.formats, attachment.is_some())?;
+    preflight::check_formats(&plan)?;
+    if let Some(limit) = opts.limit_bytes {
+        preflight::check_limit(&plan, limit)?;
+    }
     let mut stage = Stage::new(&opts.out_dir)?;
 
     let bar = progress_bar(opts.progress, plate.rows() as u64);
@@ -258,6 +268,16 @@ pub fn build(
         summary,
         out_dir: opts.out_dir.clone(),
     })
+}
+
+/// What [`build`] would write, without writing anything (`soller build --dry-run`).
+pub fn plan(
+    design: &Design,
+    opts: &BuildOptions,
+    report: bool,
+) -> Result<preflight::Plan, BuildError> {
+    let plate = Plate::new(PlateSpec::new(&design.collimator, &design.mesh))?;
+    preflight::plan(design, &plate, &opts.formats, report)
 }
 
 /// Stages the LC outputs of `d` and `lc_summary.json` into `out_dir` and commits them

@@ -47,6 +47,117 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StageError + '_ {
 pub struct AtomicFile {
     target: PathBuf,
     tmp: tempfile::NamedTempFile,
+    _live: Live,
+}
+
+/// Every temporary file this process has open, for the interrupt handler to remove.
+static LIVE: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+/// Held while a stage renames its files, so that an interrupt waits for a commit to finish.
+static COMMITTING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// A temporary file's entry in [`LIVE`], removed when the file is committed or dropped.
+struct Live(PathBuf);
+
+impl Live {
+    fn new(path: &Path) -> Live {
+        if let Ok(mut v) = LIVE.lock() {
+            v.push(path.to_path_buf());
+        }
+        Live(path.to_path_buf())
+    }
+}
+
+impl Drop for Live {
+    fn drop(&mut self) {
+        if let Ok(mut v) = LIVE.lock()
+            && let Some(i) = v.iter().position(|p| *p == self.0)
+        {
+            v.swap_remove(i);
+        }
+    }
+}
+
+/// The prefix of every temporary file: `.soller-<pid>-`, so that a later build can tell a
+/// file left by a killed process from one a running build is writing.
+fn temp_prefix() -> String {
+    format!(".soller-{}-", std::process::id())
+}
+
+/// Removes every temporary file this process has open; returns how many. For the interrupt
+/// handler: waits for a commit under way to finish first.
+pub fn remove_live_temporaries() -> usize {
+    let _commit = COMMITTING.lock();
+    let Ok(v) = LIVE.lock() else { return 0 };
+    v.iter().filter(|p| std::fs::remove_file(p).is_ok()).count()
+}
+
+/// Installs the SIGINT/SIGTERM handler: it removes this process's temporary files, prints
+/// one line and exits with 130 (SIGINT) or 143 (SIGTERM). Previous outputs stay as they were,
+/// since nothing is renamed into place before a stage commits.
+pub fn install_interrupt_handler() -> Result<(), StageError> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]).map_err(|source| {
+        StageError::Io {
+            path: "<signal handler>".into(),
+            source,
+        }
+    })?;
+    std::thread::spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            remove_live_temporaries();
+            eprintln!("interrupted; previous files kept");
+            std::process::exit(128 + sig);
+        }
+    });
+    Ok(())
+}
+
+/// Whether process `pid` is a running soller (a pid reused by another program does not count).
+fn soller_running(pid: u32) -> bool {
+    let proc_dir = Path::new("/proc").join(pid.to_string());
+    if Path::new("/proc/self").exists() {
+        return match std::fs::read_to_string(proc_dir.join("comm")) {
+            Ok(comm) => comm.trim().starts_with("soller"),
+            Err(_) => false,
+        };
+    }
+    // No /proc: signal 0 asks whether the process exists.
+    let Ok(pid) = libc::pid_t::try_from(pid) else {
+        return false;
+    };
+    // SAFETY: kill with signal 0 sends nothing; it only checks that the process exists.
+    unsafe { libc::kill(pid, 0) == 0 }
+}
+
+/// Removes the temporary files in `dir` that a soller process left when it was killed
+/// (SIGKILL, power loss): `.soller-<pid>-*.part` whose process is no longer running. Files
+/// of running builds, and anything not named so, are left alone. Says so on stderr.
+pub fn remove_stale_temporaries(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let me = std::process::id();
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(rest) = name.strip_prefix(".soller-") else {
+            continue;
+        };
+        if !name.ends_with(".part") {
+            continue;
+        }
+        let Some(pid) = rest.split('-').next().and_then(|p| p.parse::<u32>().ok()) else {
+            continue;
+        };
+        if pid == me || soller_running(pid) {
+            continue;
+        }
+        if std::fs::remove_file(e.path()).is_ok() {
+            eprintln!(
+                "note: removed {}, a temporary file left by soller process {pid}, which is no longer running",
+                e.path().display()
+            );
+        }
+    }
 }
 
 impl AtomicFile {
@@ -57,7 +168,8 @@ impl AtomicFile {
             _ => Path::new("."),
         };
         let mut builder = tempfile::Builder::new();
-        builder.prefix(".soller-").suffix(".part");
+        let prefix = temp_prefix();
+        builder.prefix(&prefix).suffix(".part");
         // Outputs are ordinary files (rw-r--r--), not the temporary file's private 0600.
         #[cfg(unix)]
         {
@@ -65,9 +177,11 @@ impl AtomicFile {
             builder.permissions(std::fs::Permissions::from_mode(0o644));
         }
         let tmp = builder.tempfile_in(dir).map_err(io_err(target))?;
+        let live = Live::new(tmp.path());
         Ok(AtomicFile {
             target: target.to_path_buf(),
             tmp,
+            _live: live,
         })
     }
 
@@ -98,14 +212,9 @@ impl AtomicFile {
 
     /// Flushes to disk and renames the temporary file onto the target.
     pub fn commit(self) -> Result<(), StageError> {
-        self.tmp
-            .as_file()
-            .sync_all()
-            .map_err(io_err(&self.target))?;
-        let target = self.target;
-        self.tmp
-            .persist(&target)
-            .map_err(|e| io_err(&target)(e.error))?;
+        let AtomicFile { target, tmp, _live } = self;
+        tmp.as_file().sync_all().map_err(io_err(&target))?;
+        tmp.persist(&target).map_err(|e| io_err(&target)(e.error))?;
         Ok(())
     }
 }
@@ -176,8 +285,10 @@ pub struct Stage {
 
 impl Stage {
     /// A stage on `dir`, creating the folder and its parents.
+    /// Temporary files that killed soller processes left in the folder are removed first.
     pub fn new(dir: &Path) -> Result<Self, StageError> {
         std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+        remove_stale_temporaries(dir);
         Ok(Stage {
             dir: dir.to_path_buf(),
             staged: Vec::new(),
@@ -259,7 +370,14 @@ impl Stage {
     }
 
     /// Renames every staged file onto its target, in the order staged; returns their entries.
+    ///
+    /// The folder is locked (`flock`) while the files are renamed, so that two builds
+    /// committing into one folder at once each rename their whole set in turn: the folder
+    /// ends with one complete set, the one committed last.
     pub fn commit(self) -> Result<Vec<FileEntry>, StageError> {
+        let _commit = COMMITTING.lock();
+        let lock = File::open(&self.dir).map_err(io_err(&self.dir))?;
+        lock.lock().map_err(io_err(&self.dir))?;
         let mut entries = Vec::with_capacity(self.staged.len());
         for (file, entry) in self.staged {
             file.commit()?;

@@ -30,21 +30,29 @@ pub struct BuildArgs {
     /// Report template: a folder with report.html.j2 / report.md.j2, or one such file.
     #[arg(long, value_name = "PATH")]
     pub template: Option<PathBuf>,
+    /// Print the holes, triangles, vertices and every file's size, and write nothing.
+    #[arg(long)]
+    pub dry_run: bool,
+    /// Write even when the files exceed the output limit (20 GB or the free space of the
+    /// target file system, whichever is smaller).
+    #[arg(long)]
+    pub allow_large: bool,
 }
 
 /// Runs `soller build`.
 pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
     let formats = Format::parse_list(&args.format)?;
     let design = crate::design::load(&args.design)?;
-    let out_dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join(&design.name));
+    let out_dir = super::out_dir(args.out.as_ref(), &design.name)?;
     let opts = BuildOptions {
+        limit_bytes: (!args.allow_large).then(|| crate::build::preflight::output_limit(&out_dir)),
         out_dir,
         formats,
         progress: !args.quiet && std::io::stderr().is_terminal(),
     };
+    if args.dry_run {
+        return dry_run(&design, &opts, !args.no_report, args.json);
+    }
     let report = if args.no_report {
         None
     } else {
@@ -99,6 +107,55 @@ pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
         outcome.out_dir.join("summary.json").display()
     );
     out += &format!("time       {:.3} s\n", start.elapsed().as_secs_f64());
+    super::print_bytes(out.as_bytes())?;
+    Ok(0)
+}
+
+/// `--dry-run`: the plan, as a table or as JSON (summary.json's keys, without digests).
+fn dry_run(
+    design: &crate::design::Design,
+    opts: &BuildOptions,
+    report: bool,
+    json: bool,
+) -> Result<u8, crate::Error> {
+    use crate::units::format_bytes;
+    let plan = crate::build::plan(design, opts, report)?;
+    if json {
+        let text = crate::build::summary::to_json_bytes(&plan).map_err(|source| {
+            crate::build::BuildError::Json {
+                what: "the plan",
+                source,
+            }
+        })?;
+        super::print_bytes(&text)?;
+        return Ok(0);
+    }
+    let mut out = format!("design     {} (dry run: nothing written)\n", plan.name);
+    out += &format!("holes      {}\n", plan.holes);
+    out += &format!("triangles  {}\n", plan.triangles);
+    out += &format!("vertices   {}\n", plan.vertices);
+    for f in &plan.files {
+        out += &format!(
+            "would write {} ({}{}){}\n",
+            opts.out_dir.join(&f.path).display(),
+            if f.exact { "" } else { "about " },
+            format_bytes(f.bytes),
+            f.refused
+                .as_ref()
+                .map_or_else(String::new, |r| format!(" — refused: {r}"))
+        );
+    }
+    out += &format!("total      {}", format_bytes(plan.total_bytes));
+    match opts.limit_bytes {
+        Some(limit) if plan.total_bytes > limit => {
+            out += &format!(
+                " — over the output limit of {}: a build would be refused without --allow-large\n",
+                format_bytes(limit)
+            )
+        }
+        Some(limit) => out += &format!(" (output limit {})\n", format_bytes(limit)),
+        None => out += "\n",
+    }
     super::print_bytes(out.as_bytes())?;
     Ok(0)
 }

@@ -26,10 +26,7 @@ pub struct LcArgs {
 /// Runs `soller lc`.
 pub fn run(args: &LcArgs) -> Result<u8, crate::Error> {
     let d = crate::design::load_lc_design(&args.design)?;
-    let out_dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join(&d.name));
+    let out_dir = super::out_dir(args.out.as_ref(), &d.name)?;
     let start = std::time::Instant::now();
     let outputs = crate::build::build_lc(&d, &out_dir, args.pixels)?;
     let summary = &outputs.summary;

@@ -61,8 +61,38 @@ pub(crate) fn print_bytes(bytes: &[u8]) -> Result<(), crate::Error> {
     }
 }
 
+/// The output folder: `--out`, or `out/<design name>/`. An `--out` that names an existing
+/// file (not a folder) is refused as bad input.
+pub(crate) fn out_dir(
+    out: Option<&std::path::PathBuf>,
+    name: &str,
+) -> Result<std::path::PathBuf, crate::Error> {
+    match out {
+        Some(p) if p.exists() && !p.is_dir() => Err(crate::model::InputError::new(
+            "--out",
+            p.display().to_string(),
+            "names an existing file; give a folder (created if missing)",
+        )
+        .into()),
+        Some(p) => Ok(p.clone()),
+        None => Ok(std::path::PathBuf::from("out").join(name)),
+    }
+}
+
 /// Entry point of the binary.
 pub fn main() -> ExitCode {
+    // A closed stdout (`soller … | head`) ends the program quietly, as for any Unix filter,
+    // instead of a panic in `println!`: restore SIGPIPE's default action, which Rust's
+    // runtime sets to "ignore".
+    #[cfg(unix)]
+    // SAFETY: setting a signal's disposition to SIG_DFL before any thread is started.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+    // Ctrl-C and SIGTERM remove this run's temporary files and exit 130 / 143.
+    if let Err(e) = crate::build::stage::install_interrupt_handler() {
+        eprintln!("warning: {e}: an interrupt may leave temporary files behind");
+    }
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {

@@ -22,10 +22,7 @@ pub struct ReportArgs {
 /// Runs `soller report`.
 pub fn run(args: &ReportArgs) -> Result<u8, crate::Error> {
     let design = crate::design::load(&args.design)?;
-    let out_dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join(&design.name));
+    let out_dir = super::out_dir(args.out.as_ref(), &design.name)?;
     let templates = match &args.template {
         Some(t) => Templates::from_path(t)?,
         None => Templates::default(),

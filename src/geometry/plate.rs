@@ -174,6 +174,55 @@ fn invalid(field: &str, value: f64, limit: impl Into<String>) -> GeometryError {
     }
 }
 
+/// The most lattice cells the mesher lays out (10¹⁰: 2.4·10¹¹ triangles, past every mesh
+/// format's limit; GDSII and GWL, which instance cells, go that far).
+pub const MAX_CELLS: f64 = 1e10;
+/// The most vertices of the outline polygon (a circle within its chord tolerance).
+pub const MAX_OUTLINE_VERTICES: f64 = 1e7;
+
+/// Refuses, before any allocation, a plate whose lattice or outline polygon would be too large
+/// to lay out: the cell count is the outline's area over one cell's, the polygon's vertex count
+/// that of [`super::outline::segments_for`] (circle) or one per pitch along the sides.
+fn check_size(spec: &PlateSpec, chord_tolerance: f64) -> Result<(), GeometryError> {
+    let w = spec.pitch;
+    let cell_area = match spec.lattice {
+        Lattice::Square => w * w,
+        Lattice::Hexagonal => w * w * 3f64.sqrt() / 2.0,
+    };
+    let (area, polygon) = match spec.outline {
+        Outline::Rectangle { width, depth } => (width * depth, 2.0 * (width + depth) / w + 4.0),
+        Outline::Circle { diameter } => {
+            let r = diameter / 2.0;
+            let n = std::f64::consts::PI / (1.0 - (chord_tolerance / r).min(1.0)).acos();
+            (std::f64::consts::PI * r * r, n)
+        }
+    };
+    let cells = area / cell_area;
+    if !(cells <= MAX_CELLS) {
+        return Err(GeometryError::TooLarge {
+            what: "lattice cells (outline area / cell area)",
+            value: if cells.is_finite() {
+                cells as u64
+            } else {
+                u64::MAX
+            },
+            limit: MAX_CELLS as u64,
+        });
+    }
+    if !(polygon <= MAX_OUTLINE_VERTICES) {
+        return Err(GeometryError::TooLarge {
+            what: "outline polygon vertices",
+            value: if polygon.is_finite() {
+                polygon as u64
+            } else {
+                u64::MAX
+            },
+            limit: MAX_OUTLINE_VERTICES as u64,
+        });
+    }
+    Ok(())
+}
+
 impl Plate {
     /// Places the holes and triangulates the rim.
     pub fn new(spec: PlateSpec) -> Result<Plate, GeometryError> {
@@ -233,6 +282,7 @@ impl Plate {
             ));
         }
         let chord_tolerance = spec.chord_tolerance.min(b / 2.0);
+        check_size(&spec, chord_tolerance)?;
         let outline = match spec.outline {
             Outline::Rectangle { width, depth } => OutlinePolygon::rectangle(width, depth, w),
             Outline::Circle { diameter } => OutlinePolygon::circle(diameter, chord_tolerance),
@@ -519,29 +569,9 @@ impl Plate {
     fn triangulate_rim(&mut self) -> Result<(), GeometryError> {
         let lat = self.layout.lattice;
         let s = self.sides();
-        let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> =
-            ConstrainedDelaunayTriangulation::new();
-        let mut handles: HashMap<VRef, spade::handles::FixedVertexHandle> = HashMap::new();
+        let mut index: HashMap<VRef, usize> = HashMap::new();
         let mut refs: Vec<VRef> = Vec::new();
-        let mut insert = |cdt: &mut ConstrainedDelaunayTriangulation<Point2<f64>>,
-                          v: VRef,
-                          p: [f64; 2]|
-         -> Result<spade::handles::FixedVertexHandle, GeometryError> {
-            if let Some(&h) = handles.get(&v) {
-                return Ok(h);
-            }
-            let h = cdt
-                .insert(Point2::new(p[0], p[1]))
-                .map_err(|e| GeometryError::Triangulation(format!("{e:?} at {p:?}")))?;
-            if h.index() != refs.len() {
-                return Err(GeometryError::Triangulation(format!(
-                    "two rim vertices coincide at {p:?}"
-                )));
-            }
-            refs.push(v);
-            handles.insert(v, h);
-            Ok(h)
-        };
+        let mut points: Vec<Point2<f64>> = Vec::new();
         let mut edges: Vec<(VRef, VRef)> = Vec::new();
         let n_o = self.outline.vertices().len();
         for k in 0..n_o {
@@ -568,14 +598,40 @@ impl Plate {
                 }
             }
         }
+        let mut constraints = Vec::with_capacity(edges.len());
         for &(a, b) in &edges {
-            let ha = insert(&mut cdt, a, self.pos2(a))?;
-            let hb = insert(&mut cdt, b, self.pos2(b))?;
-            if cdt.try_add_constraint(ha, hb).is_empty() && !cdt.exists_constraint(ha, hb) {
-                return Err(GeometryError::Triangulation(format!(
-                    "rim constraint {a:?}–{b:?} crosses another boundary"
-                )));
-            }
+            let mut id = |v: VRef| {
+                *index.entry(v).or_insert_with(|| {
+                    let p = self.pos2(v);
+                    points.push(Point2::new(p[0], p[1]));
+                    refs.push(v);
+                    refs.len() - 1
+                })
+            };
+            constraints.push([id(a), id(b)]);
+        }
+        // Bulk loading sorts the points spatially before inserting them: inserting the
+        // boundaries one after the other (the outline first, then the cell block's ends,
+        // alternating between the far left and the far right of every row) made the rim
+        // O(rows × columns) through long walks and cascades of flips.
+        let n_points = points.len();
+        let mut conflict = None;
+        let cdt: ConstrainedDelaunayTriangulation<Point2<f64>> =
+            ConstrainedDelaunayTriangulation::try_bulk_load_cdt(points, constraints, |e| {
+                conflict.get_or_insert(e);
+            })
+            .map_err(|e| GeometryError::Triangulation(format!("{e:?}")))?;
+        if cdt.num_vertices() != n_points {
+            return Err(GeometryError::Triangulation(format!(
+                "{} of the {n_points} rim vertices coincide with others",
+                n_points - cdt.num_vertices()
+            )));
+        }
+        if let Some([a, b]) = conflict {
+            return Err(GeometryError::Triangulation(format!(
+                "rim constraint {:?}–{:?} crosses another boundary",
+                refs[a], refs[b]
+            )));
         }
         // Faces touching the convex hull (the outline) are rim; crossing a constraint edge
         // flips between rim and not-rim.

@@ -216,6 +216,12 @@ pub struct GlbWriter<A: Write + Seek = File, B: Write + Seek = File> {
 }
 
 impl<A: Write + Seek, B: Write + Seek> GlbWriter<A, B> {
+    /// The file's size in bytes once [`MeshSink::begin`] has laid it out (the size is fixed by
+    /// the header: the preamble plus 12 bytes per vertex and per triangle).
+    pub fn planned_size(&self) -> Option<u64> {
+        self.layout.as_ref().map(|l| l.total)
+    }
+
     /// A writer whose node and mesh are called `name`; `positions` receives the header, JSON
     /// and vertex data, `indices` the index data (two handles on the same empty file).
     pub fn new(positions: A, indices: B, name: impl Into<String>) -> Self {
