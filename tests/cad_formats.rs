@@ -1,11 +1,12 @@
 //! STEP and 3MF exporters, checked by independent readers.
 //!
 //! * truck (`truck-stepio`'s reader) reads every STEP file back; the face, edge and vertex
-//!   counts must match the closed form and the solid truck's own `builder::tsweep` makes from
-//!   the same profile.
+//!   counts must match the writer's and obey Euler–Poincaré, no face may hold more than one
+//!   inner wire, and every hole corner must be a vertex, bit for bit.
 //! * OpenCascade (PyPI `cadquery-ocp-novtk`, through `tests/py/check_cad.py`) must find one
-//!   closed, valid solid whose volume is the analytic value to 1e-6 (exact B-rep) or 1e-9
-//!   (faceted, planar faces only).
+//!   closed, valid solid whose volume is the analytic value to 1e-9, with at most two wires
+//!   on any face; the prototype (1225 holes) and a 100 × 100-hole plate are read within the
+//!   issue's time budget.
 //! * 3MF packages are unzipped and parsed here, then loaded by trimesh (with lxml and
 //!   networkx): watertight, winding consistent, Euler number 2 − 2·holes, volume to 1e-9.
 //!
@@ -17,6 +18,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use soller::geometry::{Plate, PlateSpec};
+use soller::io::step::prism::GROUP;
 use soller::io::step::{self, StepInfo};
 use soller::io::threemf;
 use soller::mesh::IndexedMesh;
@@ -50,16 +52,6 @@ fn designs() -> Vec<(&'static str, Plate)> {
         ("square-disc", plate(Lattice::Square, DISC, 0.7)),
         ("hex-disc", plate(Lattice::Hexagonal, DISC, 0.7)),
     ]
-}
-
-/// Faces of the exact B-rep, derived: top + bottom, one side face per outline edge (one
-/// cylinder for a circle), one per hole side (4 square, 6 hexagon).
-fn expected_faces(p: &Plate) -> u64 {
-    let outline_faces = match p.spec().outline {
-        Outline::Circle { .. } => 1,
-        Outline::Rectangle { .. } => p.outline.vertices().len() as u64,
-    };
-    2 + outline_faces + p.layout.lattice.sides() as u64 * p.holes()
 }
 
 fn python() -> PathBuf {
@@ -111,34 +103,6 @@ fn truck_shell(
         .expect("truck-stepio converts the shell")
 }
 
-/// The same solid built by truck: planar face with one inner wire per hole, `tsweep` by H.
-fn truck_tsweep(p: &Plate) -> truck_modeling::Solid {
-    use truck_modeling::*;
-    let wire = |pts: &[[f64; 2]]| -> Wire {
-        let vs: Vec<Vertex> = pts
-            .iter()
-            .map(|q| builder::vertex(Point3::new(q[0], q[1], 0.0)))
-            .collect();
-        (0..vs.len())
-            .map(|k| builder::line(&vs[k], &vs[(k + 1) % vs.len()]))
-            .collect()
-    };
-    let lat = p.layout.lattice;
-    let mut wires = vec![wire(p.outline.vertices())];
-    for r in &p.layout.rows {
-        for i in r.holes.0..=r.holes.1 {
-            let c = lat.centre(i, r.j);
-            let mut hole: Vec<[f64; 2]> = (0..lat.sides())
-                .map(|k| lat.polygon_vertex(c, lat.hole, k))
-                .collect();
-            hole.reverse(); // inner wires run clockwise
-            wires.push(wire(&hole));
-        }
-    }
-    let face = builder::try_attach_plane(&wires).expect("planar face");
-    builder::tsweep(&face, Vector3::new(0.0, 0.0, p.spec().height))
-}
-
 /// Writes into a file named `name.step` under `dir` (the writers take any `Write`; staging
 /// files is the build's job, so the tests create their own).
 fn write_step(dir: &Path, name: &str, p: &Plate) -> (PathBuf, StepInfo) {
@@ -167,13 +131,37 @@ fn write_3mf(path: &Path, p: &Plate) {
     sink.into_inner().unwrap().flush().unwrap();
 }
 
+/// The hole corners of `p` at z = 0 and z = H, as bit patterns.
+fn hole_corners(p: &Plate) -> Vec<[u64; 3]> {
+    let lat = p.layout.lattice;
+    let mut out = Vec::new();
+    for r in &p.layout.rows {
+        for i in r.holes.0..=r.holes.1 {
+            let c = lat.centre(i, r.j);
+            for k in 0..lat.sides() {
+                let q = lat.polygon_vertex([0.0, 0.0], lat.hole, k);
+                for z in [0.0, p.spec().height] {
+                    out.push([
+                        (c[0] + q[0]).to_bits(),
+                        (c[1] + q[1]).to_bits(),
+                        z.to_bits(),
+                    ]);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// truck reads every exact file back: one shell whose counts are the writer's, which obeys
+/// Euler–Poincaré for a closed shell with 2N rings (V − E + F − 2N = 2 − 2N, so V − E + F =
+/// 2), in which no face has more than GROUP² inner wires and the inner wires number 2N (a top
+/// and a bottom one per hole), and whose vertices include every hole corner bit for bit.
 #[test]
 fn exact_step_counts_and_truck_cross_check() {
     let dir = tempfile::tempdir().unwrap();
     for (name, p) in designs() {
         let (path, info) = write_step(dir.path(), name, &p);
-        let faces = expected_faces(&p);
-        assert_eq!(info.faces, faces, "{name}");
         assert_eq!(
             (info.solid_kind, info.unit, info.shells),
             ("exact B-rep", "mm", 1)
@@ -186,21 +174,35 @@ fn exact_step_counts_and_truck_cross_check() {
             step::exact_volume(&p)
         );
         let shell = truck_shell(&path);
-        assert_eq!(
-            shell.faces.len() as u64,
-            faces,
-            "{name}: truck reads the faces"
+        let (f, e, v) = (
+            shell.faces.len() as i64,
+            shell.edges.len() as i64,
+            shell.vertices.len() as i64,
         );
-        assert_eq!(shell.edges.len() as u64, info.edges, "{name}");
-        assert_eq!(shell.vertices.len() as u64, info.vertices, "{name}");
-        // Top and bottom faces carry the outer wire and one inner wire per hole.
-        let mut bounds: Vec<usize> = shell.faces.iter().map(|f| f.boundaries.len()).collect();
-        bounds.sort_unstable();
-        assert_eq!(
-            &bounds[bounds.len() - 2..],
-            &[1 + p.holes() as usize; 2],
-            "{name}"
+        assert_eq!(f as u64, info.faces, "{name}: truck reads the faces");
+        assert_eq!(e as u64, info.edges, "{name}");
+        assert_eq!(v as u64, info.vertices, "{name}");
+        assert_eq!(v - e + f, 2, "{name}: Euler–Poincaré with 2N rings");
+        let rings = shell
+            .faces
+            .iter()
+            .map(|f| f.boundaries.len())
+            .collect::<Vec<_>>();
+        assert!(
+            rings.iter().all(|&b| b as i64 <= 1 + GROUP * GROUP),
+            "{name}: a face with more than {} holes",
+            GROUP * GROUP
         );
+        assert_eq!(
+            rings.iter().map(|&b| b as u64 - 1).sum::<u64>(),
+            2 * p.holes(),
+            "{name}: one inner wire per hole on the top and on the bottom"
+        );
+        let key = |q: &truck_modeling::Point3| [q.x.to_bits(), q.y.to_bits(), q.z.to_bits()];
+        let ours: std::collections::HashSet<[u64; 3]> = shell.vertices.iter().map(key).collect();
+        for c in hole_corners(&p) {
+            assert!(ours.contains(&c), "{name}: hole corner {c:?} missing");
+        }
         let (size, sha) = soller::output::file_digest(&path).unwrap();
         assert_eq!(
             (size, sha),
@@ -215,23 +217,6 @@ fn exact_step_counts_and_truck_cross_check() {
             strip(std::fs::read_to_string(&path2).unwrap()),
             "{name}: not byte-identical"
         );
-        if matches!(p.spec().outline, Outline::Rectangle { .. }) {
-            // truck's own tsweep of the same profile has the same topology and vertices.
-            let solid = truck_tsweep(&p).compress();
-            assert_eq!(solid.boundaries.len(), 1);
-            let t = &solid.boundaries[0];
-            assert_eq!(
-                (t.faces.len(), t.edges.len(), t.vertices.len()),
-                (shell.faces.len(), shell.edges.len(), shell.vertices.len()),
-                "{name}: tsweep topology"
-            );
-            let key = |q: &truck_modeling::Point3| [q.x.to_bits(), q.y.to_bits(), q.z.to_bits()];
-            let mut a: Vec<_> = t.vertices.iter().map(key).collect();
-            let mut b: Vec<_> = shell.vertices.iter().map(key).collect();
-            a.sort_unstable();
-            b.sort_unstable();
-            assert_eq!(a, b, "{name}: vertices differ from tsweep's");
-        }
     }
 }
 
@@ -239,21 +224,25 @@ fn exact_step_counts_and_truck_cross_check() {
 fn exact_step_opencascade_volume() {
     let dir = tempfile::tempdir().unwrap();
     for (name, p) in designs() {
-        let (path, _) = write_step(dir.path(), name, &p);
+        let (path, info) = write_step(dir.path(), name, &p);
         let v = step::exact_volume(&p);
         let r = check_cad(&[
             "step".into(),
             path.display().to_string(),
             "--faces".into(),
-            expected_faces(&p).to_string(),
+            info.faces.to_string(),
             "--volume".into(),
             format!("{v:.17e}"),
             "--rel".into(),
-            "1e-6".into(),
+            "1e-9".into(),
         ]);
         assert_eq!(r["solids"], 1, "{name}");
         assert!(
-            r["volume_rel_error"].as_f64().unwrap() <= 1e-6,
+            r["volume_rel_error"].as_f64().unwrap() <= 1e-9,
+            "{name}: {r}"
+        );
+        assert!(
+            r["max_face_wires"].as_i64().unwrap() <= 1 + GROUP * GROUP,
             "{name}: {r}"
         );
     }
@@ -267,8 +256,10 @@ fn circle_outline_is_a_true_cylinder() {
     let dir = tempfile::tempdir().unwrap();
     let (path, info) = write_step(dir.path(), "disc", &p);
     let text = std::fs::read_to_string(&path).unwrap();
+    // One cylinder and one circle per level, shared by every arc of the rim.
     assert_eq!(text.matches("CYLINDRICAL_SURFACE(").count(), 1);
     assert_eq!(text.matches("CIRCLE(").count(), 2);
+    assert!(text.matches("ADVANCED_FACE(").count() as u64 == info.faces);
     let holes = p.holes() as f64 * p.layout.lattice.hole_area();
     let by_hand = (std::f64::consts::PI * 8.5 * 8.5 - holes) * 6.0;
     assert!((info.volume_mm3 - by_hand).abs() < 1e-9 * by_hand);

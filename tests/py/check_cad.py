@@ -5,7 +5,8 @@ Usage:
       OpenCascade (PyPI `cadquery-ocp-novtk`) reads the STEP file; there must be exactly one
       solid, made of closed shells, valid for BRepCheck, with N faces and volume V mm³ within
       relative R (OpenCascade converts lengths to millimetres, so a wrong unit shows as a
-      volume off by 10^3k).
+      volume off by 10^3k). Reports the time to read and to transfer (read_s, transfer_s,
+      import_s) and the most wires on one face (max_face_wires).
   check_cad.py 3mf FILE --vertices N --triangles T --holes G --volume V [--rel R]
       The package is unzipped, its parts parsed as XML (well-formed), the model must be in
       millimetres with one object whose mesh has N vertices (no two equal) and T triangles;
@@ -45,13 +46,21 @@ def check_step(args):
     from OCP.GProp import GProp_GProps
     from OCP.BRepGProp import BRepGProp
 
+    import time
+
     found = {"file": args.file}
+    t0 = time.perf_counter()
     reader = STEPControl_Reader()
     status = reader.ReadFile(args.file)
+    t1 = time.perf_counter()
     if status != IFSelect_RetDone:
         fail(f"OpenCascade could not read the file (status {status})", found)
     reader.TransferRoots()
     shape = reader.OneShape()
+    t2 = time.perf_counter()
+    found["read_s"] = t1 - t0
+    found["transfer_s"] = t2 - t1
+    found["import_s"] = t2 - t0
 
     def count(s, kind):
         e = TopExp_Explorer(s, kind)
@@ -74,7 +83,17 @@ def check_step(args):
         es.Next()
     found["shells"] = len(shells)
     found["shells_closed"] = all(shells)
+    from OCP.TopAbs import TopAbs_WIRE
+
+    most = 0
+    ef = TopExp_Explorer(solid, TopAbs_FACE)
+    while ef.More():
+        most = max(most, count(ef.Current(), TopAbs_WIRE))
+        ef.Next()
+    found["max_face_wires"] = most
+    t3 = time.perf_counter()
     found["valid"] = BRepCheck_Analyzer(solid).IsValid()
+    found["check_s"] = time.perf_counter() - t3
     props = GProp_GProps()
     BRepGProp.VolumeProperties_s(solid, props)
     found["volume_mm3"] = props.Mass()

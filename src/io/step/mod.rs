@@ -32,6 +32,7 @@
 //! byte-identical output. The writers here stream entity by entity with computed ids, so
 //! memory is bounded by one hole's entities whatever the hole count.
 
+pub mod cells;
 pub mod faceted;
 pub mod part21;
 pub mod prism;
@@ -94,14 +95,7 @@ pub fn write_step<W: Write>(
     file_name: &str,
     path: &str,
 ) -> Result<(StepInfo, W), StepError> {
-    let prism = prism::Prism::of_plate(plate);
-    let lattice = plate.layout.lattice;
-    let centres = plate
-        .layout
-        .rows
-        .iter()
-        .flat_map(move |r| (r.holes.0..=r.holes.1).map(move |i| lattice.centre(i, r.j)));
-    prism::write_prism(&prism, centres, out, file_name, path)
+    prism::write_profile(&prism::Profile::of_plate(plate), out, file_name, path)
 }
 
 /// The volume of the exact solid [`write_step`] writes: the outline's true area (π·R² for a
