@@ -7,7 +7,10 @@
 //! * for comparison, truck building the same solid (`try_attach_plane` + `tsweep`), compressing
 //!   it and formatting its STEP text with `truck-stepio` (not a product path);
 //! * 3MF: generation + the streaming 3MF sink into a file;
-//! * the faceted-B-rep STEP of the plate's triangle mesh (what bent designs get).
+//! * the faceted-B-rep STEP of the plate's triangle mesh (what bent designs get);
+//! * when `SOLLER_PYTHON` names the test venv and `SOLLER_BENCH_OCC=1`, what a user would
+//!   otherwise wait for: OpenCascade (OCP) reading and transferring the exact STEP file
+//!   (`tests/py/check_cad.py`, which also checks the solid and its volume to 1e-9).
 
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -133,6 +136,25 @@ fn main() {
         "STEP exact B-rep, to file       {}  (target < 2 s)",
         secs(d)
     );
+
+    if let (Ok(py), Ok("1")) = (
+        std::env::var("SOLLER_PYTHON"),
+        std::env::var("SOLLER_BENCH_OCC").as_deref(),
+    ) {
+        let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/check_cad.py");
+        let v = step::exact_volume(&plate);
+        let out = std::process::Command::new(py)
+            .arg(script)
+            .args(["step", &path.display().to_string(), "--faces"])
+            .arg(info.faces.to_string())
+            .args(["--volume", &format!("{v:.17e}"), "--rel", "1e-9"])
+            .output()
+            .expect("run check_cad.py");
+        println!(
+            "OpenCascade read + transfer     {}",
+            String::from_utf8_lossy(&out.stdout).trim()
+        );
+    }
 
     let (d, (built, compressed, text, bytes)) = best(1, || truck_step(&plate));
     println!(

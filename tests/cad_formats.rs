@@ -389,3 +389,50 @@ fn step_is_not_a_default_format() {
     );
     assert!(Format::parse_list("+obj").is_err());
 }
+
+/// The paper's prototype (60 × 60 mm, 1225 square holes): OpenCascade reads and transfers it
+/// as one closed, valid solid with the analytic volume to 1e-9 and at most GROUP² holes per
+/// face (the split that makes it open in seconds; the time is printed, not asserted).
+#[test]
+fn prototype_step_opens_in_opencascade() {
+    let p = Plate::new(PlateSpec {
+        lattice: Lattice::Square,
+        pitch: 1.6,
+        wall: 0.8,
+        height: 6.0,
+        outline: Outline::Rectangle {
+            width: 60.0,
+            depth: 60.0,
+        },
+        border: 2.0,
+        chord_tolerance: 0.01,
+        bend_radius: None,
+        bend_tolerance: 0.001,
+    })
+    .unwrap();
+    assert_eq!(p.holes(), 1225);
+    let dir = tempfile::tempdir().unwrap();
+    let (path, info) = write_step(dir.path(), "prototype", &p);
+    let v = step::exact_volume(&p);
+    let r = check_cad(&[
+        "step".into(),
+        path.display().to_string(),
+        "--faces".into(),
+        info.faces.to_string(),
+        "--volume".into(),
+        format!("{v:.17e}"),
+        "--rel".into(),
+        "1e-9".into(),
+    ]);
+    assert_eq!(r["solids"], 1);
+    assert_eq!(r["valid"], true);
+    assert!(
+        r["max_face_wires"].as_i64().unwrap() <= 1 + GROUP * GROUP,
+        "{r}"
+    );
+    eprintln!(
+        "prototype: OpenCascade read {:.2} s + transfer {:.2} s",
+        r["read_s"].as_f64().unwrap(),
+        r["transfer_s"].as_f64().unwrap()
+    );
+}

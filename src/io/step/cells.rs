@@ -208,18 +208,32 @@ pub(super) struct Acc {
     pub(super) vertices: u64,
     /// Σ over faces of ∫ (x − o)·n dA, mm³ (three times the enclosed volume).
     pub(super) flux: f64,
-    /// Uses of every edge id: (forward, backward), saturating.
-    pub(super) uses: HashMap<u64, (u8, u8)>,
+    /// Uses of every entity id as an oriented edge: (forward, backward), saturating; indexed
+    /// by id (ids are dense, so a vector beats a map).
+    pub(super) uses: Vec<(u8, u8)>,
 }
 
 impl Acc {
     pub(super) fn used(&mut self, edge: u64, forward: bool) {
-        let u = self.uses.entry(edge).or_insert((0, 0));
+        let i = edge as usize;
+        if self.uses.len() <= i {
+            self.uses.resize((i + 1).max(2 * self.uses.len()), (0, 0));
+        }
+        let u = &mut self.uses[i];
         if forward {
             u.0 = u.0.saturating_add(1);
         } else {
             u.1 = u.1.saturating_add(1);
         }
+    }
+
+    /// The first edge not used exactly once in each direction, with its uses.
+    pub(super) fn unbalanced(&self) -> Option<(usize, (u8, u8))> {
+        self.uses
+            .iter()
+            .enumerate()
+            .find(|(_, u)| **u != (0, 0) && **u != (1, 1))
+            .map(|(i, u)| (i, *u))
     }
 }
 

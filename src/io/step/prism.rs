@@ -632,7 +632,7 @@ pub(crate) fn write_profile<W: Write>(
         let (a, b) = (cx.rim[k], cx.rim[(k + 1) % cx.rim.len()]);
         w.side_face(a, b)?;
     }
-    if let Some((edge, u)) = w.acc.uses.iter().find(|(_, u)| **u != (1, 1)) {
+    if let Some((edge, u)) = w.acc.unbalanced() {
         return Err(geometry(format!(
             "edge #{edge} is used {} times forward and {} times backward: the shell is not \
              closed (a bug)",
