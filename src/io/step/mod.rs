@@ -2,13 +2,14 @@
 //!
 //! # What is written
 //!
-//! * [`write_step`]: the flat plate as an **exact B-rep** prism ([`prism`]). Its profile is
-//!   the outline with one inner wire per placed hole (from [`crate::geometry::Plate::layout`],
-//!   the same polygons the mesh uses, bit for bit), swept along +z by H — the solid truck's
-//!   `builder::tsweep` makes from the same face, which the tests check. A rectangle outline is
-//!   its exact polygon; a **circle outline is a true circle** (`CIRCLE` edges and one
-//!   `CYLINDRICAL_SURFACE` face with a seam), not the chord-tolerance polygon of the mesh, so
-//!   CAD tools see the design's cylinder and its volume is π·R²·H less the holes.
+//! * [`write_step`]: the flat plate as an **exact B-rep** ([`prism`], on the clipped cell
+//!   complex of [`cells`]): the outline swept along +z by H less one prism per placed hole
+//!   (the hole polygons of [`crate::geometry::Plate::layout`], bit for bit), with the top and
+//!   bottom split along the lattice's cell edges so that no face holds more than
+//!   [`prism::GROUP`]² inner wires — which is what lets CAD kernels open it in seconds. A
+//!   rectangle outline is its four exact sides; a **circle outline is a true circle**
+//!   (`CIRCLE` edges on one `CYLINDRICAL_SURFACE`), not the chord-tolerance polygon of the
+//!   mesh, so CAD tools see the design's cylinder and its volume is π·R²·H less the holes.
 //! * [`write_faceted_step`]: any closed, consistently oriented triangle mesh (a bent plate)
 //!   as a **faceted B-rep** ([`faceted`]).
 //!
@@ -23,14 +24,16 @@
 //!
 //! # Why our own STEP writer
 //!
-//! truck (`builder::tsweep` + `truck-stepio`) builds the same solid, and the tests use it as an
-//! independent cross-check on small designs, but it is not the product path: it keeps the
+//! truck (`builder::tsweep` + `truck-stepio`) can build the plate (the tests use truck-stepio's
+//! reader as an independent cross-check, and the benchmark times tsweep), but it is not the
+//! product path: it keeps the
 //! whole solid and the whole file text in memory (69 MB of text for 100 × 100 holes, so
 //! gigabytes for the millions of holes the mesh pipeline handles), writes `FACE_SURFACE`
 //! entities under the schema name `ISO-10303-042` rather than AP214's `ADVANCED_FACE` under
 //! `AUTOMOTIVE_DESIGN`, and stamps the wall-clock time into the header, which breaks
-//! byte-identical output. The writers here stream entity by entity with computed ids, so
-//! memory is bounded by one hole's entities whatever the hole count.
+//! byte-identical output. The writers here stream entity by entity; what they keep is the
+//! maps from corner and edge keys to entity ids and the list of face ids, tens of bytes per
+//! hole, never the text.
 
 pub mod cells;
 pub mod faceted;
