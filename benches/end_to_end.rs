@@ -47,6 +47,7 @@ fn case(
         out_dir: out.to_path_buf(),
         formats,
         progress: false,
+        limit_bytes: None,
     };
     let attachment = soller::report::ReportAttachment {
         templates: soller::report::Templates::default(),

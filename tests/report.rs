@@ -292,6 +292,7 @@ fn build_summary_adds_mesh_and_files() {
         out_dir: out.path().to_path_buf(),
         formats: vec![soller::build::Format::Stl],
         progress: false,
+        limit_bytes: None,
     };
     let mut summary = soller::build::build(&design, &opts, None).unwrap().summary;
     summary.files = vec![soller::build::FileEntry {

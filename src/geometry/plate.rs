@@ -198,7 +198,7 @@ fn check_size(spec: &PlateSpec, chord_tolerance: f64) -> Result<(), GeometryErro
         }
     };
     let cells = area / cell_area;
-    if !(cells <= MAX_CELLS) {
+    if cells.is_nan() || cells > MAX_CELLS {
         return Err(GeometryError::TooLarge {
             what: "lattice cells (outline area / cell area)",
             value: if cells.is_finite() {
@@ -209,7 +209,7 @@ fn check_size(spec: &PlateSpec, chord_tolerance: f64) -> Result<(), GeometryErro
             limit: MAX_CELLS as u64,
         });
     }
-    if !(polygon <= MAX_OUTLINE_VERTICES) {
+    if polygon.is_nan() || polygon > MAX_OUTLINE_VERTICES {
         return Err(GeometryError::TooLarge {
             what: "outline polygon vertices",
             value: if polygon.is_finite() {
