@@ -159,7 +159,7 @@ fn absurd_sizes_are_refused_at_once() {
 /// Starts a build of a plate large enough to be interrupted, waits until its temporary files
 /// exist, sends `signal` and returns the exit code.
 fn interrupt(signal: i32, out: &Path, design: &Path) -> (Option<i32>, String) {
-    let mut child = soller()
+    let child = soller()
         .args([
             "build",
             design.to_str().unwrap(),
