@@ -289,6 +289,10 @@ pub struct OpticsFile {
     /// blur plot and give the largest distance that meets it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resolution_target: Option<LengthText>,
+    /// Complex refractive index of the walls, "n+κi", for the wave model (default
+    /// "1.5+0.05i", black resin; see docs/wave.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_index: Option<String>,
 }
 
 /// Mesh settings in the file.
@@ -762,6 +766,17 @@ pub fn resolve(f: &DesignFile) -> Result<Design, crate::Error> {
         }
     }
 
+    if let Some(t) = f.optics.as_ref().and_then(|o| o.wall_index.as_ref()) {
+        optics_settings.wall_index = crate::wave::WallIndex::parse("optics.wall_index", t)
+            .map_err(|e| match e {
+                crate::wave::WaveError::Input {
+                    field,
+                    value,
+                    limit,
+                } => out_of_range(&field, &value, limit),
+                other => out_of_range("optics.wall_index", t, other.to_string()),
+            })?;
+    }
     if let Some(t) = f.optics.as_ref().and_then(|o| o.resolution_target.as_ref()) {
         optics_settings.resolution_target = Some(units::parse_positive_length(
             "optics.resolution_target",
@@ -845,6 +860,7 @@ impl Design {
                 ),
                 distances: Some(self.optics.distances.iter().map(|&v| len_text(v)).collect()),
                 resolution_target: self.optics.resolution_target.map(len_text),
+                wall_index: Some(self.optics.wall_index.to_string()),
             }),
             mesh: Some(MeshFile {
                 chord_tolerance: Some(len_text(self.mesh.chord_tolerance)),

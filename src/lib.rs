@@ -40,5 +40,6 @@ pub mod psf;
 pub mod report;
 pub mod solve;
 pub mod units;
+pub mod wave;
 
 pub use error::Error;

@@ -173,15 +173,18 @@ pub struct OpticsSettings {
     pub distances: Vec<f64>,
     /// Largest acceptable blur diameter b (Eq. 3), mm; drawn on the blur plot.
     pub resolution_target: Option<f64>,
+    /// Complex refractive index of the walls for the wave model (default black resin).
+    pub wall_index: crate::wave::WallIndex,
 }
 
 impl Default for OpticsSettings {
-    /// 450, 550, 650 nm and 3 cm, 13 cm (as the CLI).
+    /// 450, 550, 650 nm, 3 cm, 13 cm (as the CLI) and black-resin walls.
     fn default() -> Self {
         OpticsSettings {
             wavelengths: DEFAULT_WAVELENGTHS.to_vec(),
             distances: DEFAULT_DISTANCES.to_vec(),
             resolution_target: None,
+            wall_index: crate::wave::WallIndex::BLACK_RESIN,
         }
     }
 }

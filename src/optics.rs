@@ -19,6 +19,7 @@ use thiserror::Error;
 
 use crate::design::{Design, Outline};
 use crate::units::{format_length, round_sig};
+use crate::wave::{self, Regime, WallIndex};
 
 /// Errors when the optics of a geometry are undefined.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -470,6 +471,40 @@ pub struct DiffractionRow {
     pub ok: bool,
 }
 
+/// One row of the wave-optics check ([`crate::wave`]): the regime of one wavelength (and, for
+/// hexagonal holes, one direction across the hole).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WaveRow {
+    /// λ, nm.
+    #[serde(serialize_with = "ser_f64")]
+    pub wavelength_nm: f64,
+    /// For hexagonal holes `across flats` or `across corners`; absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub direction: Option<&'static str>,
+    /// The hole width the 1D model uses, µm.
+    #[serde(serialize_with = "ser_f64")]
+    pub hole_um: f64,
+    /// Fresnel number a²/(λH).
+    #[serde(serialize_with = "ser_f64")]
+    pub fresnel_number: f64,
+    /// Diffraction half-angle λ/a, degrees.
+    #[serde(serialize_with = "ser_f64")]
+    pub diffraction_half_angle_deg: f64,
+    /// T(0): power leaving the exit over power incident on the entrance, normal incidence.
+    #[serde(serialize_with = "ser_f64")]
+    pub transmission_normal: f64,
+    /// FWHM of T(θ), degrees; null when T stays above half up to 89°.
+    #[serde(serialize_with = "ser_opt_f64")]
+    pub acceptance_fwhm_deg: Option<f64>,
+    /// Geometric FWHM 2·atan(a/(2H)), degrees.
+    #[serde(serialize_with = "ser_f64")]
+    pub acceptance_fwhm_geometric_deg: f64,
+    /// `geometric`, `transitional` or `diffraction-limited` (by Fresnel number).
+    pub regime: Regime,
+    /// `simulation` (the wave model ran) or `geometric` (N_F ≥ 50: geometric values).
+    pub source: &'static str,
+}
+
 /// One row of the ray-count table (Eq. 4).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RayCountRow {
@@ -535,8 +570,15 @@ pub struct OpticsReport {
     pub blur: Vec<BlurRow>,
     /// Eq. 4 by exact ray count per distance (flat plate, emitter above a hole centre).
     pub ray_count: Vec<RayCountRow>,
-    /// Diffraction check per wavelength.
+    /// Diffraction check per wavelength: the paper's waveguide cut-off criterion.
     pub diffraction: Vec<DiffractionRow>,
+    /// Wall index n + iκ of the wave model.
+    pub wall_index: WallIndex,
+    /// Wave-optics regime per wavelength (and per direction for hexagons).
+    pub wave: Vec<WaveRow>,
+    /// One warning per row that is not geometric, or whose simulated acceptance departs
+    /// from geometry by more than 10 %; empty when Eq. 1–6 hold.
+    pub wave_warnings: Vec<String>,
     /// Optimal pinhole diameters per wavelength and distance.
     pub pinhole: Vec<PinholeRow>,
     /// Units of the keys: always `{"length": "mm", "angle": "deg"}` unless suffixed.
@@ -560,8 +602,161 @@ fn finite(what: &str, x: f64) -> Result<f64, OpticsError> {
     }
 }
 
-/// Computes every figure of [`OpticsReport`] for `input`.
+/// Computes every figure of [`OpticsReport`] for `input`, with black-resin walls
+/// ([`WallIndex::BLACK_RESIN`]) for the wave model.
 pub fn report(input: &OpticsInput) -> Result<OpticsReport, OpticsError> {
+    report_with_wall(input, WallIndex::BLACK_RESIN)
+}
+
+/// The wave rows of a hole: per wavelength (and per direction for hexagons) the Fresnel
+/// number, the regime, and T(0) and the acceptance FWHM — simulated where N_F <
+/// [`wave::NF_SIMULATE`] and the grid is at most [`SUMMARY_WORK`], geometric (labelled so)
+/// beyond. The wave model is the flat hole
+/// even for a bent plate; round holes are modelled as a slit of their diameter.
+pub fn wave_rows(
+    height: f64,
+    hole: f64,
+    shape: HoleShape,
+    wavelengths: &[f64],
+    wall: WallIndex,
+) -> Result<Vec<WaveRow>, OpticsError> {
+    use rayon::prelude::*;
+    let widths: Vec<(Option<&'static str>, f64)> = match shape {
+        HoleShape::Hexagon => {
+            let (f, c) = wave::hexagon_widths(hole);
+            vec![(Some("across flats"), f), (Some("across corners"), c)]
+        }
+        _ => vec![(None, hole)],
+    };
+    let cases: Vec<(f64, Option<&'static str>, f64)> = wavelengths
+        .iter()
+        .flat_map(|&l| widths.iter().map(move |&(d, a)| (l, d, a)))
+        .collect();
+    cases
+        .par_iter()
+        .map(|&(l, direction, a)| {
+            positive("wavelength", l)?;
+            let nf = wave::fresnel_number(a, height, l);
+            let geo = wave::geometric_fwhm_rad(a, height).to_degrees();
+            let simulated = if nf < wave::NF_SIMULATE {
+                let h = wave::Hole::new(a, height, l, wall).map_err(wave_error)?;
+                match wave::Grid::auto(&h) {
+                    Ok(g) if (g.points * g.steps) as f64 <= SUMMARY_WORK => {
+                        Some(wave::acceptance_on(&h, &g).map_err(wave_error)?)
+                    }
+                    Ok(_) | Err(wave::WaveError::GridTooLarge { .. }) => None,
+                    Err(e) => return Err(wave_error(e)),
+                }
+            } else {
+                None
+            };
+            let (t0, fwhm, source) = match simulated {
+                Some(acc) => (acc.transmission_normal, acc.fwhm_deg, "simulation"),
+                None => (1.0, Some(geo), "geometric"),
+            };
+            Ok(WaveRow {
+                wavelength_nm: l * 1e6,
+                direction,
+                hole_um: a * 1e3,
+                fresnel_number: finite("Fresnel number", nf)?,
+                diffraction_half_angle_deg: finite(
+                    "diffraction half-angle",
+                    wave::diffraction_half_angle_rad(a, l).to_degrees(),
+                )?,
+                transmission_normal: finite("wave transmission", t0)?,
+                acceptance_fwhm_deg: fwhm,
+                acceptance_fwhm_geometric_deg: finite("geometric acceptance", geo)?,
+                regime: wave::regime(nf),
+                source,
+            })
+        })
+        .collect()
+}
+
+/// Largest simulation (grid points × steps per propagation) the optics summary runs; beyond
+/// it the wave row carries geometric values, labelled `geometric`, and `soller wave` gives
+/// the simulation.
+pub const SUMMARY_WORK: f64 = 1.0e6;
+
+fn wave_error(e: wave::WaveError) -> OpticsError {
+    match e {
+        wave::WaveError::Input {
+            field,
+            value,
+            limit,
+        }
+        | wave::WaveError::GridTooLarge {
+            field,
+            value,
+            limit,
+        } => OpticsError::InvalidInput {
+            field,
+            value,
+            limit,
+        },
+        wave::WaveError::NotFinite { what } => OpticsError::NotFinite { what },
+    }
+}
+
+/// The warnings of [`OpticsReport::wave_warnings`]: every row that is not geometric names its
+/// regime, the wave acceptance against α and the transmission at normal incidence; a
+/// geometric row whose simulated FWHM departs from the geometric one by more than 10 % (wall
+/// reflections at grazing incidence) is named too.
+pub fn wave_warnings(rows: &[WaveRow], alpha_deg: f64) -> Vec<String> {
+    let mut out = Vec::new();
+    for w in rows {
+        let dir = w.direction.map_or(String::new(), |d| format!(" ({d})"));
+        let fwhm = w.acceptance_fwhm_deg.map_or("above 178°".to_string(), |f| {
+            format!("{}°", round_sig(f, 3))
+        });
+        let departs = w
+            .acceptance_fwhm_deg
+            .is_none_or(|f| (f / w.acceptance_fwhm_geometric_deg - 1.0).abs() > 0.10);
+        if w.regime != Regime::Geometric {
+            out.push(format!(
+                "λ = {} nm{dir}: {} (Fresnel number a²/(λH) = {}): wave acceptance FWHM {fwhm} against α = {}° (geometric FWHM {}°), transmission at normal incidence {} ({}); Eq. 1–6 and the paper's cut-off check do not describe this design{}",
+                round_sig(w.wavelength_nm, 6),
+                w.regime.as_str(),
+                round_sig(w.fresnel_number, 3),
+                round_sig(alpha_deg, 4),
+                round_sig(w.acceptance_fwhm_geometric_deg, 3),
+                round_sig(w.transmission_normal, 3),
+                w.source,
+                if w.source == "geometric" {
+                    format!(
+                        " (geometric values: run `soller wave --hole {}um --height H` for the simulation)",
+                        round_sig(w.hole_um, 6)
+                    )
+                } else {
+                    String::new()
+                }
+            ));
+        } else if w.source == "simulation" && departs {
+            out.push(format!(
+                "λ = {} nm{dir}: geometric by Fresnel number ({}), but the walls reflect at grazing incidence: wave acceptance FWHM {fwhm} against the geometric {}° (α = {}°)",
+                round_sig(w.wavelength_nm, 6),
+                round_sig(w.fresnel_number, 3),
+                round_sig(w.acceptance_fwhm_geometric_deg, 3),
+                round_sig(alpha_deg, 4),
+            ));
+        }
+    }
+    out
+}
+
+impl OpticsReport {
+    /// True when every wave row is `geometric` and no wave warning was raised.
+    pub fn is_geometric(&self) -> bool {
+        self.wave.iter().all(|w| w.regime == Regime::Geometric) && self.wave_warnings.is_empty()
+    }
+}
+
+/// Computes every figure of [`OpticsReport`] for `input`, with walls of index `wall` for the
+/// wave model.
+pub fn report_with_wall(
+    input: &OpticsInput,
+    wall_index: WallIndex,
+) -> Result<OpticsReport, OpticsError> {
     let OpticsInput {
         height,
         pitch,
@@ -646,6 +841,8 @@ pub fn report(input: &OpticsInput) -> Result<OpticsReport, OpticsError> {
             });
         }
     }
+    let wave = wave_rows(height, a, input.hole, &input.wavelengths, wall_index)?;
+    let wave_warnings = wave_warnings(&wave, alpha.to_degrees());
     Ok(OpticsReport {
         inputs: ReportInputs {
             height_mm: height,
@@ -673,6 +870,9 @@ pub fn report(input: &OpticsInput) -> Result<OpticsReport, OpticsError> {
         blur,
         ray_count,
         diffraction,
+        wall_index,
+        wave,
+        wave_warnings,
         pinhole,
         units: ReportUnits {
             length: "mm",
@@ -703,7 +903,7 @@ pub fn input_for_design(d: &Design) -> OpticsInput {
 
 /// The report of a design, identical to `soller optics --design FILE --json`.
 pub fn report_for_design(d: &Design) -> Result<OpticsReport, OpticsError> {
-    report(&input_for_design(d))
+    report_with_wall(&input_for_design(d), d.optics.wall_index)
 }
 
 /// Renders a report as the readable table `soller optics` prints: one row per figure with
@@ -817,14 +1017,40 @@ pub fn render_table(r: &OpticsReport) -> String {
     for d in &r.diffraction {
         let _ = writeln!(
             s,
-            "{:<34} {:>14}  {:<5} hole {} µm vs paper 3.68λ/(2π) = {} µm, lowest mode = {} µm",
-            format!("diffraction at λ = {} nm", round_sig(d.wavelength_nm, 6)),
+            "{:<34} {:>14}  {:<5} the paper's criterion: hole {} µm vs 3.68λ/(2π) = {} µm, lowest mode = {} µm",
+            format!(
+                "paper's cut-off at λ = {} nm",
+                round_sig(d.wavelength_nm, 6)
+            ),
             if d.ok { "ok" } else { "BELOW CUT-OFF" },
             "",
             round_sig(d.hole_um, 6),
             round_sig(d.paper_cutoff_um, 6),
             round_sig(d.mode_cutoff_um, 6)
         );
+    }
+    for w in &r.wave {
+        let dir = w.direction.map_or(String::new(), |d| format!(", {d}"));
+        let fwhm = w
+            .acceptance_fwhm_deg
+            .map_or("> 178".to_string(), |f| format!("{}", round_sig(f, 4)));
+        let _ = writeln!(
+            s,
+            "{:<34} {:>14}  {:<5} N_F = a²/(λH) = {}, λ/a = {}°, T(0) = {}, FWHM {}° vs geometric {}° ({}, walls {})",
+            format!("wave at λ = {} nm{dir}", round_sig(w.wavelength_nm, 6)),
+            w.regime.as_str(),
+            "",
+            round_sig(w.fresnel_number, 4),
+            round_sig(w.diffraction_half_angle_deg, 4),
+            round_sig(w.transmission_normal, 4),
+            fwhm,
+            round_sig(w.acceptance_fwhm_geometric_deg, 4),
+            w.source,
+            r.wall_index
+        );
+    }
+    for w in &r.wave_warnings {
+        let _ = writeln!(s, "WARNING: {w}");
     }
     for p in &r.pinhole {
         let _ = writeln!(

@@ -14,6 +14,7 @@ pub mod psf;
 pub mod report;
 pub mod schema;
 pub mod solve;
+pub mod wave;
 
 /// CAD for optical Söller collimators: optics, inverse design, printable meshes.
 #[derive(Debug, Parser)]
@@ -44,6 +45,8 @@ pub enum Command {
     /// LC film: laser-cut paths, film solid, fibre layout, Radon sampling, transport matrix,
     /// camera stack.
     Lc(lc::LcArgs),
+    /// Scalar wave model of one hole: angular transmission T(θ), acceptance, Fresnel number.
+    Wave(wave::WaveArgs),
 }
 
 /// Entry point of the binary.
@@ -66,6 +69,7 @@ pub fn main() -> ExitCode {
         Command::Report(a) => report::run(a),
         Command::Psf(a) => psf::run(a),
         Command::Lc(a) => lc::run(a),
+        Command::Wave(a) => wave::run(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),

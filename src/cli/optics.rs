@@ -9,6 +9,7 @@ use std::path::PathBuf;
 
 use crate::optics::{self, HoleShape, OpticsInput, OpticsReport};
 use crate::units;
+use crate::wave::WallIndex;
 
 /// Hole shape flag values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -77,6 +78,10 @@ pub struct OpticsArgs {
     /// Emitter distance from the LC plane for the blur table; repeatable [default: 3 cm, 13 cm].
     #[arg(long = "distance", value_name = "LENGTH", allow_hyphen_values = true)]
     pub distances: Vec<String>,
+    /// Complex refractive index of the walls for the wave model, n+κi [default: the design's
+    /// optics.wall_index, else 1.5+0.05i, black resin].
+    #[arg(long, value_name = "N+Ki", allow_hyphen_values = true)]
+    pub wall_index: Option<String>,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -162,6 +167,8 @@ pub(crate) fn bend_context(
                 "height" => "--height",
                 "pitch" => "--pitch",
                 "wall" => "--wall",
+                "hole" => "--pitch",
+                "wall_index" => "--wall-index",
                 other => other,
             };
             crate::design::DesignError::OutOfRange {
@@ -179,6 +186,7 @@ pub(crate) fn bend_context(
 pub fn report_for_args(args: &OpticsArgs) -> Result<OpticsReport, crate::Error> {
     let wavelengths = parse_list("--wavelength", &args.wavelengths)?;
     let distances = parse_list("--distance", &args.distances)?;
+    let wall_index = parse_wall_index(&args.wall_index)?;
     if let Some(path) = &args.design {
         let d = crate::design::load(path)?;
         let mut input = optics::input_for_design(&d);
@@ -188,7 +196,8 @@ pub fn report_for_args(args: &OpticsArgs) -> Result<OpticsReport, crate::Error> 
         if let Some(ds) = distances {
             input.distances = ds;
         }
-        return Ok(optics::report(&input)?);
+        let wall = wall_index.unwrap_or(d.optics.wall_index);
+        return optics::report_with_wall(&input, wall).map_err(wave_context);
     }
     let req = |flag: &str, v: &Option<String>| -> Result<f64, crate::Error> {
         match v {
@@ -222,7 +231,20 @@ pub fn report_for_args(args: &OpticsArgs) -> Result<OpticsReport, crate::Error> 
         wavelengths: wavelengths.unwrap_or_else(|| optics::DEFAULT_WAVELENGTHS.to_vec()),
         distances: distances.unwrap_or_else(|| optics::DEFAULT_DISTANCES.to_vec()),
     };
-    optics::report(&input).map_err(|e| bend_context(e, "--bend-radius", &args.bend_radius))
+    optics::report_with_wall(&input, wall_index.unwrap_or(WallIndex::BLACK_RESIN))
+        .map_err(|e| bend_context(e, "--bend-radius", &args.bend_radius))
+}
+
+/// Parses an optional `--wall-index` flag.
+pub(crate) fn parse_wall_index(v: &Option<String>) -> Result<Option<WallIndex>, crate::Error> {
+    Ok(v.as_ref()
+        .map(|s| WallIndex::parse("--wall-index", s))
+        .transpose()?)
+}
+
+/// Names the flag in a wave-model error raised inside the optics report.
+fn wave_context(e: optics::OpticsError) -> crate::Error {
+    bend_context(e, "--bend-radius", &None)
 }
 
 /// Runs `soller optics`; returns the exit code on success.

@@ -7,10 +7,13 @@
 
 use std::path::PathBuf;
 
-use super::optics::{HoleArg, bend_context, opt_positive, opt_radius, parse_list, print_report};
+use super::optics::{
+    HoleArg, bend_context, opt_positive, opt_radius, parse_list, parse_wall_index, print_report,
+};
 use crate::optics::{self, HoleShape, OpticsInput};
 use crate::solve::{self, Problem, SolveReport};
 use crate::units;
+use crate::wave::WallIndex;
 
 /// Arguments of `soller solve`.
 #[derive(Debug, clap::Args)]
@@ -60,6 +63,14 @@ pub struct SolveArgs {
     /// process allows; the result must pass every check of the process.
     #[arg(long, value_name = "NAME")]
     pub process: Option<String>,
+    /// Complex refractive index of the walls for the wave model, n+κi [default: the design's
+    /// optics.wall_index, else 1.5+0.05i, black resin].
+    #[arg(long, value_name = "N+Ki", allow_hyphen_values = true)]
+    pub wall_index: Option<String>,
+    /// Refuse a solution that is not in the geometric regime at every wavelength (Fresnel
+    /// number a²/(λH) below the geometric threshold, or a wave warning): exit code 2.
+    #[arg(long)]
+    pub require_geometric: bool,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -74,6 +85,7 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
     let mut distances = optics::DEFAULT_DISTANCES.to_vec();
     let mut process = None;
     let mut outline = None;
+    let mut wall_index = WallIndex::BLACK_RESIN;
     if let Some(path) = &args.design {
         let f = crate::design::load_file(path)?;
         crate::design::check_name(&f.name)?;
@@ -98,6 +110,9 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
                         units::parse_positive_length(&format!("optics.wavelengths[{i}]"), &t.0)
                     })
                     .collect::<Result<_, _>>()?;
+            }
+            if let Some(t) = &o.wall_index {
+                wall_index = WallIndex::parse("optics.wall_index", t)?;
             }
             if let Some(ds) = &o.distances {
                 distances = ds
@@ -146,6 +161,9 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
     if let Some(d) = parse_list("--distance", &args.distances)? {
         distances = d;
     }
+    if let Some(w) = parse_wall_index(&args.wall_index)? {
+        wall_index = w;
+    }
     if let (Some(w), Some(g)) = (p.pitch, p.wall)
         && g >= w
     {
@@ -180,8 +198,26 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
         wavelengths,
         distances,
     };
-    let report =
-        optics::report(&input).map_err(|e| bend_context(e, "--bend-radius", &args.bend_radius))?;
+    let report = optics::report_with_wall(&input, wall_index)
+        .map_err(|e| bend_context(e, "--bend-radius", &args.bend_radius))?;
+    if args.require_geometric && !report.is_geometric() {
+        let first = report
+            .wave_warnings
+            .first()
+            .cloned()
+            .unwrap_or_else(|| "not geometric".into());
+        return Err(crate::design::DesignError::OutOfRange {
+            field: "--require-geometric".into(),
+            value: format!(
+                "H = {}, w = {}, g = {}",
+                units::format_length(sol.height),
+                units::format_length(sol.pitch),
+                units::format_length(sol.wall)
+            ),
+            limit: format!("the solution is not geometric: {first}"),
+        }
+        .into());
+    }
     let mut out = SolveReport::new(&sol, report);
     if let (Some(choice), Some(limits)) = (&process, &limits) {
         let dims = crate::fab::Dimensions {

@@ -1,0 +1,374 @@
+//! The scalar wave model of one hole (src/wave.rs): geometric and Fraunhofer limits, wall
+//! trends, power conservation, convergence, the regime thresholds, the paper's three designs
+//! and the `soller wave` command line. Reference values are derived here (T_geo, the
+//! single-slit zero, the Fresnel numbers), not copied from soller's output; the figures each
+//! test measures are printed (`cargo test --test wave -- --nocapture`).
+
+use std::process::{Command, Output};
+
+use soller::wave::{self, Grid, Hole, Regime, Resolution, WallIndex};
+
+const L: f64 = 550e-6; // 550 nm in mm
+
+fn hole(a: f64, h: f64, l: f64, n: f64, kappa: f64) -> Hole {
+    Hole::new(a, h, l, WallIndex { n, kappa }).unwrap()
+}
+
+fn t(h: &Hole, deg: f64) -> f64 {
+    wave::propagate(h, &Grid::auto(h).unwrap(), deg.to_radians())
+        .unwrap()
+        .transmission
+}
+
+fn curve(h: &Hole, degs: &[f64]) -> Vec<f64> {
+    let rad: Vec<f64> = degs.iter().map(|d| d.to_radians()).collect();
+    wave::transmission_curve(h, &rad).unwrap()
+}
+
+/// N_F = 200 with a wall that reflects nothing (index-matched, loss-free: every ray that
+/// leaves the hole is lost): T(θ) is T_geo(θ) = max(0, 1 − H·tanθ/a) within 0.02 away from
+/// the cut-off. "Away" is 1° plus the Fresnel rounding of the cut-off, sqrt(λ/H) rad (8.1°
+/// here, a = 100λ, H = 50λ): the edge of the shadow is blurred over one Fresnel zone
+/// sqrt(λH), an angle sqrt(λ/H); ±1° alone needs H ≥ 3300λ, too large a grid for a debug
+/// test. (At N_F = 100 the edge-diffraction loss at normal incidence is ≈ 0.023, printed; it
+/// falls as 1/sqrt(N_F).)
+#[test]
+fn geometric_limit() {
+    let l = 500e-6;
+    let (a, h) = (100.0 * l, 50.0 * l); // N_F = a²/(λH) = 200, cut-off atan(2) = 63.43°
+    let p = hole(a, h, l, 1.0, 0.0);
+    assert!((p.fresnel_number() - 200.0).abs() < 1e-9);
+    let cut = (a / h).atan().to_degrees();
+    let degs: Vec<f64> = (0..=38)
+        .map(|i| 2.0 * i as f64)
+        .filter(|d| (d - cut).abs() > 1.0 + (l / h).sqrt().to_degrees())
+        .collect();
+    let ts = curve(&p, &degs);
+    let mut worst: f64 = 0.0;
+    for (d, tv) in degs.iter().zip(&ts) {
+        let g = wave::transmission_geometric(a, h, d.to_radians());
+        worst = worst.max((tv - g).abs());
+        assert!((tv - g).abs() <= 0.02, "θ = {d}°: T = {tv}, T_geo = {g}");
+    }
+    let p100 = hole(100.0 * l, 100.0 * l, l, 1.0, 0.0);
+    println!(
+        "geometric limit N_F = 200: max |T − T_geo| = {worst:.4} over {} angles; N_F = 100: T(0) = {:.4}",
+        degs.len(),
+        t(&p100, 0.0)
+    );
+}
+
+/// H ≪ a²/λ (a = 10λ; H = λ, N_F = 100, and H = λ/20, N_F = 2000): the exit field tends to
+/// the aperture's, so the far field of the exit tends to the single slit's,
+/// I ∝ sinc²(π·a·sinφ/λ), whose half maximum lies at π·a·sinφ/λ = 1.39156 (FWHM
+/// 2·asin(0.44295·λ/a)). The width error shrinks as H → 0 and is < 1 % at N_F = 2000.
+#[test]
+fn fraunhofer_limit() {
+    let l = 500e-6;
+    let a = 10.0 * l;
+    let slit = 2.0 * (1.39156 / std::f64::consts::PI * l / a).asin();
+    let mut errors = Vec::new();
+    for h in [l, l / 20.0] {
+        let p = hole(a, h, l, 1.0, 0.0);
+        let r = wave::propagate(&p, &Grid::auto(&p).unwrap(), 0.0).unwrap();
+        let fwhm = wave::half_max_width(|phi| r.far_field(phi), 0.1f64.to_radians()).unwrap();
+        println!(
+            "Fraunhofer N_F = {:.0}: far-field FWHM {:.4}° vs single slit {:.4}°",
+            p.fresnel_number(),
+            fwhm.to_degrees(),
+            slit.to_degrees()
+        );
+        errors.push((fwhm / slit - 1.0).abs());
+        // The far field carries the exit power.
+        let n = 4000;
+        let dphi = std::f64::consts::PI / n as f64;
+        let total: f64 = (0..n)
+            .map(|i| r.far_field(-std::f64::consts::FRAC_PI_2 + (i as f64 + 0.5) * dphi) * dphi)
+            .sum();
+        assert!(
+            (total / r.exit_power - 1.0).abs() < 0.01,
+            "{total} vs {}",
+            r.exit_power
+        );
+    }
+    assert!(errors[1] < errors[0] && errors[1] < 0.01, "{errors:?}");
+}
+
+/// Wall trends, a = 40λ, H = 80λ (N_F = 20, geometric cut-off 26.6°). Beyond the cut-off every
+/// ray meets a wall; what comes out is what the wall sends back.
+/// * An index-matched wall with small κ has almost no index step, so grazing light enters it
+///   and is absorbed: T beyond the cut-off ≈ 0 (swallowed).
+/// * A large κ makes the wall's wave impedance very different from air's even at n = 1: like a
+///   metal it reflects at grazing incidence, so light bounces on through the hole and the
+///   acceptance widens.
+/// * A large real-index step (n = 1.5) also reflects at grazing incidence (Fresnel reflection
+///   → 1 as the grazing angle → 0), so it too widens the acceptance.
+#[test]
+fn wall_trends() {
+    let l = 500e-6;
+    let (a, h) = (40.0 * l, 80.0 * l);
+    let degs = [0.0, 20.0, 30.0];
+    let weak = curve(&hole(a, h, l, 1.0, 0.002), &degs);
+    let metal = curve(&hole(a, h, l, 1.0, 2.0), &degs);
+    let contrast = curve(&hole(a, h, l, 1.5, 0.05), &degs);
+    println!(
+        "wall trends T(0, 20°, 30°): 1+0.002i {weak:.4?}, 1+2i {metal:.4?}, 1.5+0.05i {contrast:.4?}"
+    );
+    assert!(weak[2] < 0.02, "weak wall swallows grazing light: {weak:?}");
+    assert!(metal[2] > 3.0 * weak[2] + 0.02, "{metal:?} vs {weak:?}");
+    assert!(
+        contrast[2] > 3.0 * weak[2] + 0.02,
+        "{contrast:?} vs {weak:?}"
+    );
+    assert!(metal[1] > weak[1] && contrast[1] > weak[1]);
+    let fw = |n, k| {
+        wave::acceptance(&hole(a, h, l, n, k))
+            .unwrap()
+            .fwhm_deg
+            .unwrap()
+    };
+    let (f_weak, f_metal, f_contrast) = (fw(1.0, 0.002), fw(1.0, 2.0), fw(1.5, 0.05));
+    println!(
+        "wall trends FWHM: 1+0.002i {f_weak:.3}°, 1+2i {f_metal:.3}°, 1.5+0.05i {f_contrast:.3}°, geometric {:.3}°",
+        wave::geometric_fwhm_rad(a, h).to_degrees()
+    );
+    assert!(f_metal > f_weak * 1.05 && f_contrast > f_weak * 1.05);
+}
+
+/// κ = 0 and n = 1: the whole grid is free space; with the absorbing layer off the
+/// propagating power over the grid is conserved to 1e-9 (the exact-k_z propagator is unitary).
+#[test]
+fn power_conserved_index_matched() {
+    let p = hole(1e-3, 7.5e-3, L, 1.0, 0.0);
+    let g = Grid::with_resolution(
+        &p,
+        Resolution {
+            absorbing_boundary: false,
+            ..Resolution::default()
+        },
+    )
+    .unwrap();
+    for deg in [0.0, 10.0, 40.0] {
+        let r = wave::propagate_with(&p, &g, f64::to_radians(deg), false).unwrap();
+        let rel = (r.grid_power_exit / r.grid_power_entrance - 1.0).abs();
+        println!("conservation θ = {deg}°: relative change {rel:.2e}");
+        assert!(rel < 1e-9, "{rel}");
+    }
+}
+
+/// Halving dz, halving dx, doubling the window: index-matched black wall (1+0.05i) changes
+/// T by < 0.005; the high-contrast wall (1.5+0.05i) converges in dz (< 0.01) but depends on dx
+/// and the window by more (printed, bounded): the split-step medium step with an air
+/// reference is approximate for |n − 1| = 0.5 (see docs/wave.md).
+#[test]
+fn convergence() {
+    let degs: [f64; 3] = [0.0, 8.0, 15.0];
+    let run = |p: &Hole, r: Resolution| {
+        let g = Grid::with_resolution(p, r).unwrap();
+        let rad: Vec<f64> = degs.iter().map(|d| d.to_radians()).collect();
+        wave::transmission_curve_on(p, &g, &rad).unwrap()
+    };
+    let base = Resolution::default();
+    for (n, k, tol_dz, tol_grid) in [(1.0, 0.05, 0.005, 0.005), (1.5, 0.05, 0.01, 0.05)] {
+        let p = hole(1e-3, 7.5e-3, L, n, k);
+        let t0 = run(&p, base);
+        let dz = run(&p, Resolution { step: 2.0, ..base });
+        let dx = run(
+            &p,
+            Resolution {
+                transverse: 2.0,
+                ..base
+            },
+        );
+        let win = run(
+            &p,
+            Resolution {
+                window: 2.0,
+                ..base
+            },
+        );
+        println!(
+            "convergence 1 µm × 7.5 µm, {n}+{k}i: T {t0:.4?}, dz/2 {dz:.4?}, dx/2 {dx:.4?}, window×2 {win:.4?}"
+        );
+        for i in 0..degs.len() {
+            assert!(
+                (dz[i] - t0[i]).abs() < tol_dz,
+                "dz {n}+{k}i: {dz:?} vs {t0:?}"
+            );
+            assert!(
+                (dx[i] - t0[i]).abs() < tol_grid,
+                "dx {n}+{k}i: {dx:?} vs {t0:?}"
+            );
+            assert!(
+                (win[i] - t0[i]).abs() < tol_grid,
+                "window {n}+{k}i: {win:?} vs {t0:?}"
+            );
+        }
+    }
+}
+
+/// The thresholds of the module doc, re-derived with the loss-free index-matched wall at the
+/// paper's aspect ratio a/H = 2/15: T(0) crosses 0.95 between N_F = 20 and 30 (geometric at
+/// 25); FWHM/geometric crosses 1.5 and T(0) crosses 0.6 between N_F = 0.5 and 1
+/// (diffraction-limited below 0.7).
+#[test]
+fn regime_thresholds() {
+    let at = |nf: f64| {
+        let a = nf * 7.5 * L;
+        hole(a, 7.5 * a, L, 1.0, 0.0)
+    };
+    let (t20, t30) = (t(&at(20.0), 0.0), t(&at(30.0), 0.0));
+    println!("regime: T(0) at N_F = 20: {t20:.4}, at 30: {t30:.4}");
+    assert!(t20 < 0.95 && t30 >= 0.95);
+    let a05 = wave::acceptance(&at(0.5)).unwrap();
+    let a1 = wave::acceptance(&at(1.0)).unwrap();
+    let r05 = a05.fwhm_deg.unwrap() / a05.fwhm_geometric_deg;
+    let r1 = a1.fwhm_deg.unwrap() / a1.fwhm_geometric_deg;
+    println!(
+        "regime: N_F = 0.5: T(0) {:.4}, FWHM/geo {r05:.3}; N_F = 1: T(0) {:.4}, FWHM/geo {r1:.3}",
+        a05.transmission_normal, a1.transmission_normal
+    );
+    assert!(r05 >= 1.5 && a05.transmission_normal < 0.6);
+    assert!(r1 < 1.5 && a1.transmission_normal >= 0.6);
+    // The thresholds lie between the measured crossings.
+    assert_eq!(wave::regime(0.5), Regime::DiffractionLimited);
+    assert_eq!(wave::regime(1.0), Regime::Transitional);
+    assert_eq!(wave::regime(20.0), Regime::Transitional);
+    assert_eq!(wave::regime(30.0), Regime::Geometric);
+}
+
+/// The paper's three designs (Section 5): the prototype (H 6 mm, a 0.8 mm) is geometric at
+/// 450–650 nm (N_F = a²/(λH) = 237, 194, 164); the 7.5 µm design (a 1 µm) is
+/// diffraction-limited (N_F = 0.296, 0.242, 0.205); the 300 µm design (a = 41 − 1 = 40 µm) is
+/// transitional (N_F = 11.9, 9.70, 8.21).
+#[test]
+fn paper_designs() {
+    for l in [450e-6, 550e-6, 650e-6] {
+        let nf = |a: f64, h: f64| wave::fresnel_number(a, h, l);
+        assert_eq!(wave::regime(nf(0.8, 6.0)), Regime::Geometric);
+        assert_eq!(wave::regime(nf(1e-3, 7.5e-3)), Regime::DiffractionLimited);
+        assert_eq!(wave::regime(nf(0.04, 0.3)), Regime::Transitional);
+    }
+    assert!((wave::fresnel_number(1e-3, 7.5e-3, L) - 0.242424).abs() < 1e-5);
+    // Issue 15's figures for 1 µm × 7.5 µm with index-matched absorbing walls (1+0.05i):
+    // ≈ 16 % at normal incidence, 85 % of the peak at 7.6°, 31 % at 20°.
+    let p = hole(1e-3, 7.5e-3, L, 1.0, 0.05);
+    let ts = curve(&p, &[0.0, 7.6, 20.0]);
+    println!(
+        "7.5 µm design, 1+0.05i: T(0) = {:.4}, T(7.6°)/T(0) = {:.3}, T(20°)/T(0) = {:.3}",
+        ts[0],
+        ts[1] / ts[0],
+        ts[2] / ts[0]
+    );
+    assert!((ts[0] - 0.16).abs() < 0.02, "{ts:?}");
+    assert!(ts[1] / ts[0] > 0.8 && ts[1] / ts[0] < 0.95, "{ts:?}");
+    assert!((ts[2] / ts[0] - 0.31).abs() < 0.04, "{ts:?}");
+    // With the default black resin (1.5+0.05i) it transmits less still.
+    let resin = t(&hole(1e-3, 7.5e-3, L, 1.5, 0.05), 0.0);
+    println!("7.5 µm design, 1.5+0.05i: T(0) = {resin:.4}");
+    assert!(resin < ts[0]);
+}
+
+/// Issue 15's ≈ 12° FWHM for the 300 µm design holds for index-matched absorbing walls
+/// (1+0.05i); it is a grazing-reflection effect of the wall (κ = 0.05 has an impedance step),
+/// not diffraction: the loss-free index-matched wall gives ≈ 8°, 5 % over the geometric 7.63°.
+#[test]
+fn thin_300um_acceptance() {
+    let black = wave::acceptance(&hole(0.04, 0.3, L, 1.0, 0.05)).unwrap();
+    let f = black.fwhm_deg.unwrap();
+    println!(
+        "300 µm design, 1+0.05i: FWHM {f:.3}° (geometric {:.3}°), T(0) = {:.4}",
+        black.fwhm_geometric_deg, black.transmission_normal
+    );
+    assert!(f > 11.0 && f < 13.0, "{f}");
+    assert!((black.fwhm_geometric_deg - 7.628).abs() < 0.01);
+}
+
+fn soller(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_soller"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn cli_json_and_table() {
+    let o = soller(&[
+        "wave",
+        "--hole",
+        "1um",
+        "--height",
+        "7.5um",
+        "--wavelength",
+        "550nm",
+        "--wall-index",
+        "1+0.05i",
+        "--angles",
+        "0:20:2",
+        "--json",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["angles_deg"].as_array().unwrap().len(), 11);
+    assert_eq!(v["transmission"].as_array().unwrap().len(), 11);
+    assert!((v["fresnel_number"].as_f64().unwrap() - 0.242424).abs() < 1e-5);
+    let geo = 2.0 * (1.0f64 / 15.0).atan().to_degrees();
+    assert!((v["acceptance_fwhm_geometric_deg"].as_f64().unwrap() - geo).abs() < 1e-4);
+    assert!(v["acceptance_fwhm_deg"].as_f64().unwrap() > 3.0 * geo);
+    assert_eq!(v["regime"], "diffraction-limited");
+    assert_eq!(v["units"]["angle"], "deg");
+    let o = soller(&[
+        "wave", "--hole", "1um", "--height", "7.5um", "--angles", "0,10",
+    ]);
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(
+        s.contains("Fresnel number")
+            && s.contains("diffraction-limited")
+            && s.contains("T geometric"),
+        "{s}"
+    );
+}
+
+#[test]
+fn cli_bad_input() {
+    let base = ["wave", "--hole", "1um", "--height", "7.5um"];
+    for (extra, needles) in [
+        (vec!["--wall-index", "1.5-0.05i"], vec!["--wall-index", "κ"]),
+        (
+            vec!["--wall-index", "nan+0.05i"],
+            vec!["--wall-index", "finite"],
+        ),
+        (vec!["--wall-index", "1.5+infi"], vec!["--wall-index"]),
+        (vec!["--angles", "0:90:10"], vec!["--angles", "90"]),
+        (vec!["--angles", "95"], vec!["--angles", "90"]),
+        (vec!["--wavelength", "550"], vec!["--wavelength", "no unit"]),
+    ] {
+        let mut args: Vec<&str> = base.to_vec();
+        args.extend(extra.iter());
+        let o = soller(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.starts_with("error: "), "{err}");
+        for n in needles {
+            assert!(err.contains(n), "{args:?}: {n} not in {err}");
+        }
+        assert!(o.stdout.is_empty());
+    }
+    let o = soller(&["wave", "--hole", "10mm", "--height", "7.5um"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.starts_with("error: --hole = 10 mm") && err.trim_end().lines().count() == 1,
+        "{err}"
+    );
+    let o = soller(&["wave", "--hole", "1", "--height", "7.5um"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--hole"));
+}
