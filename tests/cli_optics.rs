@@ -480,3 +480,96 @@ fn schema_prints_json_schema() {
     assert_eq!(v["required"], serde_json::json!(["name", "collimator"]));
     assert!(v["$schema"].as_str().unwrap().contains("json-schema.org"));
 }
+
+/// Issue 15: the wave rows of `optics`. The 7.5 µm design (a = 1 µm) is diffraction-limited
+/// at every default wavelength (N_F = a²/(λH) = 0.296, 0.242, 0.205, simulated) and warned
+/// about, naming the wave acceptance against α and T(0); the prototype (N_F ≈ 160–240) is
+/// geometric without a warning; the table keeps the paper's cut-off as "the paper's criterion".
+#[test]
+fn optics_wave_regime_rows() {
+    let v = json_of(&[
+        "optics",
+        "--json",
+        "--design",
+        &example("lithography-7p5um.json"),
+    ]);
+    let wave = v["wave"].as_array().unwrap();
+    assert_eq!(wave.len(), 3);
+    for (w, l) in wave.iter().zip([450.0, 550.0, 650.0]) {
+        let nf = 1.0 / (l * 1e-3 * 7.5);
+        assert!(
+            (w["fresnel_number"].as_f64().unwrap() / nf - 1.0).abs() < 1e-6,
+            "{w}"
+        );
+        assert_eq!(w["regime"], "diffraction-limited");
+        assert_eq!(w["source"], "simulation");
+        assert!(w["transmission_normal"].as_f64().unwrap() < 0.5, "{w}");
+        assert!(
+            w["acceptance_fwhm_deg"].as_f64().unwrap()
+                > 2.0 * w["acceptance_fwhm_geometric_deg"].as_f64().unwrap(),
+            "{w}"
+        );
+        let half = (l * 1e-3 / 1.0f64).to_degrees();
+        assert!((w["diffraction_half_angle_deg"].as_f64().unwrap() - half).abs() < 1e-6);
+    }
+    let warn = v["wave_warnings"].as_array().unwrap();
+    assert_eq!(warn.len(), 3);
+    let w0 = warn[0].as_str().unwrap();
+    assert!(
+        w0.contains("diffraction-limited")
+            && w0.contains("α = ")
+            && w0.contains("normal incidence"),
+        "{w0}"
+    );
+    let o = soller(&["optics", "--design", &example("lithography-7p5um.json")]);
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        table.contains("the paper's criterion") && table.contains("WARNING"),
+        "{table}"
+    );
+    let p = json_of(&["optics", "--json", "--design", &example("prototype.json")]);
+    for w in p["wave"].as_array().unwrap() {
+        assert_eq!(w["regime"], "geometric");
+        assert_eq!(w["source"], "geometric");
+    }
+    assert!(p["wave_warnings"].as_array().unwrap().is_empty());
+    // A bad wall index names the flag.
+    bad(
+        &[
+            "optics",
+            "--design",
+            &example("prototype.json"),
+            "--wall-index",
+            "1.5-0.1i",
+        ],
+        &["--wall-index", "1.5-0.1i"],
+    );
+}
+
+/// `solve --require-geometric` refuses the 7.5 µm solution (exit 2, one line) and accepts the
+/// prototype; without the flag the 7.5 µm solution carries the warnings.
+#[test]
+fn solve_require_geometric() {
+    let litho = [
+        "solve", "--alpha", "15.19deg", "--height", "7.5um", "--wall", "1um",
+    ];
+    let mut args = litho.to_vec();
+    args.push("--require-geometric");
+    bad(&args, &["--require-geometric", "diffraction-limited"]);
+    let mut args = litho.to_vec();
+    args.push("--json");
+    let v = json_of(&args);
+    assert!(!v["wave_warnings"].as_array().unwrap().is_empty());
+    let v = json_of(&[
+        "solve",
+        "--json",
+        "--require-geometric",
+        "--alpha",
+        "15.19deg",
+        "--height",
+        "6mm",
+        "--wall",
+        "0.8mm",
+    ]);
+    assert!((v["pitch_mm"].as_f64().unwrap() - 1.6).abs() < 1e-3);
+}
