@@ -50,9 +50,13 @@
 //!   (σ_max·width = 45); the point count is rounded up to an FFT-friendly 2ᵃ3ᵇ5ᶜ;
 //! * step: dz = λ/4 / max(1, 4|n − 1|, 4κ), then H/dz rounded up to whole steps.
 //!
-//! With these, halving dx or dz, or doubling the window, changes T by less than 0.005 for
-//! the designs in tests/wave.rs (the convergence test prints the figures). Grids larger than
-//! [`MAX_POINTS`] points or [`MAX_WORK`] point-steps are refused with the field named.
+//! Accuracy (tests/wave.rs `convergence`, figures in docs/wave.md): for index-matched walls
+//! (|n − 1| small) halving dx or dz, or doubling the window, changes T by < 0.005. For a
+//! high-contrast wall (n = 1.5) T converges in dz (< 0.01) but moves by up to ≈ 0.03 absolute
+//! (≈ 40 % relative) with dx and window in the diffraction-limited 1 µm hole: the medium step
+//! propagates light inside the wall with air's k_z, so light that enters a high-index wall and
+//! returns is modelled only qualitatively. Grids larger than [`MAX_POINTS`] points or
+//! [`MAX_WORK`] point-steps are refused with the field named.
 //!
 //! # Regime
 //!
@@ -794,8 +798,6 @@ pub fn acceptance_on(hole: &Hole, grid: &Grid) -> Result<Acceptance, WaveError> 
     let t0 = t(0.0)?;
     let half = t0 / 2.0;
     let geo = geometric_fwhm_rad(hole.width, hole.height);
-    let diff = diffraction_half_angle_rad(hole.width, hole.wavelength).min(1.0);
-    let _ = diff;
     let step = (geo / 8.0).max(0.02f64.to_radians());
     let limit = 89f64.to_radians();
     let batch = rayon::current_num_threads().clamp(2, 8);
@@ -870,6 +872,35 @@ pub fn acceptance_on(hole: &Hole, grid: &Grid) -> Result<Acceptance, WaveError> 
         fwhm_deg: Some(2.0 * crossing.to_degrees()),
         fwhm_geometric_deg,
     })
+}
+
+/// The 1D far-field PSF of one hole for a point emitter at `distance` (mm) above the plate,
+/// sampled at lateral offsets `xs` (mm) on the LC plane: T(atan(|x|/d)), the wave angular
+/// response mapped to the distance, normalised to 1 at x = 0.
+///
+/// Approximation: the emitter is far (d ≫ H and d ≫ a²/λ) so that each point of the LC plane
+/// sees the hole under one incidence angle; the lattice's comb and the exit diffraction
+/// pattern are averaged out over many holes. For a geometric design it reduces to the
+/// triangle 1 − H·|x|/(a·d) of Eq. 3 (base width b = 2·a·d/H).
+pub fn psf_profile(hole: &Hole, distance: f64, xs: &[f64]) -> Result<Vec<f64>, WaveError> {
+    if !(distance.is_finite() && distance > 0.0) {
+        return Err(WaveError::input(
+            "distance",
+            format_length(distance),
+            "must be a positive finite length",
+        ));
+    }
+    let angles: Vec<f64> = xs.iter().map(|x| (x.abs() / distance).atan()).collect();
+    let mut all = vec![0.0];
+    all.extend(&angles);
+    let t = transmission_curve(hole, &all)?;
+    let peak = t[0];
+    if !(peak.is_finite() && peak > 0.0) {
+        return Err(WaveError::NotFinite {
+            what: "PSF peak".into(),
+        });
+    }
+    Ok(t[1..].iter().map(|v| v / peak).collect())
 }
 
 /// Full width at half maximum of a function on (−90°, 90°) that peaks at 0 and falls off:

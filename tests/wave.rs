@@ -372,3 +372,27 @@ fn cli_bad_input() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--hole"));
 }
+
+/// The far-field PSF is the angular response mapped to the distance: at d = 3 cm the 7.5 µm
+/// design's wave PSF falls to half at x = d·tan(FWHM/2), far beyond the geometric b/4 = 2 mm.
+#[test]
+fn psf_is_angular_response_at_distance() {
+    let p = hole(1e-3, 7.5e-3, L, 1.0, 0.05);
+    let acc = wave::acceptance(&p).unwrap();
+    let d = 30.0;
+    let x_half = d * (acc.fwhm_deg.unwrap() / 2.0).to_radians().tan();
+    let prof = wave::psf_profile(&p, d, &[0.0, -x_half, x_half, 2.0]).unwrap();
+    println!(
+        "PSF 7.5 µm design at 3 cm: half maximum at ±{x_half:.3} mm; at 2 mm {:.3}",
+        prof[3]
+    );
+    assert!((prof[0] - 1.0).abs() < 1e-12);
+    assert!(
+        (prof[1] - 0.5).abs() < 0.01 && (prof[2] - 0.5).abs() < 0.01,
+        "{prof:?}"
+    );
+    assert!(
+        prof[3] > 0.9,
+        "geometry would give 0.5 at b/4 = 2 mm: {prof:?}"
+    );
+}
