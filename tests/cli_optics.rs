@@ -533,6 +533,20 @@ fn optics_wave_regime_rows() {
         assert_eq!(w["source"], "geometric");
     }
     assert!(p["wave_warnings"].as_array().unwrap().is_empty());
+    // Hexagonal holes: one row across flats (a) and one across corners (2a/√3) per wavelength.
+    let h = json_of(&[
+        "optics",
+        "--json",
+        "--design",
+        &example("honeycomb-disc.json"),
+    ]);
+    let rows = h["wave"].as_array().unwrap();
+    let a_um = h["inputs"]["hole_mm"].as_f64().unwrap() * 1e3;
+    assert_eq!(rows.len(), 2 * h["diffraction"].as_array().unwrap().len());
+    assert_eq!(rows[0]["direction"], "across flats");
+    assert_eq!(rows[1]["direction"], "across corners");
+    assert!((rows[0]["hole_um"].as_f64().unwrap() - a_um).abs() < 1e-9);
+    assert!((rows[1]["hole_um"].as_f64().unwrap() / a_um - 2.0 / 3f64.sqrt()).abs() < 1e-9);
     // A bad wall index names the flag.
     bad(
         &[
