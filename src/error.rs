@@ -51,6 +51,9 @@ pub enum Error {
     /// Writing a CAD file (STEP) failed.
     #[error(transparent)]
     Cad(#[from] crate::io::step::StepError),
+    /// A wave-optics input is out of range, or its grid would be too large.
+    #[error(transparent)]
+    Wave(#[from] crate::wave::WaveError),
     /// Any other failure of the build (a JSON encoding, an attachment that is not a report).
     #[error(transparent)]
     Build(BuildError),
@@ -92,6 +95,8 @@ impl Error {
             Error::Mesh(e) if e.is_input_error() => 2,
             Error::Psf(crate::psf::PsfError::OutOfRange { .. }) => 2,
             Error::Report(e) if e.is_input_error() => 2,
+            Error::Wave(e) if e.is_input_error() => 2,
+            Error::Wave(e) if e.is_input_error() => 2,
             _ => 1,
         }
     }

@@ -40,5 +40,6 @@ pub mod report;
 pub mod solve;
 pub mod units;
 pub mod validate;
+pub mod wave;
 
 pub use error::Error;

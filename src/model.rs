@@ -173,15 +173,18 @@ pub struct OpticsSettings {
     pub distances: Vec<f64>,
     /// Largest acceptable blur diameter b (Eq. 3), mm; drawn on the blur plot.
     pub resolution_target: Option<f64>,
+    /// Complex refractive index of the walls for the wave model (default black resin).
+    pub wall_index: WallIndex,
 }
 
 impl Default for OpticsSettings {
-    /// 450, 550, 650 nm and 3 cm, 13 cm (as the CLI).
+    /// 450, 550, 650 nm, 3 cm, 13 cm (as the CLI) and black-resin walls.
     fn default() -> Self {
         OpticsSettings {
             wavelengths: DEFAULT_WAVELENGTHS.to_vec(),
             distances: DEFAULT_DISTANCES.to_vec(),
             resolution_target: None,
+            wall_index: WallIndex::BLACK_RESIN,
         }
     }
 }
@@ -227,6 +230,88 @@ impl MeshSettings {
 /// The default border for an outline: min(1 mm, smaller dimension / 10).
 pub fn default_border(outline: &Outline) -> f64 {
     DEFAULT_BORDER_MAX.min(outline.smaller_dimension() / 10.0)
+}
+
+/// The complex refractive index n + iκ of the wall material (κ ≥ 0 absorbs).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WallIndex {
+    /// Real part n.
+    pub n: f64,
+    /// Extinction coefficient κ (intensity absorption 4πκ/λ).
+    pub kappa: f64,
+}
+
+impl WallIndex {
+    /// Black printing resin, 1.5 + 0.05i (sources in the module doc).
+    pub const BLACK_RESIN: WallIndex = WallIndex {
+        n: 1.5,
+        kappa: 0.05,
+    };
+
+    /// A checked index: n finite and > 0, κ finite and ≥ 0. `field` names it in errors.
+    pub fn new(field: &str, n: f64, kappa: f64) -> Result<Self, InputError> {
+        let text = format!("{n}+{kappa}i");
+        if !n.is_finite() || !kappa.is_finite() {
+            return Err(InputError::new(
+                field,
+                text,
+                "the index must be finite (n + iκ, e.g. 1.5+0.05i)",
+            ));
+        }
+        if n <= 0.0 {
+            return Err(InputError::new(field, text, "the real part n must be > 0"));
+        }
+        if kappa < 0.0 {
+            return Err(InputError::new(
+                field,
+                text,
+                "the extinction κ must be ≥ 0 (a negative κ would amplify)",
+            ));
+        }
+        Ok(WallIndex { n, kappa })
+    }
+
+    /// Parses `n+κi` (also `n-κi`, `n+κj`, spaces allowed, or a bare real `n`).
+    pub fn parse(field: &str, s: &str) -> Result<Self, InputError> {
+        let t: String = s.chars().filter(|c| !c.is_whitespace()).collect();
+        let bad = || {
+            InputError::new(
+                field,
+                s.trim(),
+                "expected a complex index n+κi, e.g. 1.5+0.05i",
+            )
+        };
+        let num = |x: &str| -> Result<f64, InputError> { x.parse::<f64>().map_err(|_| bad()) };
+        let (n, kappa) = if let Some(body) = t.strip_suffix('i').or_else(|| t.strip_suffix('j')) {
+            // Split at the last sign that is not the first character and not an exponent's.
+            let bytes = body.as_bytes();
+            let split = (1..bytes.len())
+                .rev()
+                .find(|&i| {
+                    (bytes[i] == b'+' || bytes[i] == b'-') && !matches!(bytes[i - 1], b'e' | b'E')
+                })
+                .ok_or_else(bad)?;
+            let (re, im) = body.split_at(split);
+            let im = match im {
+                "+" => "1",
+                "-" => "-1",
+                x => x,
+            };
+            (num(re)?, num(im)?)
+        } else {
+            (num(&t)?, 0.0)
+        };
+        WallIndex::new(field, n, kappa).map_err(|e| InputError {
+            value: s.trim().to_string(),
+            ..e
+        })
+    }
+}
+
+impl std::fmt::Display for WallIndex {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}+{}i", self.n, self.kappa)
+    }
 }
 
 #[cfg(test)]

@@ -15,18 +15,17 @@ use std::path::{Path, PathBuf};
 const RANKS: &[(&str, u32)] = &[
     ("units", 0),
     ("model", 1),
-    ("optics", 2),
+    ("wave", 2),
     ("mesh", 2),
-    ("wave", 3),
-    ("fab", 3),
+    ("optics", 3),
     ("validate", 3),
     ("geometry", 3),
-    ("psf", 4),
-    ("solve", 4),
+    ("fab", 4),
+    ("solve", 5),
+    ("psf", 5),
     ("lc", 5),
     ("camera", 6),
     ("io", 7),
-    ("cad", 7),
     ("design", 8),
     ("build", 9),
     ("report", 10),
@@ -41,7 +40,7 @@ const PURE: &[&str] = &[
 ];
 
 /// What the pure layers must never import.
-const FORBIDDEN_FOR_PURE: &[&str] = &["design", "build", "report", "cli", "error", "io", "cad"];
+const FORBIDDEN_FOR_PURE: &[&str] = &["design", "build", "report", "cli", "error", "io"];
 
 fn src() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("src")

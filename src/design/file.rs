@@ -112,6 +112,10 @@ pub struct OpticsFile {
     /// blur plot and give the largest distance that meets it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resolution_target: Option<LengthText>,
+    /// Complex refractive index of the walls, "n+κi", for the wave model (default
+    /// "1.5+0.05i", black resin; see docs/wave.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_index: Option<String>,
 }
 
 /// Mesh settings in the file.

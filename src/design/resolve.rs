@@ -12,7 +12,8 @@ use crate::lc::design::{
 };
 use crate::lc::{Lc, LcLayer};
 use crate::model::{
-    Collimator, InputError, Lattice, MeshSettings, OpticsSettings, Outline, default_border,
+    Collimator, InputError, Lattice, MeshSettings, OpticsSettings, Outline, WallIndex,
+    default_border,
 };
 use crate::optics;
 use crate::solve::{self, Labels, Problem, SolveError};
@@ -290,6 +291,9 @@ pub fn resolve(f: &DesignFile) -> Result<Design, DesignError> {
         }
     }
 
+    if let Some(t) = f.optics.as_ref().and_then(|o| o.wall_index.as_ref()) {
+        optics_settings.wall_index = WallIndex::parse("optics.wall_index", t)?;
+    }
     if let Some(t) = f.optics.as_ref().and_then(|o| o.resolution_target.as_ref()) {
         optics_settings.resolution_target = Some(units::parse_positive_length(
             "optics.resolution_target",

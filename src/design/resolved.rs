@@ -108,6 +108,7 @@ impl Design {
                 ),
                 distances: Some(self.optics.distances.iter().map(|&v| len_text(v)).collect()),
                 resolution_target: self.optics.resolution_target.map(len_text),
+                wall_index: Some(self.optics.wall_index.to_string()),
             }),
             mesh: Some(MeshFile {
                 chord_tolerance: Some(len_text(self.mesh.chord_tolerance)),
