@@ -15,6 +15,7 @@ pub mod lattice;
 pub mod layout;
 pub mod outline;
 pub mod plate;
+pub mod runs;
 
 pub use plate::{PartCounts, Plate, PlateSpec};
 
