@@ -53,7 +53,7 @@ fn case(
     let mut triangles = 0;
     let d = best(runs, || {
         let o = build(&design, &opts).expect("build");
-        triangles = o.report.triangles;
+        triangles = o.report.as_ref().map_or(0, |r| r.triangles);
     });
     println!(
         "{label:<44} {:8.3} s  {:>9} triangles  (target: {target})",

@@ -50,6 +50,10 @@ pub enum Format {
     ThreeMf,
     /// STEP AP214, millimetres, z up: exact B-rep when flat, faceted B-rep when bent.
     Step,
+    /// GDSII mask layout, µm / nm (no mesh; see [`crate::io::gds`]).
+    Gds,
+    /// Nanoscribe GWL two-photon job folder `gwl/`, µm (no mesh; see [`crate::io::gwl`]).
+    Gwl,
 }
 
 impl Format {
@@ -60,6 +64,8 @@ impl Format {
             Format::Glb => "collimator.glb",
             Format::ThreeMf => "collimator.3mf",
             Format::Step => "collimator.step",
+            Format::Gds => "collimator.gds",
+            Format::Gwl => "gwl/job.gwl",
         }
     }
 
@@ -70,6 +76,8 @@ impl Format {
             Format::Glb => "glTF 2.0 binary (GLB)",
             Format::ThreeMf => "3MF Core",
             Format::Step => "STEP AP214 (ISO 10303-21)",
+            Format::Gds => "GDSII stream",
+            Format::Gwl => "Nanoscribe GWL",
         }
     }
 
@@ -78,7 +86,15 @@ impl Format {
         match self {
             Format::Stl | Format::ThreeMf | Format::Step => "mm, Z up",
             Format::Glb => "m, +Y up",
+            Format::Gds => "user unit 1 µm, database unit 1 nm",
+            Format::Gwl => "µm",
         }
+    }
+
+    /// True for the mesh formats (streamed from the validated mesh); false for GDSII and GWL,
+    /// which instance the lattice and need no mesh.
+    pub fn is_mesh(self) -> bool {
+        !matches!(self, Format::Gds | Format::Gwl)
     }
 
     /// Parses a comma-separated list such as `stl,glb`.
@@ -90,11 +106,14 @@ impl Format {
                 "glb" | "gltf" => Format::Glb,
                 "3mf" => Format::ThreeMf,
                 "step" | "stp" => Format::Step,
+                "gds" | "gdsii" | "gds2" => Format::Gds,
+                "gwl" => Format::Gwl,
                 _ => {
                     return Err(crate::design::DesignError::OutOfRange {
                         field: "--format".into(),
                         value: part.into(),
-                        limit: "must be a comma-separated list of: stl, glb, 3mf, step".into(),
+                        limit: "must be a comma-separated list of: stl, glb, 3mf, step, gds, gwl"
+                            .into(),
                     });
                 }
             };
@@ -106,7 +125,7 @@ impl Format {
             return Err(crate::design::DesignError::OutOfRange {
                 field: "--format".into(),
                 value: s.into(),
-                limit: "must name at least one of: stl, glb, 3mf, step".into(),
+                limit: "must name at least one of: stl, glb, 3mf, step, gds, gwl".into(),
             });
         }
         v.sort();
@@ -149,8 +168,9 @@ pub struct FileEntry {
 pub struct BuildOutcome {
     /// Holes placed (= genus).
     pub holes: u64,
-    /// The streaming validator's report.
-    pub report: MeshReport,
+    /// The streaming validator's report (`None` when only GDSII/GWL were asked for: no mesh
+    /// is built then).
+    pub report: Option<MeshReport>,
     /// The summary as written to `summary.json`.
     pub summary: Value,
     /// The output folder.
@@ -177,28 +197,46 @@ pub fn plate_spec(design: &Design) -> Result<PlateSpec, Error> {
 pub fn build(design: &Design, opts: &BuildOptions) -> Result<BuildOutcome, Error> {
     let optics = crate::optics::report_for_design(design)?;
     let plate = Plate::new(plate_spec(design)?)?;
+    let mesh_formats: Vec<Format> = opts
+        .formats
+        .iter()
+        .copied()
+        .filter(|f| f.is_mesh())
+        .collect();
+    let litho = crate::build_litho::plan(
+        design,
+        &plate,
+        opts.formats.contains(&Format::Gds),
+        opts.formats.contains(&Format::Gwl),
+    )?;
     output::create_dir(&opts.out_dir)?;
 
-    let bar = progress_bar(opts.progress, plate.rows() as u64);
-    let (report, staged, written) = write_meshes(&plate, &opts.out_dir, &opts.formats, &bar)?;
-    bar.finish_and_clear();
+    let (report, written) = if mesh_formats.is_empty() {
+        (None, Vec::new())
+    } else {
+        let bar = progress_bar(opts.progress, plate.rows() as u64);
+        let (report, staged, written) = write_meshes(&plate, &opts.out_dir, &mesh_formats, &bar)?;
+        bar.finish_and_clear();
 
-    let expect = Expect {
-        genus: Some(plate.holes() as i64),
-        volume_mm3: Some(plate.analytic_volume()),
-        volume_rel_tol: VOLUME_REL_TOL + plate.volume_error_bound() / plate.analytic_volume(),
+        let expect = Expect {
+            genus: Some(plate.holes() as i64),
+            volume_mm3: Some(plate.analytic_volume()),
+            volume_rel_tol: VOLUME_REL_TOL + plate.volume_error_bound() / plate.analytic_volume(),
+        };
+        report.verify(&expect)?;
+        for f in staged {
+            f.commit()?;
+        }
+        (Some(report), written)
     };
-    report.verify(&expect)?;
-    for f in staged {
-        f.commit()?;
-    }
+    let litho_written = crate::build_litho::write(&litho, design, &plate, &opts.out_dir)?;
 
     let design_path = opts.out_dir.join("design.json");
     output::write_atomic(&design_path, &pretty(&design.resolved_json()))?;
 
     let mut files = Vec::new();
     let mut step_info = None;
-    for (f, written) in opts.formats.iter().zip(written) {
+    for (f, written) in mesh_formats.iter().zip(written) {
         let path = opts.out_dir.join(f.file_name());
         if written.step.is_some() {
             step_info = written.step;
@@ -215,6 +253,7 @@ pub fn build(design: &Design, opts: &BuildOptions) -> Result<BuildOutcome, Error
             unit: f.unit(),
         });
     }
+    files.extend(litho_written.files);
     files.push(entry(
         &design_path,
         "soller design (JSON)",
@@ -228,10 +267,12 @@ pub fn build(design: &Design, opts: &BuildOptions) -> Result<BuildOutcome, Error
     let mut summary = summary_json(
         design,
         &plate,
-        &report,
+        report.as_ref(),
         &files,
         serde_json::to_value(&optics),
     );
+    summary["litho"] = litho_written.litho;
+    summary["two_photon"] = litho_written.two_photon;
     summary["warnings"] = json!(warnings);
     if let Some(info) = step_info {
         summary["step"] = serde_json::to_value(info).unwrap_or(Value::Null);
@@ -435,6 +476,11 @@ fn write_one(
                 step: Some(info),
             })
         }
+        Format::Gds | Format::Gwl => Err(MeshError::Protocol(format!(
+            "{} is not a mesh format (written by build_litho)",
+            format.describe()
+        ))
+        .into()),
     }
 }
 
@@ -479,7 +525,7 @@ fn bbox_json(b: &Aabb) -> Value {
 fn summary_json(
     design: &Design,
     plate: &Plate,
-    report: &MeshReport,
+    report: Option<&MeshReport>,
     files: &[FileEntry],
     optics: Result<Value, serde_json::Error>,
 ) -> Value {
@@ -522,11 +568,11 @@ fn summary_json(
         "holes": plate.holes(),
         "triangles": header.triangles,
         "vertices": header.vertices,
-        "genus": report.genus,
-        "euler_characteristic": report.euler_characteristic,
-        "volume_mm3": report.volume_mm3,
+        "genus": report.map(|r| r.genus),
+        "euler_characteristic": report.map(|r| r.euler_characteristic),
+        "volume_mm3": report.map(|r| r.volume_mm3),
         "analytic_volume_mm3": plate.analytic_volume(),
-        "volume_rel_error": (report.volume_mm3 - plate.analytic_volume()).abs() / plate.analytic_volume(),
+        "volume_rel_error": report.map(|r| (r.volume_mm3 - plate.analytic_volume()).abs() / plate.analytic_volume()),
         "bbox_mm": bbox_json(&header.bbox),
         "bend": bend,
         "outline": outline,

@@ -48,6 +48,10 @@ pub struct Design {
     pub process: Option<crate::fab::ProcessChoice>,
     /// The LC film under the collimator, when the file has an `lc` section.
     pub lc: Option<crate::lc::Lc>,
+    /// GDSII settings, when the file has a `litho` section (defaults otherwise).
+    pub litho: Option<crate::io::gds::LithoSettings>,
+    /// Two-photon job settings, when the process section has `two_photon` (defaults otherwise).
+    pub two_photon: Option<crate::io::gwl::TwoPhotonSettings>,
 }
 
 /// Errors in a design file or in the flags that stand for one.
@@ -209,6 +213,9 @@ pub struct DesignFile {
     /// The luminescent-concentrator film and its edge apertures (see `soller lc`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lc: Option<crate::lc::LcFile>,
+    /// GDSII mask settings: layer map and alignment marks (see `docs/litho.md`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub litho: Option<crate::design_litho::LithoFile>,
     /// Derived figures written by soller into resolved designs; ignored when read.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub derived: Option<serde_json::Map<String, serde_json::Value>>,
@@ -379,6 +386,9 @@ pub struct ProcessFile {
     /// Write field beyond which the part is stitched (two-photon lithography).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub write_field: Option<LengthText>,
+    /// The stitched two-photon job (`--format gwl`): field, slicing, hatching, laser, limits.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub two_photon: Option<crate::design_litho::TwoPhotonFile>,
 }
 
 /// Resolves a `process` section: the preset name and every override.
@@ -427,6 +437,7 @@ fn process_file(c: &crate::fab::ProcessChoice) -> ProcessFile {
         max_depth: l(o.max_depth),
         max_height: l(o.max_height),
         write_field: l(o.write_field),
+        two_photon: None,
     }
 }
 
@@ -795,6 +806,17 @@ pub fn resolve(f: &DesignFile) -> Result<Design, crate::Error> {
         mesh,
         process,
         lc: f.lc.as_ref().map(crate::lc::design::resolve).transpose()?,
+        litho: f
+            .litho
+            .as_ref()
+            .map(crate::design_litho::resolve_litho)
+            .transpose()?,
+        two_photon: f
+            .process
+            .as_ref()
+            .and_then(|p| p.two_photon.as_ref())
+            .map(crate::design_litho::resolve_two_photon)
+            .transpose()?,
     })
 }
 
@@ -850,8 +872,15 @@ impl Design {
                 chord_tolerance: Some(len_text(self.mesh.chord_tolerance)),
                 bend_tolerance: Some(len_text(self.mesh.bend_tolerance)),
             }),
-            process: self.process.as_ref().map(process_file),
+            process: self.process.as_ref().map(|c| ProcessFile {
+                two_photon: self
+                    .two_photon
+                    .as_ref()
+                    .map(crate::design_litho::two_photon_file),
+                ..process_file(c)
+            }),
             lc: self.lc.as_ref().map(crate::lc::Lc::to_file),
+            litho: self.litho.as_ref().map(crate::design_litho::litho_file),
             derived: Some(self.derived()),
         };
         serde_json::to_value(&file).unwrap_or(serde_json::Value::Null)

@@ -25,12 +25,15 @@
 //! * [`build`] wires a design to files on disk; [`cli`] is the command line.
 
 pub mod build;
+pub mod build_litho;
 pub mod cad;
 pub mod cli;
 pub mod design;
+pub mod design_litho;
 pub mod error;
 pub mod fab;
 pub mod geometry;
+pub mod io;
 pub mod lc;
 pub mod mesh;
 pub mod model;

@@ -13,7 +13,7 @@ pub struct BuildArgs {
     /// Output folder [default: out/<design name>/].
     #[arg(long, short)]
     pub out: Option<PathBuf>,
-    /// Formats to write, comma-separated: stl, glb, 3mf, step.
+    /// Formats to write, comma-separated: stl, glb, 3mf, step, gds, gwl.
     #[arg(long, default_value = "stl,glb,3mf,step")]
     pub format: String,
     /// Print summary.json to stdout instead of the readable summary.
@@ -55,22 +55,37 @@ pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
         return Ok(0);
     }
     let s = &outcome.summary;
-    let r = &outcome.report;
     println!("design     {}", design.name);
-    println!(
-        "holes      {} (genus {})",
-        outcome.holes,
-        r.genus.map_or("undefined".into(), |g| g.to_string())
-    );
-    println!("triangles  {}", r.triangles);
-    println!("vertices   {}", r.vertices);
-    println!(
-        "volume     {:.6} mm³ (analytic {:.6} mm³, relative error {:.1e})",
-        r.volume_mm3,
-        s["analytic_volume_mm3"].as_f64().unwrap_or(f64::NAN),
-        s["volume_rel_error"].as_f64().unwrap_or(f64::NAN)
-    );
-    println!("checks     watertight, 2-manifold, oriented outward, genus = holes, volume: ok");
+    if let Some(r) = &outcome.report {
+        println!(
+            "holes      {} (genus {})",
+            outcome.holes,
+            r.genus.map_or("undefined".into(), |g| g.to_string())
+        );
+        println!("triangles  {}", r.triangles);
+        println!("vertices   {}", r.vertices);
+        println!(
+            "volume     {:.6} mm³ (analytic {:.6} mm³, relative error {:.1e})",
+            r.volume_mm3,
+            s["analytic_volume_mm3"].as_f64().unwrap_or(f64::NAN),
+            s["volume_rel_error"].as_f64().unwrap_or(f64::NAN)
+        );
+        println!("checks     watertight, 2-manifold, oriented outward, genus = holes, volume: ok");
+    } else {
+        println!(
+            "holes      {} (no mesh format requested: no mesh built)",
+            outcome.holes
+        );
+    }
+    if let Some(t) = s["two_photon"]["write_time_h"].as_f64() {
+        println!(
+            "two-photon {} blocks ({} interior, {} files), estimated write time {:.2} h",
+            s["two_photon"]["blocks"],
+            s["two_photon"]["interior_blocks"],
+            s["two_photon"]["block_files"],
+            t
+        );
+    }
     if let Some(files) = s["files"].as_array() {
         for f in files {
             println!(

@@ -174,6 +174,8 @@ mod tests {
     use crate::geometry::outline::OutlinePolygon;
     use std::collections::BTreeSet;
 
+    type Sites = BTreeSet<(i64, i64)>;
+
     fn layout(kind: Lattice, outline: &OutlinePolygon, w: f64, a: f64, b: f64) -> Layout {
         let lat = CellLattice {
             kind,
@@ -187,11 +189,7 @@ mod tests {
     /// Brute force, independent of the row arithmetic: every site whose hole polygon lies
     /// inside the outline less the border. Sites within 1e-7 mm of the limit are reported
     /// separately (round-off may legitimately go either way).
-    fn brute(
-        l: &Layout,
-        outline: &OutlinePolygon,
-        b: f64,
-    ) -> (BTreeSet<(i64, i64)>, BTreeSet<(i64, i64)>) {
+    fn brute(l: &Layout, outline: &OutlinePolygon, b: f64) -> (Sites, Sites) {
         let lat = l.lattice;
         let offs = lat.polygon_offsets(lat.hole);
         let (mut sure, mut near) = (BTreeSet::new(), BTreeSet::new());

@@ -1,0 +1,902 @@
+//! Two-photon job (`gwl/`): the walls as stitched write blocks in Nanoscribe's GWL language.
+//!
+//! # Job
+//!
+//! `job.gwl` sets the scan mode (`GalvoScanMode` or `PiezoScanMode`, then `ContinuousMode`),
+//! `PowerScaling`, `LaserPower`, `ScanSpeed` and `FindInterfaceAt`, then visits every block
+//! with absolute stage moves (`StageGotoX x`, `StageGotoY y`, µm) and `include block_….gwl`.
+//! Coordinates inside a block are relative to the stage position (the block's centre), in µm;
+//! z is measured from the found interface, 0 at the substrate and H at the top.
+//!
+//! # Blocks
+//!
+//! A block is a whole number of lattice periods: n·w along x and n·w (square) or m·2s
+//! (hexagonal, two rows of spacing s = w·√3/2) along y, the largest that fits the objective's
+//! write field with the overlap: n·w + overlap ≤ field. Each block writes its rectangle grown by
+//! half the overlap on every side, so neighbours overlap by `overlap`. Seams lie inside holes:
+//! through hole centres on the square lattice, through hole-centre rows along y and w/4 off the
+//! centres along x on the hexagonal one (where a line through the centres would run along the
+//! walls of every other row).
+//!
+//! Blocks whose grown rectangle holds only placed holes (no outline, no border, no missing
+//! site) are *interior*: the lattice repeats with the block, so they are identical and share
+//! `block_interior.gwl`. The others (clipped by the outline and border) get `block_K.gwl`.
+//! The job's size therefore grows with the plate's perimeter, not its area.
+//!
+//! # Inside a block
+//!
+//! The solid is the grown rectangle ∩ outline polygon less the placed holes. It is sliced at
+//! z = k·H/N, k = 0…N, N = ⌈H/slice⌉ (the top slice at H). Each slice writes the contours (hole
+//! boundaries and the outline, clipped to the block) and then a hatch of lines `hatch` apart,
+//! along x on even slices and along y on odd ones (the direction alternates per slice; lines
+//! alternate their sense, serpentine). Each trajectory is `x y z` lines ended by `Write`. Holes
+//! are never written: hatch lines are the complement of the hole intervals on each line.
+//!
+//! The 2-D pattern of a block is computed once (contours, x-hatch, y-hatch) and repeated per
+//! slice with its z, so planning costs O(blocks files × lines) and writing is text output.
+//!
+//! # Write time
+//!
+//! Total written path length (every Write trajectory, contours and hatch, summed over the
+//! visits of each file) / scan speed, plus one stage move (travel, settling, interface) per
+//! block. [`estimate`] gives the same figure in closed form for designs too large to plan
+//! (the fabrication check).
+//!
+//! Pure: no file I/O; [`GwlJob::files`] lists the files with a write function each, for the
+//! build to stage.
+
+use std::io::Write;
+
+use thiserror::Error;
+
+use crate::geometry::layout::Layout;
+use crate::geometry::outline::OutlinePolygon;
+use crate::model::{Collimator, InputError, Lattice, Outline};
+
+/// Micrometres per millimetre.
+const UM: f64 = 1000.0;
+
+/// Errors of the GWL writer.
+#[derive(Debug, Error)]
+pub enum GwlError {
+    /// A setting or the design does not allow a job.
+    #[error(transparent)]
+    Input(#[from] InputError),
+    /// Writing failed.
+    #[error("writing GWL: {0}")]
+    Io(#[from] std::io::Error),
+}
+
+/// Galvo (fast, in-plane mirrors) or piezo (slow, precise) scanning inside a block.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ScanMode {
+    /// `GalvoScanMode` (the default).
+    #[default]
+    Galvo,
+    /// `PiezoScanMode`.
+    Piezo,
+}
+
+/// The `process.two_photon` settings, resolved (µm, µm/s, seconds, percent).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct TwoPhotonSettings {
+    /// Side of the square write field used per block, µm (default 300).
+    pub field_um: f64,
+    /// Largest field the objective allows, µm (default 400: a 25× objective's field).
+    pub objective_field_um: f64,
+    /// Slice distance, µm (default 0.3).
+    pub slice_um: f64,
+    /// Hatch distance, µm (default 0.2).
+    pub hatch_um: f64,
+    /// Overlap of neighbouring blocks, µm (default 1).
+    pub overlap_um: f64,
+    /// `LaserPower`, percent of the laser's scaled power (default 50).
+    pub laser_power: f64,
+    /// `ScanSpeed`, µm/s (default 10 000).
+    pub scan_speed_um_s: f64,
+    /// `FindInterfaceAt`, µm (default 0.5: the interface is taken 0.5 µm into the substrate).
+    pub find_interface_at_um: f64,
+    /// Time per stage move (travel, settling, interface), s (default 2).
+    pub stage_move_s: f64,
+    /// Largest acceptable write time, s (default 24 h); the two-photon check fails beyond.
+    pub max_write_time_s: f64,
+    /// Scan mode.
+    pub scan_mode: ScanMode,
+}
+
+impl Default for TwoPhotonSettings {
+    fn default() -> Self {
+        TwoPhotonSettings {
+            field_um: 300.0,
+            objective_field_um: 400.0,
+            slice_um: 0.3,
+            hatch_um: 0.2,
+            overlap_um: 1.0,
+            laser_power: 50.0,
+            scan_speed_um_s: 10_000.0,
+            find_interface_at_um: 0.5,
+            stage_move_s: 2.0,
+            max_write_time_s: 24.0 * 3600.0,
+            scan_mode: ScanMode::Galvo,
+        }
+    }
+}
+
+/// What the job needs of the collimator.
+#[derive(Debug, Clone, Copy)]
+pub struct GwlInput<'a> {
+    /// Design name (comment only).
+    pub name: &'a str,
+    /// The placed holes.
+    pub layout: &'a Layout,
+    /// The outline polygon the mesh uses.
+    pub outline: &'a OutlinePolygon,
+    /// Height H, mm.
+    pub height: f64,
+}
+
+/// Figures of a job, for the summary.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct GwlStats {
+    /// Blocks visited.
+    pub blocks: u64,
+    /// Of which interior (sharing one file).
+    pub interior_blocks: u64,
+    /// Block files (1 shared interior file when there are interior blocks, plus edge blocks).
+    pub block_files: u64,
+    /// Block pitch along x and y (stage steps), µm.
+    pub block_um: [f64; 2],
+    /// Slices per block.
+    pub slices: u64,
+    /// Slice distance actually used (H/N), µm.
+    pub slice_um: f64,
+    /// Total written path length, µm.
+    pub path_length_um: f64,
+    /// Estimated write time: path / scan speed + blocks × stage move, s.
+    pub write_time_s: f64,
+}
+
+/// A planar segment or polyline of a block, µm relative to the block centre.
+type Polyline = Vec<[f64; 2]>;
+
+/// The 2-D pattern of one block file.
+#[derive(Debug, Clone, Default)]
+struct Pattern {
+    contours: Vec<Polyline>,
+    hatch_x: Vec<Polyline>,
+    hatch_y: Vec<Polyline>,
+}
+
+fn length(lines: &[Polyline]) -> f64 {
+    lines
+        .iter()
+        .map(|l| {
+            l.windows(2)
+                .map(|p| (p[1][0] - p[0][0]).hypot(p[1][1] - p[0][1]))
+                .sum::<f64>()
+        })
+        .sum()
+}
+
+impl Pattern {
+    fn slice_length(&self, k: usize) -> f64 {
+        length(&self.contours)
+            + if k.is_multiple_of(2) {
+                length(&self.hatch_x)
+            } else {
+                length(&self.hatch_y)
+            }
+    }
+}
+
+/// One block visit.
+#[derive(Debug, Clone, Copy)]
+struct Visit {
+    /// Stage position (block centre), µm.
+    at: [f64; 2],
+    /// Index into the files.
+    file: usize,
+}
+
+/// A planned job.
+#[derive(Debug, Clone)]
+pub struct GwlJob {
+    name: String,
+    settings: TwoPhotonSettings,
+    visits: Vec<Visit>,
+    /// (file name, pattern, length of one visit).
+    files: Vec<(String, Pattern, f64)>,
+    slices: Vec<f64>,
+    stats: GwlStats,
+}
+
+/// One output file of the job: a path relative to the output folder and its writer.
+pub struct JobFile<'a> {
+    /// Relative path, e.g. `gwl/job.gwl`.
+    pub path: String,
+    job: &'a GwlJob,
+    /// `None`: job.gwl; `Some(i)`: block file i.
+    which: Option<usize>,
+}
+
+impl JobFile<'_> {
+    /// Writes the file's bytes into `out`.
+    pub fn write<W: Write>(&self, out: W) -> Result<(), GwlError> {
+        match self.which {
+            None => self.job.write_job(out),
+            Some(i) => self.job.write_block(i, out),
+        }
+    }
+}
+
+fn bad(field: &str, value: String, limit: String) -> GwlError {
+    InputError::new(field, value, limit).into()
+}
+
+fn um(v: f64) -> String {
+    format!("{} µm", crate::units::sig(v, 6))
+}
+
+/// Checks the settings on their own (ranges, field within the objective).
+pub fn check_settings(s: &TwoPhotonSettings) -> Result<(), GwlError> {
+    let p = "process.two_photon";
+    for (name, v) in [
+        ("field", s.field_um),
+        ("objective_field", s.objective_field_um),
+        ("slice", s.slice_um),
+        ("hatch", s.hatch_um),
+        ("laser_power", s.laser_power),
+        ("scan_speed", s.scan_speed_um_s),
+        ("max_write_time", s.max_write_time_s),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(bad(
+                &format!("{p}.{name}"),
+                format!("{v}"),
+                "must be positive and finite".into(),
+            ));
+        }
+    }
+    for (name, v) in [
+        ("overlap", s.overlap_um),
+        ("stage_move_time", s.stage_move_s),
+        ("find_interface_at", s.find_interface_at_um),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(bad(
+                &format!("{p}.{name}"),
+                format!("{v}"),
+                "must be zero or positive and finite".into(),
+            ));
+        }
+    }
+    if s.laser_power > 100.0 {
+        return Err(bad(
+            &format!("{p}.laser_power"),
+            format!("{}", s.laser_power),
+            "is a percentage of the scaled laser power: at most 100".into(),
+        ));
+    }
+    if s.field_um > s.objective_field_um * (1.0 + 1e-12) {
+        return Err(bad(
+            &format!("{p}.field"),
+            um(s.field_um),
+            format!(
+                "exceeds the objective's write field {} (process.two_photon.objective_field)",
+                um(s.objective_field_um)
+            ),
+        ));
+    }
+    if s.overlap_um >= s.field_um {
+        return Err(bad(
+            &format!("{p}.overlap"),
+            um(s.overlap_um),
+            format!(
+                "must be smaller than the block (the field is {})",
+                um(s.field_um)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Block pitch (stage step) along x and y for a lattice, µm; errors name the setting.
+pub fn block_size(
+    kind: Lattice,
+    pitch_mm: f64,
+    s: &TwoPhotonSettings,
+) -> Result<[f64; 2], GwlError> {
+    check_settings(s)?;
+    let w = pitch_mm * UM;
+    let period_y = match kind {
+        Lattice::Square => w,
+        Lattice::Hexagonal => w * 3f64.sqrt(),
+    };
+    let avail = s.field_um - s.overlap_um;
+    let n = (avail / w + 1e-9).floor();
+    let m = (avail / period_y + 1e-9).floor();
+    if n < 1.0 || m < 1.0 {
+        return Err(bad(
+            "process.two_photon.field",
+            um(s.field_um),
+            format!(
+                "a block must hold at least one lattice period ({} × {} with the {} overlap); the field less the overlap is {}",
+                um(w),
+                um(period_y),
+                um(s.overlap_um),
+                um(avail)
+            ),
+        ));
+    }
+    let b = [n * w, m * period_y];
+    if s.overlap_um >= b[0].min(b[1]) {
+        return Err(bad(
+            "process.two_photon.overlap",
+            um(s.overlap_um),
+            format!(
+                "must be smaller than the block ({} × {})",
+                um(b[0]),
+                um(b[1])
+            ),
+        ));
+    }
+    Ok(b)
+}
+
+/// Slice heights 0 … H, µm.
+fn slices(height_um: f64, slice_um: f64) -> Vec<f64> {
+    let n = ((height_um / slice_um) - 1e-9).ceil().max(1.0) as usize;
+    (0..=n).map(|k| height_um * k as f64 / n as f64).collect()
+}
+
+/// The x range of a convex polygon (µm) at height y, if it meets the line.
+fn x_range(poly: &[[f64; 2]], y: f64) -> Option<(f64, f64)> {
+    span(poly, y, 1, 0)
+}
+
+fn y_range(poly: &[[f64; 2]], x: f64) -> Option<(f64, f64)> {
+    span(poly, x, 0, 1)
+}
+
+/// Range of coordinate `out` of a convex polygon on the line `coord[along] = v`.
+fn span(poly: &[[f64; 2]], v: f64, along: usize, out: usize) -> Option<(f64, f64)> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for k in 0..poly.len() {
+        let (p, q) = (poly[k], poly[(k + 1) % poly.len()]);
+        let (a, b) = (p[along], q[along]);
+        if (a <= v && v <= b) || (b <= v && v <= a) {
+            let t = if (b - a).abs() > 0.0 {
+                (v - a) / (b - a)
+            } else {
+                0.0
+            };
+            let t = t.clamp(0.0, 1.0);
+            let x = p[out] + t * (q[out] - p[out]);
+            lo = lo.min(x);
+            hi = hi.max(x);
+            if (b - a).abs() == 0.0 {
+                lo = lo.min(p[out].min(q[out]));
+                hi = hi.max(p[out].max(q[out]));
+            }
+        }
+    }
+    (lo < hi).then_some((lo, hi))
+}
+
+/// The part of segment p→q inside the rectangle (Liang–Barsky).
+fn clip_segment(p: [f64; 2], q: [f64; 2], r: [f64; 4]) -> Option<([f64; 2], [f64; 2])> {
+    let d = [q[0] - p[0], q[1] - p[1]];
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (num, den) in [
+        (p[0] - r[0], -d[0]),
+        (r[1] - p[0], d[0]),
+        (p[1] - r[2], -d[1]),
+        (r[3] - p[1], d[1]),
+    ] {
+        if den == 0.0 {
+            if num < 0.0 {
+                return None;
+            }
+        } else {
+            let t = num / den;
+            if den < 0.0 {
+                t0 = t0.max(t);
+            } else {
+                t1 = t1.min(t);
+            }
+        }
+    }
+    (t0 < t1).then(|| {
+        (
+            [p[0] + t0 * d[0], p[1] + t0 * d[1]],
+            [p[0] + t1 * d[0], p[1] + t1 * d[1]],
+        )
+    })
+}
+
+/// A closed polygon's boundary inside the rectangle, as chains.
+fn clip_boundary(poly: &[[f64; 2]], r: [f64; 4], out: &mut Vec<Polyline>) {
+    let mut chains: Vec<Polyline> = Vec::new();
+    for k in 0..poly.len() {
+        let Some((a, b)) = clip_segment(poly[k], poly[(k + 1) % poly.len()], r) else {
+            continue;
+        };
+        match chains.last_mut() {
+            Some(c)
+                if c.last()
+                    .is_some_and(|l| (l[0] - a[0]).hypot(l[1] - a[1]) < 1e-9) =>
+            {
+                c.push(b)
+            }
+            _ => chains.push(vec![a, b]),
+        }
+    }
+    // Join the last chain to the first when the boundary wraps around vertex 0.
+    if chains.len() > 1 {
+        let first0 = chains[0][0];
+        let joins = chains
+            .last()
+            .and_then(|c| c.last())
+            .is_some_and(|l| (l[0] - first0[0]).hypot(l[1] - first0[1]) < 1e-9);
+        if joins && let Some(mut last) = chains.pop() {
+            last.extend_from_slice(&chains[0][1..]);
+            chains[0] = last;
+        }
+    }
+    out.extend(chains);
+}
+
+/// The complement of sorted `holes` intervals within [lo, hi].
+fn complement(lo: f64, hi: f64, holes: &mut [(f64, f64)], min_len: f64) -> Vec<(f64, f64)> {
+    holes.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut out = Vec::new();
+    let mut x = lo;
+    for &(a, b) in holes.iter() {
+        if a > x + min_len {
+            out.push((x, a.min(hi)));
+        }
+        x = x.max(b);
+        if x >= hi {
+            break;
+        }
+    }
+    if hi > x + min_len {
+        out.push((x, hi));
+    }
+    out.retain(|(a, b)| b - a > min_len);
+    out
+}
+
+struct Geometry<'a> {
+    layout: &'a Layout,
+    outline: Vec<[f64; 2]>,
+    /// Hole polygon offsets, µm.
+    hole: Vec<[f64; 2]>,
+    /// Largest |dy| of the hole, µm.
+    hole_half_h: f64,
+    /// Pitch, row spacing, µm.
+    w: f64,
+    s: f64,
+    origin: [f64; 2],
+    hex: bool,
+}
+
+impl Geometry<'_> {
+    fn centre(&self, i: i64, j: i64) -> [f64; 2] {
+        let c = self.layout.lattice.centre(i, j);
+        [c[0] * UM, c[1] * UM]
+    }
+
+    fn column(&self, x: f64, j: i64) -> f64 {
+        self.layout.lattice.column_of(x / UM, j)
+    }
+
+    /// Placed holes whose polygon may meet the rectangle r (µm), as (i, j).
+    fn holes_in(&self, r: [f64; 4]) -> Vec<(i64, i64)> {
+        let mut v = Vec::new();
+        let j0 = ((r[2] - self.hole_half_h - self.origin[1]) / self.s).floor() as i64;
+        let j1 = ((r[3] + self.hole_half_h - self.origin[1]) / self.s).ceil() as i64;
+        for j in j0..=j1 {
+            let Some(row) = self.layout.row(j) else {
+                continue;
+            };
+            let i0 = (self.column(r[0] - self.w, j).floor() as i64).max(row.holes.0);
+            let i1 = (self.column(r[1] + self.w, j).ceil() as i64).min(row.holes.1);
+            for i in i0..=i1 {
+                v.push((i, j));
+            }
+        }
+        v
+    }
+
+    fn hole_poly(&self, i: i64, j: i64) -> Vec<[f64; 2]> {
+        let c = self.centre(i, j);
+        self.hole
+            .iter()
+            .map(|o| [c[0] + o[0], c[1] + o[1]])
+            .collect()
+    }
+
+    /// The pattern of the block whose grown rectangle is `r` (µm), relative to `centre`.
+    fn pattern(&self, r: [f64; 4], centre: [f64; 2], hatch: f64) -> Pattern {
+        let mut pat = Pattern::default();
+        let holes = self.holes_in(r);
+        let rel = |p: [f64; 2]| [p[0] - centre[0], p[1] - centre[1]];
+        let mut contours = Vec::new();
+        for &(i, j) in &holes {
+            clip_boundary(&self.hole_poly(i, j), r, &mut contours);
+        }
+        clip_boundary(&self.outline, r, &mut contours);
+        pat.contours = contours
+            .into_iter()
+            .map(|c| c.into_iter().map(rel).collect())
+            .collect();
+        let min_len = 1e-6;
+        // Hatch along x.
+        let ny = ((r[3] - r[2]) / hatch).floor() as i64;
+        for k in 0..ny.max(0) {
+            let y = r[2] + (k as f64 + 0.5) * hatch;
+            let Some((ol, oh)) = x_range(&self.outline, y) else {
+                continue;
+            };
+            let (lo, hi) = (ol.max(r[0]), oh.min(r[1]));
+            if hi <= lo {
+                continue;
+            }
+            let mut iv: Vec<(f64, f64)> = holes
+                .iter()
+                .filter_map(|&(i, j)| x_range(&self.hole_poly(i, j), y))
+                .collect();
+            for (a, b) in complement(lo, hi, &mut iv, min_len) {
+                let line = if k % 2 == 0 {
+                    vec![rel([a, y]), rel([b, y])]
+                } else {
+                    vec![rel([b, y]), rel([a, y])]
+                };
+                pat.hatch_x.push(line);
+            }
+        }
+        // Hatch along y.
+        let nx = ((r[1] - r[0]) / hatch).floor() as i64;
+        for k in 0..nx.max(0) {
+            let x = r[0] + (k as f64 + 0.5) * hatch;
+            let Some((ol, oh)) = y_range(&self.outline, x) else {
+                continue;
+            };
+            let (lo, hi) = (ol.max(r[2]), oh.min(r[3]));
+            if hi <= lo {
+                continue;
+            }
+            let mut iv: Vec<(f64, f64)> = holes
+                .iter()
+                .filter_map(|&(i, j)| y_range(&self.hole_poly(i, j), x))
+                .collect();
+            for (a, b) in complement(lo, hi, &mut iv, min_len) {
+                let line = if k % 2 == 0 {
+                    vec![rel([x, a]), rel([x, b])]
+                } else {
+                    vec![rel([x, b]), rel([x, a])]
+                };
+                pat.hatch_y.push(line);
+            }
+        }
+        pat
+    }
+
+    /// True when every lattice site near the rectangle holds a placed hole.
+    fn is_interior(&self, r: [f64; 4]) -> bool {
+        let j0 = ((r[2] - 2.0 * self.w - self.origin[1]) / self.s).floor() as i64;
+        let j1 = ((r[3] + 2.0 * self.w - self.origin[1]) / self.s).ceil() as i64;
+        (j0..=j1).all(|j| {
+            self.layout.row(j).is_some_and(|row| {
+                let i0 = self.column(r[0] - 2.0 * self.w, j).floor() as i64;
+                let i1 = self.column(r[1] + 2.0 * self.w, j).ceil() as i64;
+                row.holes.0 <= i0 && i1 <= row.holes.1
+            })
+        })
+    }
+}
+
+impl GwlJob {
+    /// Plans the job: block grid, files, patterns and figures. Errors name the setting.
+    pub fn plan(input: &GwlInput, s: &TwoPhotonSettings) -> Result<GwlJob, GwlError> {
+        let lat = input.layout.lattice;
+        let block = block_size(lat.kind, lat.pitch, s)?;
+        let height_um = input.height * UM;
+        let outline: Vec<[f64; 2]> = match input.outline {
+            OutlinePolygon::Rectangle { width, depth, .. } => {
+                let (x, y) = (width / 2.0 * UM, depth / 2.0 * UM);
+                vec![[-x, -y], [x, -y], [x, y], [-x, y]]
+            }
+            OutlinePolygon::Circle { vertices, .. } => {
+                vertices.iter().map(|p| [p[0] * UM, p[1] * UM]).collect()
+            }
+        };
+        let hex = lat.kind == Lattice::Hexagonal;
+        let hole: Vec<[f64; 2]> = lat
+            .polygon_offsets(lat.hole)
+            .iter()
+            .map(|p| [p[0] * UM, p[1] * UM])
+            .collect();
+        let hole_half_h = hole.iter().map(|p| p[1].abs()).fold(0.0, f64::max);
+        let geo = Geometry {
+            layout: input.layout,
+            outline,
+            hole,
+            hole_half_h,
+            w: lat.pitch * UM,
+            s: lat.row_spacing() * UM,
+            origin: [lat.origin[0] * UM, lat.origin[1] * UM],
+            hex,
+        };
+        // Seams: through hole centres (x: w/4 off the centres on the hexagonal lattice).
+        let x_ref = geo.origin[0] + if geo.hex { geo.w / 4.0 } else { 0.0 };
+        let y_ref = geo.origin[1];
+        let (xmin, xmax, ymin, ymax) = geo.outline.iter().fold(
+            (
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ),
+            |(a, b, c, d), p| (a.min(p[0]), b.max(p[0]), c.min(p[1]), d.max(p[1])),
+        );
+        let kx0 = ((xmin - x_ref) / block[0]).floor() as i64;
+        let kx1 = ((xmax - x_ref) / block[0]).ceil() as i64;
+        let ky0 = ((ymin - y_ref) / block[1]).floor() as i64;
+        let ky1 = ((ymax - y_ref) / block[1]).ceil() as i64;
+        let half_ov = s.overlap_um / 2.0;
+        let mut visits = Vec::new();
+        let mut files: Vec<(String, Pattern, f64)> = Vec::new();
+        let mut interior_file: Option<usize> = None;
+        let zs = slices(height_um, s.slice_um);
+        let visit_length = |p: &Pattern| (0..zs.len()).map(|k| p.slice_length(k)).sum::<f64>();
+        let mut interior_blocks = 0u64;
+        for (row, ky) in (ky0..ky1).enumerate() {
+            let cols: Vec<i64> = if row % 2 == 0 {
+                (kx0..kx1).collect()
+            } else {
+                (kx0..kx1).rev().collect()
+            };
+            for kx in cols {
+                let x0 = x_ref + kx as f64 * block[0];
+                let y0 = y_ref + ky as f64 * block[1];
+                let r = [
+                    x0 - half_ov,
+                    x0 + block[0] + half_ov,
+                    y0 - half_ov,
+                    y0 + block[1] + half_ov,
+                ];
+                let centre = [x0 + block[0] / 2.0, y0 + block[1] / 2.0];
+                // Skip blocks that miss the outline.
+                let meets = (0..geo.outline.len()).any(|k| {
+                    clip_segment(geo.outline[k], geo.outline[(k + 1) % geo.outline.len()], r)
+                        .is_some()
+                }) || x_range(&geo.outline, centre[1])
+                    .is_some_and(|(a, b)| a <= centre[0] && centre[0] <= b);
+                if !meets {
+                    continue;
+                }
+                let file = if geo.is_interior(r) {
+                    interior_blocks += 1;
+                    match interior_file {
+                        Some(f) => f,
+                        None => {
+                            let p = geo.pattern(r, centre, s.hatch_um);
+                            let len = visit_length(&p);
+                            files.push(("block_interior.gwl".into(), p, len));
+                            interior_file = Some(files.len() - 1);
+                            files.len() - 1
+                        }
+                    }
+                } else {
+                    let p = geo.pattern(r, centre, s.hatch_um);
+                    let len = visit_length(&p);
+                    files.push((format!("block_{}.gwl", visits.len()), p, len));
+                    files.len() - 1
+                };
+                visits.push(Visit { at: centre, file });
+            }
+        }
+        let path: f64 = visits.iter().map(|v| files[v.file].2).sum();
+        let stats = GwlStats {
+            blocks: visits.len() as u64,
+            interior_blocks,
+            block_files: files.len() as u64,
+            block_um: block,
+            slices: zs.len() as u64,
+            slice_um: if zs.len() > 1 { zs[1] - zs[0] } else { 0.0 },
+            path_length_um: path,
+            write_time_s: path / s.scan_speed_um_s + visits.len() as f64 * s.stage_move_s,
+        };
+        Ok(GwlJob {
+            name: input.name.to_string(),
+            settings: *s,
+            visits,
+            files,
+            slices: zs,
+            stats,
+        })
+    }
+
+    /// The job's figures.
+    pub fn stats(&self) -> GwlStats {
+        self.stats
+    }
+
+    /// Every file of the job, `gwl/job.gwl` first, each with its writer.
+    pub fn files(&self) -> Vec<JobFile<'_>> {
+        let mut v = vec![JobFile {
+            path: "gwl/job.gwl".into(),
+            job: self,
+            which: None,
+        }];
+        for (i, (name, _, _)) in self.files.iter().enumerate() {
+            v.push(JobFile {
+                path: format!("gwl/{name}"),
+                job: self,
+                which: Some(i),
+            });
+        }
+        v
+    }
+
+    fn write_job<W: Write>(&self, out: W) -> Result<(), GwlError> {
+        let mut o = std::io::BufWriter::new(out);
+        let s = &self.settings;
+        let st = &self.stats;
+        writeln!(o, "% soller two-photon job: {}", self.name)?;
+        writeln!(
+            o,
+            "% units: µm, µm/s; stage moves absolute, block coordinates relative to the stage"
+        )?;
+        writeln!(
+            o,
+            "% {} blocks of {:.4} × {:.4} µm (+{} µm overlap), {} interior blocks share block_interior.gwl",
+            st.blocks, st.block_um[0], st.block_um[1], s.overlap_um, st.interior_blocks
+        )?;
+        writeln!(
+            o,
+            "% {} slices of {:.4} µm, hatch {} µm; path {:.1} µm; estimated write time {:.1} s",
+            st.slices, st.slice_um, s.hatch_um, st.path_length_um, st.write_time_s
+        )?;
+        writeln!(
+            o,
+            "{}",
+            match s.scan_mode {
+                ScanMode::Galvo => "GalvoScanMode",
+                ScanMode::Piezo => "PiezoScanMode",
+            }
+        )?;
+        writeln!(o, "ContinuousMode")?;
+        writeln!(o, "PowerScaling 1.0")?;
+        writeln!(o, "LaserPower {}", s.laser_power)?;
+        writeln!(o, "ScanSpeed {}", s.scan_speed_um_s)?;
+        writeln!(o, "FindInterfaceAt {}", s.find_interface_at_um)?;
+        for v in &self.visits {
+            writeln!(o, "StageGotoX {:.4}", v.at[0])?;
+            writeln!(o, "StageGotoY {:.4}", v.at[1])?;
+            writeln!(o, "include {}", self.files[v.file].0)?;
+        }
+        o.flush()?;
+        Ok(())
+    }
+
+    fn write_block<W: Write>(&self, i: usize, out: W) -> Result<(), GwlError> {
+        let mut o = std::io::BufWriter::with_capacity(1 << 16, out);
+        let (name, pat, _) = &self.files[i];
+        writeln!(
+            o,
+            "% {name}: coordinates in µm relative to the stage position"
+        )?;
+        let put = |o: &mut std::io::BufWriter<W>, line: &Polyline, z: f64| -> std::io::Result<()> {
+            for p in line {
+                writeln!(o, "{:.4} {:.4} {:.4}", p[0], p[1], z)?;
+            }
+            writeln!(o, "Write")
+        };
+        for (k, &z) in self.slices.iter().enumerate() {
+            writeln!(o, "% slice {k} z = {z:.4}")?;
+            for c in &pat.contours {
+                put(&mut o, c, z)?;
+            }
+            let hatch = if k % 2 == 0 {
+                &pat.hatch_x
+            } else {
+                &pat.hatch_y
+            };
+            for l in hatch {
+                put(&mut o, l, z)?;
+            }
+        }
+        o.flush()?;
+        Ok(())
+    }
+}
+
+/// A closed-form write-time estimate.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Estimate {
+    /// Written path, µm.
+    pub path_length_um: f64,
+    /// Blocks (stage moves).
+    pub blocks: f64,
+    /// Write time, s.
+    pub write_time_s: f64,
+}
+
+/// Closed-form write-time estimate for designs too large to plan (the fabrication check):
+/// hatch = solid area / hatch distance per slice, contours = hole and outline perimeters per
+/// slice, N + 1 slices, plus one stage move per block (outline area / block area, rounded up).
+/// The hole count is the area inside the border over the cell area.
+pub fn estimate(c: &Collimator, s: &TwoPhotonSettings) -> Estimate {
+    let (pitch, a) = (c.pitch, c.hole_width());
+    let (cell_area, hole_area, hole_perimeter) = match c.lattice {
+        Lattice::Square => (pitch * pitch, a * a, 4.0 * a),
+        Lattice::Hexagonal => (
+            3f64.sqrt() / 2.0 * pitch * pitch,
+            3f64.sqrt() / 2.0 * a * a,
+            2.0 * 3f64.sqrt() * a,
+        ),
+    };
+    let b = c.border;
+    let (area, perimeter, inner) = match c.outline {
+        Outline::Rectangle { width, depth } => (
+            width * depth,
+            2.0 * (width + depth),
+            (width - 2.0 * b).max(0.0) * (depth - 2.0 * b).max(0.0),
+        ),
+        Outline::Circle { diameter } => {
+            let r = diameter / 2.0;
+            let pi = std::f64::consts::PI;
+            (pi * r * r, 2.0 * pi * r, pi * (r - b).max(0.0).powi(2))
+        }
+    };
+    let holes = inner / cell_area;
+    let solid_um2 = (area - holes * hole_area).max(0.0) * UM * UM;
+    let n = ((c.height * UM / s.slice_um) - 1e-9).ceil().max(1.0) + 1.0;
+    let per_slice = solid_um2 / s.hatch_um + (holes * hole_perimeter + perimeter) * UM;
+    let path = per_slice * n;
+    let block = (s.field_um - s.overlap_um).max(1e-9);
+    let blocks = (area * UM * UM / (block * block)).ceil().max(1.0);
+    Estimate {
+        path_length_um: path,
+        blocks,
+        write_time_s: path / s.scan_speed_um_s + blocks * s.stage_move_s,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn complement_leaves_the_walls() {
+        let mut h = vec![(3.0, 4.0), (1.0, 2.0)];
+        let c = complement(0.0, 5.0, &mut h, 1e-9);
+        assert_eq!(c, vec![(0.0, 1.0), (2.0, 3.0), (4.0, 5.0)]);
+    }
+
+    #[test]
+    fn slices_end_at_the_top() {
+        let z = slices(6.0, 0.3);
+        assert_eq!(z.len(), 21);
+        assert_eq!(z[0], 0.0);
+        assert!((z[20] - 6.0).abs() < 1e-12);
+        let z = slices(1.0, 0.3);
+        assert_eq!(z.len(), 5);
+        assert!(z.windows(2).all(|p| p[1] - p[0] <= 0.3 + 1e-12));
+    }
+
+    #[test]
+    fn blocks_hold_whole_periods_and_fit_the_field() {
+        let s = TwoPhotonSettings::default();
+        let b = block_size(Lattice::Square, 0.02, &s).unwrap();
+        assert_eq!(b, [280.0, 280.0]);
+        assert!(b[0] + s.overlap_um <= s.field_um);
+        let b = block_size(Lattice::Hexagonal, 0.02, &s).unwrap();
+        assert!((b[1] - 8.0 * 20.0 * 3f64.sqrt()).abs() < 1e-9);
+        assert!(block_size(Lattice::Square, 0.4, &s).is_err());
+    }
+}
