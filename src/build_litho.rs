@@ -80,6 +80,40 @@ pub fn plan(design: &Design, plate: &Plate, gds: bool, gwl: bool) -> Result<Lith
             "GDSII masks and two-photon jobs describe the flat plate: remove the bend for --format gds/gwl (bend the part after fabrication)",
         )));
     }
+    // The design's own process must be able to make the features the files ask for.
+    if let Some(choice) = &design.process {
+        let limits = choice.limits();
+        let a = c.hole_width();
+        let fmt = crate::units::format_length;
+        let mut need: Vec<(&str, f64, &crate::fab::Limit, &str)> = Vec::new();
+        if let (true, Some(m)) = (gds, &limits.mask) {
+            need.push(("collimator.pitch", a, &m.min_feature, "hole a"));
+            need.push(("collimator.wall", c.wall, &m.min_space, "wall g"));
+        }
+        if gwl && choice.preset == crate::fab::Preset::TwoPhoton {
+            need.push(("collimator.pitch", a, &limits.min_hole, "hole a"));
+            need.push(("collimator.wall", c.wall, &limits.min_wall, "wall g"));
+        }
+        for (field, v, lim, what) in need {
+            if v < lim.value * (1.0 - crate::fab::REL_TOL) {
+                return Err(input_err(InputError::new(
+                    field,
+                    fmt(if field == "collimator.wall" {
+                        c.wall
+                    } else {
+                        c.pitch
+                    }),
+                    format!(
+                        "{what} = {} is below the minimum feature {} of {} ({})",
+                        fmt(v),
+                        fmt(lim.value),
+                        choice.preset.title(),
+                        lim.source.label()
+                    ),
+                )));
+            }
+        }
+    }
     let gds_plan = if gds {
         let input = crate::io::gds::GdsInput {
             name: &design.name,

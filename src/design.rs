@@ -359,8 +359,8 @@ impl JsonSchema for RatioText {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ProcessFile {
-    /// The preset: fdm, sla, polyjet, two-photon or deep-xray.
-    #[schemars(regex(pattern = r"^(fdm|sla|polyjet|two-photon|deep-xray)$"))]
+    /// The preset: fdm, sla, polyjet, two-photon, deep-xray or uv-mask.
+    #[schemars(regex(pattern = r"^(fdm|sla|polyjet|two-photon|deep-xray|uv-mask)$"))]
     pub preset: String,
     /// Thinnest wall g the process makes.
     #[serde(default, skip_serializing_if = "Option::is_none")]

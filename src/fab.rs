@@ -41,19 +41,22 @@ pub enum Preset {
     TwoPhoton,
     /// Deep X-ray lithography (LIGA), synchrotron exposure.
     DeepXray,
+    /// UV mask lithography of a thick negative resist (SU-8), contact or proximity exposure.
+    UvMask,
 }
 
 /// Every preset, in the order reports list them.
-pub const PRESETS: [Preset; 5] = [
+pub const PRESETS: [Preset; 6] = [
     Preset::Fdm,
     Preset::Sla,
     Preset::Polyjet,
     Preset::TwoPhoton,
     Preset::DeepXray,
+    Preset::UvMask,
 ];
 
 /// The preset names accepted in design files and on the command line.
-pub const PRESET_NAMES: &str = "fdm, sla, polyjet, two-photon, deep-xray";
+pub const PRESET_NAMES: &str = "fdm, sla, polyjet, two-photon, deep-xray, uv-mask";
 
 impl Preset {
     /// The name used in files and flags, e.g. `two-photon`.
@@ -64,6 +67,7 @@ impl Preset {
             Preset::Polyjet => "polyjet",
             Preset::TwoPhoton => "two-photon",
             Preset::DeepXray => "deep-xray",
+            Preset::UvMask => "uv-mask",
         }
     }
 
@@ -75,6 +79,7 @@ impl Preset {
             Preset::Polyjet => "PolyJet (Stratasys J750)",
             Preset::TwoPhoton => "Two-photon laser lithography",
             Preset::DeepXray => "Deep X-ray lithography (LIGA)",
+            Preset::UvMask => "UV mask lithography (SU-8)",
         }
     }
 
@@ -88,6 +93,7 @@ impl Preset {
             "polyjet" | "j750" => Preset::Polyjet,
             "two-photon" | "2pp" => Preset::TwoPhoton,
             "deep-xray" | "deep-x-ray" | "liga" => Preset::DeepXray,
+            "uv-mask" | "uv" | "su-8" | "su8" => Preset::UvMask,
             _ => {
                 return Err(DesignError::OutOfRange {
                     field: field.to_string(),
@@ -116,6 +122,7 @@ impl Preset {
                 max_depth: l(210.0, Vendor, "Prusa MK4 build plate"),
                 max_height: l(220.0, Vendor, "Prusa MK4 build height"),
                 write_field: None,
+                mask: None,
             },
             Preset::Sla => Limits {
                 min_wall: l(0.4, Vendor, "supported wall (0.6 mm unsupported)"),
@@ -126,6 +133,7 @@ impl Preset {
                 max_depth: l(145.0, Vendor, "Formlabs Form 3 build volume"),
                 max_height: l(185.0, Vendor, "Formlabs Form 3 build volume"),
                 write_field: None,
+                mask: None,
             },
             Preset::Polyjet => Limits {
                 min_wall: l(
@@ -152,6 +160,7 @@ impl Preset {
                 max_depth: l(390.0, Vendor, "J750 tray"),
                 max_height: l(200.0, Vendor, "J750 tray"),
                 write_field: None,
+                mask: None,
             },
             Preset::TwoPhoton => Limits {
                 min_wall: l(0.0005, Literature, "sub-µm critical dimensions are routine"),
@@ -170,6 +179,7 @@ impl Preset {
                     Literature,
                     "galvo write field of a high-NA objective (~200 µm); larger parts are stitched",
                 )),
+                mask: None,
             },
             Preset::DeepXray => Limits {
                 min_wall: l(0.001, Paper, "the paper: structure sizes of 1 µm"),
@@ -180,6 +190,44 @@ impl Preset {
                 max_depth: l(100.0, Literature, "4-inch substrate"),
                 max_height: l(3.0, Literature, "resist thickness up to a few mm"),
                 write_field: None,
+                mask: Some(MaskLimits {
+                    min_feature: l(0.001, Paper, "the paper: structure sizes of 1 µm"),
+                    min_space: l(0.001, Paper, "the paper: structure sizes of 1 µm"),
+                    field: l(
+                        60.0,
+                        Assumption,
+                        "X-ray mask membrane window; soller default (ask the beamline)",
+                    ),
+                    max_aspect: l(100.0, Literature, "aspect ratios of order 50–100"),
+                }),
+            },
+            Preset::UvMask => Limits {
+                min_wall: l(
+                    0.002,
+                    Vendor,
+                    "SU-8 contact exposure, thick resist: ~2 µm lines",
+                ),
+                min_hole: l(
+                    0.002,
+                    Vendor,
+                    "SU-8 contact exposure, thick resist: ~2 µm trenches",
+                ),
+                max_aspect_wall: l(
+                    15.0,
+                    Literature,
+                    "SU-8 walls beyond ~10–20:1 bend or collapse on development",
+                ),
+                max_aspect_hole: l(15.0, Literature, "developer must clear narrow trenches"),
+                max_width: l(100.0, Vendor, "4-inch wafer"),
+                max_depth: l(100.0, Vendor, "4-inch wafer"),
+                max_height: l(1.0, Vendor, "SU-8 layers up to ~1 mm in several coats"),
+                write_field: None,
+                mask: Some(MaskLimits {
+                    min_feature: l(0.002, Vendor, "chrome-on-glass mask, contact exposure"),
+                    min_space: l(0.002, Vendor, "chrome-on-glass mask, contact exposure"),
+                    field: l(100.0, Vendor, "5-inch mask plate for a 4-inch wafer"),
+                    max_aspect: l(15.0, Literature, "SU-8 high-aspect-ratio lithography"),
+                }),
             },
         }
     }
@@ -244,6 +292,21 @@ pub struct Limits {
     pub max_height: Limit,
     /// Write field beyond which the part is stitched, mm (two-photon lithography).
     pub write_field: Option<Limit>,
+    /// Mask-process limits (deep X-ray and UV mask lithography).
+    pub mask: Option<MaskLimits>,
+}
+
+/// The limits a mask process puts on the layout (the GDSII `collimator.gds`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MaskLimits {
+    /// Smallest drawn feature (the hole a, the shapes of the holes layer), mm.
+    pub min_feature: Limit,
+    /// Smallest space between features (the wall g), mm.
+    pub min_space: Limit,
+    /// Side of the usable mask field, mm.
+    pub field: Limit,
+    /// Largest resist aspect ratio H / min(a, g).
+    pub max_aspect: Limit,
 }
 
 /// Overrides of a preset's limits, as given in a design's `process` section (mm, ratios).
@@ -493,6 +556,17 @@ fn max_check(
 
 /// Checks dimensions against one process's limits.
 pub fn check_dimensions(preset: Preset, limits: &Limits, dims: &Dimensions) -> ProcessCheck {
+    check_dimensions_with(preset, limits, dims, Vec::new())
+}
+
+/// [`check_dimensions`] plus `extra` checks (the two-photon write time and wall collapse),
+/// which take part in the pass verdict and the choice of the binding limit.
+pub fn check_dimensions_with(
+    preset: Preset,
+    limits: &Limits,
+    dims: &Dimensions,
+    extra: Vec<Check>,
+) -> ProcessCheck {
     let a = dims.pitch - dims.wall;
     let h = dims.height;
     let mut checks = vec![
@@ -592,6 +666,10 @@ pub fn check_dimensions(preset: Preset, limits: &Limits, dims: &Dimensions) -> P
         &limits.max_height,
         "mm",
     ));
+    if let Some(m) = &limits.mask {
+        checks.extend(mask_checks(m, dims));
+    }
+    checks.extend(extra);
     if let Some(r) = dims.bend_radius {
         notes.push(format!(
             "bent design (r = {}): the checks apply to the flat plate; bending after fabrication strains the walls",
@@ -643,6 +721,110 @@ pub fn check_dimensions(preset: Preset, limits: &Limits, dims: &Dimensions) -> P
     }
 }
 
+/// The mask checks (deep X-ray, UV mask): smallest feature (the hole a, drawn on the holes
+/// layer), smallest space (the wall g), the part's larger side against the mask field, and
+/// the resist aspect ratio H / min(a, g).
+pub fn mask_checks(m: &MaskLimits, dims: &Dimensions) -> Vec<Check> {
+    let a = dims.pitch - dims.wall;
+    let g = dims.wall;
+    let mut v = vec![
+        min_check(
+            "mask_feature",
+            "collimator.pitch",
+            "mask feature (hole a)",
+            a,
+            &m.min_feature,
+        ),
+        min_check(
+            "mask_space",
+            "collimator.wall",
+            "mask space (wall g)",
+            g,
+            &m.min_space,
+        ),
+    ];
+    if let Some(o) = dims.outline {
+        let side = match o {
+            Outline::Rectangle { width, depth } => width.max(depth),
+            Outline::Circle { diameter } => diameter,
+        };
+        v.push(max_check(
+            "mask_field",
+            "collimator.outline",
+            "part extent on the mask (larger side)",
+            side,
+            &m.field,
+            "mm",
+        ));
+    }
+    v.push(max_check(
+        "mask_aspect",
+        "collimator.height",
+        "resist aspect ratio H/min(a, g)",
+        dims.height / a.min(g),
+        &m.max_aspect,
+        "1",
+    ));
+    v
+}
+
+/// Largest slenderness of a lattice wall before it collapses on development, for two-photon
+/// resists (IP-Dip, IP-S): free-standing polymer walls beyond about 10:1 are pulled over by
+/// capillary forces when the developer dries (the figure the two-photon preset's H/g limit
+/// uses; critical-point drying allows more — override `process.max_aspect_wall`).
+pub const COLLAPSE_SLENDERNESS: f64 = 10.0;
+
+/// The two-photon checks that need the whole collimator: the estimated write time (closed
+/// form, [`crate::io::gwl::estimate`]) against `process.two_photon.max_write_time`, and wall
+/// collapse. A lattice wall is held at its base and at the junctions one hole width a apart,
+/// so its bending under capillary load is governed by the shorter of its spans: slenderness
+/// min(H, a)/g must stay within the free-standing limit (the preset's H/g limit, default
+/// [`COLLAPSE_SLENDERNESS`]).
+pub fn two_photon_checks(
+    c: &crate::model::Collimator,
+    s: &crate::io::gwl::TwoPhotonSettings,
+    limits: &Limits,
+) -> (Vec<Check>, crate::io::gwl::Estimate) {
+    let est = crate::io::gwl::estimate(c, s);
+    let hours = |v: f64| v / 3600.0;
+    let mut t = max_check(
+        "write_time",
+        "process.two_photon.max_write_time",
+        "estimated write time",
+        hours(est.write_time_s),
+        &Limit {
+            value: hours(s.max_write_time_s),
+            source: Source::Assumption,
+            note: "soller default 24 h; set process.two_photon.max_write_time".into(),
+        },
+        "h",
+    );
+    t.message = format!(
+        "estimated write time {} h ({} blocks, {} m of written path at {} mm/s) {} the maximum {} h",
+        round_sig(hours(est.write_time_s), 3),
+        est.blocks,
+        round_sig(est.path_length_um * 1e-6, 3),
+        round_sig(s.scan_speed_um_s * 1e-3, 3),
+        if t.pass { "is within" } else { "exceeds" },
+        round_sig(hours(s.max_write_time_s), 3)
+    );
+    let a = c.hole_width();
+    let mut k = max_check(
+        "collapse",
+        "collimator.wall",
+        "wall slenderness min(H, a)/g",
+        c.height.min(a) / c.wall,
+        &Limit {
+            value: limits.max_aspect_wall.value,
+            source: limits.max_aspect_wall.source,
+            note: "free-standing wall limit (IP-Dip/IP-S, capillary collapse on drying)".into(),
+        },
+        "1",
+    );
+    k.what = "wall slenderness min(H, a)/g ≤ free-standing limit (collapse)".into();
+    (vec![t, k], est)
+}
+
 /// Checks a design against every preset; the design's own process (with its overrides)
 /// replaces the preset of the same name and is marked `selected`.
 pub fn check(design: &Design) -> FabReport {
@@ -653,7 +835,17 @@ pub fn check(design: &Design) -> FabReport {
             Some(choice) if choice.preset == p => (choice.limits(), true),
             _ => (p.limits(), false),
         };
-        let mut c = check_dimensions(p, &limits, &dims);
+        let extra = if p == Preset::TwoPhoton {
+            two_photon_checks(
+                &design.collimator,
+                &design.two_photon.unwrap_or_default(),
+                &limits,
+            )
+            .0
+        } else {
+            Vec::new()
+        };
+        let mut c = check_dimensions_with(p, &limits, &dims, extra);
         c.selected = selected;
         processes.push(c);
     }
