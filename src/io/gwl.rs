@@ -166,6 +166,9 @@ struct Pattern {
     contours: Vec<Polyline>,
     hatch_x: Vec<Polyline>,
     hatch_y: Vec<Polyline>,
+    /// Both hatch families on every slice (square lattice: each family only along its own
+    /// wall bands), instead of x and y on alternate slices.
+    both: bool,
 }
 
 fn length(lines: &[Polyline]) -> f64 {
@@ -181,12 +184,37 @@ fn length(lines: &[Polyline]) -> f64 {
 
 impl Pattern {
     fn slice_length(&self, k: usize) -> f64 {
-        length(&self.contours)
-            + if k.is_multiple_of(2) {
-                length(&self.hatch_x)
-            } else {
-                length(&self.hatch_y)
+        self.slice(k).iter().map(|l| length(l)).sum()
+    }
+
+    /// The trajectories of slice k: contours, then the hatch (order and family alternate).
+    fn slice(&self, k: usize) -> Vec<&[Polyline]> {
+        let even = k.is_multiple_of(2);
+        match (self.both, even) {
+            (true, true) => vec![&self.contours, &self.hatch_x, &self.hatch_y],
+            (true, false) => vec![&self.contours, &self.hatch_y, &self.hatch_x],
+            (false, true) => vec![&self.contours, &self.hatch_x],
+            (false, false) => vec![&self.contours, &self.hatch_y],
+        }
+    }
+
+    /// A digest of the pattern on a 0.1 nm grid: equal digests, identical block files.
+    fn digest(&self) -> [u8; 32] {
+        use sha2::{Digest, Sha256};
+        let mut h = Sha256::new();
+        h.update([u8::from(self.both)]);
+        for family in [&self.contours, &self.hatch_x, &self.hatch_y] {
+            h.update((family.len() as u64).to_le_bytes());
+            for line in family {
+                h.update((line.len() as u64).to_le_bytes());
+                for p in line {
+                    for v in p {
+                        h.update(((v * 1e4).round() as i64).to_le_bytes());
+                    }
+                }
             }
+        }
+        h.finalize().into()
     }
 }
 
@@ -447,24 +475,31 @@ fn clip_boundary(poly: &[[f64; 2]], r: [f64; 4], out: &mut Vec<Polyline>) {
     out.extend(chains);
 }
 
-/// The complement of sorted `holes` intervals within [lo, hi].
-fn complement(lo: f64, hi: f64, holes: &mut [(f64, f64)], min_len: f64) -> Vec<(f64, f64)> {
+/// A wall segment on a hatch line, and whether each end stops at a hole (rather than at the
+/// outline or the block's edge).
+type Span = (f64, f64, bool, bool);
+
+/// The complement of the `holes` intervals within [lo, hi].
+fn complement(lo: f64, hi: f64, holes: &mut [(f64, f64)], min_len: f64) -> Vec<Span> {
     holes.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut out = Vec::new();
-    let mut x = lo;
+    let (mut x, mut at_hole) = (lo, false);
     for &(a, b) in holes.iter() {
         if a > x + min_len {
-            out.push((x, a.min(hi)));
+            out.push((x, a.min(hi), at_hole, a < hi));
         }
-        x = x.max(b);
+        if b > x {
+            x = b;
+            at_hole = true;
+        }
         if x >= hi {
             break;
         }
     }
     if hi > x + min_len {
-        out.push((x, hi));
+        out.push((x, hi, at_hole, false));
     }
-    out.retain(|(a, b)| b - a > min_len);
+    out.retain(|s| s.1 - s.0 > min_len);
     out
 }
 
@@ -520,12 +555,41 @@ impl Geometry<'_> {
 
     /// The pattern of the block whose grown rectangle is `r` (µm), relative to `centre`.
     fn pattern(&self, r: [f64; 4], centre: [f64; 2], hatch: f64) -> Pattern {
-        let mut pat = Pattern::default();
+        let mut pat = Pattern {
+            both: !self.hex,
+            ..Pattern::default()
+        };
         let holes = self.holes_in(r);
+        let polys: Vec<Vec<[f64; 2]>> = holes.iter().map(|&(i, j)| self.hole_poly(i, j)).collect();
+        let bbox: Vec<[f64; 4]> = polys
+            .iter()
+            .map(|p| {
+                p.iter().fold(
+                    [
+                        f64::INFINITY,
+                        f64::NEG_INFINITY,
+                        f64::INFINITY,
+                        f64::NEG_INFINITY,
+                    ],
+                    |b, q| {
+                        [
+                            b[0].min(q[0]),
+                            b[1].max(q[0]),
+                            b[2].min(q[1]),
+                            b[3].max(q[1]),
+                        ]
+                    },
+                )
+            })
+            .collect();
+        // Square lattice: a span between two holes along x lies in a vertical wall band,
+        // which the y family hatches end to end (and vice versa); drop it.
+        let both = pat.both;
+        let keep = |s: &Span| !(both && s.2 && s.3);
         let rel = |p: [f64; 2]| [p[0] - centre[0], p[1] - centre[1]];
         let mut contours = Vec::new();
-        for &(i, j) in &holes {
-            clip_boundary(&self.hole_poly(i, j), r, &mut contours);
+        for p in &polys {
+            clip_boundary(p, r, &mut contours);
         }
         clip_boundary(&self.outline, r, &mut contours);
         pat.contours = contours
@@ -544,11 +608,16 @@ impl Geometry<'_> {
             if hi <= lo {
                 continue;
             }
-            let mut iv: Vec<(f64, f64)> = holes
+            let mut iv: Vec<(f64, f64)> = polys
                 .iter()
-                .filter_map(|&(i, j)| x_range(&self.hole_poly(i, j), y))
+                .zip(&bbox)
+                .filter(|(_, b)| b[2] < y && y < b[3])
+                .filter_map(|(p, _)| x_range(p, y))
                 .collect();
-            for (a, b) in complement(lo, hi, &mut iv, min_len) {
+            for (a, b, _, _) in complement(lo, hi, &mut iv, min_len)
+                .into_iter()
+                .filter(keep)
+            {
                 let line = if k % 2 == 0 {
                     vec![rel([a, y]), rel([b, y])]
                 } else {
@@ -568,11 +637,16 @@ impl Geometry<'_> {
             if hi <= lo {
                 continue;
             }
-            let mut iv: Vec<(f64, f64)> = holes
+            let mut iv: Vec<(f64, f64)> = polys
                 .iter()
-                .filter_map(|&(i, j)| y_range(&self.hole_poly(i, j), x))
+                .zip(&bbox)
+                .filter(|(_, b)| b[0] < x && x < b[1])
+                .filter_map(|(p, _)| y_range(p, x))
                 .collect();
-            for (a, b) in complement(lo, hi, &mut iv, min_len) {
+            for (a, b, _, _) in complement(lo, hi, &mut iv, min_len)
+                .into_iter()
+                .filter(keep)
+            {
                 let line = if k % 2 == 0 {
                     vec![rel([x, a]), rel([x, b])]
                 } else {
@@ -653,6 +727,9 @@ impl GwlJob {
         let zs = slices(height_um, s.slice_um);
         let visit_length = |p: &Pattern| (0..zs.len()).map(|k| p.slice_length(k)).sum::<f64>();
         let mut interior_blocks = 0u64;
+        // Edge blocks with identical patterns (a rectangle's sides) share a file too.
+        let mut edge_files: std::collections::HashMap<[u8; 32], usize> =
+            std::collections::HashMap::new();
         for (row, ky) in (ky0..ky1).enumerate() {
             let cols: Vec<i64> = if row % 2 == 0 {
                 (kx0..kx1).collect()
@@ -692,9 +769,16 @@ impl GwlJob {
                     }
                 } else {
                     let p = geo.pattern(r, centre, s.hatch_um);
-                    let len = visit_length(&p);
-                    files.push((format!("block_{}.gwl", visits.len()), p, len));
-                    files.len() - 1
+                    let key = p.digest();
+                    match edge_files.get(&key) {
+                        Some(&f) => f,
+                        None => {
+                            let len = visit_length(&p);
+                            files.push((format!("block_{}.gwl", edge_files.len()), p, len));
+                            edge_files.insert(key, files.len() - 1);
+                            files.len() - 1
+                        }
+                    }
                 };
                 visits.push(Visit { at: centre, file });
             }
@@ -798,16 +882,10 @@ impl GwlJob {
         };
         for (k, &z) in self.slices.iter().enumerate() {
             writeln!(o, "% slice {k} z = {z:.4}")?;
-            for c in &pat.contours {
-                put(&mut o, c, z)?;
-            }
-            let hatch = if k % 2 == 0 {
-                &pat.hatch_x
-            } else {
-                &pat.hatch_y
-            };
-            for l in hatch {
-                put(&mut o, l, z)?;
+            for family in pat.slice(k) {
+                for l in family {
+                    put(&mut o, l, z)?;
+                }
             }
         }
         o.flush()?;
@@ -875,7 +953,15 @@ mod tests {
     fn complement_leaves_the_walls() {
         let mut h = vec![(3.0, 4.0), (1.0, 2.0)];
         let c = complement(0.0, 5.0, &mut h, 1e-9);
-        assert_eq!(c, vec![(0.0, 1.0), (2.0, 3.0), (4.0, 5.0)]);
+        // Each span says whether it ends at a hole or at the line's limits.
+        assert_eq!(
+            c,
+            vec![
+                (0.0, 1.0, false, true),
+                (2.0, 3.0, true, true),
+                (4.0, 5.0, true, false)
+            ]
+        );
     }
 
     #[test]
