@@ -184,17 +184,18 @@ fn length(lines: &[Polyline]) -> f64 {
 
 impl Pattern {
     fn slice_length(&self, k: usize) -> f64 {
-        self.slice(k).iter().map(|l| length(l)).sum()
+        let fam = [&self.contours, &self.hatch_x, &self.hatch_y];
+        self.order(k).iter().map(|&f| length(fam[f])).sum()
     }
 
-    /// The trajectories of slice k: contours, then the hatch (order and family alternate).
-    fn slice(&self, k: usize) -> Vec<&[Polyline]> {
-        let even = k.is_multiple_of(2);
-        match (self.both, even) {
-            (true, true) => vec![&self.contours, &self.hatch_x, &self.hatch_y],
-            (true, false) => vec![&self.contours, &self.hatch_y, &self.hatch_x],
-            (false, true) => vec![&self.contours, &self.hatch_x],
-            (false, false) => vec![&self.contours, &self.hatch_y],
+    /// The families written on slice k (0 contours, 1 x hatch, 2 y hatch): contours first,
+    /// then the hatch, whose family (hexagonal) or order (square) alternates per slice.
+    fn order(&self, k: usize) -> &'static [usize] {
+        match (self.both, k.is_multiple_of(2)) {
+            (true, true) => &[0, 1, 2],
+            (true, false) => &[0, 2, 1],
+            (false, true) => &[0, 1],
+            (false, false) => &[0, 2],
         }
     }
 
@@ -705,8 +706,8 @@ impl GwlJob {
             hex,
         };
         // Seams: through hole centres (x: w/4 off the centres on the hexagonal lattice).
-        let x_ref = geo.origin[0] + if geo.hex { geo.w / 4.0 } else { 0.0 };
-        let y_ref = geo.origin[1];
+        let seam_x = geo.origin[0] + if geo.hex { geo.w / 4.0 } else { 0.0 };
+        let period_y = if geo.hex { 2.0 * geo.s } else { geo.w };
         let (xmin, xmax, ymin, ymax) = geo.outline.iter().fold(
             (
                 f64::INFINITY,
@@ -716,9 +717,12 @@ impl GwlJob {
             ),
             |(a, b, c, d), p| (a.min(p[0]), b.max(p[0]), c.min(p[1]), d.max(p[1])),
         );
-        let kx0 = ((xmin - x_ref) / block[0]).floor() as i64;
+        // Anchor the grid on the seam line just outside the outline's low edge (any seam
+        // line of the lattice will do), so the first blocks cover the edge, not a sliver.
+        let x_ref = seam_x + ((xmin - seam_x) / geo.w).floor() * geo.w;
+        let y_ref = geo.origin[1] + ((ymin - geo.origin[1]) / period_y).floor() * period_y;
+        let (kx0, ky0) = (0i64, 0i64);
         let kx1 = ((xmax - x_ref) / block[0]).ceil() as i64;
-        let ky0 = ((ymin - y_ref) / block[1]).floor() as i64;
         let ky1 = ((ymax - y_ref) / block[1]).ceil() as i64;
         let half_ov = s.overlap_um / 2.0;
         let mut visits = Vec::new();
@@ -764,6 +768,7 @@ impl GwlJob {
                             let len = visit_length(&p);
                             files.push(("block_interior.gwl".into(), p, len));
                             interior_file = Some(files.len() - 1);
+                            edge_files.insert(files[files.len() - 1].1.digest(), files.len() - 1);
                             files.len() - 1
                         }
                     }
@@ -874,17 +879,40 @@ impl GwlJob {
             o,
             "% {name}: coordinates in µm relative to the stage position"
         )?;
-        let put = |o: &mut std::io::BufWriter<W>, line: &Polyline, z: f64| -> std::io::Result<()> {
-            for p in line {
-                writeln!(o, "{:.4} {:.4} {:.4}", p[0], p[1], z)?;
+        // The points are the same on every slice: format "x y " once, then copy it with
+        // each slice's z.
+        let render = |lines: &[Polyline]| -> (Vec<u8>, Vec<(usize, usize)>) {
+            let mut text = Vec::new();
+            let mut spans = Vec::new();
+            for l in lines {
+                let start = spans.len();
+                for p in l {
+                    let a = text.len();
+                    // Writing into a Vec cannot fail.
+                    let _ = write!(text, "{:.4} {:.4} ", p[0], p[1]);
+                    spans.push((a, text.len()));
+                }
+                spans.push((start, usize::MAX)); // end of a trajectory
             }
-            writeln!(o, "Write")
+            (text, spans)
         };
+        let families = [
+            render(&pat.contours),
+            render(&pat.hatch_x),
+            render(&pat.hatch_y),
+        ];
         for (k, &z) in self.slices.iter().enumerate() {
             writeln!(o, "% slice {k} z = {z:.4}")?;
-            for family in pat.slice(k) {
-                for l in family {
-                    put(&mut o, l, z)?;
+            let zs = format!("{z:.4}\n");
+            for &f in pat.order(k) {
+                let (text, spans) = &families[f];
+                for &(a, b) in spans {
+                    if b == usize::MAX {
+                        o.write_all(b"Write\n")?;
+                    } else {
+                        o.write_all(&text[a..b])?;
+                        o.write_all(zs.as_bytes())?;
+                    }
                 }
             }
         }
