@@ -504,6 +504,17 @@ fn complement(lo: f64, hi: f64, holes: &mut [(f64, f64)], min_len: f64) -> Vec<S
     out
 }
 
+/// A block's placement: its grown rectangle (absolute and relative to its centre, µm), its
+/// centre, the lattice site at its low corner seam, and the offset from that site to the
+/// centre (the same for every block).
+struct Frame {
+    r_abs: [f64; 4],
+    r_local: [f64; 4],
+    centre: [f64; 2],
+    anchor: (i64, i64),
+    shift: [f64; 2],
+}
+
 struct Geometry<'a> {
     layout: &'a Layout,
     outline: Vec<[f64; 2]>,
@@ -519,11 +530,6 @@ struct Geometry<'a> {
 }
 
 impl Geometry<'_> {
-    fn centre(&self, i: i64, j: i64) -> [f64; 2] {
-        let c = self.layout.lattice.centre(i, j);
-        [c[0] * UM, c[1] * UM]
-    }
-
     fn column(&self, x: f64, j: i64) -> f64 {
         self.layout.lattice.column_of(x / UM, j)
     }
@@ -546,22 +552,41 @@ impl Geometry<'_> {
         v
     }
 
-    fn hole_poly(&self, i: i64, j: i64) -> Vec<[f64; 2]> {
-        let c = self.centre(i, j);
-        self.hole
-            .iter()
-            .map(|o| [c[0] + o[0], c[1] + o[1]])
-            .collect()
+    /// Centre of hole (i, j) relative to lattice site `anchor`, from integers only, so that
+    /// blocks with the same surroundings get bit-identical coordinates.
+    fn local(&self, i: i64, j: i64, anchor: (i64, i64)) -> [f64; 2] {
+        let (di, dj) = ((i - anchor.0) as f64, (j - anchor.1) as f64);
+        if self.hex {
+            let dp = (j.rem_euclid(2) - anchor.1.rem_euclid(2)) as f64;
+            [(di + dp / 2.0) * self.w, dj * self.s]
+        } else {
+            [di * self.w, dj * self.w]
+        }
     }
 
-    /// The pattern of the block whose grown rectangle is `r` (µm), relative to `centre`.
-    fn pattern(&self, r: [f64; 4], centre: [f64; 2], hatch: f64) -> Pattern {
+    /// The pattern of a block (see [`Frame`]), in µm relative to the block's centre.
+    fn pattern(&self, f: &Frame, hatch: f64) -> Pattern {
         let mut pat = Pattern {
             both: !self.hex,
             ..Pattern::default()
         };
-        let holes = self.holes_in(r);
-        let polys: Vec<Vec<[f64; 2]>> = holes.iter().map(|&(i, j)| self.hole_poly(i, j)).collect();
+        let holes = self.holes_in(f.r_abs);
+        let r = f.r_local;
+        let polys: Vec<Vec<[f64; 2]>> = holes
+            .iter()
+            .map(|&(i, j)| {
+                let c = self.local(i, j, f.anchor);
+                self.hole
+                    .iter()
+                    .map(|o| [c[0] - f.shift[0] + o[0], c[1] - f.shift[1] + o[1]])
+                    .collect()
+            })
+            .collect();
+        let outline: Vec<[f64; 2]> = self
+            .outline
+            .iter()
+            .map(|p| [p[0] - f.centre[0], p[1] - f.centre[1]])
+            .collect();
         let bbox: Vec<[f64; 4]> = polys
             .iter()
             .map(|p| {
@@ -587,22 +612,18 @@ impl Geometry<'_> {
         // which the y family hatches end to end (and vice versa); drop it.
         let both = pat.both;
         let keep = |s: &Span| !(both && s.2 && s.3);
-        let rel = |p: [f64; 2]| [p[0] - centre[0], p[1] - centre[1]];
         let mut contours = Vec::new();
         for p in &polys {
             clip_boundary(p, r, &mut contours);
         }
-        clip_boundary(&self.outline, r, &mut contours);
-        pat.contours = contours
-            .into_iter()
-            .map(|c| c.into_iter().map(rel).collect())
-            .collect();
+        clip_boundary(&outline, r, &mut contours);
+        pat.contours = contours;
         let min_len = 1e-6;
         // Hatch along x.
         let ny = ((r[3] - r[2]) / hatch).floor() as i64;
         for k in 0..ny.max(0) {
             let y = r[2] + (k as f64 + 0.5) * hatch;
-            let Some((ol, oh)) = x_range(&self.outline, y) else {
+            let Some((ol, oh)) = x_range(&outline, y) else {
                 continue;
             };
             let (lo, hi) = (ol.max(r[0]), oh.min(r[1]));
@@ -620,9 +641,9 @@ impl Geometry<'_> {
                 .filter(keep)
             {
                 let line = if k % 2 == 0 {
-                    vec![rel([a, y]), rel([b, y])]
+                    vec![[a, y], [b, y]]
                 } else {
-                    vec![rel([b, y]), rel([a, y])]
+                    vec![[b, y], [a, y]]
                 };
                 pat.hatch_x.push(line);
             }
@@ -631,7 +652,7 @@ impl Geometry<'_> {
         let nx = ((r[1] - r[0]) / hatch).floor() as i64;
         for k in 0..nx.max(0) {
             let x = r[0] + (k as f64 + 0.5) * hatch;
-            let Some((ol, oh)) = y_range(&self.outline, x) else {
+            let Some((ol, oh)) = y_range(&outline, x) else {
                 continue;
             };
             let (lo, hi) = (ol.max(r[2]), oh.min(r[3]));
@@ -649,9 +670,9 @@ impl Geometry<'_> {
                 .filter(keep)
             {
                 let line = if k % 2 == 0 {
-                    vec![rel([x, a]), rel([x, b])]
+                    vec![[x, a], [x, b]]
                 } else {
-                    vec![rel([x, b]), rel([x, a])]
+                    vec![[x, b], [x, a]]
                 };
                 pat.hatch_y.push(line);
             }
@@ -719,8 +740,23 @@ impl GwlJob {
         );
         // Anchor the grid on the seam line just outside the outline's low edge (any seam
         // line of the lattice will do), so the first blocks cover the edge, not a sliver.
-        let x_ref = seam_x + ((xmin - seam_x) / geo.w).floor() * geo.w;
-        let y_ref = geo.origin[1] + ((ymin - geo.origin[1]) / period_y).floor() * period_y;
+        let ia0 = ((xmin - seam_x) / geo.w).floor() as i64;
+        let rows_per_period = if geo.hex { 2 } else { 1 };
+        let ja0 = ((ymin - geo.origin[1]) / period_y).floor() as i64 * rows_per_period;
+        let x_ref = seam_x + ia0 as f64 * geo.w;
+        let y_ref = geo.origin[1] + ja0 as f64 * geo.s;
+        let cols_per_block = (block[0] / geo.w).round() as i64;
+        let rows_per_block = (block[1] / geo.s).round() as i64;
+        let shift = [
+            if geo.hex { geo.w / 4.0 } else { 0.0 } + block[0] / 2.0,
+            block[1] / 2.0,
+        ];
+        let r_local = [
+            -block[0] / 2.0 - s.overlap_um / 2.0,
+            block[0] / 2.0 + s.overlap_um / 2.0,
+            -block[1] / 2.0 - s.overlap_um / 2.0,
+            block[1] / 2.0 + s.overlap_um / 2.0,
+        ];
         let (kx0, ky0) = (0i64, 0i64);
         let kx1 = ((xmax - x_ref) / block[0]).ceil() as i64;
         let ky1 = ((ymax - y_ref) / block[1]).ceil() as i64;
@@ -750,6 +786,13 @@ impl GwlJob {
                     y0 + block[1] + half_ov,
                 ];
                 let centre = [x0 + block[0] / 2.0, y0 + block[1] / 2.0];
+                let frame = Frame {
+                    r_abs: r,
+                    r_local,
+                    centre,
+                    anchor: (ia0 + kx * cols_per_block, ja0 + ky * rows_per_block),
+                    shift,
+                };
                 // Skip blocks that miss the outline.
                 let meets = (0..geo.outline.len()).any(|k| {
                     clip_segment(geo.outline[k], geo.outline[(k + 1) % geo.outline.len()], r)
@@ -764,7 +807,7 @@ impl GwlJob {
                     match interior_file {
                         Some(f) => f,
                         None => {
-                            let p = geo.pattern(r, centre, s.hatch_um);
+                            let p = geo.pattern(&frame, s.hatch_um);
                             let len = visit_length(&p);
                             files.push(("block_interior.gwl".into(), p, len));
                             interior_file = Some(files.len() - 1);
@@ -773,7 +816,7 @@ impl GwlJob {
                         }
                     }
                 } else {
-                    let p = geo.pattern(r, centre, s.hatch_um);
+                    let p = geo.pattern(&frame, s.hatch_um);
                     let key = p.digest();
                     match edge_files.get(&key) {
                         Some(&f) => f,
