@@ -4,7 +4,7 @@
 //!   hexagonal, about 25 M holes: placement + plan + stream into a counting sink (target
 //!   < 1 s). Memory: the process's peak RSS (VmHWM) after a 1 mm plate (250 k holes) and after
 //!   the 10 mm one; instancing keeps it flat.
-//! * GWL: square plates of 5 mm and 10 mm at 20 µm pitch, 2 µm walls, H = 10 µm, default
+//! * GWL: square plates of 5 mm and 10 mm (and a hexagonal 10 mm one) at 20 µm pitch, 2 µm walls, H = 10 µm, default
 //!   two-photon settings (300 µm field, 0.3 µm slices, 0.2 µm hatch): plan + every file into a
 //!   counting sink (target < 2 s for 10 mm). The files and bytes stay the same between the two
 //!   sizes while the interior blocks quadruple.
@@ -84,10 +84,10 @@ fn gds(kind: Lattice, side: f64) -> (u64, u64) {
     (stats.holes, sink.0)
 }
 
-fn gwl(side: f64) -> (u64, u64, u64, u64) {
+fn gwl(kind: Lattice, side: f64) -> (u64, u64, u64, u64) {
     let outline = OutlinePolygon::rectangle(side, side, 0.02);
     let lat = CellLattice {
-        kind: Lattice::Square,
+        kind,
         pitch: 0.02,
         hole: 0.018,
         origin: [0.0, 0.0],
@@ -127,10 +127,14 @@ fn main() {
         );
     }
     println!("GWL (plan + every file into a counting sink), best of 3:");
-    for side in [5.0, 10.0] {
-        let (t, (blocks, interior, files, bytes)) = best(3, || gwl(side));
+    for (kind, side) in [
+        (Lattice::Square, 5.0),
+        (Lattice::Square, 10.0),
+        (Lattice::Hexagonal, 10.0),
+    ] {
+        let (t, (blocks, interior, files, bytes)) = best(3, || gwl(kind, side));
         println!(
-            "  square {side:>4} mm: {blocks:>5} blocks ({interior} interior), {files} files, {bytes} B, {:8.3} s",
+            "  {kind:?} {side:>4} mm: {blocks:>5} blocks ({interior} interior), {files} files, {bytes} B, {:8.3} s",
             t.as_secs_f64()
         );
     }
