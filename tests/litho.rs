@@ -157,6 +157,24 @@ fn gds_is_deterministic_and_dated_by_source_date_epoch() {
     let hour = u16::from_be_bytes([c[16], c[17]]);
     assert_eq!((year, month, hour), (2023, 11, 22));
     assert_eq!(a.len(), c.len());
+    // The two-photon job too: every file byte-identical.
+    let j = design("detj", "hexagonal", DISC, "");
+    let (c1, e1, o1) = build(dir.path(), "ja", &j, "gwl");
+    let (c2, e2, o2) = build(dir.path(), "jb", &j, "gwl");
+    assert_eq!((c1, c2), (Some(0), Some(0)), "{e1}{e2}");
+    let mut names: Vec<_> = std::fs::read_dir(o1.join("gwl"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    names.sort();
+    assert!(names.len() > 2, "{names:?}");
+    for n in names {
+        let (x, y) = (
+            std::fs::read(o1.join("gwl").join(&n)).unwrap(),
+            std::fs::read(o2.join("gwl").join(&n)).unwrap(),
+        );
+        assert!(x == y, "{n:?} differs between two builds");
+    }
 }
 
 /// Parses GDSII records: returns (record type, payload) pairs.
