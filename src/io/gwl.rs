@@ -199,23 +199,54 @@ impl Pattern {
         }
     }
 
-    /// A digest of the pattern on a 0.1 nm grid: equal digests, identical block files.
-    fn digest(&self) -> [u8; 32] {
-        use sha2::{Digest, Sha256};
-        let mut h = Sha256::new();
-        h.update([u8::from(self.both)]);
+    /// The pattern on a 0.1 nm grid (with its structure): equal vectors, identical files.
+    fn quantized(&self) -> Vec<i64> {
+        let mut q = vec![i64::from(self.both)];
         for family in [&self.contours, &self.hatch_x, &self.hatch_y] {
-            h.update((family.len() as u64).to_le_bytes());
+            q.push(family.len() as i64);
             for line in family {
-                h.update((line.len() as u64).to_le_bytes());
+                q.push(line.len() as i64);
                 for p in line {
-                    for v in p {
-                        h.update(((v * 1e4).round() as i64).to_le_bytes());
-                    }
+                    q.push((p[0] * 1e4).round() as i64);
+                    q.push((p[1] * 1e4).round() as i64);
                 }
             }
         }
-        h.finalize().into()
+        q
+    }
+}
+
+/// Block files by content: a fast hash of the quantized pattern, confirmed by comparing the
+/// vectors (a hash collision never merges two different blocks).
+#[derive(Default)]
+struct Dedupe {
+    by_hash: std::collections::HashMap<u64, Vec<usize>>,
+    keys: Vec<(usize, Vec<i64>)>,
+}
+
+impl Dedupe {
+    fn hash(q: &[i64]) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = rustc_hash::FxHasher::default();
+        q.hash(&mut h);
+        h.finish()
+    }
+
+    /// The file holding `q`, if any.
+    fn find(&self, q: &[i64]) -> Option<usize> {
+        self.by_hash
+            .get(&Self::hash(q))?
+            .iter()
+            .find(|&&k| self.keys[k].1 == q)
+            .map(|&k| self.keys[k].0)
+    }
+
+    fn insert(&mut self, q: Vec<i64>, file: usize) {
+        self.by_hash
+            .entry(Self::hash(&q))
+            .or_default()
+            .push(self.keys.len());
+        self.keys.push((file, q));
     }
 }
 
@@ -768,8 +799,8 @@ impl GwlJob {
         let visit_length = |p: &Pattern| (0..zs.len()).map(|k| p.slice_length(k)).sum::<f64>();
         let mut interior_blocks = 0u64;
         // Edge blocks with identical patterns (a rectangle's sides) share a file too.
-        let mut edge_files: std::collections::HashMap<[u8; 32], usize> =
-            std::collections::HashMap::new();
+        let mut edge_files = Dedupe::default();
+        let mut edge_count = 0usize;
         for (row, ky) in (ky0..ky1).enumerate() {
             let cols: Vec<i64> = if row % 2 == 0 {
                 (kx0..kx1).collect()
@@ -811,18 +842,20 @@ impl GwlJob {
                             let len = visit_length(&p);
                             files.push(("block_interior.gwl".into(), p, len));
                             interior_file = Some(files.len() - 1);
-                            edge_files.insert(files[files.len() - 1].1.digest(), files.len() - 1);
+                            edge_files
+                                .insert(files[files.len() - 1].1.quantized(), files.len() - 1);
                             files.len() - 1
                         }
                     }
                 } else {
                     let p = geo.pattern(&frame, s.hatch_um);
-                    let key = p.digest();
-                    match edge_files.get(&key) {
-                        Some(&f) => f,
+                    let key = p.quantized();
+                    match edge_files.find(&key) {
+                        Some(f) => f,
                         None => {
                             let len = visit_length(&p);
-                            files.push((format!("block_{}.gwl", edge_files.len()), p, len));
+                            files.push((format!("block_{edge_count}.gwl"), p, len));
+                            edge_count += 1;
                             edge_files.insert(key, files.len() - 1);
                             files.len() - 1
                         }
