@@ -314,6 +314,125 @@ impl std::fmt::Display for WallIndex {
     }
 }
 
+// ---------------------------------------------------------------------------------------
+// Fabrication settings: the GDSII mask and the two-photon job
+// ---------------------------------------------------------------------------------------
+
+/// A GDSII layer and datatype.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct LayerSpec {
+    /// Layer number (0..=255 in most tools; GDSII allows 0..=32767).
+    pub layer: i16,
+    /// Datatype.
+    pub datatype: i16,
+}
+
+/// The layer map (documented in `docs/litho.md`; the design may override it in
+/// `litho.layers`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct LayerMap {
+    /// Holes (the clear areas of a positive mask): 1/0.
+    pub holes: LayerSpec,
+    /// Walls, the outline less the holes (opposite tone): 2/0.
+    pub walls: LayerSpec,
+    /// The outline: 3/0.
+    pub outline: LayerSpec,
+    /// Alignment marks and the text label: 4/0.
+    pub marks: LayerSpec,
+}
+
+impl Default for LayerMap {
+    fn default() -> Self {
+        let l = |layer| LayerSpec { layer, datatype: 0 };
+        LayerMap {
+            holes: l(1),
+            walls: l(2),
+            outline: l(3),
+            marks: l(4),
+        }
+    }
+}
+
+/// Style of the alignment marks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MarkStyle {
+    /// A cross of arm width size/5 (the default).
+    #[default]
+    Cross,
+    /// A filled square.
+    Square,
+    /// No marks (the label is still written).
+    None,
+}
+
+/// The design's `litho` section, resolved: layer map and marks.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct LithoSettings {
+    /// Layer map.
+    pub layers: LayerMap,
+    /// Mark style.
+    pub marks: MarkStyle,
+    /// Mark size, mm; `None`: min(border/2, 200 µm).
+    pub mark_size: Option<f64>,
+}
+
+/// Galvo (fast, in-plane mirrors) or piezo (slow, precise) scanning inside a block.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ScanMode {
+    /// `GalvoScanMode` (the default).
+    #[default]
+    Galvo,
+    /// `PiezoScanMode`.
+    Piezo,
+}
+
+/// The `process.two_photon` settings, resolved (µm, µm/s, seconds, percent).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct TwoPhotonSettings {
+    /// Side of the square write field used per block, µm (default 300).
+    pub field_um: f64,
+    /// Largest field the objective allows, µm (default 400: a 25× objective's field).
+    pub objective_field_um: f64,
+    /// Slice distance, µm (default 0.3).
+    pub slice_um: f64,
+    /// Hatch distance, µm (default 0.2).
+    pub hatch_um: f64,
+    /// Overlap of neighbouring blocks, µm (default 1).
+    pub overlap_um: f64,
+    /// `LaserPower`, percent of the laser's scaled power (default 50).
+    pub laser_power: f64,
+    /// `ScanSpeed`, µm/s (default 10 000).
+    pub scan_speed_um_s: f64,
+    /// `FindInterfaceAt`, µm (default 0.5: the interface is taken 0.5 µm into the substrate).
+    pub find_interface_at_um: f64,
+    /// Time per stage move (travel, settling, interface), s (default 2).
+    pub stage_move_s: f64,
+    /// Largest acceptable write time, s (default 24 h); the two-photon check fails beyond.
+    pub max_write_time_s: f64,
+    /// Scan mode.
+    pub scan_mode: ScanMode,
+}
+
+impl Default for TwoPhotonSettings {
+    fn default() -> Self {
+        TwoPhotonSettings {
+            field_um: 300.0,
+            objective_field_um: 400.0,
+            slice_um: 0.3,
+            hatch_um: 0.2,
+            overlap_um: 1.0,
+            laser_power: 50.0,
+            scan_speed_um_s: 10_000.0,
+            find_interface_at_um: 0.5,
+            stage_move_s: 2.0,
+            max_write_time_s: 24.0 * 3600.0,
+            scan_mode: ScanMode::Galvo,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -20,6 +20,10 @@ pub enum Format {
     ThreeMf,
     /// STEP AP214, millimetres, z up: exact B-rep when flat, faceted B-rep when bent.
     Step,
+    /// GDSII mask layout, µm / nm (no mesh; see [`crate::io::gds`]).
+    Gds,
+    /// Nanoscribe GWL two-photon job folder `gwl/`, µm (no mesh; see [`crate::io::gwl`]).
+    Gwl,
 }
 
 impl Format {
@@ -30,6 +34,8 @@ impl Format {
             Format::Glb => "collimator.glb",
             Format::ThreeMf => "collimator.3mf",
             Format::Step => "collimator.step",
+            Format::Gds => "collimator.gds",
+            Format::Gwl => "gwl/job.gwl",
         }
     }
 
@@ -40,6 +46,8 @@ impl Format {
             Format::Glb => "glTF 2.0 binary (GLB)",
             Format::ThreeMf => "3MF Core",
             Format::Step => "STEP AP214 (ISO 10303-21)",
+            Format::Gds => "GDSII stream",
+            Format::Gwl => "Nanoscribe GWL",
         }
     }
 
@@ -56,7 +64,15 @@ impl Format {
         match self {
             Format::Stl | Format::ThreeMf | Format::Step => "mm, Z up",
             Format::Glb => "m, +Y up",
+            Format::Gds => "user unit 1 µm, database unit 1 nm",
+            Format::Gwl => "µm",
         }
+    }
+
+    /// True for the mesh formats (streamed from the validated mesh); false for GDSII and GWL,
+    /// which instance the lattice and need no mesh.
+    pub fn is_mesh(self) -> bool {
+        !matches!(self, Format::Gds | Format::Gwl)
     }
 
     /// Parses a comma-separated list such as `stl,glb`; entries written `+step` add to
@@ -76,11 +92,13 @@ impl Format {
                 "glb" | "gltf" => Format::Glb,
                 "3mf" => Format::ThreeMf,
                 "step" | "stp" => Format::Step,
+                "gds" | "gdsii" | "gds2" => Format::Gds,
+                "gwl" => Format::Gwl,
                 _ => {
                     return Err(InputError::new(
                         "--format",
                         part,
-                        "must be a comma-separated list of: stl, glb, 3mf, step",
+                        "must be a comma-separated list of: stl, glb, 3mf, step, gds, gwl",
                     ));
                 }
             };
@@ -92,7 +110,7 @@ impl Format {
             return Err(InputError::new(
                 "--format",
                 s,
-                "must name at least one of: stl, glb, 3mf, step",
+                "must name at least one of: stl, glb, 3mf, step, gds, gwl",
             ));
         }
         v.sort();

@@ -24,11 +24,13 @@
 //! * [`format`]: the mesh formats `--format` names;
 //! * [`preflight`]: counts and sizes before anything is written, and the output limit;
 //! * [`lc`]: the LC film's outputs;
+//! * [`litho`]: the GDSII mask and the two-photon job (no mesh needed);
 //! * [`assembly`]: the camera stack `assembly.glb`.
 
 pub mod assembly;
 pub mod format;
 pub mod lc;
+pub mod litho;
 pub mod preflight;
 pub mod stage;
 pub mod summary;
@@ -39,7 +41,6 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 use crate::design::{Design, DesignError, LcDesign};
-use crate::fab;
 use crate::geometry::{GeometryError, PartCounts, Plate, PlateSpec};
 use crate::io::glb::GlbWriter;
 use crate::io::step::StepError;
@@ -163,8 +164,9 @@ pub trait Attachment {
 /// The result of a build.
 #[derive(Debug, Clone)]
 pub struct BuildOutcome {
-    /// The streaming validator's report.
-    pub report: MeshReport,
+    /// The streaming validator's report (`None` when only GDSII/GWL were written: no mesh is
+    /// built then).
+    pub report: Option<MeshReport>,
     /// The summary as written to `summary.json`.
     pub summary: Summary,
     /// The output folder.
@@ -189,28 +191,51 @@ pub fn build(
     if let Some(limit) = opts.limit_bytes {
         preflight::check_limit(&plan, limit)?;
     }
+    let mesh_formats: Vec<Format> = opts
+        .formats
+        .iter()
+        .copied()
+        .filter(|f| f.is_mesh())
+        .collect();
+    let litho_plan = litho::plan(
+        design,
+        &plate,
+        opts.formats.contains(&Format::Gds),
+        opts.formats.contains(&Format::Gwl),
+    )?;
     let mut stage = Stage::new(&opts.out_dir)?;
-
-    let bar = progress_bar(opts.progress, plate.rows() as u64);
-    let (report, meshes) = write_meshes(&plate, &stage, &opts.formats, &bar)?;
-    bar.finish_and_clear();
-
-    let expect = Expect {
-        genus: Some(plate.holes() as i64),
-        volume_mm3: Some(plate.analytic_volume()),
-        volume_rel_tol: VOLUME_REL_TOL + plate.volume_error_bound() / plate.analytic_volume(),
-        min_edge_mm: None,
-    };
-    report.verify(&expect)?;
 
     let mut files = Vec::new();
     let mut step = None;
-    for (format, (file, written)) in opts.formats.iter().zip(meshes) {
-        if written.step.is_some() {
-            step = written.step;
+    // GDSII and GWL instance the lattice: without a mesh format, no mesh is built.
+    let report = if mesh_formats.is_empty() {
+        None
+    } else {
+        let bar = progress_bar(opts.progress, plate.rows() as u64);
+        let (report, meshes) = write_meshes(&plate, &stage, &mesh_formats, &bar)?;
+        bar.finish_and_clear();
+        let expect = Expect {
+            genus: Some(plate.holes() as i64),
+            volume_mm3: Some(plate.analytic_volume()),
+            volume_rel_tol: VOLUME_REL_TOL + plate.volume_error_bound() / plate.analytic_volume(),
+            min_edge_mm: None,
+        };
+        report.verify(&expect)?;
+        for (format, (file, written)) in mesh_formats.iter().zip(meshes) {
+            if written.step.is_some() {
+                step = written.step;
+            }
+            files.push(stage.add(format.file_name(), file, written.digest, format.kind())?);
         }
-        files.push(stage.add(format.file_name(), file, written.digest, format.kind())?);
-    }
+        Some(report)
+    };
+    let litho_written = if opts.formats.iter().any(|f| !f.is_mesh()) {
+        let w = litho::write(&litho_plan, design, &plate, &mut stage)?;
+        files.extend(w.files.iter().cloned());
+        Some(w)
+    } else {
+        None
+    };
     let resolved = design.resolved_json().map_err(|source| BuildError::Json {
         what: "design.json",
         source,
@@ -236,7 +261,11 @@ pub fn build(
         )?),
         None => None,
     };
-    let mut summary = summary_of(design, &plate, &report, files, optics);
+    let mut summary = summary_of(design, &plate, report.as_ref(), files, optics);
+    if let Some(w) = litho_written {
+        summary.litho = Some(w.litho);
+        summary.two_photon = (!w.two_photon.is_null()).then_some(w.two_photon);
+    }
     summary.warnings = warnings;
     summary.step = step;
     summary.lc = lc.as_ref().map(|o| o.summary.clone());
@@ -453,6 +482,11 @@ fn write_one(
                 step: Some(info),
             })
         }
+        Format::Gds | Format::Gwl => Err(MeshError::Protocol(format!(
+            "{} is not a mesh format (written by build::litho)",
+            format.describe()
+        ))
+        .into()),
     }
 }
 
@@ -484,7 +518,7 @@ fn header_width(plate: &Plate) -> f64 {
 fn summary_of(
     design: &Design,
     plate: &Plate,
-    report: &MeshReport,
+    report: Option<&MeshReport>,
     files: Vec<FileEntry>,
     optics: crate::optics::OpticsReport,
 ) -> Summary {
@@ -517,12 +551,12 @@ fn summary_of(
         holes: plate.holes(),
         triangles: header.triangles,
         vertices: header.vertices,
-        genus: report.genus,
-        euler_characteristic: report.euler_characteristic,
-        volume_mm3: report.volume_mm3,
+        genus: report.and_then(|r| r.genus),
+        euler_characteristic: report.map(|r| r.euler_characteristic),
+        volume_mm3: report.map(|r| r.volume_mm3),
         analytic_volume_mm3: plate.analytic_volume(),
-        volume_rel_error: (report.volume_mm3 - plate.analytic_volume()).abs()
-            / plate.analytic_volume(),
+        volume_rel_error: report
+            .map(|r| (r.volume_mm3 - plate.analytic_volume()).abs() / plate.analytic_volume()),
         bbox_mm: [header.bbox.min, header.bbox.max],
         bend,
         outline: summary::outline_summary(plate),
@@ -541,12 +575,14 @@ fn summary_of(
             rim_holes: parts.rim_holes,
             rim_triangles_per_face: parts.rim_triangles,
         },
-        validation: report.clone(),
+        validation: report.cloned(),
         files,
         optics,
         warnings: Vec::new(),
         step: None,
-        fabrication: fab::check(&design.collimator, design.process.as_ref()),
+        fabrication: design.fab_report(),
         lc: None,
+        litho: None,
+        two_photon: None,
     }
 }

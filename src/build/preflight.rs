@@ -137,6 +137,10 @@ pub fn plan(
             }
             Format::ThreeMf => (threemf_bound(h.vertices, h.triangles), false),
             Format::Step => (step_estimate(plate, h.triangles), false),
+            // Both instance the lattice; their size does not grow with the holes the way a
+            // mesh does (measured: a few hundred kB for 25 M holes; GWL blocks shared).
+            Format::Gds => (1_000_000, false),
+            Format::Gwl => (50_000_000, false),
         };
         files.push(PlannedFile {
             path: f.file_name().to_string(),

@@ -128,16 +128,16 @@ pub struct Summary {
     pub triangles: u64,
     /// Vertices of the mesh.
     pub vertices: u64,
-    /// Genus measured by the validator.
+    /// Genus measured by the validator (`null` when no mesh was built: GDSII/GWL only).
     pub genus: Option<i64>,
     /// Euler characteristic measured by the validator.
-    pub euler_characteristic: i64,
+    pub euler_characteristic: Option<i64>,
     /// Volume measured on the mesh, mm³.
-    pub volume_mm3: f64,
+    pub volume_mm3: Option<f64>,
     /// Analytic volume, mm³.
     pub analytic_volume_mm3: f64,
     /// |measured − analytic| / analytic.
-    pub volume_rel_error: f64,
+    pub volume_rel_error: Option<f64>,
     /// Bounding box of the mesh, mm.
     pub bbox_mm: [[f64; 3]; 2],
     /// The bend, when bent.
@@ -150,8 +150,8 @@ pub struct Summary {
     pub hole_area_mm2: f64,
     /// How the holes were placed.
     pub layout: LayoutSummary,
-    /// The streaming validator's report.
-    pub validation: MeshReport,
+    /// The streaming validator's report (`null` when no mesh was built).
+    pub validation: Option<MeshReport>,
     /// Every file written, with size and SHA-256.
     pub files: Vec<FileEntry>,
     /// Every optical figure (as `soller optics --json`).
@@ -166,6 +166,12 @@ pub struct Summary {
     /// The LC outputs, when the design has an `lc` section.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lc: Option<LcSummary>,
+    /// The GDSII mask's figures (with `--format gds` or `gwl`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub litho: Option<serde_json::Value>,
+    /// The two-photon job's figures (with `--format gwl`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub two_photon: Option<serde_json::Value>,
 }
 
 /// The counts of the LC film.

@@ -80,20 +80,50 @@ pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
         super::print_bytes(&text)?;
         return Ok(0);
     }
-    let r = &outcome.report;
     let mut out = format!("design     {}\n", design.name);
-    out += &format!(
-        "holes      {} (genus {})\n",
-        s.holes,
-        r.genus.map_or("undefined".into(), |g| g.to_string())
-    );
-    out += &format!("triangles  {}\n", r.triangles);
-    out += &format!("vertices   {}\n", r.vertices);
-    out += &format!(
-        "volume     {:.6} mm³ (analytic {:.6} mm³, relative error {:.1e})\n",
-        r.volume_mm3, s.analytic_volume_mm3, s.volume_rel_error
-    );
-    out += "checks     watertight, 2-manifold, oriented outward, genus = holes, volume: ok\n";
+    match &outcome.report {
+        Some(r) => {
+            out += &format!(
+                "holes      {} (genus {})\n",
+                s.holes,
+                r.genus.map_or("undefined".into(), |g| g.to_string())
+            );
+            out += &format!("triangles  {}\n", r.triangles);
+            out += &format!("vertices   {}\n", r.vertices);
+            out += &format!(
+                "volume     {:.6} mm³ (analytic {:.6} mm³, relative error {:.1e})\n",
+                r.volume_mm3,
+                s.analytic_volume_mm3,
+                s.volume_rel_error.unwrap_or(f64::NAN)
+            );
+            out +=
+                "checks     watertight, 2-manifold, oriented outward, genus = holes, volume: ok\n";
+        }
+        None => {
+            out += &format!(
+                "holes      {} (no mesh format requested: no mesh built)\n",
+                s.holes
+            )
+        }
+    }
+    if let Some(tp) = &s.two_photon
+        && let Some(t) = tp["write_time_h"].as_f64()
+    {
+        out += &format!(
+            "two-photon {} blocks ({} interior, {} files), estimated write time {:.2} h\n",
+            tp["blocks"], tp["interior_blocks"], tp["block_files"], t
+        );
+    }
+    if let Some(lc) = &s.lc {
+        for f in &lc.files {
+            out += &format!(
+                "wrote      {} ({} bytes, {})\n",
+                outcome.out_dir.join(&f.path).display(),
+                f.bytes,
+                f.unit
+            );
+        }
+    }
     for f in &s.files {
         out += &format!(
             "wrote      {} ({} bytes, {})\n",

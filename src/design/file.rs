@@ -32,6 +32,9 @@ pub struct DesignFile {
     /// The luminescent-concentrator film and its edge apertures (see `soller lc`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lc: Option<LcFile>,
+    /// GDSII mask settings: layer map and alignment marks (see `docs/litho.md`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub litho: Option<super::litho::LithoFile>,
     /// Derived figures written by soller into resolved designs; ignored when read.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub derived: Option<serde_json::Map<String, serde_json::Value>>,
@@ -136,8 +139,8 @@ pub struct MeshFile {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ProcessFile {
-    /// The preset: fdm, sla, polyjet, two-photon or deep-xray.
-    #[schemars(regex(pattern = r"^(fdm|sla|polyjet|two-photon|deep-xray)$"))]
+    /// The preset: fdm, sla, polyjet, two-photon, deep-xray or uv-mask.
+    #[schemars(regex(pattern = r"^(fdm|sla|polyjet|two-photon|deep-xray|uv-mask)$"))]
     pub preset: String,
     /// Thinnest wall g the process makes.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -163,6 +166,9 @@ pub struct ProcessFile {
     /// Write field beyond which the part is stitched (two-photon lithography).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub write_field: Option<LengthText>,
+    /// The stitched two-photon job (`--format gwl`): field, slicing, hatching, laser, limits.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub two_photon: Option<super::litho::TwoPhotonFile>,
 }
 
 /// The `lc` section: the LC film and its edge apertures. Every key is optional.

@@ -10,13 +10,15 @@
 //! * [`resolve`](mod@resolve): file types → a validated [`Design`], every rule checked once;
 //! * [`resolved`]: a [`Design`] → the file format again, every dimension filled in;
 //! * [`schema`](mod@schema): the JSON Schema `soller schema` prints;
-//! * [`lc_only`]: the collimator-less files `soller lc` also reads.
+//! * [`lc_only`]: the collimator-less files `soller lc` also reads;
+//! * [`litho`]: the `litho` and `process.two_photon` sections (GDSII mask, two-photon job).
 //!
 //! Errors are one line and name the field path (`collimator.wall`), the value and the limit;
 //! JSON errors carry line and column.
 
 pub mod file;
 pub mod lc_only;
+pub mod litho;
 pub mod resolve;
 pub mod resolved;
 pub mod schema;
@@ -61,6 +63,10 @@ pub struct Design {
     pub process: Option<ProcessChoice>,
     /// The LC film under the collimator, when the file has an `lc` section.
     pub lc: Option<Lc>,
+    /// GDSII settings, when the file has a `litho` section (defaults otherwise).
+    pub litho: Option<crate::model::LithoSettings>,
+    /// Two-photon job settings, when the process section has `two_photon` (defaults otherwise).
+    pub two_photon: Option<crate::model::TwoPhotonSettings>,
 }
 
 /// Errors in a design file or in the flags that stand for one. All are the user's to fix
@@ -169,7 +175,11 @@ impl Design {
 
     /// The design checked against every fabrication preset (its own process marked).
     pub fn fab_report(&self) -> FabReport {
-        crate::fab::check(&self.collimator, self.process.as_ref())
+        crate::fab::check(
+            &self.collimator,
+            self.process.as_ref(),
+            &self.two_photon.unwrap_or_default(),
+        )
     }
 
     /// The design's PSF for `opts`.

@@ -327,6 +327,17 @@ pub fn resolve(f: &DesignFile) -> Result<Design, DesignError> {
         mesh,
         process,
         lc: f.lc.as_ref().map(resolve_lc).transpose()?,
+        litho: f
+            .litho
+            .as_ref()
+            .map(super::litho::resolve_litho)
+            .transpose()?,
+        two_photon: f
+            .process
+            .as_ref()
+            .and_then(|p| p.two_photon.as_ref())
+            .map(super::litho::resolve_two_photon)
+            .transpose()?,
     })
 }
 

@@ -34,6 +34,7 @@ fn process_file(c: &ProcessChoice) -> ProcessFile {
         max_depth: l(o.max_depth),
         max_height: l(o.max_height),
         write_field: l(o.write_field),
+        two_photon: None,
     }
 }
 
@@ -114,8 +115,12 @@ impl Design {
                 chord_tolerance: Some(len_text(self.mesh.chord_tolerance)),
                 bend_tolerance: Some(len_text(self.mesh.bend_tolerance)),
             }),
-            process: self.process.as_ref().map(process_file),
+            process: self.process.as_ref().map(|c| ProcessFile {
+                two_photon: self.two_photon.as_ref().map(super::litho::two_photon_file),
+                ..process_file(c)
+            }),
             lc: self.lc.as_ref().map(lc_file),
+            litho: self.litho.as_ref().map(super::litho::litho_file),
             derived: Some(self.derived()),
         };
         serde_json::to_value(&file)

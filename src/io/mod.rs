@@ -6,7 +6,9 @@
 //! staging step owns the files. Mesh writers are [`crate::mesh::MeshSink`]s, so geometry
 //! streams into them without building a mesh in memory.
 
+pub mod gds;
 pub mod glb;
+pub mod gwl;
 pub mod hash;
 pub mod kind;
 pub mod lc_cut;

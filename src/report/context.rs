@@ -633,7 +633,7 @@ fn mesh_stats(s: &Summary) -> Result<MeshStats, ReportError> {
         ),
         (
             "volume (mm³, from the mesh)".to_string(),
-            six_sig(s.volume_mm3),
+            s.volume_mm3.map_or_else(|| "—".to_string(), six_sig),
         ),
         (
             "volume (mm³, analytic)".to_string(),
@@ -641,7 +641,7 @@ fn mesh_stats(s: &Summary) -> Result<MeshStats, ReportError> {
         ),
         (
             "relative volume error".to_string(),
-            six_sig(s.volume_rel_error),
+            s.volume_rel_error.map_or_else(|| "—".to_string(), six_sig),
         ),
         (
             "bounding box (mm)".to_string(),
