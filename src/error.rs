@@ -45,6 +45,9 @@ pub enum Error {
     /// Writing a CAD file (STEP) failed.
     #[error(transparent)]
     Cad(#[from] crate::cad::CadError),
+    /// The camera simulation: a bad option, or a failed solve.
+    #[error(transparent)]
+    Camera(#[from] crate::camera::CameraError),
 }
 
 impl Error {
@@ -56,6 +59,7 @@ impl Error {
             Error::Mesh(e) if e.is_input_error() => 2,
             Error::Psf(crate::psf::PsfError::OutOfRange { .. }) => 2,
             Error::Report(e) if e.is_input_error() => 2,
+            Error::Camera(e) if e.is_input_error() => 2,
             _ => 1,
         }
     }

@@ -26,6 +26,7 @@
 
 pub mod build;
 pub mod cad;
+pub mod camera;
 pub mod cli;
 pub mod design;
 pub mod error;

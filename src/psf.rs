@@ -367,7 +367,15 @@ fn phases(n: usize, period: f64) -> Vec<f64> {
 
 /// Simulates the PSF of `design` for `opts`.
 pub fn simulate(design: &Design, opts: &PsfOptions) -> Result<Psf, crate::Error> {
-    let c = &design.collimator;
+    simulate_collimator(&design.collimator, &design.name, opts)
+}
+
+/// Simulates the PSF of collimator `c` (named `name` in the stats) for `opts`.
+pub fn simulate_collimator(
+    c: &crate::model::Collimator,
+    name: &str,
+    opts: &PsfOptions,
+) -> Result<Psf, crate::Error> {
     let d = opts.distance;
     if !(d.is_finite() && d > c.height) {
         return Err(bad(
@@ -616,7 +624,7 @@ pub fn simulate(design: &Design, opts: &PsfOptions) -> Result<Psf, crate::Error>
         notes.push("the lit region touches the image border: enlarge the window".into());
     }
     let stats = PsfStats {
-        design: design.name.clone(),
+        design: name.to_string(),
         mode: match opts.mode {
             Mode::Single => "single emitter".into(),
             Mode::CellAverage { .. } => "cell average".into(),

@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 pub mod build;
+pub mod camera;
 pub mod check;
 pub mod lc;
 pub mod optics;
@@ -44,6 +45,8 @@ pub enum Command {
     /// LC film: laser-cut paths, film solid, fibre layout, Radon sampling, transport matrix,
     /// camera stack.
     Lc(lc::LcArgs),
+    /// Camera simulation: reconstructions with and without the collimator (Fig. 6), SSIM.
+    Camera(camera::CameraArgs),
 }
 
 /// Entry point of the binary.
@@ -66,6 +69,7 @@ pub fn main() -> ExitCode {
         Command::Report(a) => report::run(a),
         Command::Psf(a) => psf::run(a),
         Command::Lc(a) => lc::run(a),
+        Command::Camera(a) => camera::run(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),

@@ -32,10 +32,13 @@ pub const DEFAULT_THICKNESS: f64 = 0.3;
 pub const DEFAULT_APERTURES_PER_EDGE: usize = 32;
 /// Default neck (pinhole) width, mm. Our choice; not given by any source.
 pub const DEFAULT_NECK_WIDTH: f64 = 0.25;
-/// Default chamber depth (sensing boundary to outer film edge), mm. Our choice: equal to the
-/// default pitch, so each chamber is a triangle as deep as its base is wide (a fan of
-/// 2·atan(1/2) = 53.13°).
-pub const DEFAULT_CHAMBER_DEPTH: f64 = 6.75;
+/// Default chamber depth (sensing boundary to outer film edge), mm. Our choice: 3 mm, a little
+/// under half the default pitch (3.375 mm), so that each aperture's fan of sampled lines spans
+/// ±atan(3.3125 / 3) = ±47.8° about the edge normal (outermost sample centres 3.3125 mm off
+/// axis) and the four edges together cover every Radon angle θ ∈ [0°, 180°) with 2.8° of
+/// overlap. A chamber as deep as the pitch (6.75 mm) gives ±26.1° fans and leaves ~40 % of
+/// the angles unsampled (a limited-angle tomograph); see `crate::camera::radon_coverage`.
+pub const DEFAULT_CHAMBER_DEPTH: f64 = 3.0;
 /// Default bridge width (slit apex to outer film edge), mm. Our choice.
 pub const DEFAULT_BRIDGE_WIDTH: f64 = 0.5;
 /// Default fibres per aperture (the paper's 3456 fibres on 128 apertures).
@@ -274,7 +277,8 @@ pub struct LcFile {
     /// Neck (pinhole) width at the sensing boundary, less than the pitch (default 250 um).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub neck_width: Option<LengthText>,
-    /// Chamber depth h from the sensing boundary to the outer film edge (default 6.75 mm).
+    /// Chamber depth h from the sensing boundary to the outer film edge (default 3 mm: fans of
+    /// ±47.8°, full Radon coverage).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub chamber_depth: Option<LengthText>,
     /// Bridge width: film left between each slit's apex and the outer edge, less than the
