@@ -199,9 +199,10 @@ fn every_sampled_line_crosses_the_sensing_area() {
         }
     }
     // The steepest line of a corner aperture leaves through the side: with the neck 3.375 mm
-    // from the corner and the extreme fibre sample 3.3125 mm off axis at 6.75 mm depth, the
-    // chord is 3.375 / sin(atan(3.3125 / 6.75)).
-    let expect = 3.375 / (3.3125f64 / 6.75).atan().sin();
+    // from the corner and the extreme fibre sample 3.3125 mm off axis at the default 3 mm
+    // depth, the chord is 3.375 / sin(atan(3.3125 / 3)) (it reaches the side after 3.06 mm of
+    // depth, long before the far edge).
+    let expect = 3.375 / (3.3125f64 / 3.0).atan().sin();
     assert!((shortest - expect).abs() < 1e-9, "{shortest} vs {expect}");
 }
 
@@ -225,7 +226,9 @@ fn each_fan_lies_within_its_chamber_angle() {
         ((x[0] * y[0] + x[1] * y[1]) / (x[0].hypot(x[1]) * y[0].hypot(y[1]))).acos()
     };
     let allowed = ang(corner, mid);
-    assert!((allowed.to_degrees() - 26.56505117707799).abs() < 1e-9);
+    // Half the 6.75 mm chamber base over the default 3 mm depth.
+    assert!((allowed.to_degrees() - (3.375f64 / 3.0).atan().to_degrees()).abs() < 1e-9);
+    assert!(allowed.to_degrees() > 45.0, "fans must reach ±45° for full coverage");
     // The outermost sample centre sits (N_f·d_f − d_f/s_f)/2 off axis.
     let off = (lc.fibres_per_aperture as f64 * lc.fibre_diameter
         - lc.fibre_diameter / lc.samples_per_fibre as f64)
@@ -532,7 +535,7 @@ fn film_solid_has_genus_of_slits_and_analytic_volume() {
     assert_eq!(rep.genus, Some(4 * 31 + 4));
     // Film area: (A + 2h)² less 124 triangles (base p − w_p, height h − b) and four corner
     // pentagons (two half triangles plus a right triangle with legs h − b).
-    let (a, h, w, b) = (216.0f64, 6.75, 0.25, 0.5);
+    let (a, h, w, b) = (216.0f64, 3.0, 0.25, 0.5);
     let p = a / 32.0;
     let area = (a + 2.0 * h).powi(2)
         - 124.0 * 0.5 * (p - w) * (h - b)
@@ -545,6 +548,6 @@ fn film_solid_has_genus_of_slits_and_analytic_volume() {
     );
     assert_eq!(
         rep.bbox_mm,
-        [[-114.75, -114.75, 0.0], [114.75, 114.75, 0.3]]
+        [[-111.0, -111.0, 0.0], [111.0, 111.0, 0.3]]
     );
 }

@@ -45,7 +45,7 @@ fn lc_outputs_pass_ezdxf_trimesh_and_manifold3d() {
     let (d, plate) = build(dir.path());
     // Expectations derived from the design, not from the files: 31 slits between the 32
     // chambers of each edge plus one per corner; the film area from the cut's triangles.
-    let (a, h, w, b, t) = (216.0f64, 6.75, 0.25, 0.5, 0.3);
+    let (a, h, w, b, t) = (216.0f64, 3.0, 0.25, 0.5, 0.3);
     let p = a / 32.0;
     let area = (a + 2.0 * h).powi(2)
         - 124.0 * 0.5 * (p - w) * (h - b)
