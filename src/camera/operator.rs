@@ -21,8 +21,9 @@
 //! rustfft), never as a dense N² × N² matrix.
 //!
 //! * **With the collimator** k is the cell-averaged PSF of [`crate::psf`] (lattice
-//!   visibility × cos³θ/d², the shift-invariant PSF of the paper's H), sampled at 8 × 8
-//!   sub-pixels (or finer, so that a sub-pixel is at most b/16) per kernel pixel.
+//!   visibility × cos³θ/d², the shift-invariant PSF of the paper's H), sampled at 16 × 16
+//!   sub-pixels (or finer, so that a sub-pixel is at most b/32) per kernel pixel; against the
+//!   closed-form cell average of a flat square lattice the pixel weights agree to 7·10⁻⁴.
 //! * **Without** k = cos³θ/d² = d/(|t|² + d²)^{3/2} over the whole film: every scene point
 //!   lights every LC pixel (kernel radius N − 1), 8 × 8 sub-samples per kernel pixel.
 //! * **Identity** (for tests): K = δ.
@@ -166,7 +167,7 @@ pub fn collimator_kernel(c: &Collimator, d: f64, delta: f64) -> Result<Kernel, c
     check_distance(c, d).map_err(super::CameraError::from)?;
     let b = crate::optics::blur_diameter(c.alpha_deg.to_radians(), d);
     let radius = (b / (2.0 * delta)).ceil() as usize + 1;
-    let s = 8usize.max((16.0 * delta / b).ceil() as usize).min(64);
+    let s = 16usize.max((32.0 * delta / b).ceil() as usize).min(64);
     let nf = 2 * (radius + 1) * s;
     let opts = PsfOptions {
         distance: d,
