@@ -1,1 +1,195 @@
-fn main() {}
+//! The camera simulation at the paper's size, against numpy doing the same math.
+//!
+//! `cargo bench --bench camera` runs the whole chain for the prototype collimator over the
+//! default film (64 × 64 pixels, 6912 measurements), two distances (3 cm, 13 cm), with and
+//! without the collimator, with the default number of training images (override with
+//! SOLLER_CAMERA_TRAIN), and prints the wall time, the peak resident memory and the SSIM
+//! table. Goal: ≤ 60 s and ≤ 4 GB on 2 cores.
+//!
+//! Then it exports the same inputs (T, the kernels, the training images, the noisy
+//! measurements, the ridge) and runs `benches/camera_numpy.py` with the test venv's python
+//! (SOLLER_PYTHON, default /work/main/target/pyenv/bin/python), which does the same linear
+//! algebra with numpy/scipy (OpenBLAS, pocketfft) and scikit-image's SSIM. Its time excludes
+//! generating the training images (soller's includes it). Both are limited to the same
+//! thread count (RAYON_NUM_THREADS / OPENBLAS_NUM_THREADS, default 2). It prints the ratio
+//! numpy / soller, and checks that both give the same SSIMs.
+
+use std::io::Write;
+use std::path::Path;
+use std::process::Command;
+use std::time::Instant;
+
+use soller::camera::operator::{Blur, Forward, Optics};
+use soller::camera::{self, CameraOptions, scene};
+use soller::lc::Lc;
+use soller::model::{Collimator, Lattice, Outline};
+
+fn peak_rss_mb() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+        })
+        .map_or(f64::NAN, |kb| kb / 1024.0)
+}
+
+fn write_f64(path: &Path, v: &[f64]) {
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    for x in v {
+        f.write_all(&x.to_le_bytes()).unwrap();
+    }
+}
+
+fn main() {
+    let threads = std::env::var("RAYON_NUM_THREADS").unwrap_or_else(|_| "2".into());
+    // SAFETY: set before any thread is started.
+    unsafe {
+        std::env::set_var("RAYON_NUM_THREADS", &threads);
+    }
+    let train = std::env::var("SOLLER_CAMERA_TRAIN")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(camera::DEFAULT_TRAINING);
+    let c = Collimator {
+        height: 6.0,
+        pitch: 1.6,
+        wall: 0.8,
+        alpha_deg: 2.0 * (0.8f64 / 6.0).atan().to_degrees(),
+        lattice: Lattice::Square,
+        outline: Outline::Rectangle {
+            width: 216.0,
+            depth: 216.0,
+        },
+        border: 2.0,
+        bend_radius: None,
+    };
+    let lc = Lc::default();
+    let mut o = CameraOptions::new(vec![30.0, 130.0]);
+    o.training = train;
+    let t0 = Instant::now();
+    let run = camera::run("prototype", &c, &lc, &o).unwrap();
+    let soller_s = t0.elapsed().as_secs_f64();
+    let rss = peak_rss_mb();
+    println!(
+        "soller camera, 64x64, {} measurements, n = {train}, 2 distances x (bare, collimator), {threads} threads: {soller_s:.2} s, peak RSS {rss:.0} MB",
+        run.json["measurements"]
+    );
+    println!("  timings: {}", run.json["timings"]);
+    for cfg in run.json["configurations"].as_array().unwrap() {
+        println!(
+            "  d = {} mm collimator {}: {}",
+            cfg["distance_mm"], cfg["collimator"], cfg["timings_s"]
+        );
+    }
+    println!("  image          d/mm  collimator  SSIM    PSNR/dB");
+    for r in &run.rows {
+        println!(
+            "  {:<14} {:>4}  {:<10}  {:.4}  {:.2}",
+            r.image,
+            r.distance_mm,
+            r.collimator,
+            r.ssim,
+            r.psnr_db.unwrap_or(f64::INFINITY)
+        );
+    }
+
+    // ---- numpy: export the same inputs.
+    let py = std::env::var("SOLLER_PYTHON")
+        .unwrap_or_else(|_| "/work/main/target/pyenv/bin/python".into());
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let n = o.pixels;
+    let ms = camera::film_measurements(&lc);
+    let t = camera::film_transport(&lc, &ms, n);
+    let tt = &t.t;
+    write_f64(&d.join("t_val.bin"), &tt.val);
+    write_f64(
+        &d.join("t_col.bin"),
+        &tt.col.iter().map(|&x| x as f64).collect::<Vec<_>>(),
+    );
+    write_f64(
+        &d.join("t_ptr.bin"),
+        &tt.row_ptr.iter().map(|&x| x as f64).collect::<Vec<_>>(),
+    );
+    {
+        let mut f = std::io::BufWriter::new(std::fs::File::create(d.join("train.bin")).unwrap());
+        for i in 0..train {
+            let img = scene::dead_leaves(n, &mut scene::stream(o.seed, i as u64));
+            for v in img.data {
+                f.write_all(&(v as f32).to_le_bytes()).unwrap();
+            }
+        }
+    }
+    let images = camera::test_images(n, o.seed);
+    for (ii, (_, img)) in images.iter().enumerate() {
+        write_f64(&d.join(format!("truth{ii}.bin")), &img.data);
+    }
+    let cfgs = run.json["configurations"].as_array().unwrap();
+    let mut manifest = Vec::new();
+    let delta = lc.sensing_side / n as f64;
+    for (di, &dist) in o.distances.iter().enumerate() {
+        for (oi, optics) in [Optics::BareFilm, Optics::Collimator]
+            .into_iter()
+            .enumerate()
+        {
+            let ci = di * 2 + oi;
+            let h = Blur::new(optics, &c, dist, delta, n).unwrap();
+            write_f64(&d.join(format!("kernel{ci}.bin")), &h.kernel.w);
+            let fwd = Forward { t: &t, h };
+            let sigma2 = cfgs[ci]["noise_sigma"].as_f64().unwrap().powi(2);
+            let ridge = cfgs[ci]["ridge"].as_f64().unwrap();
+            for ii in 0..images.len() {
+                let k = (ci * images.len() + ii) as u64;
+                let y = camera::measure(&fwd, &images[ii].1, sigma2, 0.0, o.seed, k);
+                write_f64(&d.join(format!("y{ci}_{ii}.bin")), &y);
+            }
+            manifest.push(serde_json::json!({
+                "radius": fwd.h.kernel.radius, "ridge": ridge,
+                "ssim": run.rows.iter().filter(|r| r.distance_mm == dist && r.collimator == (oi == 1)).map(|r| r.ssim).collect::<Vec<_>>(),
+            }));
+        }
+    }
+    let meta = serde_json::json!({
+        "n": n, "m": n * n, "l": tt.rows, "train": train, "images": images.len(), "configs": manifest,
+    });
+    std::fs::write(d.join("meta.json"), meta.to_string()).unwrap();
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/camera_numpy.py");
+    let out = Command::new(&py)
+        .arg(&script)
+        .arg(d)
+        .env("OPENBLAS_NUM_THREADS", &threads)
+        .env("OMP_NUM_THREADS", &threads)
+        .env("MKL_NUM_THREADS", &threads)
+        .output();
+    match out {
+        Ok(out) if out.status.success() => {
+            let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+            let np_s = v["total_s"].as_f64().unwrap();
+            println!(
+                "numpy {} / scipy {} (same math, same inputs, without generating the training images): {np_s:.2} s; stages {}",
+                v["numpy"], v["scipy"], v["stages"]
+            );
+            println!(
+                "  max |SSIM numpy − SSIM soller| = {:.2e}",
+                v["max_ssim_diff"].as_f64().unwrap_or(f64::NAN)
+            );
+            println!(
+                "ratio numpy / soller = {:.2} (soller {soller_s:.2} s incl. training-image generation)",
+                np_s / soller_s
+            );
+        }
+        Ok(out) => {
+            println!(
+                "camera_numpy.py failed: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            std::process::exit(1);
+        }
+        Err(e) => {
+            println!("cannot run {py}: {e}");
+            std::process::exit(1);
+        }
+    }
+}
