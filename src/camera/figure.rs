@@ -49,12 +49,13 @@ fn esc(s: &str) -> String {
 
 /// Renders the figure; `distances` label the columns (mm), `title` heads it.
 pub fn svg(title: &str, distances: &[f64], blocks: &[Block<'_>]) -> Result<String, CameraError> {
-    let scale = 2;
-    let img_px = blocks.first().map_or(64, |b| b.truth.n * scale) as f64;
-    let (left, top, gap, label_h) = (150.0, 50.0, 10.0, 16.0);
+    let n = blocks.first().map_or(64, |b| b.truth.n).max(1);
+    let scale = 128usize.div_ceil(n).max(2);
+    let img_px = (n * scale) as f64;
+    let (left, top, gap, label_h) = (170.0, 64.0, 16.0, 16.0);
     let cell_w = img_px + gap;
     let cell_h = img_px + label_h + gap;
-    let width = left + cell_w * (distances.len() + 1) as f64 + gap;
+    let width = (left + cell_w * (distances.len() + 1) as f64 + gap).max(820.0);
     let height = top + cell_h * (4 * blocks.len()) as f64 + gap * blocks.len() as f64;
     let mut s = String::new();
     let _ = writeln!(
@@ -62,11 +63,13 @@ pub fn svg(title: &str, distances: &[f64], blocks: &[Block<'_>]) -> Result<Strin
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif" font-size="11">"#
     );
     let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let (head, rest) = title.split_once(": ").unwrap_or((title, ""));
     let _ = writeln!(
         s,
         r#"<text x="{gap}" y="18" font-size="14" font-weight="bold">{}</text>"#,
-        esc(title)
+        esc(head)
     );
+    let _ = writeln!(s, r#"<text x="{gap}" y="34">{}</text>"#, esc(rest));
     let _ = writeln!(
         s,
         r#"<text x="{}" y="{}" text-anchor="middle">ground truth</text>"#,
