@@ -35,6 +35,18 @@ fn peak_rss_mb() -> f64 {
         .map_or(f64::NAN, |kb| kb / 1024.0)
 }
 
+/// CPU seconds (user + system) of this process so far.
+fn cpu_s() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let after = stat.rsplit_once(')').map_or("", |x| x.1);
+    let f: Vec<f64> = after
+        .split_whitespace()
+        .map(|x| x.parse().unwrap_or(0.0))
+        .collect();
+    // Fields 14 and 15 (utime, stime) are the 12th and 13th after the ")".
+    (f.get(11).copied().unwrap_or(0.0) + f.get(12).copied().unwrap_or(0.0)) / 100.0
+}
+
 fn write_f64(path: &Path, v: &[f64]) {
     let mut f = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
     for x in v {
@@ -69,12 +81,18 @@ fn main() {
     let mut o = CameraOptions::new(vec![30.0, 130.0]);
     o.training = train;
     let t0 = Instant::now();
+    let cpu0 = cpu_s();
     let run = camera::run("prototype", &c, &lc, &o).unwrap();
     let soller_s = t0.elapsed().as_secs_f64();
+    let soller_cpu = cpu_s() - cpu0;
     let rss = peak_rss_mb();
     println!(
         "soller camera, 64x64, {} measurements, n = {train}, 2 distances x (bare, collimator), {threads} threads: {soller_s:.2} s, peak RSS {rss:.0} MB",
         run.json["measurements"]
+    );
+    println!(
+        "  CPU time {soller_cpu:.1} s (the wall time on {threads} dedicated cores is at least {:.1} s; the machine's load makes the wall time above larger)",
+        soller_cpu / threads.parse::<f64>().unwrap_or(2.0)
     );
     println!("  timings: {}", run.json["timings"]);
     for cfg in run.json["configurations"].as_array().unwrap() {
@@ -176,8 +194,10 @@ fn main() {
                 v["max_ssim_diff"].as_f64().unwrap_or(f64::NAN)
             );
             println!(
-                "ratio numpy / soller = {:.2} (soller {soller_s:.2} s incl. training-image generation)",
-                np_s / soller_s
+                "ratio numpy / soller = {:.2} wall (soller {soller_s:.2} s incl. training-image generation), {:.2} CPU (numpy {:.1} s, soller {soller_cpu:.1} s)",
+                np_s / soller_s,
+                v["cpu_s"].as_f64().unwrap_or(f64::NAN) / soller_cpu,
+                v["cpu_s"].as_f64().unwrap_or(f64::NAN)
             );
         }
         Ok(out) => {

@@ -68,6 +68,7 @@ def main():
     truths = [load(d, f"truth{i}.bin").reshape(n, n) for i in range(meta["images"])]
     stages = {}
     t_all = time.perf_counter()
+    cpu_all = time.process_time()
 
     t0 = time.perf_counter()
     T = scipy.sparse.csr_matrix((val, col, ptr), shape=(l, m))
@@ -112,10 +113,12 @@ def main():
         _ = side
 
     total = time.perf_counter() - t_all
+    cpu = time.process_time() - cpu_all
     print(
         json.dumps(
             {
                 "total_s": total,
+                "cpu_s": cpu,
                 "stages": {k: round(v, 3) for k, v in stages.items()},
                 "max_ssim_diff": max_diff,
                 "numpy": np.__version__,

@@ -31,6 +31,7 @@
 //! regular; the floor is reported.
 
 use faer::linalg::matmul::matmul;
+use faer::linalg::matmul::triangular::{self, BlockStructure};
 use faer::linalg::solvers::{PartialPivLu, Solve};
 use faer::{Accum, Mat, MatRef, Par, Side};
 use rayon::prelude::*;
@@ -46,30 +47,53 @@ pub const BATCH: usize = 512;
 pub const RIDGE_FLOOR: f64 = 1e-12;
 
 /// The training set's second-moment matrix Ĉ = PᵀP/n (m × m) of `count` dead-leaves images
-/// of N × N pixels from `seed` (image i from stream i).
+/// of N × N pixels from `seed` (image i from stream i). Only the lower triangle is
+/// accumulated (a symmetric rank-k update, half the multiply-adds of a full product), then
+/// mirrored.
 pub fn training_moment(n: usize, count: usize, seed: u64) -> Mat<f64> {
+    training_moment_timed(n, count, seed).0
+}
+
+/// [`training_moment`] with the seconds spent generating the images and multiplying.
+pub fn training_moment_timed(n: usize, count: usize, seed: u64) -> (Mat<f64>, f64, f64) {
     let m = n * n;
     let mut c = Mat::<f64>::zeros(m, m);
+    let (mut t_gen, mut t_mul) = (0.0, 0.0);
     let mut start = 0;
     while start < count {
         let b = BATCH.min(count - start);
+        let t0 = std::time::Instant::now();
         let imgs: Vec<Image> = (start..start + b)
             .into_par_iter()
             .map(|i| scene::dead_leaves(n, &mut scene::stream(seed, i as u64)))
             .collect();
-        let p = Mat::<f64>::from_fn(b, m, |i, j| imgs[i].data[j]);
-        matmul(
+        // Pᵀ of the batch (m × b), column i = image i.
+        let pt = Mat::<f64>::from_fn(m, b, |j, i| imgs[i].data[j]);
+        t_gen += t0.elapsed().as_secs_f64();
+        let t0 = std::time::Instant::now();
+        triangular::matmul(
             c.as_mut(),
+            BlockStructure::TriangularLower,
             Accum::Add,
-            p.transpose(),
-            p.as_ref(),
+            pt.as_ref(),
+            BlockStructure::Rectangular,
+            pt.transpose(),
+            BlockStructure::Rectangular,
             1.0,
             Par::rayon(0),
         );
+        t_mul += t0.elapsed().as_secs_f64();
         start += b;
     }
     let scale = 1.0 / count.max(1) as f64;
-    c * faer::Scale(scale)
+    for j in 0..m {
+        for i in j..m {
+            let v = c[(i, j)] * scale;
+            c[(i, j)] = v;
+            c[(j, i)] = v;
+        }
+    }
+    (c, t_gen, t_mul)
 }
 
 /// Mean signal power per measurement, trace(Ĉ·G)/l (Ĉ and G symmetric).

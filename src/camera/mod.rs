@@ -369,7 +369,7 @@ pub fn run(
     }
 
     let t0 = Instant::now();
-    let cm = inverse::training_moment(n, o.training, o.seed);
+    let (cm, t_generate, t_moment) = inverse::training_moment_timed(n, o.training, o.seed);
     let t_training = t0.elapsed().as_secs_f64();
 
     let delta = lc.sensing_side / n as f64;
@@ -516,6 +516,8 @@ pub fn run(
         "timings": {
             "transport_s": t_transport,
             "training_s": t_training,
+            "training_generate_s": t_generate,
+            "training_moment_s": t_moment,
             "total_s": t_all.elapsed().as_secs_f64(),
         },
         "rows": rows,
