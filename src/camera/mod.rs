@@ -62,9 +62,11 @@ use scene::Image;
 
 /// Default SNR of the measurements, dB (see the module docs).
 pub const DEFAULT_SNR_DB: f64 = 40.0;
-/// Default number of training images (the largest that keeps the paper-size run, 64 × 64,
-/// 6912 measurements, two distances with and without collimator, within 60 s on 2 cores;
-/// see `benches/camera.rs`).
+/// Default number of training images. `benches/camera.rs` (64 × 64, 6912 measurements, two
+/// distances with and without collimator) measured 40 s of CPU for n = 20 000, i.e. 20–30 s
+/// on 2 dedicated cores, under 1 GB resident; the training moment's share grows linearly with
+/// n (about a third of the CPU at 20 000), so n = 20 000 keeps the run inside 60 s with room
+/// for parallel inefficiency and slower machines. The paper used 60 000.
 pub const DEFAULT_TRAINING: usize = 20_000;
 /// Default seed.
 pub const DEFAULT_SEED: u64 = 1;
