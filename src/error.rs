@@ -54,6 +54,9 @@ pub enum Error {
     /// A wave-optics input is out of range, or its grid would be too large.
     #[error(transparent)]
     Wave(#[from] crate::wave::WaveError),
+    /// The camera simulation: a bad option, or a failed solve.
+    #[error(transparent)]
+    Camera(#[from] crate::camera::CameraError),
     /// Any other failure of the build (a JSON encoding, an attachment that is not a report).
     #[error(transparent)]
     Build(BuildError),
@@ -96,7 +99,8 @@ impl Error {
             Error::Psf(crate::psf::PsfError::OutOfRange { .. }) => 2,
             Error::Report(e) if e.is_input_error() => 2,
             Error::Wave(e) if e.is_input_error() => 2,
-            Error::Wave(e) if e.is_input_error() => 2,
+            Error::Camera(e) if e.is_input_error() => 2,
+            Error::Camera(e) if e.is_input_error() => 2,
             _ => 1,
         }
     }

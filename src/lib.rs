@@ -25,6 +25,7 @@
 //! * [`build`] wires a design to files on disk; [`cli`] is the command line.
 
 pub mod build;
+pub mod camera;
 pub mod cli;
 pub mod design;
 pub mod error;

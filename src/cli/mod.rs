@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 pub mod build;
+pub mod camera;
 pub mod check;
 pub mod lc;
 pub mod optics;
@@ -47,6 +48,8 @@ pub enum Command {
     Lc(lc::LcArgs),
     /// Scalar wave model of one hole: angular transmission T(θ), acceptance, Fresnel number.
     Wave(wave::WaveArgs),
+    /// Camera simulation: reconstructions with and without the collimator (Fig. 6), SSIM.
+    Camera(camera::CameraArgs),
 }
 
 /// Writes `bytes` to standard output. A closed pipe (`soller … | head`) is not an error: the
@@ -115,6 +118,7 @@ pub fn main() -> ExitCode {
         Command::Psf(a) => psf::run(a),
         Command::Lc(a) => lc::run(a),
         Command::Wave(a) => wave::run(a),
+        Command::Camera(a) => camera::run(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),
