@@ -189,7 +189,8 @@ pub fn build(
         genus: Some(plate.holes() as i64),
         volume_mm3: Some(plate.analytic_volume()),
         volume_rel_tol: VOLUME_REL_TOL + plate.volume_error_bound() / plate.analytic_volume(),
-        min_edge_mm: None,
+        // Edges under 1e-3 of the wall are slivers (geometry/bend.rs keeps bent plates clear).
+        min_edge_mm: Some(1e-3 * plate.spec().wall),
     };
     report.verify(&expect)?;
 
@@ -214,7 +215,8 @@ pub fn build(
         &json_bytes("design.json", &resolved)?,
     )?);
 
-    let warnings = warnings(&plate);
+    let mut warnings = warnings(&plate);
+    warnings.extend(report.warnings(&expect).iter().map(ToString::to_string));
     for w in &warnings {
         eprintln!("warning: {w}");
     }

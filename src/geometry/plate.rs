@@ -310,7 +310,10 @@ impl Plate {
                 format!("bends the {width} mm wide plate by 360° or more"),
             ));
         }
-        let bend = Bend::new(r, h, (bb.min[0], bb.max[0]), tol, self.spec.wall);
+        let bend = Bend::fit(r, h, tol, self.spec.wall, |sink| {
+            self.emit_flat(sink, &mut |_| {})
+        })
+        .map_err(|e| GeometryError::Triangulation(format!("bend cut placement: {e}")))?;
         let table = BendTable::measure(&bend, |sink| self.emit_flat(sink, &mut |_| {}))
             .map_err(|e| GeometryError::Triangulation(format!("bend counting pass: {e}")))?;
         if let Some(hd) = table.header {
