@@ -308,7 +308,7 @@ fn random_bent_plates_have_no_slivers() {
     use std::cell::Cell;
     let (meshed, refused) = (Cell::new(0usize), Cell::new(0usize));
     let mut runner = TestRunner::new(Config {
-        cases: 96,
+        cases: 256,
         failure_persistence: None,
         ..Config::default()
     });
@@ -331,5 +331,9 @@ fn random_bent_plates_have_no_slivers() {
     if let Err(e) = result {
         panic!("{e}");
     }
-    assert!(meshed.get() >= 48, "too few cases meshed: {}", meshed.get());
+    assert!(
+        meshed.get() >= 128,
+        "too few cases meshed: {}",
+        meshed.get()
+    );
 }
