@@ -35,10 +35,11 @@
 //! vertex: the new edges along the flat edges are ≥ d long, but the chord across the corner
 //! is only d·|e₁/e₁ₓ − e₂/e₂ₓ| (e₁, e₂ the triangle's edges at the vertex), which for the
 //! long thin facets of a plate (a wall face a × H, a cell's top between hole and cell edge)
-//! is d times H/a or g/(2w). Uniform cuts put d anywhere in (snap, spacing), so a plate with
-//! 10 µm walls got edges of a few nanometres, below the 10 nm weld distance of a GLB in
-//! metres. So the cuts are not uniform: they are placed from left to right,
-//! [`Bend::new`] being given every vertex x-coordinate of the flat mesh.
+//! is d times H/a or g/(2w). Uniform cuts put d anywhere above snap = 10⁻³·min(g, Δ), so
+//! random plates got edges down to 3·10⁻⁴·g (29.6 nm on the 10.4 µm walls of the example in
+//! issue 14), close to the 10 nm weld distance of a GLB in metres. So the cuts are not
+//! uniform: they are placed from left to right, [`Bend::new`] being given every vertex
+//! x-coordinate of the flat mesh.
 //!
 //! * Δ is the largest spacing the tolerance allows (above), Δ′ = Δ − 2·snap, so that a facet
 //!   between two cuts, vertices snapped onto either cut included, spans at most Δ.
