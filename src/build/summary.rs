@@ -99,7 +99,8 @@ pub struct BendSummary {
     pub axis: &'static str,
     /// Slicing planes x = const.
     pub cuts: usize,
-    /// Their spacing, mm.
+    /// The largest gap between consecutive cuts, or between a cut and an end of the plate, mm
+    /// (the cuts are placed clear of vertex columns, not uniformly: geometry/bend.rs).
     pub cut_spacing_mm: f64,
     /// The bend tolerance asked for, mm.
     pub tolerance_mm: f64,
