@@ -207,6 +207,7 @@ pub fn build(
 
     let mut files = Vec::new();
     let mut step = None;
+    let mut sliver_warnings: Vec<String> = Vec::new();
     // GDSII and GWL instance the lattice: without a mesh format, no mesh is built.
     let report = if mesh_formats.is_empty() {
         None
@@ -218,9 +219,15 @@ pub fn build(
             genus: Some(plate.holes() as i64),
             volume_mm3: Some(plate.analytic_volume()),
             volume_rel_tol: VOLUME_REL_TOL + plate.volume_error_bound() / plate.analytic_volume(),
-            min_edge_mm: None,
+            // Edges under 1e-3 of the wall are slivers (geometry/bend.rs keeps bent plates clear).
+            min_edge_mm: Some(1e-3 * plate.spec().wall),
         };
         report.verify(&expect)?;
+        sliver_warnings = report
+            .warnings(&expect)
+            .iter()
+            .map(ToString::to_string)
+            .collect();
         for (format, (file, written)) in mesh_formats.iter().zip(meshes) {
             if written.step.is_some() {
                 step = written.step;
@@ -249,7 +256,8 @@ pub fn build(
         &json_bytes("design.json", &resolved)?,
     )?);
 
-    let warnings = warnings(&plate);
+    let mut warnings = warnings(&plate);
+    warnings.extend(report.warnings(&expect).iter().map(ToString::to_string));
     for w in &warnings {
         eprintln!("warning: {w}");
     }
