@@ -28,6 +28,7 @@ pub mod build;
 pub mod cli;
 pub mod design;
 pub mod error;
+pub mod explore;
 pub mod fab;
 pub mod geometry;
 pub mod io;

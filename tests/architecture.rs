@@ -24,6 +24,7 @@ const RANKS: &[(&str, u32)] = &[
     ("psf", 4),
     ("solve", 4),
     ("lc", 5),
+    ("explore", 5),
     ("camera", 6),
     ("io", 7),
     ("cad", 7),

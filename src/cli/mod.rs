@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 
 pub mod build;
 pub mod check;
+pub mod explore;
 pub mod lc;
 pub mod optics;
 pub mod psf;
@@ -37,6 +38,8 @@ pub enum Command {
     Build(build::BuildArgs),
     /// Check a mesh file (STL or GLB): watertight, oriented, genus, volume.
     Check(check::CheckArgs),
+    /// Explore a grid of designs: figures, fabrication and the Pareto front of L against blur.
+    Explore(explore::ExploreArgs),
     /// Write the design report: report.html (self-contained), report.md and figures.
     Report(report::ReportArgs),
     /// Simulate the point-spread function: 16-bit PNG, CSV line profile, JSON stats.
@@ -78,6 +81,7 @@ pub fn main() -> ExitCode {
         Command::Schema(a) => schema::run(a),
         Command::Build(a) => build::run(a),
         Command::Check(a) => check::run(a),
+        Command::Explore(a) => explore::run(a),
         Command::Report(a) => report::run(a),
         Command::Psf(a) => psf::run(a),
         Command::Lc(a) => lc::run(a),

@@ -18,6 +18,7 @@
 //!   The PSFs are simulated at 101 × 101 pixels so that a report costs well under a second.
 
 pub mod context;
+pub mod explore;
 pub mod plots;
 pub mod svg;
 
