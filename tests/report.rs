@@ -367,7 +367,125 @@ fn every_example_reports() {
         // (The report's speed is measured in benches/end_to_end.rs, not asserted here.)
         let d = example(name);
         let (dir, paths) = write(&d, None);
-        assert_eq!(paths.len(), 7, "{name}");
+        // report.html, report.md and six figures (the 3D preview is the sixth).
+        assert_eq!(paths.len(), 8, "{name}");
         assert!(dir.path().join("report.html").is_file());
     }
+}
+
+/// The PNG of one preview view and its projection, read back from the SVG.
+fn preview_view(svg: &str, id: &str) -> (Vec<u8>, usize, usize, f64, f64, f64) {
+    let re = Regex::new(&format!(
+        r#"<g id="{id}"[^>]*data-projection="([^"]+)"[^>]*>.*?href="data:image/png;base64,([^"]+)""#
+    ))
+    .unwrap();
+    let c = re.captures(svg).unwrap_or_else(|| panic!("no view {id}"));
+    let p: Vec<f64> = c[1].split(' ').map(|v| v.parse().unwrap()).collect();
+    use base64::Engine;
+    let bytes = base64::engine::general_purpose::STANDARD
+        .decode(&c[2])
+        .unwrap();
+    let dec = png::Decoder::new(std::io::Cursor::new(bytes));
+    let mut r = dec.read_info().unwrap();
+    let mut buf = vec![0; r.output_buffer_size().unwrap()];
+    let info = r.next_frame(&mut buf).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    buf.truncate(info.buffer_size());
+    (
+        buf,
+        info.width as usize,
+        info.height as usize,
+        p[0],
+        p[1],
+        p[2],
+    )
+}
+
+#[test]
+fn preview_silhouette_matches_the_projected_box() {
+    let d = example("prototype.json");
+    let (dir, _) = write(&d, None);
+    let svg = std::fs::read_to_string(dir.path().join("figures/fig-preview.svg")).unwrap();
+    let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    assert!(html.contains("id=\"fig-preview\""));
+    let (rgb, w, h, scale, u0, v0) = preview_view(&svg, "preview-whole");
+    // Drawn pixels: anything not the white background.
+    let (mut x0, mut x1, mut y0, mut y1, mut n) = (usize::MAX, 0, usize::MAX, 0, 0usize);
+    let mut shades = std::collections::BTreeSet::new();
+    for y in 0..h {
+        for x in 0..w {
+            let px = &rgb[3 * (y * w + x)..3 * (y * w + x) + 3];
+            if px != [255, 255, 255] {
+                n += 1;
+                shades.insert(px.to_vec());
+                x0 = x0.min(x);
+                x1 = x1.max(x);
+                y0 = y0.min(y);
+                y1 = y1.max(y);
+            }
+        }
+    }
+    assert!(n > w * h / 4, "mostly blank: {n} of {} pixels drawn", w * h);
+    assert!(
+        shades.len() >= 3,
+        "top, two sides and hole walls shade differently"
+    );
+    // The 60 × 60 × 6 mm box seen from (1, −1, 1): screen right (1, 1, 0)/√2, up
+    // (−1, 1, 2)/√6 (an orthonormal basis perpendicular to the view direction).
+    let (mut u_lo, mut u_hi, mut v_lo, mut v_hi) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for x in [-30.0, 30.0] {
+        for y in [-30.0, 30.0] {
+            for z in [0.0, 6.0] {
+                let u: f64 = (x + y) / 2f64.sqrt();
+                let v: f64 = (-x + y + 2.0 * z) / 6f64.sqrt();
+                u_lo = u_lo.min(u);
+                u_hi = u_hi.max(u);
+                v_lo = v_lo.min(v);
+                v_hi = v_hi.max(v);
+            }
+        }
+    }
+    let col = |u: f64| u * scale - u0;
+    let row = |v: f64| v0 - v * scale;
+    let near = |a: f64, b: usize| (a - b as f64).abs() <= 2.0;
+    assert!(
+        near(col(u_lo), x0) && near(col(u_hi), x1 + 1),
+        "x {x0}..{x1} vs {}..{}",
+        col(u_lo),
+        col(u_hi)
+    );
+    assert!(
+        near(row(v_hi), y0) && near(row(v_lo), y1 + 1),
+        "y {y0}..{y1} vs {}..{}",
+        row(v_hi),
+        row(v_lo)
+    );
+    // The scale bar's pixels are its length times the image scale.
+    let bar = Regex::new(r#"data-length-mm="([^"]+)" data-length-px="([^"]+)""#).unwrap();
+    let c = bar.captures(&svg).unwrap();
+    let (mm, pxl): (f64, f64) = (c[1].parse().unwrap(), c[2].parse().unwrap());
+    assert!((mm * scale - pxl).abs() < 0.01 && pxl > 20.0);
+    // The close-up shows cells: some pixels are hole walls, darker than the top face.
+    let (rgb, ..) = preview_view(&svg, "preview-corner");
+    assert!(rgb.chunks(3).any(|p| p != [255, 255, 255]));
+}
+
+#[test]
+fn preview_shows_bent_plates_bent() {
+    let bent = example("honeycomb-disc.json");
+    let mut flat = bent.clone();
+    flat.collimator.bend_radius = None;
+    flat.collimator.alpha_deg =
+        soller::optics::alpha_rad(flat.collimator.height, flat.collimator.hole_width(), 0.0)
+            .unwrap()
+            .to_degrees();
+    let (a, _) = soller::report::preview::preview_svg(&bent.collimator, &bent.mesh).unwrap();
+    let (b, _) = soller::report::preview::preview_svg(&flat.collimator, &flat.mesh).unwrap();
+    let (pa, ..) = preview_view(&a, "preview-whole");
+    let (pb, ..) = preview_view(&b, "preview-whole");
+    let differ = pa.iter().zip(&pb).filter(|(x, y)| x != y).count();
+    assert!(
+        differ > 1000,
+        "bent and flat previews differ in {differ} bytes"
+    );
 }

@@ -572,6 +572,25 @@ pub fn context(
         ),
         plots::psf_figure(&panels)?,
     );
+    let (preview, preview_note) = super::preview::preview_svg(c, &design.mesh)?;
+    fig(
+        "fig-preview",
+        "3D preview of the mesh",
+        format!(
+            "The plate's own mesh (the triangles `soller build` writes{}), rendered by soller: isometric view from (1, −1, 1), flat-shaded, hidden surfaces removed by a z-buffer. Left: the whole plate; right: a close-up of a plate with the same cells, rim, height{} about five pitches across, which shows the cells and the rim the whole view cannot resolve. Scale bars measure along the image's horizontal.{preview_note}",
+            if c.bend_radius.is_some() {
+                ", bent"
+            } else {
+                ""
+            },
+            if c.bend_radius.is_some() {
+                " and bend"
+            } else {
+                ""
+            }
+        ),
+        preview,
+    );
 
     let mesh = build.map(mesh_stats).transpose()?;
     let mut assumptions = assumptions(design);

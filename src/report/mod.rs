@@ -20,6 +20,7 @@
 pub mod context;
 pub mod explore;
 pub mod plots;
+pub mod preview;
 pub mod svg;
 
 use std::path::{Path, PathBuf};
@@ -72,6 +73,9 @@ pub enum ReportError {
     /// Writing the report's files failed.
     #[error(transparent)]
     Stage(#[from] StageError),
+    /// The 3D preview could not be rendered.
+    #[error("3D preview: {0}")]
+    Preview(#[from] preview::PreviewError),
 }
 
 impl ReportError {
@@ -83,7 +87,8 @@ impl ReportError {
             | ReportError::TemplatePath { .. }
             | ReportError::Optics(_) => true,
             ReportError::Psf(e) => matches!(e, PsfError::OutOfRange { .. }),
-            ReportError::Json(_) | ReportError::Stage(_) => false,
+            ReportError::Preview(preview::PreviewError::Geometry(e)) => e.is_input_error(),
+            ReportError::Json(_) | ReportError::Stage(_) | ReportError::Preview(_) => false,
         }
     }
 
