@@ -163,28 +163,76 @@ fn fig9_and_blur_data() {
     let (dir, _) = write(&d, None);
     let svg = std::fs::read_to_string(dir.path().join("figures/fig-alpha-curvature.svg")).unwrap();
     let s = series(&svg);
-    assert_eq!(s.len(), 3);
+    // Three sweep heights at the design's α₀, three example angles at its H.
+    assert_eq!(s.len(), 6);
+    // Eq. 1 written out here: α = 2·acos(H·√(1 − (aκ/2)²) / √(a² + a²Hκ + H²)).
+    let eq1 = |h: f64, a: f64, k: f64| {
+        2.0 * (h * (1.0 - (a * k / 2.0).powi(2)).sqrt() / (a * a + a * a * h * k + h * h).sqrt())
+            .acos()
+    };
+    let mut at_0016 = Vec::new();
     for (name, data, _, tag) in &s {
         let h: f64 = attr(tag, "data-height-mm").unwrap().parse().unwrap();
-        // At κ = 0 each curve is the flat α = 2·atan(a/H), a = 0.8 mm.
-        let (_, a0) = *data
-            .iter()
-            .find(|p| p.0.abs() < 1e-12)
-            .unwrap_or_else(|| panic!("{name}"));
+        let a0: f64 = attr(tag, "data-alpha-flat-deg").unwrap().parse().unwrap();
+        let a = h * (a0.to_radians() / 2.0).tan();
+        assert!(data.len() > 100, "{name}");
+        for &(k, pct) in data {
+            let want = if k == 0.0 {
+                0.0
+            } else {
+                100.0 * (eq1(h, a, k) / a0.to_radians() - 1.0)
+            };
+            assert!(
+                (pct - want).abs() < 1e-6 * (1.0 + want.abs()),
+                "{name}: κ = {k}: {pct} vs {want}"
+            );
+        }
+        // The range is `optics --sweep-bend`'s: max(0.016, π/W) with W = 60 mm.
+        let kmax = data.last().unwrap().0;
         assert!(
-            (a0 - 2.0 * (0.8 / h).atan().to_degrees()).abs() < 1e-9,
-            "{name}: {a0}"
+            (kmax - std::f64::consts::PI / 60.0).abs() < 1e-12,
+            "{name}: {kmax}"
         );
-        // Convex bends widen the acceptance (α grows with κ for κ > 0).
-        let pos: Vec<_> = data.iter().filter(|p| p.0 > 0.0).collect();
-        assert!(pos.windows(2).all(|w| w[1].1 > w[0].1), "{name}");
+        let p = data
+            .iter()
+            .min_by(|x, y| (x.0 - 0.016).abs().total_cmp(&(y.0 - 0.016).abs()))
+            .unwrap();
+        at_0016.push((h, a0, p.1));
     }
-    let heights: Vec<f64> = s
+    let heights: Vec<f64> = at_0016.iter().map(|x| x.0).collect();
+    for h in [6.0, 0.3, 0.0075] {
+        assert!(
+            heights.iter().any(|&x| (x - h).abs() < 1e-12),
+            "{h} in {heights:?}"
+        );
+    }
+    // The paper's Fig. 9 claims: at most 5 % at H = 6 mm, 0.3 % at 300 µm (κ ≤ 0.016).
+    let six = at_0016
         .iter()
-        .map(|x| attr(&x.3, "data-height-mm").unwrap().parse().unwrap())
+        .find(|x| x.0 == 6.0 && (x.1 - 15.19).abs() < 0.01)
+        .unwrap();
+    assert!(six.2 > 3.0 && six.2 < 5.0, "{six:?}");
+    let thin = at_0016.iter().find(|x| (x.0 - 0.3).abs() < 1e-12).unwrap();
+    assert!(thin.2 > 0.1 && thin.2 < 0.3, "{thin:?}");
+    // The example angles → 0°, 15.19°, 90° at H = 6 mm.
+    for t in [0.01, 15.19, 90.0] {
+        assert!(
+            at_0016.iter().any(|x| x.0 == 6.0 && (x.1 - t).abs() < 1e-9),
+            "{t}"
+        );
+    }
+    // κ for a 180° bend of the 60 mm width is marked.
+    let re = Regex::new(r#"<line class="refline" data-at="([^"]+)" data-orientation="vertical""#)
+        .unwrap();
+    let at: Vec<f64> = re
+        .captures_iter(&svg)
+        .map(|c| c[1].parse().unwrap())
         .collect();
-    assert!(heights.iter().any(|&h| (h - 6.0).abs() < 1e-12));
-    assert!(heights.iter().any(|&h| (h - 0.8).abs() < 1e-9)); // flat α = 90° ⇔ H = a
+    assert!(
+        at.iter()
+            .any(|&k| (k - std::f64::consts::PI / 60.0).abs() < 1e-12),
+        "{at:?}"
+    );
     // Blur: b = 2·(a/H)·d = 0.2667·d.
     let svg = std::fs::read_to_string(dir.path().join("figures/fig-blur.svg")).unwrap();
     let s = series(&svg);

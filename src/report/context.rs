@@ -542,10 +542,13 @@ pub fn context(
     );
     fig(
         "fig-alpha-curvature",
-        "Collimation angle against curvature (cf. the paper's Fig. 9)",
+        "Relative change of α with curvature (as the paper's Fig. 9)",
         format!(
-            "Eq. 1 for the hole width a = {} at this design's height and two others; κ > 0 convex (holes widen toward the scene), κ < 0 concave (needs |r| > H). Curves stop where Eq. 1 is undefined.",
-            format_length(a)
+            "α_κ/α₀ − 1 in per cent (Eq. 1) against the convex curvature κ = 1/r. Solid: this design's flat α₀ = {}° at H = {}, H/20 and H/800 (each with a = H·tan(α₀/2)), the curves `soller optics --sweep-bend` tabulates; dashed: the paper's example angles → 0°, 15.19° and 90° at H = {}. The dotted line is κ = π/W, which bends the width W = {} to 180°. The paper reports at most 5 % at H = 6 mm and 0.3 % at 300 µm up to κ = 0.016 1/mm. Curves stop where Eq. 1 is undefined.",
+            round_sig(optics_flat_deg(c), 4),
+            format_length(c.height),
+            format_length(c.height),
+            format_length(c.outline.bend_width())
         ),
         plots::alpha_curvature(design),
     );
@@ -745,4 +748,9 @@ pub fn assumptions(design: &Design) -> Vec<String> {
         v.push("Hexagonal holes: a is the width across flats; α uses it, so rays along the corners see a slightly wider hole.".into());
     }
     v
+}
+
+/// The flat collimation angle α₀ = 2·atan(a/H), degrees.
+fn optics_flat_deg(c: &crate::model::Collimator) -> f64 {
+    crate::optics::alpha_flat_rad(c.height, c.hole_width()).to_degrees()
 }

@@ -96,83 +96,104 @@ pub fn light_gathering(design: &Design) -> String {
     ch.render()
 }
 
-/// The heights of Fig. 9 for the design's hole width: its own, and those giving a flat α of
-/// 2° and 90° (45° replaces one that is within 5° of the design's).
-pub fn fig9_heights(design: &Design) -> Vec<(f64, String)> {
-    let c = &design.collimator;
-    let a = c.hole_width();
-    let a0 = optics::alpha_flat_rad(c.height, a).to_degrees();
-    let mut v = vec![(
-        c.height,
-        format!("H = {} (this design)", format_length(c.height)),
-    )];
-    for target in [2.0_f64, 90.0] {
-        let t = if (target - a0).abs() < 5.0 {
-            45.0
-        } else {
-            target
-        };
-        let h = a / (t.to_radians() / 2.0).tan();
-        v.push((h, format!("H = {} (flat α = {}°)", format_length(h), t)));
-    }
-    v
-}
+/// The paper's example flat angles of Fig. 9, degrees: the small-angle limit (drawn at
+/// 0.01°), the printed prototype's 15.19° and 90°.
+pub const FIG9_ANGLES_DEG: [f64; 3] = [0.01, 15.19, 90.0];
 
-/// **Fig. 9**: α (Eq. 1) against the curvature κ for the design's hole width at its height
-/// and two others; κ from −κₘ to κₘ with κₘ = max(π/W, 1.5·|κ|) (π/W bends the plate to
-/// β = 180°), each curve drawn where Eq. 1 is defined.
+/// **Fig. 9** as the paper draws it: the relative change α_κ/α₀ − 1 (per cent) against the
+/// curvature κ from 0 to κₘ = [`optics::sweep_kappa_max`] (the range of
+/// `soller optics --sweep-bend`). Solid: the design's flat α₀ at the three heights of
+/// [`optics::sweep_heights`] (H, H/20, H/800; each with the hole a = H·tan(α₀/2)), the same
+/// curves `optics --sweep-bend` tabulates. Dashed: the paper's example angles → 0°, 15.19°
+/// and 90° at this design's H. A vertical line marks κ = π/W, the curvature that bends the
+/// design's width W to 180°; a marker the design itself when bent.
 pub fn alpha_curvature(design: &Design) -> String {
     let c = &design.collimator;
     let a = c.hole_width();
     let k_design = c.curvature();
     let width = c.outline.bend_width();
-    let km = (std::f64::consts::PI / width)
-        .max(1.5 * k_design.abs())
-        .min(1.9 / a);
+    let alpha0 = optics::alpha_flat_rad(c.height, a);
+    let km = optics::sweep_kappa_max(k_design, Some(width));
     let n = 200;
     let mut ch = Chart::new(
         "fig-alpha-curvature-svg",
-        "Collimation angle against curvature",
-        Axis::new(-km, km, "curvature κ = 1/r (1/mm; > 0 convex)"),
-        Axis::new(0.0, 1.0, "collimation angle α (deg)"),
+        "Relative change of the collimation angle with curvature",
+        Axis::new(0.0, km, "curvature κ = 1/r (1/mm, convex)"),
+        Axis::new(0.0, 1.0, "α_κ/α₀ − 1 (%)"),
     );
-    let mut top: f64 = 0.0;
-    for (k, (h, name)) in fig9_heights(design).into_iter().enumerate() {
-        let pts: Vec<(f64, f64)> = (0..=n)
+    let curve = |h: f64, al0: f64| -> Vec<(f64, f64)> {
+        let hole = h * (al0 / 2.0).tan();
+        (0..=n)
             .filter_map(|i| {
-                let kappa = -km + 2.0 * km * i as f64 / n as f64;
-                optics::alpha_rad(h, a, kappa)
+                let kappa = km * i as f64 / n as f64;
+                optics::alpha_rad(h, hole, kappa)
                     .ok()
-                    .map(|al| (kappa, al.to_degrees()))
+                    .map(|al| (kappa, 100.0 * (al / al0 - 1.0)))
             })
-            .collect();
+            .collect()
+    };
+    let (mut lo, mut hi): (f64, f64) = (0.0, 0.0);
+    let mut push = |ch: &mut Chart, name: String, h: f64, al0: f64, colour: usize, dashed: bool| {
+        let pts = curve(h, al0);
         for p in &pts {
-            top = top.max(p.1);
+            lo = lo.min(p.1);
+            hi = hi.max(p.1);
         }
         ch.series.push(Series {
             name,
             points: pts,
-            colour: k,
-            dashed: false,
-            data: vec![("height-mm".into(), num(h)), ("hole-mm".into(), num(a))],
+            colour,
+            dashed,
+            data: vec![
+                ("height-mm".into(), num(h)),
+                ("alpha-flat-deg".into(), num(al0.to_degrees())),
+                ("hole-mm".into(), num(h * (al0 / 2.0).tan())),
+            ],
         });
+    };
+    for (k, h) in optics::sweep_heights(c.height).into_iter().enumerate() {
+        push(
+            &mut ch,
+            format!(
+                "H = {}, α₀ = {}°{}",
+                format_length(h),
+                round_sig(alpha0.to_degrees(), 4),
+                if k == 0 { " (this design)" } else { "" }
+            ),
+            h,
+            alpha0,
+            k,
+            false,
+        );
     }
-    ch.y = Axis::nice(0.0, top.min(180.0), "collimation angle α (deg)");
-    ch.markers.push(Marker {
-        x: k_design,
-        y: c.alpha_deg,
-        label: format!(
-            "{}: κ = {} 1/mm, α = {}°",
-            design.name,
-            round_sig(k_design, 4),
-            round_sig(c.alpha_deg, 4)
-        ),
-        colour: 0,
-    });
+    for (k, t) in FIG9_ANGLES_DEG.into_iter().enumerate() {
+        let name = if t < 1.0 {
+            format!("H = {}, α₀ → 0°", format_length(c.height))
+        } else {
+            format!("H = {}, α₀ = {t}°", format_length(c.height))
+        };
+        push(&mut ch, name, c.height, t.to_radians(), 3 + k, true);
+    }
+    ch.y = Axis::nice(lo, hi.max(1e-3), "α_κ/α₀ − 1 (%)");
+    if k_design > 0.0 {
+        if let Ok(al) = optics::alpha_rad(c.height, a, k_design) {
+            ch.markers.push(Marker {
+                x: k_design,
+                y: 100.0 * (al / alpha0 - 1.0),
+                label: format!(
+                    "{}: κ = {} 1/mm, {}%",
+                    design.name,
+                    round_sig(k_design, 4),
+                    round_sig(100.0 * (al / alpha0 - 1.0), 3)
+                ),
+                colour: 0,
+            });
+        }
+    }
     ch.lines.push(RefLine {
         horizontal: false,
-        at: 0.0,
-        label: "flat".into(),
+        at: std::f64::consts::PI / width,
+        label: format!("180° bend of W = {}", format_length(width)),
     });
     ch.render()
 }
