@@ -175,20 +175,20 @@ pub fn alpha_curvature(design: &Design) -> String {
         push(&mut ch, name, c.height, t.to_radians(), 3 + k, true);
     }
     ch.y = Axis::nice(lo, hi.max(1e-3), "α_κ/α₀ − 1 (%)");
-    if k_design > 0.0 {
-        if let Ok(al) = optics::alpha_rad(c.height, a, k_design) {
-            ch.markers.push(Marker {
-                x: k_design,
-                y: 100.0 * (al / alpha0 - 1.0),
-                label: format!(
-                    "{}: κ = {} 1/mm, {}%",
-                    design.name,
-                    round_sig(k_design, 4),
-                    round_sig(100.0 * (al / alpha0 - 1.0), 3)
-                ),
-                colour: 0,
-            });
-        }
+    if k_design > 0.0
+        && let Ok(al) = optics::alpha_rad(c.height, a, k_design)
+    {
+        ch.markers.push(Marker {
+            x: k_design,
+            y: 100.0 * (al / alpha0 - 1.0),
+            label: format!(
+                "{}: κ = {} 1/mm, {}%",
+                design.name,
+                round_sig(k_design, 4),
+                round_sig(100.0 * (al / alpha0 - 1.0), 3)
+            ),
+            colour: 0,
+        });
     }
     ch.lines.push(RefLine {
         horizontal: false,
