@@ -537,3 +537,17 @@ fn preview_shows_bent_plates_bent() {
         "bent and flat previews differ in {differ} bytes"
     );
 }
+
+#[test]
+fn bent_fabrication_note_is_said_once() {
+    let d = example("honeycomb-disc.json");
+    let (dir, _) = write(&d, None);
+    for f in ["report.html", "report.md"] {
+        let text = std::fs::read_to_string(dir.path().join(f)).unwrap();
+        let n = text.matches("bent design (r = 150 mm)").count();
+        assert_eq!(
+            n, 1,
+            "{f}: the note common to all five processes appears {n} times"
+        );
+    }
+}

@@ -189,6 +189,8 @@ pub struct ReportContext {
     pub fab_rows: Vec<FabRow>,
     /// Processes that can make the design.
     pub fab_feasible: String,
+    /// Fabrication notes that apply to every process (said once).
+    pub fab_notes: Vec<String>,
     /// The raw fabrication report.
     pub fab: FabReport,
     /// Figures.
@@ -454,6 +456,18 @@ pub fn context(
 
     // Fabrication.
     let fab = design.fab_report();
+    // A note every process carries (the bent design's) is said once, under the table.
+    let fab_notes: Vec<String> = fab
+        .processes
+        .first()
+        .map(|p0| {
+            p0.notes
+                .iter()
+                .filter(|n| fab.processes.iter().all(|p| p.notes.contains(n)))
+                .cloned()
+                .collect()
+        })
+        .unwrap_or_default();
     let fab_rows = fab
         .processes
         .iter()
@@ -464,7 +478,12 @@ pub fn context(
             pass: p.pass,
             binding: p.binding_field.to_string(),
             summary: p.summary.clone(),
-            notes: p.notes.clone(),
+            notes: p
+                .notes
+                .iter()
+                .filter(|n| !fab_notes.contains(n))
+                .cloned()
+                .collect(),
             checks: p
                 .checks
                 .iter()
@@ -614,6 +633,7 @@ pub fn context(
         psf_rows,
         fab_rows,
         fab_feasible,
+        fab_notes,
         fab,
         figures,
         mesh,
