@@ -551,3 +551,81 @@ fn bent_fabrication_note_is_said_once() {
         );
     }
 }
+
+#[test]
+fn section_labels_agree_with_the_numbers_for_bent_designs() {
+    let d = example("honeycomb-disc.json");
+    let (dir, _) = write(&d, None);
+    let svg = std::fs::read_to_string(dir.path().join("figures/fig-section.svg")).unwrap();
+    let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    let c = &d.collimator;
+    let a = c.pitch - c.wall;
+    let flat = 2.0 * (a / c.height).atan().to_degrees();
+    // Eq. 1 with κ = 1/r, written out here.
+    let k = 1.0 / c.bend_radius.unwrap();
+    let h = c.height;
+    let bent = 2.0
+        * (h * (1.0 - (a * k / 2.0).powi(2)).sqrt() / (a * a + a * a * h * k + h * h).sqrt())
+            .acos()
+            .to_degrees();
+    let re =
+        Regex::new(r#"<text class="alpha-label" data-alpha-deg="([^"]+)"[^>]*>([^<]*)</text>"#)
+            .unwrap();
+    let labels: Vec<(f64, String)> = re
+        .captures_iter(&svg)
+        .map(|c| (c[1].parse().unwrap(), c[2].to_string()))
+        .collect();
+    assert_eq!(labels.len(), 2, "{labels:?}");
+    for (v, text) in &labels {
+        let shown: f64 = Regex::new(r"= ([0-9.]+)°").unwrap().captures(text).unwrap()[1]
+            .parse()
+            .unwrap();
+        assert!((shown - v).abs() < 5e-4 * v, "{text} vs {v}");
+        if text.starts_with("α₀") {
+            assert!((v - flat).abs() < 1e-9, "{text}: flat α₀ = {flat}");
+        } else {
+            assert!(text.starts_with("bent: α"), "{text}");
+            assert!((v - bent).abs() < 1e-9, "{text}: Eq. 1 gives {bent}");
+        }
+    }
+    // The caption states the same two numbers.
+    let cap = Regex::new(r#"(?s)<figure id="fig-section">.*?<figcaption>(.*?)</figcaption>"#)
+        .unwrap()
+        .captures(&html)
+        .unwrap()[1]
+        .to_string();
+    for (v, _) in &labels {
+        let five = format!("{}", soller::units::round_sig(*v, 5));
+        assert!(cap.contains(&five), "caption lacks {five}: {cap}");
+    }
+    // No subtitle runs past the 640 px figure (Helvetica 12 px: < 0.62 em per character).
+    let sub = Regex::new(r#"<text class="subtitle" x="10" y="[^"]+">([^<]*)</text>"#).unwrap();
+    let subs: Vec<String> = sub.captures_iter(&svg).map(|c| c[1].to_string()).collect();
+    assert_eq!(subs.len(), 3);
+    for t in &subs {
+        let width = 10.0 + t.chars().count() as f64 * 12.0 * 0.62;
+        assert!(width < 640.0, "clipped subtitle ({width} px): {t}");
+    }
+    // The outer walls are half walls (g/2 wide), their outer side a dashed cut.
+    let scale: f64 = Regex::new(r#"data-scale-px-per-mm="([^"]+)""#)
+        .unwrap()
+        .captures(&svg)
+        .unwrap()[1]
+        .parse()
+        .unwrap();
+    let walls =
+        Regex::new(r#"<rect class="(wall[^"]*)" x="[^"]+" y="[^"]+" width="([^"]+)""#).unwrap();
+    let mut halves = 0;
+    for m in walls.captures_iter(&svg) {
+        let wpx: f64 = m[2].parse().unwrap();
+        let want = if &m[1] == "wall half-wall" {
+            halves += 1;
+            c.wall / 2.0
+        } else {
+            c.wall
+        };
+        assert!((wpx - want * scale).abs() < 0.02, "{} {wpx}", &m[1]);
+    }
+    assert_eq!(halves, 2);
+    assert_eq!(svg.matches("<line class=\"cut\"").count(), 2);
+}

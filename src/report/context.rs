@@ -548,8 +548,17 @@ pub fn context(
         "fig-section",
         "Cross-section",
         format!(
-            "Three cells through the hole centres, to scale. The orange rays are the steepest that pass one hole; they make α/2 = atan(a/H) = {}° with the hole axis.",
-            round_sig(r.alpha_flat_deg / 2.0, 5)
+            "Three cells through the hole centres, to scale; the half walls at the ends are where the section is cut (dashed). The orange rays are the steepest that pass one hole of the flat plate; they make α₀/2 = atan(a/H) = {}° with the hole axis (α₀ = {}°).{}",
+            round_sig(r.alpha_flat_deg / 2.0, 5),
+            round_sig(r.alpha_flat_deg, 5),
+            match c.bend_radius {
+                Some(rad) => format!(
+                    " Bent to r = {}, Eq. 1 gives α = {}°.",
+                    format_length(rad),
+                    round_sig(r.alpha_deg, 5)
+                ),
+                None => String::new(),
+            }
         ),
         plots::cross_section(design),
     );

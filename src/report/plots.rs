@@ -487,20 +487,49 @@ pub fn cross_section(design: &Design) -> String {
         px(x(span) + 16.0),
         px(y(0.0) + 8.0)
     );
-    // Walls: half wall at 0, full at w and 2w, half at 3w.
+    // Walls: half wall at 0, full at w and 2w, half at 3w. The half walls are the section's
+    // cut: their outer side is drawn as a dashed cut line, not as a wall face.
     for k in 0..=3 {
         let cx = k as f64 * w;
         let l = if k == 0 { cx } else { cx - g / 2.0 };
         let r = if k == 3 { cx } else { cx + g / 2.0 };
+        let half = k == 0 || k == 3;
         let _ = write!(
             s,
-            r##"<rect class="wall" x="{}" y="{}" width="{}" height="{}" fill="url(#hatch)" stroke="#333333"/>"##,
+            r##"<rect class="{}" x="{}" y="{}" width="{}" height="{}" fill="url(#hatch)" stroke="{}"/>"##,
+            if half { "wall half-wall" } else { "wall" },
             px(x(l)),
             px(y(hh)),
             px((r - l) * scale),
-            px(hh * scale)
+            px(hh * scale),
+            if half { "none" } else { "#333333" }
         );
+        if half {
+            let (inner, outer) = if k == 0 { (r, l) } else { (l, r) };
+            let _ = write!(
+                s,
+                r##"<polyline points="{},{} {},{} {},{} {},{}" fill="none" stroke="#333333"/><line class="cut" x1="{}" y1="{}" x2="{}" y2="{}" stroke="#333333" stroke-dasharray="3 3"/>"##,
+                px(x(outer)),
+                px(y(hh)),
+                px(x(inner)),
+                px(y(hh)),
+                px(x(inner)),
+                px(y(0.0)),
+                px(x(outer)),
+                px(y(0.0)),
+                px(x(outer)),
+                px(y(hh)),
+                px(x(outer)),
+                px(y(0.0))
+            );
+        }
     }
+    let _ = write!(
+        s,
+        r##"<text x="{}" y="{}" font-size="10" fill="#555555" text-anchor="middle">g/2 (cut)</text>"##,
+        px(x(0.0)),
+        px(y(hh) - 4.0)
+    );
     // Steepest rays through the middle hole: bottom-left corner to top-right and mirrored.
     let hl = w + g / 2.0;
     let hr = 2.0 * w - g / 2.0;
@@ -520,15 +549,29 @@ pub fn cross_section(design: &Design) -> String {
         px(x(1.5 * w)),
         px(y(hh))
     );
+    // The rays are the flat section's: label them with the flat α₀, and state the bent α
+    // separately, so no label contradicts the caption.
+    let alpha0 = optics::alpha_flat_rad(hh, a).to_degrees();
     let _ = write!(
         s,
-        r##"<text x="{}" y="{}" fill="#D55E00">α = {}°</text><text x="{}" y="{}" fill="#D55E00">α/2 = atan(a/H)</text>"##,
+        r##"<text class="alpha-label" data-alpha-deg="{}" x="{}" y="{}" fill="#D55E00">α₀ = {}° (flat)</text><text x="{}" y="{}" fill="#D55E00">α₀/2 = atan(a/H)</text>"##,
+        num(alpha0),
         px(x(span) + 16.0),
         px((y(0.0) + y(hh)) / 2.0),
-        round_sig(c.alpha_deg, 5),
+        round_sig(alpha0, 5),
         px(x(span) + 16.0),
         px((y(0.0) + y(hh)) / 2.0 + 16.0)
     );
+    if c.bend_radius.is_some() {
+        let _ = write!(
+            s,
+            r##"<text class="alpha-label" data-alpha-deg="{}" x="{}" y="{}" fill="#333333">bent: α = {}° (Eq. 1)</text>"##,
+            num(c.alpha_deg),
+            px(x(span) + 16.0),
+            px((y(0.0) + y(hh)) / 2.0 + 32.0),
+            round_sig(c.alpha_deg, 5)
+        );
+    }
     // Dimension lines.
     let dim = |s: &mut String,
                x1: f64,
@@ -607,13 +650,14 @@ pub fn cross_section(design: &Design) -> String {
     let bend = match c.bend_radius {
         None => "flat".to_string(),
         Some(r) => format!(
-            "drawn flat; bent to r = {} about y (α above includes the bend)",
+            "drawn flat; the plate is bent to r = {} about y",
             format_length(r)
         ),
     };
+    // One fact per subtitle line, each well inside the 640 px width.
     let _ = write!(
         s,
-        r##"<text x="10" y="16">Section through hole centres, to scale (1 mm = {} px)</text><text x="10" y="32">{}; {}</text></svg>"##,
+        r##"<text class="subtitle" x="10" y="16">Section through hole centres, to scale (1 mm = {} px)</text><text class="subtitle" x="10" y="32">{}</text><text class="subtitle" x="10" y="48">{}</text></svg>"##,
         round_sig(scale, 4),
         esc(lat),
         esc(&bend)
