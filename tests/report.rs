@@ -576,10 +576,9 @@ fn section_labels_agree_with_the_numbers_for_bent_designs() {
         .map(|c| (c[1].parse().unwrap(), c[2].to_string()))
         .collect();
     assert_eq!(labels.len(), 2, "{labels:?}");
+    let num_re = Regex::new(r"= ([0-9.]+)°").unwrap();
     for (v, text) in &labels {
-        let shown: f64 = Regex::new(r"= ([0-9.]+)°").unwrap().captures(text).unwrap()[1]
-            .parse()
-            .unwrap();
+        let shown: f64 = num_re.captures(text).unwrap()[1].parse().unwrap();
         assert!((shown - v).abs() < 5e-4 * v, "{text} vs {v}");
         if text.starts_with("α₀") {
             assert!((v - flat).abs() < 1e-9, "{text}: flat α₀ = {flat}");
