@@ -587,6 +587,28 @@ fn section_labels_agree_with_the_numbers_for_bent_designs() {
             assert!((v - bent).abs() < 1e-9, "{text}: Eq. 1 gives {bent}");
         }
     }
+    // Hexagonal holes: α across corners (width 2a/√3, Eq. 1 with the bend) in the figure
+    // and in the optics table.
+    let ac_w = 2.0 * a / 3f64.sqrt();
+    let ac = 2.0
+        * (h * (1.0 - (ac_w * k / 2.0).powi(2)).sqrt()
+            / (ac_w * ac_w + ac_w * ac_w * h * k + h * h).sqrt())
+        .acos()
+        .to_degrees();
+    let corners: f64 = Regex::new(r#"class="alpha-corners-label" data-alpha-deg="([^"]+)""#)
+        .unwrap()
+        .captures(&svg)
+        .unwrap()[1]
+        .parse()
+        .unwrap();
+    assert!((corners - ac).abs() < 1e-9, "{corners} vs {ac}");
+    let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    let row = md
+        .lines()
+        .find(|l| l.contains("across corners"))
+        .expect("optics table row across corners");
+    let v: f64 = row.split('|').nth(3).unwrap().trim().parse().unwrap();
+    assert!((v - ac).abs() < 1e-4 * ac, "{row}");
     // The caption states the same two numbers.
     let cap = Regex::new(r#"(?s)<figure id="fig-section">.*?<figcaption>(.*?)</figcaption>"#)
         .unwrap()

@@ -356,6 +356,25 @@ pub fn context(
         ),
         orow("bend angle", "β", r.beta_deg, "deg", "Eq. 2: W·κ"),
         orow("field of view", "FOV", r.fov_deg, "deg", "Eq. 2: α + |β|"),
+    ];
+    if c.lattice == Lattice::Hexagonal {
+        // A hexagon a across flats is 2a/√3 across corners: the widest acceptance.
+        let ac = 2.0 * c.hole_width() / 3f64.sqrt();
+        let corners = crate::optics::alpha_rad(c.height, ac, c.curvature())
+            .map(f64::to_degrees)
+            .map_err(ReportError::Optics)?;
+        optics_rows.insert(
+            2,
+            orow(
+                "collimation angle across corners (hexagon)",
+                "α_c",
+                corners,
+                "deg",
+                "Eq. 1 with the corner-to-corner width 2a/√3 (α above: across flats)",
+            ),
+        );
+    }
+    optics_rows.extend([
         orow(
             "transmitted fraction (1D)",
             "f",
@@ -398,7 +417,7 @@ pub fn context(
             "1",
             "Eq. 6: NA²/4 (g → 0)",
         ),
-    ];
+    ]);
     for (b, rc) in r.blur.iter().zip(&r.ray_count) {
         let d = format_length(b.distance_mm);
         optics_rows.push(orow(

@@ -562,6 +562,18 @@ pub fn cross_section(design: &Design) -> String {
         px(x(span) + 16.0),
         px((y(0.0) + y(hh)) / 2.0 + 16.0)
     );
+    if c.lattice == Lattice::Hexagonal
+        && let Ok(ac) = optics::alpha_rad(hh, 2.0 * a / 3f64.sqrt(), c.curvature())
+    {
+        let _ = write!(
+            s,
+            r##"<text class="alpha-corners-label" data-alpha-deg="{}" x="{}" y="{}" fill="#333333">across corners: α_c = {}°</text>"##,
+            num(ac.to_degrees()),
+            px(x(span) + 16.0),
+            px((y(0.0) + y(hh)) / 2.0 + 48.0),
+            round_sig(ac.to_degrees(), 5)
+        );
+    }
     if c.bend_radius.is_some() {
         let _ = write!(
             s,
