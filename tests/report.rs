@@ -650,3 +650,68 @@ fn section_labels_agree_with_the_numbers_for_bent_designs() {
     assert_eq!(halves, 2);
     assert_eq!(svg.matches("<line class=\"cut\"").count(), 2);
 }
+
+/// Pixel points of every curve of a chart, sampled every ≤ 2 px along its segments.
+fn curve_pixels(svg: &str) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for (_, _, pxs, _) in series(svg) {
+        for w in pxs.windows(2) {
+            let n = ((w[1].0 - w[0].0).hypot(w[1].1 - w[0].1) / 2.0)
+                .ceil()
+                .max(1.0) as usize;
+            for k in 0..=n {
+                let t = k as f64 / n as f64;
+                out.push((
+                    w[0].0 + t * (w[1].0 - w[0].0),
+                    w[0].1 + t * (w[1].1 - w[0].1),
+                ));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn labels_overprint_no_legend_or_curve() {
+    let legend_re = Regex::new(r#"<g class="legend"[^>]*>"#).unwrap();
+    let label_re = Regex::new(r#"<text class="marker-label"[^>]*>"#).unwrap();
+    for name in ["prototype.json", "honeycomb-disc.json", "thin-300um.json"] {
+        let d = example(name);
+        let (dir, _) = write(&d, None);
+        for fig in ["fig-light-gathering", "fig-blur", "fig-alpha-curvature"] {
+            let svg =
+                std::fs::read_to_string(dir.path().join(format!("figures/{fig}.svg"))).unwrap();
+            let (_, xr, _, yr) = calibration(&svg);
+            let bottom = yr[0].max(yr[1]);
+            let curves = curve_pixels(&svg);
+            assert!(!curves.is_empty());
+            let bbox = |tag: &str| -> [f64; 4] {
+                let b: Vec<f64> = attr(tag, "data-bbox")
+                    .unwrap()
+                    .split(' ')
+                    .map(|v| v.parse().unwrap())
+                    .collect();
+                [b[0], b[1], b[2], b[3]]
+            };
+            let legend = legend_re.find(&svg).unwrap().as_str().to_string();
+            let lg = bbox(&legend);
+            // The legend lies below the plot area (and its x-axis label), so no curve.
+            assert!(lg[1] > bottom + 20.0, "{name} {fig}: legend at {lg:?}");
+            for m in label_re.find_iter(&svg) {
+                let b = bbox(m.as_str());
+                let hits = curves
+                    .iter()
+                    .filter(|p| {
+                        p.0 >= b[0] && p.0 <= b[0] + b[2] && p.1 >= b[1] && p.1 <= b[1] + b[3]
+                    })
+                    .count();
+                assert_eq!(
+                    hits, 0,
+                    "{name} {fig}: marker label {b:?} overprints a curve"
+                );
+                assert!(b[0] >= xr[0].min(xr[1]) && b[0] + b[2] <= xr[0].max(xr[1]));
+                assert!(b[1] + b[3] < lg[1], "{name} {fig}: label on the legend");
+            }
+        }
+    }
+}

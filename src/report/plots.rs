@@ -174,6 +174,8 @@ pub fn alpha_curvature(design: &Design) -> String {
         };
         push(&mut ch, name, c.height, t.to_radians(), 3 + k, true);
     }
+    // Round-off puts a −1e-14 at κ = 0; it must not open a negative decade.
+    let lo = if lo > -1e-9 { 0.0 } else { lo };
     ch.y = Axis::nice(lo, hi.max(1e-3), "α_κ/α₀ − 1 (%)");
     if k_design > 0.0
         && let Ok(al) = optics::alpha_rad(c.height, a, k_design)

@@ -210,19 +210,20 @@ impl Chart {
         let mut s = String::new();
         let (w, h) = (self.width, self.height);
         let (x0, x1, y0, y1) = (ML, w - MR, h - MB, MT);
+        let total_h = h + 16.0 * self.series.len() as f64 + 14.0;
         let _ = write!(
             s,
             r#"<svg xmlns="http://www.w3.org/2000/svg" id="{}" class="chart" viewBox="0 0 {} {}" width="{}" height="{}" role="img" font-family="Helvetica, Arial, sans-serif" font-size="12"><title>{}</title>"#,
             esc(&self.id),
             w,
-            h,
+            total_h,
             w,
-            h,
+            total_h,
             esc(&self.title)
         );
         let _ = write!(
             s,
-            r##"<rect x="0" y="0" width="{w}" height="{h}" fill="#ffffff"/><g class="plot" data-x-domain="{} {}" data-x-range="{} {}" data-y-domain="{} {}" data-y-range="{} {}">"##,
+            r##"<rect x="0" y="0" width="{w}" height="{total_h}" fill="#ffffff"/><g class="plot" data-x-domain="{} {}" data-x-range="{} {}" data-y-domain="{} {}" data-y-range="{} {}">"##,
             num(self.x.min),
             num(self.x.max),
             px(x0),
@@ -346,6 +347,8 @@ impl Chart {
         for l in &self.lines {
             let (x, y, anchor) = if l.horizontal {
                 (x1 - 4.0, self.sy(l.at) - 4.0, "end")
+            } else if self.sx(l.at) > (x0 + x1) / 2.0 {
+                (self.sx(l.at) - 4.0, y1 + 12.0, "end")
             } else {
                 (self.sx(l.at) + 4.0, y1 + 12.0, "start")
             };
@@ -358,25 +361,106 @@ impl Chart {
                 esc(&l.label)
             );
         }
+        // Marker labels: the first of a few positions around the marker whose box (text
+        // width estimated at 0.62 em per character) holds no point of any curve and stays
+        // inside the plot; else the one with the fewest.
+        let curve_px: Vec<(f64, f64)> = self
+            .series
+            .iter()
+            .flat_map(|se| {
+                let p: Vec<(f64, f64)> = se
+                    .points
+                    .iter()
+                    .map(|&(x, y)| (self.sx(x), self.sy(y)))
+                    .collect();
+                let mut out = Vec::new();
+                for w in p.windows(2) {
+                    let n = (((w[1].0 - w[0].0).hypot(w[1].1 - w[0].1)) / 2.0)
+                        .ceil()
+                        .max(1.0) as usize;
+                    for k in 0..=n {
+                        let t = k as f64 / n as f64;
+                        out.push((
+                            w[0].0 + t * (w[1].0 - w[0].0),
+                            w[0].1 + t * (w[1].1 - w[0].1),
+                        ));
+                    }
+                }
+                out
+            })
+            .collect();
         for m in &self.markers {
             let (x, y) = (self.sx(m.x), self.sy(m.y));
-            let right = x < (x0 + x1) / 2.0;
+            let tw = m.label.chars().count() as f64 * 12.0 * 0.62;
+            let mut best: Option<(usize, f64, f64)> = None;
+            // Near the marker first, then further up or down (with a leader line).
+            let mut offsets = Vec::new();
+            for dy in [
+                -8.0, 20.0, -28.0, 40.0, -48.0, 60.0, -68.0, -88.0, -108.0, -128.0, -148.0, -168.0,
+                -188.0, -208.0, -228.0, -248.0, 80.0, 100.0, 120.0,
+            ] {
+                offsets.push((8.0, dy));
+                offsets.push((-8.0 - tw, dy));
+            }
+            for (dx, dy) in offsets {
+                let (bx, by) = (x + dx, y + dy - 11.0);
+                if bx < x0 + 2.0 || bx + tw > x1 - 2.0 || by < y1 + 2.0 || by + 14.0 > y0 - 2.0 {
+                    continue;
+                }
+                let hits = curve_px
+                    .iter()
+                    .filter(|p| {
+                        p.0 >= bx - 1.0
+                            && p.0 <= bx + tw + 1.0
+                            && p.1 >= by - 1.0
+                            && p.1 <= by + 15.0
+                    })
+                    .count();
+                if best.is_none_or(|b| hits < b.0) {
+                    best = Some((hits, bx, by));
+                }
+                if hits == 0 {
+                    break;
+                }
+            }
+            let (_, bx, by) = best.unwrap_or((0, x + 8.0, y - 19.0));
+            if by + 14.0 < y - 24.0 || by > y + 24.0 {
+                let ly = if by > y { by } else { by + 14.0 };
+                let _ = write!(
+                    s,
+                    r##"<line class="leader" x1="{}" y1="{}" x2="{}" y2="{}" stroke="#777777" stroke-width="0.8"/>"##,
+                    px(x),
+                    px(y),
+                    px(bx + 4.0),
+                    px(ly)
+                );
+            }
             let _ = write!(
                 s,
-                r##"<circle class="marker" data-x="{}" data-y="{}" cx="{}" cy="{}" r="5" fill="{}" stroke="#000000"/><text x="{}" y="{}" text-anchor="{}">{}</text>"##,
+                r##"<circle class="marker" data-x="{}" data-y="{}" cx="{}" cy="{}" r="5" fill="{}" stroke="#000000"/><text class="marker-label" data-bbox="{} {} {} 14" x="{}" y="{}" text-anchor="start">{}</text>"##,
                 num(m.x),
                 num(m.y),
                 px(x),
                 px(y),
                 COLOURS[m.colour % COLOURS.len()],
-                px(if right { x + 8.0 } else { x - 8.0 }),
-                px(y - 8.0),
-                if right { "start" } else { "end" },
+                px(bx),
+                px(by),
+                px(tw),
+                px(bx),
+                px(by + 11.0),
                 esc(&m.label)
             );
         }
-        // Legend, top left inside the plot.
-        let mut ly = y1 + 14.0;
+        // Legend below the plot, outside the data area, so it can overprint no curve.
+        let mut ly = h + 14.0;
+        let _ = write!(
+            s,
+            r#"<g class="legend" data-bbox="{} {} {} {}">"#,
+            px(x0),
+            px(h + 2.0),
+            px(x1 - x0),
+            px(16.0 * self.series.len() as f64 + 4.0)
+        );
         for se in &self.series {
             let _ = write!(
                 s,
@@ -397,7 +481,7 @@ impl Chart {
             );
             ly += 16.0;
         }
-        s.push_str("</g></svg>");
+        s.push_str("</g></g></svg>");
         s
     }
 }
