@@ -3,6 +3,10 @@
 //! 1 mm (100 distinct layouts of up to 6000 rows each). The goal is < 1 s per grid. A user
 //! would otherwise call `soller optics --json` once per point (one process each, ~ms).
 //!
+//! Also times the report's 3D preview (`soller::report::preview::preview_svg`, the mesh
+//! rasterised twice: whole plate and close-up) for the examples, against the report's
+//! < 2 s budget.
+//!
 //! Run: `cargo bench --bench explore`.
 
 use std::path::Path;
@@ -56,5 +60,27 @@ fn main() {
             "explore {label}: {rows} points in {:.3} s (best of 5, rows + CSV + JSON; goal < 1 s)",
             best
         );
+    }
+    for name in [
+        "prototype.json",
+        "honeycomb-disc.json",
+        "lithography-7p5um.json",
+        "lc-camera.json",
+    ] {
+        let d = soller::design::load(
+            &Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("examples")
+                .join(name),
+        )
+        .expect("example");
+        let mut best = f64::INFINITY;
+        for _ in 0..3 {
+            let t = Instant::now();
+            let svg =
+                soller::report::preview::preview_svg(&d.collimator, &d.mesh).expect("preview");
+            best = best.min(t.elapsed().as_secs_f64());
+            std::hint::black_box(svg);
+        }
+        println!("report 3D preview {name}: {best:.3} s (best of 3; part of the report's < 2 s)");
     }
 }
