@@ -715,3 +715,52 @@ fn labels_overprint_no_legend_or_curve() {
         }
     }
 }
+
+#[test]
+fn psf_profiles_have_axes_and_are_not_cut_short() {
+    let d = example("honeycomb-disc.json");
+    let (dir, _) = write(&d, None);
+    let svg = std::fs::read_to_string(dir.path().join("figures/fig-psf.svg")).unwrap();
+    let panel = Regex::new(r#"(?s)<g class="psf-panel"([^>]*)>(.*?)</g>"#).unwrap();
+    let axes_re = Regex::new(r#"class="profile-axes" data-x-domain="([^ ]+) ([^"]+)""#).unwrap();
+    let mut n = 0;
+    for p in panel.captures_iter(&svg) {
+        n += 1;
+        let head = format!("<g {}>", &p[1]);
+        let body = &p[2];
+        let b: f64 = attr(&head, "data-eq3-b-mm").unwrap().parse().unwrap();
+        let dom: Vec<f64> = axes_re
+            .captures(body)
+            .map(|c| vec![c[1].parse().unwrap(), c[2].parse().unwrap()])
+            .unwrap();
+        // The axis spans the Eq. 3 support ±b/2 with room to spare.
+        assert!(
+            dom[0] <= -b / 2.0 && dom[1] >= b / 2.0,
+            "{dom:?} vs b = {b}"
+        );
+        // Ticks with labels (mm) on x, 0 / 0.5 / 1 on y.
+        assert!(body.matches("class=\"tick-label\"").count() >= 6);
+        assert!(body.contains("profiles along x (mm)"));
+        // The single-emitter profile reaches its light's full extent: its last lit sample
+        // is not at the edge of a zoomed window (it is well inside the axis).
+        let single = series(body)
+            .into_iter()
+            .find(|s| s.0 == "single emitter")
+            .unwrap();
+        let lit: Vec<f64> = single
+            .1
+            .iter()
+            .filter(|q| q.1 > 1e-6)
+            .map(|q| q.0)
+            .collect();
+        let reach = lit.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let last = single.1.iter().fold(0.0f64, |m, q| m.max(q.0.abs()));
+        assert!(
+            reach < last * 0.99,
+            "single profile cut at ±{last} mm (lit to ±{reach})"
+        );
+        // Scale bars sit on a dark backing.
+        assert_eq!(body.matches("class=\"scale-backing\"").count(), 2);
+    }
+    assert_eq!(n, 2);
+}

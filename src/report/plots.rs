@@ -276,6 +276,9 @@ pub struct PsfPanel {
     pub average: Psf,
     /// The single emitter above a hole centre.
     pub single: Psf,
+    /// The single emitter over the cell average's full window (its profile is drawn, so it
+    /// is not cut at the zoomed window of `single`).
+    pub single_full: Psf,
 }
 
 /// Simulates the report's PSFs at every design distance (coarse and fast: 101 × 101 px).
@@ -314,7 +317,14 @@ fn simulate_panel(design: &Design, d: f64) -> Result<PsfPanel, PsfError> {
             s.window = Some(30.0 * c.pitch);
         }
         let single = design.psf(&s)?;
-        Ok(PsfPanel { average, single })
+        let mut f = o.clone();
+        f.mode = Mode::Single;
+        let single_full = design.psf(&f)?;
+        Ok(PsfPanel {
+            average,
+            single,
+            single_full,
+        })
     }
 }
 
@@ -330,7 +340,7 @@ fn png_uri(p: &Psf) -> Result<String, PsfError> {
 /// single-emitter image (each with a scale bar) and both line profiles.
 pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
     let img = 180.0;
-    let row_h = img + 44.0;
+    let row_h = img + 58.0;
     let w = 2.0 * img + 40.0 + 330.0;
     let h = row_h * panels.len() as f64 + 8.0;
     let mut s = String::new();
@@ -379,7 +389,15 @@ pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
             let bw = bar / win * img;
             let _ = write!(
                 s,
-                r##"<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="#ffffff" stroke-width="3"/><text x="{}" y="{}" fill="#ffffff" font-size="11">{}</text>"##,
+                r##"<rect class="scale-backing" x="{}" y="{}" width="{}" height="24" fill="#000000" fill-opacity="0.6"/>"##,
+                px(x + 4.0),
+                px(y0 + img - 30.0),
+                px((bw + 8.0).max(64.0))
+            );
+            let _ = write!(
+                s,
+                r##"<line class="scale-bar" data-length-mm="{}" x1="{}" y1="{}" x2="{}" y2="{}" stroke="#ffffff" stroke-width="3"/><text x="{}" y="{}" fill="#ffffff" font-size="11">{}</text>"##,
+                num(bar),
                 px(x + 8.0),
                 px(y0 + img - 10.0),
                 px(x + 8.0 + bw),
@@ -396,39 +414,92 @@ pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
                 esc(label)
             );
         }
-        // Profiles, normalised to the cell-average peak.
-        let gx = 4.0 + 2.0 * (img + 16.0) + 30.0;
+        // Profiles, each normalised to its own peak, over ±max(window/2, 0.6·b): the
+        // single emitter's from the full-window simulation, so neither is cut short.
+        let gx = 4.0 + 2.0 * (img + 16.0) + 46.0;
         let gw = w - gx - 12.0;
         let gh = img;
-        let win = p.average.stats.window_mm;
+        let b_eq3 = st.eq3_blur_diameter_mm;
+        let half = (p.average.stats.window_mm / 2.0).max(0.6 * b_eq3);
+        let xa = svg::Axis::nice(-half, half, "x (mm)");
+        let half = xa.max.max(-xa.min);
+        let win = 2.0 * half;
         let _ = write!(
             s,
-            r##"<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#333333"/>"##,
+            r##"<rect class="profile-axes" data-x-domain="{} {}" x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#333333"/>"##,
+            num(-half),
+            num(half),
             px(gx),
             px(y0),
             px(gw),
             px(gh)
         );
-        for (j, psf) in [&p.average, &p.single].into_iter().enumerate() {
+        for t in svg::Axis::new(-half, half, "").ticks(6) {
+            let xx = gx + (t / win + 0.5) * gw;
+            let _ = write!(
+                s,
+                r##"<line class="tick" x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="#333333"/><text class="tick-label" x="{0}" y="{3}" font-size="10" text-anchor="middle">{4}</text>"##,
+                px(xx),
+                px(y0 + gh),
+                px(y0 + gh + 4.0),
+                px(y0 + gh + 14.0),
+                esc(&svg::tick_label(t))
+            );
+        }
+        for t in [0.0, 0.5, 1.0] {
+            let yy = y0 + gh - t * gh * 0.95;
+            let _ = write!(
+                s,
+                r##"<line class="tick" x1="{0}" y1="{1}" x2="{2}" y2="{1}" stroke="#333333"/><text class="tick-label" x="{3}" y="{4}" font-size="10" text-anchor="end">{5}</text>"##,
+                px(gx - 4.0),
+                px(yy),
+                px(gx),
+                px(gx - 6.0),
+                px(yy + 3.0),
+                t
+            );
+        }
+        let _ = write!(
+            s,
+            r#"<text x="{}" y="{}" font-size="10" text-anchor="middle" transform="rotate(-90 {} {})">relative intensity</text>"#,
+            px(gx - 30.0),
+            px(y0 + gh / 2.0),
+            px(gx - 30.0),
+            px(y0 + gh / 2.0)
+        );
+        for (j, psf) in [&p.average, &p.single_full].into_iter().enumerate() {
             let peak = psf.profile.iter().map(|q| q.1).fold(0.0, f64::max);
             let pts: Vec<String> = psf
                 .profile
                 .iter()
-                .filter(|q| q.0.abs() <= win / 2.0)
+                .filter(|q| q.0.abs() <= half)
                 .map(|q| {
                     let xx = gx + (q.0 / win + 0.5) * gw;
                     let yy = y0 + gh - if peak > 0.0 { q.1 / peak } else { 0.0 } * gh * 0.95;
                     format!("{},{}", px(xx), px(yy))
                 })
                 .collect();
+            let data: Vec<String> = psf
+                .profile
+                .iter()
+                .filter(|q| q.0.abs() <= half)
+                .map(|q| {
+                    format!(
+                        "{},{}",
+                        num(q.0),
+                        num(if peak > 0.0 { q.1 / peak } else { 0.0 })
+                    )
+                })
+                .collect();
             let _ = write!(
                 s,
-                r#"<polyline class="series" data-series="{}" points="{}" fill="none" stroke="{}" stroke-width="{}"/>"#,
+                r#"<polyline class="series" data-series="{}" data-points="{}" points="{}" fill="none" stroke="{}" stroke-width="{}"/>"#,
                 if j == 0 {
                     "cell average"
                 } else {
                     "single emitter"
                 },
+                data.join(" "),
                 pts.join(" "),
                 svg::COLOURS[j],
                 if j == 0 { 2 } else { 1 }
@@ -448,9 +519,9 @@ pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
         }
         let _ = write!(
             s,
-            r#"<text x="{}" y="{}">profiles along x; dashed: ±b/2 = ±{} (Eq. 3)</text></g>"#,
+            r#"<text x="{}" y="{}">profiles along x (mm); dashed: ±b/2 = ±{} (Eq. 3)</text></g>"#,
             px(gx),
-            px(y0 + gh + 14.0),
+            px(y0 + gh + 28.0),
             esc(&format_length(b / 2.0))
         );
     }
