@@ -764,3 +764,53 @@ fn psf_profiles_have_axes_and_are_not_cut_short() {
     }
     assert_eq!(n, 2);
 }
+
+#[test]
+fn fig2_inset_lifts_the_design_point_off_the_axis() {
+    let inset_re = Regex::new(r#"<g class="inset"[^>]*>"#).unwrap();
+    let marker_re = Regex::new(
+        r#"<circle class="inset-marker" data-x="([^"]+)" data-y="([^"]+)" cx="([^"]+)" cy="([^"]+)""#,
+    )
+    .unwrap();
+    for name in [
+        "prototype.json",
+        "thin-300um.json",
+        "lithography-7p5um.json",
+    ] {
+        let d = example(name);
+        let (dir, _) = write(&d, None);
+        let svg =
+            std::fs::read_to_string(dir.path().join("figures/fig-light-gathering.svg")).unwrap();
+        let g = inset_re.find(&svg).unwrap().as_str().to_string();
+        let two = |k: &str| -> Vec<f64> {
+            attr(&g, k)
+                .unwrap()
+                .split(' ')
+                .map(|v| v.parse().unwrap())
+                .collect()
+        };
+        let (yd, yr) = (two("data-y-domain"), two("data-y-range"));
+        let m = marker_re.captures(&svg).unwrap();
+        let (a, l, cy): (f64, f64, f64) = (
+            m[1].parse().unwrap(),
+            m[2].parse().unwrap(),
+            m[4].parse().unwrap(),
+        );
+        // L = (sin(α/2)·f)² with f = (w − g)/(2w), independently.
+        let c = &d.collimator;
+        let f = (c.pitch - c.wall) / (2.0 * c.pitch);
+        let want = ((a.to_radians() / 2.0).sin() * f).powi(2);
+        assert!(
+            (l - want).abs() < 1e-12 * (1.0 + want),
+            "{name}: {l} vs {want}"
+        );
+        // The pixel row follows the inset's calibration, and the point sits well off its axis.
+        let row = yr[0] + (l - yd[0]) / (yd[1] - yd[0]) * (yr[1] - yr[0]);
+        assert!((row - cy).abs() < 0.02, "{name}: {row} vs {cy}");
+        let frac = (l - yd[0]) / (yd[1] - yd[0]);
+        assert!(
+            frac > 0.2,
+            "{name}: the design point at {frac} of the inset height"
+        );
+    }
+}

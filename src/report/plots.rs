@@ -85,15 +85,87 @@ pub fn light_gathering(design: &Design) -> String {
     ch.markers.push(Marker {
         x: c.alpha_deg,
         y: l,
-        label: format!(
-            "{}: α = {}°, L = {}",
-            design.name,
-            round_sig(c.alpha_deg, 4),
-            round_sig(l, 4)
-        ),
+        // Labelled in the inset, where there is room beside the point.
+        label: String::new(),
         colour: 3,
     });
-    ch.render()
+    // Inset: the same curves zoomed to α ≤ 2.5 × the design's and L ≤ 3 × its L, so the
+    // design point is not flat on the axis. Top left, where the curves are lowest.
+    let (ix, iy, iw, ih) = (72.0 + 14.0, 16.0 + 10.0, 260.0, 130.0);
+    ch.keep_out
+        .push([ix - 40.0, iy - 4.0, iw + 44.0, ih + 24.0]);
+    let xmax = (2.5 * c.alpha_deg).min(alpha_max);
+    // The design point at a third of the inset's height; curves leave through the top.
+    let ymax = 3.0 * l;
+    let mut svg_text = ch.render();
+    let mut g = String::new();
+    let mx = |v: f64| ix + v / xmax * iw;
+    let my = |v: f64| iy + ih - v / ymax * ih;
+    let _ = write!(
+        g,
+        r##"<g class="inset" data-x-domain="0 {}" data-y-domain="0 {}" data-x-range="{} {}" data-y-range="{} {}"><rect x="{}" y="{}" width="{}" height="{}" fill="#ffffff" stroke="#333333"/>"##,
+        num(xmax),
+        num(ymax),
+        px(ix),
+        px(ix + iw),
+        px(iy + ih),
+        px(iy),
+        px(ix),
+        px(iy),
+        px(iw),
+        px(ih)
+    );
+    for se in &ch.series {
+        let pts: Vec<String> = se
+            .points
+            .iter()
+            .filter(|p| p.0 <= xmax && p.1 <= ymax)
+            .map(|p| format!("{},{}", px(mx(p.0)), px(my(p.1))))
+            .collect();
+        let _ = write!(
+            g,
+            r#"<polyline class="inset-series" data-series="{}" points="{}" fill="none" stroke="{}" stroke-width="1.5"{}/>"#,
+            esc(&se.name),
+            pts.join(" "),
+            svg::COLOURS[se.colour % svg::COLOURS.len()],
+            if se.dashed {
+                r#" stroke-dasharray="4 3""#
+            } else {
+                ""
+            }
+        );
+    }
+    let _ = write!(
+        g,
+        r##"<circle class="inset-marker" data-x="{}" data-y="{}" cx="{}" cy="{}" r="4" fill="{}" stroke="#000000"/><text x="{}" y="{}" font-size="10" text-anchor="middle">0</text><text x="{}" y="{}" font-size="10" text-anchor="middle">{}°</text><text x="{}" y="{}" font-size="10" text-anchor="end">{}</text><text x="{}" y="{}" font-size="10" text-anchor="end">0</text><text x="{}" y="{}" font-size="10">zoom: α ≤ {}°, L ≤ {}</text><text class="inset-label" x="{}" y="{}" font-size="10">● this design: α = {}°, L = {}</text></g>"##,
+        num(c.alpha_deg),
+        num(l),
+        px(mx(c.alpha_deg)),
+        px(my(l)),
+        svg::COLOURS[3],
+        px(ix),
+        px(iy + ih + 11.0),
+        px(ix + iw),
+        px(iy + ih + 11.0),
+        round_sig(xmax, 3),
+        px(ix - 3.0),
+        px(iy + 8.0),
+        round_sig(ymax, 2),
+        px(ix - 3.0),
+        px(iy + ih),
+        px(ix + 20.0),
+        px(iy + ih + 11.0),
+        round_sig(xmax, 3),
+        round_sig(ymax, 2),
+        px(ix),
+        px(iy + ih + 24.0),
+        round_sig(c.alpha_deg, 4),
+        round_sig(l, 4)
+    );
+    if let Some(pos) = svg_text.rfind("</svg>") {
+        svg_text.insert_str(pos, &g);
+    }
+    svg_text
 }
 
 /// The paper's example flat angles of Fig. 9, degrees: the small-angle limit (drawn at

@@ -174,6 +174,8 @@ pub struct Chart {
     pub markers: Vec<Marker>,
     /// Reference lines.
     pub lines: Vec<RefLine>,
+    /// Pixel boxes `[x, y, width, height]` that marker labels must avoid (an inset).
+    pub keep_out: Vec<[f64; 4]>,
 }
 
 const ML: f64 = 72.0;
@@ -194,14 +196,17 @@ impl Chart {
             series: Vec::new(),
             markers: Vec::new(),
             lines: Vec::new(),
+            keep_out: Vec::new(),
         }
     }
 
-    fn sx(&self, v: f64) -> f64 {
+    /// The pixel column of data value `v` on the x axis.
+    pub fn sx(&self, v: f64) -> f64 {
         ML + (v - self.x.min) / (self.x.max - self.x.min) * (self.width - ML - MR)
     }
 
-    fn sy(&self, v: f64) -> f64 {
+    /// The pixel row of data value `v` on the y axis.
+    pub fn sy(&self, v: f64) -> f64 {
         self.height - MB - (v - self.y.min) / (self.y.max - self.y.min) * (self.height - MT - MB)
     }
 
@@ -389,7 +394,18 @@ impl Chart {
                 out
             })
             .collect();
-        for m in &self.markers {
+        for m in self.markers.iter().filter(|m| m.label.is_empty()) {
+            let _ = write!(
+                s,
+                r##"<circle class="marker" data-x="{}" data-y="{}" cx="{}" cy="{}" r="5" fill="{}" stroke="#000000"/>"##,
+                num(m.x),
+                num(m.y),
+                px(self.sx(m.x)),
+                px(self.sy(m.y)),
+                COLOURS[m.colour % COLOURS.len()]
+            );
+        }
+        for m in self.markers.iter().filter(|m| !m.label.is_empty()) {
             let (x, y) = (self.sx(m.x), self.sy(m.y));
             let tw = m.label.chars().count() as f64 * 12.0 * 0.62;
             let mut best: Option<(usize, f64, f64)> = None;
@@ -402,9 +418,22 @@ impl Chart {
                 offsets.push((8.0, dy));
                 offsets.push((-8.0 - tw, dy));
             }
+            for dx in [60.0, 120.0, 180.0, 240.0, 300.0, 360.0] {
+                for dy in [
+                    -48.0, -68.0, -88.0, -108.0, -128.0, -148.0, -168.0, -188.0, -208.0, -228.0,
+                ] {
+                    offsets.push((dx, dy));
+                }
+            }
             for (dx, dy) in offsets {
                 let (bx, by) = (x + dx, y + dy - 11.0);
                 if bx < x0 + 2.0 || bx + tw > x1 - 2.0 || by < y1 + 2.0 || by + 14.0 > y0 - 2.0 {
+                    continue;
+                }
+                let blocked = self.keep_out.iter().any(|k| {
+                    bx < k[0] + k[2] && bx + tw > k[0] && by < k[1] + k[3] && by + 14.0 > k[1]
+                });
+                if blocked {
                     continue;
                 }
                 let hits = curve_px
@@ -424,7 +453,7 @@ impl Chart {
                 }
             }
             let (_, bx, by) = best.unwrap_or((0, x + 8.0, y - 19.0));
-            if by + 14.0 < y - 24.0 || by > y + 24.0 {
+            if by + 14.0 < y - 24.0 || by > y + 24.0 || bx > x + 40.0 {
                 let ly = if by > y { by } else { by + 14.0 };
                 let _ = write!(
                     s,
