@@ -19,8 +19,8 @@
 //!   functions `soller optics --json` uses.
 //! * The hole count comes from [`Layout::place`], the same row-wise placement `soller build`
 //!   meshes, with no meshing. It depends on the pitch and wall only (outline, border, lattice
-//!   and chord tolerance are fixed), so it is computed once per (w, g) pair and cached: a grid
-//!   over height and pitch places one layout per pitch.
+//!   and chord tolerance are fixed), so it is computed once per distinct (w, g) pair, the
+//!   pairs in parallel (rayon): a grid over height and pitch places one layout per pitch.
 //! * Fabrication: [`fab::check_dimensions`] for the design's process (with its overrides), or
 //!   for every preset when the design names none; a point *passes* when it passes the
 //!   design's process, or at least one preset. A point is **Pareto-optimal** when it passes,
@@ -35,6 +35,7 @@
 use std::collections::HashMap;
 use std::io::Write;
 
+use rayon::prelude::*;
 use serde::Serialize;
 use thiserror::Error;
 
@@ -518,7 +519,6 @@ pub fn explore(spec: &Spec) -> Result<Exploration, ExploreError> {
         .fold(f64::NAN, f64::max);
     let first_distance = spec.optics.distances.first().copied();
     let width = c.outline.bend_width();
-    let mut holes_cache: HashMap<(u64, u64), u64> = HashMap::new();
     let mut rows = Vec::with_capacity(n);
     let mut skipped = Vec::new();
     let mut at = vec![0usize; values.len()];
@@ -555,7 +555,7 @@ pub fn explore(spec: &Spec) -> Result<Exploration, ExploreError> {
                 .map(|(d, r)| output_value(r.dim, values[d][at[d]]))
                 .collect()
         };
-        match row(spec, &p, index, width, &presets, &mut holes_cache) {
+        match row(spec, &p, index, width, &presets) {
             Ok(r) => rows.push(r),
             Err(reason) => skipped.push(Skipped {
                 index,
@@ -563,6 +563,31 @@ pub fn explore(spec: &Spec) -> Result<Exploration, ExploreError> {
                 reason,
             }),
         }
+    }
+    // Hole counts: one row-wise layout per distinct (w, g), in parallel.
+    let mut keys: Vec<(u64, u64)> = rows
+        .iter()
+        .map(|r| (r.pitch_mm.to_bits(), r.wall_mm.to_bits()))
+        .collect();
+    keys.sort_unstable();
+    keys.dedup();
+    let counts: HashMap<(u64, u64), u64> = keys
+        .par_iter()
+        .map(|&(w, g)| {
+            let n = hole_count(
+                c,
+                f64::from_bits(w),
+                f64::from_bits(g),
+                spec.chord_tolerance,
+            );
+            ((w, g), n)
+        })
+        .collect();
+    for r in &mut rows {
+        r.holes = counts
+            .get(&(r.pitch_mm.to_bits(), r.wall_mm.to_bits()))
+            .copied()
+            .unwrap_or(0);
     }
     let front = pareto_front(
         &rows
@@ -608,7 +633,6 @@ fn row(
     index: usize,
     width: f64,
     presets: &[(fab::Preset, fab::Limits)],
-    holes_cache: &mut HashMap<(u64, u64), u64>,
 ) -> Result<Row, String> {
     let c = &spec.collimator;
     let kappa = p.bend_radius.map_or(0.0, |r| 1.0 / r);
@@ -669,9 +693,8 @@ fn row(
     let shape = c.lattice.hole_shape();
     let diffraction_ok = !p.wavelength.is_finite()
         || (a > optics::paper_cutoff(p.wavelength) && a > optics::mode_cutoff(p.wavelength, shape));
-    let holes = *holes_cache
-        .entry((w.to_bits(), g.to_bits()))
-        .or_insert_with(|| hole_count(c, w, g, spec.chord_tolerance));
+    // Filled in by `explore` from one layout per distinct (w, g), counted in parallel.
+    let holes = 0;
     let dims = Dimensions {
         height: h,
         pitch: w,
