@@ -29,6 +29,7 @@ pub mod camera;
 pub mod cli;
 pub mod design;
 pub mod error;
+pub mod explore;
 pub mod fab;
 pub mod geometry;
 pub mod io;

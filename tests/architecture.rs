@@ -24,6 +24,7 @@ const RANKS: &[(&str, u32)] = &[
     ("solve", 5),
     ("psf", 5),
     ("lc", 5),
+    ("explore", 6),
     ("camera", 6),
     ("io", 7),
     ("design", 8),

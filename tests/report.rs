@@ -163,28 +163,76 @@ fn fig9_and_blur_data() {
     let (dir, _) = write(&d, None);
     let svg = std::fs::read_to_string(dir.path().join("figures/fig-alpha-curvature.svg")).unwrap();
     let s = series(&svg);
-    assert_eq!(s.len(), 3);
+    // Three sweep heights at the design's α₀, three example angles at its H.
+    assert_eq!(s.len(), 6);
+    // Eq. 1 written out here: α = 2·acos(H·√(1 − (aκ/2)²) / √(a² + a²Hκ + H²)).
+    let eq1 = |h: f64, a: f64, k: f64| {
+        2.0 * (h * (1.0 - (a * k / 2.0).powi(2)).sqrt() / (a * a + a * a * h * k + h * h).sqrt())
+            .acos()
+    };
+    let mut at_0016 = Vec::new();
     for (name, data, _, tag) in &s {
         let h: f64 = attr(tag, "data-height-mm").unwrap().parse().unwrap();
-        // At κ = 0 each curve is the flat α = 2·atan(a/H), a = 0.8 mm.
-        let (_, a0) = *data
-            .iter()
-            .find(|p| p.0.abs() < 1e-12)
-            .unwrap_or_else(|| panic!("{name}"));
+        let a0: f64 = attr(tag, "data-alpha-flat-deg").unwrap().parse().unwrap();
+        let a = h * (a0.to_radians() / 2.0).tan();
+        assert!(data.len() > 100, "{name}");
+        for &(k, pct) in data {
+            let want = if k == 0.0 {
+                0.0
+            } else {
+                100.0 * (eq1(h, a, k) / a0.to_radians() - 1.0)
+            };
+            assert!(
+                (pct - want).abs() < 1e-6 * (1.0 + want.abs()),
+                "{name}: κ = {k}: {pct} vs {want}"
+            );
+        }
+        // The range is `optics --sweep-bend`'s: max(0.016, π/W) with W = 60 mm.
+        let kmax = data.last().unwrap().0;
         assert!(
-            (a0 - 2.0 * (0.8 / h).atan().to_degrees()).abs() < 1e-9,
-            "{name}: {a0}"
+            (kmax - std::f64::consts::PI / 60.0).abs() < 1e-12,
+            "{name}: {kmax}"
         );
-        // Convex bends widen the acceptance (α grows with κ for κ > 0).
-        let pos: Vec<_> = data.iter().filter(|p| p.0 > 0.0).collect();
-        assert!(pos.windows(2).all(|w| w[1].1 > w[0].1), "{name}");
+        let p = data
+            .iter()
+            .min_by(|x, y| (x.0 - 0.016).abs().total_cmp(&(y.0 - 0.016).abs()))
+            .unwrap();
+        at_0016.push((h, a0, p.1));
     }
-    let heights: Vec<f64> = s
+    let heights: Vec<f64> = at_0016.iter().map(|x| x.0).collect();
+    for h in [6.0, 0.3, 0.0075] {
+        assert!(
+            heights.iter().any(|&x| (x - h).abs() < 1e-12),
+            "{h} in {heights:?}"
+        );
+    }
+    // The paper's Fig. 9 claims: at most 5 % at H = 6 mm, 0.3 % at 300 µm (κ ≤ 0.016).
+    let six = at_0016
         .iter()
-        .map(|x| attr(&x.3, "data-height-mm").unwrap().parse().unwrap())
+        .find(|x| x.0 == 6.0 && (x.1 - 15.19).abs() < 0.01)
+        .unwrap();
+    assert!(six.2 > 3.0 && six.2 < 5.0, "{six:?}");
+    let thin = at_0016.iter().find(|x| (x.0 - 0.3).abs() < 1e-12).unwrap();
+    assert!(thin.2 > 0.1 && thin.2 < 0.3, "{thin:?}");
+    // The example angles → 0°, 15.19°, 90° at H = 6 mm.
+    for t in [0.01, 15.19, 90.0] {
+        assert!(
+            at_0016.iter().any(|x| x.0 == 6.0 && (x.1 - t).abs() < 1e-9),
+            "{t}"
+        );
+    }
+    // κ for a 180° bend of the 60 mm width is marked.
+    let re = Regex::new(r#"<line class="refline" data-at="([^"]+)" data-orientation="vertical""#)
+        .unwrap();
+    let at: Vec<f64> = re
+        .captures_iter(&svg)
+        .map(|c| c[1].parse().unwrap())
         .collect();
-    assert!(heights.iter().any(|&h| (h - 6.0).abs() < 1e-12));
-    assert!(heights.iter().any(|&h| (h - 0.8).abs() < 1e-9)); // flat α = 90° ⇔ H = a
+    assert!(
+        at.iter()
+            .any(|&k| (k - std::f64::consts::PI / 60.0).abs() < 1e-12),
+        "{at:?}"
+    );
     // Blur: b = 2·(a/H)·d = 0.2667·d.
     let svg = std::fs::read_to_string(dir.path().join("figures/fig-blur.svg")).unwrap();
     let s = series(&svg);
@@ -368,7 +416,402 @@ fn every_example_reports() {
         // (The report's speed is measured in benches/end_to_end.rs, not asserted here.)
         let d = example(name);
         let (dir, paths) = write(&d, None);
-        assert_eq!(paths.len(), 7, "{name}");
+        // report.html, report.md and six figures (the 3D preview is the sixth).
+        assert_eq!(paths.len(), 8, "{name}");
         assert!(dir.path().join("report.html").is_file());
+    }
+}
+
+/// The PNG of one preview view and its projection, read back from the SVG.
+fn preview_view(svg: &str, id: &str) -> (Vec<u8>, usize, usize, f64, f64, f64) {
+    let re = Regex::new(&format!(
+        r#"<g id="{id}"[^>]*data-projection="([^"]+)"[^>]*>.*?href="data:image/png;base64,([^"]+)""#
+    ))
+    .unwrap();
+    let c = re.captures(svg).unwrap_or_else(|| panic!("no view {id}"));
+    let p: Vec<f64> = c[1].split(' ').map(|v| v.parse().unwrap()).collect();
+    use base64::Engine;
+    let bytes = base64::engine::general_purpose::STANDARD
+        .decode(&c[2])
+        .unwrap();
+    let dec = png::Decoder::new(std::io::Cursor::new(bytes));
+    let mut r = dec.read_info().unwrap();
+    let mut buf = vec![0; r.output_buffer_size().unwrap()];
+    let info = r.next_frame(&mut buf).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    buf.truncate(info.buffer_size());
+    (
+        buf,
+        info.width as usize,
+        info.height as usize,
+        p[0],
+        p[1],
+        p[2],
+    )
+}
+
+#[test]
+fn preview_silhouette_matches_the_projected_box() {
+    let d = example("prototype.json");
+    let (dir, _) = write(&d, None);
+    let svg = std::fs::read_to_string(dir.path().join("figures/fig-preview.svg")).unwrap();
+    let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    assert!(html.contains("id=\"fig-preview\""));
+    let (rgb, w, h, scale, u0, v0) = preview_view(&svg, "preview-whole");
+    // Drawn pixels: anything not the white background.
+    let (mut x0, mut x1, mut y0, mut y1, mut n) = (usize::MAX, 0, usize::MAX, 0, 0usize);
+    let mut shades = std::collections::BTreeSet::new();
+    for y in 0..h {
+        for x in 0..w {
+            let px = &rgb[3 * (y * w + x)..3 * (y * w + x) + 3];
+            if px != [255, 255, 255] {
+                n += 1;
+                shades.insert(px.to_vec());
+                x0 = x0.min(x);
+                x1 = x1.max(x);
+                y0 = y0.min(y);
+                y1 = y1.max(y);
+            }
+        }
+    }
+    assert!(n > w * h / 4, "mostly blank: {n} of {} pixels drawn", w * h);
+    assert!(
+        shades.len() >= 3,
+        "top, two sides and hole walls shade differently"
+    );
+    // The 60 × 60 × 6 mm box seen from (1, −1, 1): screen right (1, 1, 0)/√2, up
+    // (−1, 1, 2)/√6 (an orthonormal basis perpendicular to the view direction).
+    let (mut u_lo, mut u_hi, mut v_lo, mut v_hi) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for x in [-30.0, 30.0] {
+        for y in [-30.0, 30.0] {
+            for z in [0.0, 6.0] {
+                let u: f64 = (x + y) / 2f64.sqrt();
+                let v: f64 = (-x + y + 2.0 * z) / 6f64.sqrt();
+                u_lo = u_lo.min(u);
+                u_hi = u_hi.max(u);
+                v_lo = v_lo.min(v);
+                v_hi = v_hi.max(v);
+            }
+        }
+    }
+    let col = |u: f64| u * scale - u0;
+    let row = |v: f64| v0 - v * scale;
+    let near = |a: f64, b: usize| (a - b as f64).abs() <= 2.0;
+    assert!(
+        near(col(u_lo), x0) && near(col(u_hi), x1 + 1),
+        "x {x0}..{x1} vs {}..{}",
+        col(u_lo),
+        col(u_hi)
+    );
+    assert!(
+        near(row(v_hi), y0) && near(row(v_lo), y1 + 1),
+        "y {y0}..{y1} vs {}..{}",
+        row(v_hi),
+        row(v_lo)
+    );
+    // The scale bar's pixels are its length times the image scale.
+    let bar = Regex::new(r#"data-length-mm="([^"]+)" data-length-px="([^"]+)""#).unwrap();
+    let c = bar.captures(&svg).unwrap();
+    let (mm, pxl): (f64, f64) = (c[1].parse().unwrap(), c[2].parse().unwrap());
+    assert!((mm * scale - pxl).abs() < 0.01 && pxl > 20.0);
+    // The close-up shows cells: some pixels are hole walls, darker than the top face.
+    let (rgb, ..) = preview_view(&svg, "preview-corner");
+    assert!(rgb.chunks(3).any(|p| p != [255, 255, 255]));
+}
+
+#[test]
+fn preview_shows_bent_plates_bent() {
+    let bent = example("honeycomb-disc.json");
+    let mut flat = bent.clone();
+    flat.collimator.bend_radius = None;
+    flat.collimator.alpha_deg =
+        soller::optics::alpha_rad(flat.collimator.height, flat.collimator.hole_width(), 0.0)
+            .unwrap()
+            .to_degrees();
+    let (a, _) = soller::report::preview::preview_svg(&bent.collimator, &bent.mesh).unwrap();
+    let (b, _) = soller::report::preview::preview_svg(&flat.collimator, &flat.mesh).unwrap();
+    let (pa, ..) = preview_view(&a, "preview-whole");
+    let (pb, ..) = preview_view(&b, "preview-whole");
+    let differ = pa.iter().zip(&pb).filter(|(x, y)| x != y).count();
+    assert!(
+        differ > 1000,
+        "bent and flat previews differ in {differ} bytes"
+    );
+}
+
+#[test]
+fn bent_fabrication_note_is_said_once() {
+    let d = example("honeycomb-disc.json");
+    let (dir, _) = write(&d, None);
+    for f in ["report.html", "report.md"] {
+        let text = std::fs::read_to_string(dir.path().join(f)).unwrap();
+        let n = text.matches("bent design (r = 150 mm)").count();
+        assert_eq!(
+            n, 1,
+            "{f}: the note common to all five processes appears {n} times"
+        );
+    }
+}
+
+#[test]
+fn section_labels_agree_with_the_numbers_for_bent_designs() {
+    let d = example("honeycomb-disc.json");
+    let (dir, _) = write(&d, None);
+    let svg = std::fs::read_to_string(dir.path().join("figures/fig-section.svg")).unwrap();
+    let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    let c = &d.collimator;
+    let a = c.pitch - c.wall;
+    let flat = 2.0 * (a / c.height).atan().to_degrees();
+    // Eq. 1 with κ = 1/r, written out here.
+    let k = 1.0 / c.bend_radius.unwrap();
+    let h = c.height;
+    let bent = 2.0
+        * (h * (1.0 - (a * k / 2.0).powi(2)).sqrt() / (a * a + a * a * h * k + h * h).sqrt())
+            .acos()
+            .to_degrees();
+    let re =
+        Regex::new(r#"<text class="alpha-label" data-alpha-deg="([^"]+)"[^>]*>([^<]*)</text>"#)
+            .unwrap();
+    let labels: Vec<(f64, String)> = re
+        .captures_iter(&svg)
+        .map(|c| (c[1].parse().unwrap(), c[2].to_string()))
+        .collect();
+    assert_eq!(labels.len(), 2, "{labels:?}");
+    let num_re = Regex::new(r"= ([0-9.]+)°").unwrap();
+    for (v, text) in &labels {
+        let shown: f64 = num_re.captures(text).unwrap()[1].parse().unwrap();
+        assert!((shown - v).abs() < 5e-4 * v, "{text} vs {v}");
+        if text.starts_with("α₀") {
+            assert!((v - flat).abs() < 1e-9, "{text}: flat α₀ = {flat}");
+        } else {
+            assert!(text.starts_with("bent: α"), "{text}");
+            assert!((v - bent).abs() < 1e-9, "{text}: Eq. 1 gives {bent}");
+        }
+    }
+    // Hexagonal holes: α across corners (width 2a/√3, Eq. 1 with the bend) in the figure
+    // and in the optics table.
+    let ac_w = 2.0 * a / 3f64.sqrt();
+    let ac = 2.0
+        * (h * (1.0 - (ac_w * k / 2.0).powi(2)).sqrt()
+            / (ac_w * ac_w + ac_w * ac_w * h * k + h * h).sqrt())
+        .acos()
+        .to_degrees();
+    let corners: f64 = Regex::new(r#"class="alpha-corners-label" data-alpha-deg="([^"]+)""#)
+        .unwrap()
+        .captures(&svg)
+        .unwrap()[1]
+        .parse()
+        .unwrap();
+    assert!((corners - ac).abs() < 1e-9, "{corners} vs {ac}");
+    let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    let row = md
+        .lines()
+        .find(|l| l.contains("across corners"))
+        .expect("optics table row across corners");
+    let v: f64 = row.split('|').nth(3).unwrap().trim().parse().unwrap();
+    assert!((v - ac).abs() < 1e-4 * ac, "{row}");
+    // The caption states the same two numbers.
+    let cap = Regex::new(r#"(?s)<figure id="fig-section">.*?<figcaption>(.*?)</figcaption>"#)
+        .unwrap()
+        .captures(&html)
+        .unwrap()[1]
+        .to_string();
+    for (v, _) in &labels {
+        let five = format!("{}", soller::units::round_sig(*v, 5));
+        assert!(cap.contains(&five), "caption lacks {five}: {cap}");
+    }
+    // No subtitle runs past the 640 px figure (Helvetica 12 px: < 0.62 em per character).
+    let sub = Regex::new(r#"<text class="subtitle" x="10" y="[^"]+">([^<]*)</text>"#).unwrap();
+    let subs: Vec<String> = sub.captures_iter(&svg).map(|c| c[1].to_string()).collect();
+    assert_eq!(subs.len(), 3);
+    for t in &subs {
+        let width = 10.0 + t.chars().count() as f64 * 12.0 * 0.62;
+        assert!(width < 640.0, "clipped subtitle ({width} px): {t}");
+    }
+    // The outer walls are half walls (g/2 wide), their outer side a dashed cut.
+    let scale: f64 = Regex::new(r#"data-scale-px-per-mm="([^"]+)""#)
+        .unwrap()
+        .captures(&svg)
+        .unwrap()[1]
+        .parse()
+        .unwrap();
+    let walls =
+        Regex::new(r#"<rect class="(wall[^"]*)" x="[^"]+" y="[^"]+" width="([^"]+)""#).unwrap();
+    let mut halves = 0;
+    for m in walls.captures_iter(&svg) {
+        let wpx: f64 = m[2].parse().unwrap();
+        let want = if &m[1] == "wall half-wall" {
+            halves += 1;
+            c.wall / 2.0
+        } else {
+            c.wall
+        };
+        assert!((wpx - want * scale).abs() < 0.02, "{} {wpx}", &m[1]);
+    }
+    assert_eq!(halves, 2);
+    assert_eq!(svg.matches("<line class=\"cut\"").count(), 2);
+}
+
+/// Pixel points of every curve of a chart, sampled every ≤ 2 px along its segments.
+fn curve_pixels(svg: &str) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for (_, _, pxs, _) in series(svg) {
+        for w in pxs.windows(2) {
+            let n = ((w[1].0 - w[0].0).hypot(w[1].1 - w[0].1) / 2.0)
+                .ceil()
+                .max(1.0) as usize;
+            for k in 0..=n {
+                let t = k as f64 / n as f64;
+                out.push((
+                    w[0].0 + t * (w[1].0 - w[0].0),
+                    w[0].1 + t * (w[1].1 - w[0].1),
+                ));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn labels_overprint_no_legend_or_curve() {
+    let legend_re = Regex::new(r#"<g class="legend"[^>]*>"#).unwrap();
+    let label_re = Regex::new(r#"<text class="marker-label"[^>]*>"#).unwrap();
+    for name in ["prototype.json", "honeycomb-disc.json", "thin-300um.json"] {
+        let d = example(name);
+        let (dir, _) = write(&d, None);
+        for fig in ["fig-light-gathering", "fig-blur", "fig-alpha-curvature"] {
+            let svg =
+                std::fs::read_to_string(dir.path().join(format!("figures/{fig}.svg"))).unwrap();
+            let (_, xr, _, yr) = calibration(&svg);
+            let bottom = yr[0].max(yr[1]);
+            let curves = curve_pixels(&svg);
+            assert!(!curves.is_empty());
+            let bbox = |tag: &str| -> [f64; 4] {
+                let b: Vec<f64> = attr(tag, "data-bbox")
+                    .unwrap()
+                    .split(' ')
+                    .map(|v| v.parse().unwrap())
+                    .collect();
+                [b[0], b[1], b[2], b[3]]
+            };
+            let legend = legend_re.find(&svg).unwrap().as_str().to_string();
+            let lg = bbox(&legend);
+            // The legend lies below the plot area (and its x-axis label), so no curve.
+            assert!(lg[1] > bottom + 20.0, "{name} {fig}: legend at {lg:?}");
+            for m in label_re.find_iter(&svg) {
+                let b = bbox(m.as_str());
+                let hits = curves
+                    .iter()
+                    .filter(|p| {
+                        p.0 >= b[0] && p.0 <= b[0] + b[2] && p.1 >= b[1] && p.1 <= b[1] + b[3]
+                    })
+                    .count();
+                assert_eq!(
+                    hits, 0,
+                    "{name} {fig}: marker label {b:?} overprints a curve"
+                );
+                assert!(b[0] >= xr[0].min(xr[1]) && b[0] + b[2] <= xr[0].max(xr[1]));
+                assert!(b[1] + b[3] < lg[1], "{name} {fig}: label on the legend");
+            }
+        }
+    }
+}
+
+#[test]
+fn psf_profiles_have_axes_and_are_not_cut_short() {
+    let d = example("honeycomb-disc.json");
+    let (dir, _) = write(&d, None);
+    let svg = std::fs::read_to_string(dir.path().join("figures/fig-psf.svg")).unwrap();
+    let panel = Regex::new(r#"(?s)<g class="psf-panel"([^>]*)>(.*?)</g>"#).unwrap();
+    let axes_re = Regex::new(r#"class="profile-axes" data-x-domain="([^ ]+) ([^"]+)""#).unwrap();
+    let mut n = 0;
+    for p in panel.captures_iter(&svg) {
+        n += 1;
+        let head = format!("<g {}>", &p[1]);
+        let body = &p[2];
+        let b: f64 = attr(&head, "data-eq3-b-mm").unwrap().parse().unwrap();
+        let dom: Vec<f64> = axes_re
+            .captures(body)
+            .map(|c| vec![c[1].parse().unwrap(), c[2].parse().unwrap()])
+            .unwrap();
+        // The axis spans the Eq. 3 support ±b/2 with room to spare.
+        assert!(
+            dom[0] <= -b / 2.0 && dom[1] >= b / 2.0,
+            "{dom:?} vs b = {b}"
+        );
+        // Ticks with labels (mm) on x, 0 / 0.5 / 1 on y.
+        assert!(body.matches("class=\"tick-label\"").count() >= 6);
+        assert!(body.contains("profiles along x (mm)"));
+        // The single-emitter profile reaches its light's full extent: its last lit sample
+        // is not at the edge of a zoomed window (it is well inside the axis).
+        let single = series(body)
+            .into_iter()
+            .find(|s| s.0 == "single emitter")
+            .unwrap();
+        let lit: Vec<f64> = single
+            .1
+            .iter()
+            .filter(|q| q.1 > 1e-6)
+            .map(|q| q.0)
+            .collect();
+        let reach = lit.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let last = single.1.iter().fold(0.0f64, |m, q| m.max(q.0.abs()));
+        assert!(
+            reach < last * 0.99,
+            "single profile cut at ±{last} mm (lit to ±{reach})"
+        );
+        // Scale bars sit on a dark backing.
+        assert_eq!(body.matches("class=\"scale-backing\"").count(), 2);
+    }
+    assert_eq!(n, 2);
+}
+
+#[test]
+fn fig2_inset_lifts_the_design_point_off_the_axis() {
+    let inset_re = Regex::new(r#"<g class="inset"[^>]*>"#).unwrap();
+    let marker_re = Regex::new(
+        r#"<circle class="inset-marker" data-x="([^"]+)" data-y="([^"]+)" cx="([^"]+)" cy="([^"]+)""#,
+    )
+    .unwrap();
+    for name in [
+        "prototype.json",
+        "thin-300um.json",
+        "lithography-7p5um.json",
+    ] {
+        let d = example(name);
+        let (dir, _) = write(&d, None);
+        let svg =
+            std::fs::read_to_string(dir.path().join("figures/fig-light-gathering.svg")).unwrap();
+        let g = inset_re.find(&svg).unwrap().as_str().to_string();
+        let two = |k: &str| -> Vec<f64> {
+            attr(&g, k)
+                .unwrap()
+                .split(' ')
+                .map(|v| v.parse().unwrap())
+                .collect()
+        };
+        let (yd, yr) = (two("data-y-domain"), two("data-y-range"));
+        let m = marker_re.captures(&svg).unwrap();
+        let (a, l, cy): (f64, f64, f64) = (
+            m[1].parse().unwrap(),
+            m[2].parse().unwrap(),
+            m[4].parse().unwrap(),
+        );
+        // L = (sin(α/2)·f)² with f = (w − g)/(2w), independently.
+        let c = &d.collimator;
+        let f = (c.pitch - c.wall) / (2.0 * c.pitch);
+        let want = ((a.to_radians() / 2.0).sin() * f).powi(2);
+        assert!(
+            (l - want).abs() < 1e-12 * (1.0 + want),
+            "{name}: {l} vs {want}"
+        );
+        // The pixel row follows the inset's calibration, and the point sits well off its axis.
+        let row = yr[0] + (l - yd[0]) / (yd[1] - yd[0]) * (yr[1] - yr[0]);
+        assert!((row - cy).abs() < 0.02, "{name}: {row} vs {cy}");
+        let frac = (l - yd[0]) / (yd[1] - yd[0]);
+        assert!(
+            frac > 0.2,
+            "{name}: the design point at {frac} of the inset height"
+        );
     }
 }

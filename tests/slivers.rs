@@ -133,6 +133,7 @@ fn the_issue_example_has_no_sliver_and_welds_watertight() {
         out_dir: out.clone(),
         formats: vec![Format::Glb],
         progress: false,
+        limit_bytes: None,
     };
     let o = build(&design, &opts, None).expect("build");
     assert_eq!(
@@ -140,7 +141,7 @@ fn the_issue_example_has_no_sliver_and_welds_watertight() {
         Vec::<String>::new(),
         "no sliver warning"
     );
-    let s = o.report.shortest_edge.expect("edges");
+    let s = o.report.expect("a mesh").shortest_edge.expect("edges");
     assert!((s.length_mm - d).abs() <= 1e-12, "{} vs {d}", s.length_mm);
     let t = trimesh_default(&out.join("collimator.glb"));
     assert_eq!(t["watertight"], true, "{t}");

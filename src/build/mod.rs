@@ -257,7 +257,7 @@ pub fn build(
     )?);
 
     let mut warnings = warnings(&plate);
-    warnings.extend(report.warnings(&expect).iter().map(ToString::to_string));
+    warnings.extend(sliver_warnings);
     for w in &warnings {
         eprintln!("warning: {w}");
     }

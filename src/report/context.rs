@@ -189,6 +189,8 @@ pub struct ReportContext {
     pub fab_rows: Vec<FabRow>,
     /// Processes that can make the design.
     pub fab_feasible: String,
+    /// Fabrication notes that apply to every process (said once).
+    pub fab_notes: Vec<String>,
     /// The raw fabrication report.
     pub fab: FabReport,
     /// Figures.
@@ -354,6 +356,25 @@ pub fn context(
         ),
         orow("bend angle", "β", r.beta_deg, "deg", "Eq. 2: W·κ"),
         orow("field of view", "FOV", r.fov_deg, "deg", "Eq. 2: α + |β|"),
+    ];
+    if c.lattice == Lattice::Hexagonal {
+        // A hexagon a across flats is 2a/√3 across corners: the widest acceptance.
+        let ac = 2.0 * c.hole_width() / 3f64.sqrt();
+        let corners = crate::optics::alpha_rad(c.height, ac, c.curvature())
+            .map(f64::to_degrees)
+            .map_err(ReportError::Optics)?;
+        optics_rows.insert(
+            2,
+            orow(
+                "collimation angle across corners (hexagon)",
+                "α_c",
+                corners,
+                "deg",
+                "Eq. 1 with the corner-to-corner width 2a/√3 (α above: across flats)",
+            ),
+        );
+    }
+    optics_rows.extend([
         orow(
             "transmitted fraction (1D)",
             "f",
@@ -396,7 +417,7 @@ pub fn context(
             "1",
             "Eq. 6: NA²/4 (g → 0)",
         ),
-    ];
+    ]);
     for (b, rc) in r.blur.iter().zip(&r.ray_count) {
         let d = format_length(b.distance_mm);
         optics_rows.push(orow(
@@ -454,6 +475,18 @@ pub fn context(
 
     // Fabrication.
     let fab = design.fab_report();
+    // A note every process carries (the bent design's) is said once, under the table.
+    let fab_notes: Vec<String> = fab
+        .processes
+        .first()
+        .map(|p0| {
+            p0.notes
+                .iter()
+                .filter(|n| fab.processes.iter().all(|p| p.notes.contains(n)))
+                .cloned()
+                .collect()
+        })
+        .unwrap_or_default();
     let fab_rows = fab
         .processes
         .iter()
@@ -464,7 +497,12 @@ pub fn context(
             pass: p.pass,
             binding: p.binding_field.to_string(),
             summary: p.summary.clone(),
-            notes: p.notes.clone(),
+            notes: p
+                .notes
+                .iter()
+                .filter(|n| !fab_notes.contains(n))
+                .cloned()
+                .collect(),
             checks: p
                 .checks
                 .iter()
@@ -529,8 +567,17 @@ pub fn context(
         "fig-section",
         "Cross-section",
         format!(
-            "Three cells through the hole centres, to scale. The orange rays are the steepest that pass one hole; they make α/2 = atan(a/H) = {}° with the hole axis.",
-            round_sig(r.alpha_flat_deg / 2.0, 5)
+            "Three cells through the hole centres, to scale; the half walls at the ends are where the section is cut (dashed). The orange rays are the steepest that pass one hole of the flat plate; they make α₀/2 = atan(a/H) = {}° with the hole axis (α₀ = {}°).{}",
+            round_sig(r.alpha_flat_deg / 2.0, 5),
+            round_sig(r.alpha_flat_deg, 5),
+            match c.bend_radius {
+                Some(rad) => format!(
+                    " Bent to r = {}, Eq. 1 gives α = {}°.",
+                    format_length(rad),
+                    round_sig(r.alpha_deg, 5)
+                ),
+                None => String::new(),
+            }
         ),
         plots::cross_section(design),
     );
@@ -542,10 +589,13 @@ pub fn context(
     );
     fig(
         "fig-alpha-curvature",
-        "Collimation angle against curvature (cf. the paper's Fig. 9)",
+        "Relative change of α with curvature (as the paper's Fig. 9)",
         format!(
-            "Eq. 1 for the hole width a = {} at this design's height and two others; κ > 0 convex (holes widen toward the scene), κ < 0 concave (needs |r| > H). Curves stop where Eq. 1 is undefined.",
-            format_length(a)
+            "α_κ/α₀ − 1 in per cent (Eq. 1) against the convex curvature κ = 1/r. Solid: this design's flat α₀ = {}° at H = {}, H/20 and H/800 (each with a = H·tan(α₀/2)), the curves `soller optics --sweep-bend` tabulates; dashed: the paper's example angles → 0°, 15.19° and 90° at H = {}. The dotted line is κ = π/W, which bends the width W = {} to 180°. The paper reports at most 5 % at H = 6 mm and 0.3 % at 300 µm up to κ = 0.016 1/mm. Curves stop where Eq. 1 is undefined.",
+            round_sig(optics_flat_deg(c), 4),
+            format_length(c.height),
+            format_length(c.height),
+            format_length(c.outline.bend_width())
         ),
         plots::alpha_curvature(design),
     );
@@ -572,6 +622,25 @@ pub fn context(
         ),
         plots::psf_figure(&panels)?,
     );
+    let (preview, preview_note) = super::preview::preview_svg(c, &design.mesh)?;
+    fig(
+        "fig-preview",
+        "3D preview of the mesh",
+        format!(
+            "The plate's own mesh (the triangles `soller build` writes{}), rendered by soller: isometric view from (1, −1, 1), flat-shaded, hidden surfaces removed by a z-buffer. Left: the whole plate; right: a close-up of a plate with the same cells, rim, height{} about five pitches across, which shows the cells and the rim the whole view cannot resolve. Scale bars measure along the image's horizontal.{preview_note}",
+            if c.bend_radius.is_some() {
+                ", bent"
+            } else {
+                ""
+            },
+            if c.bend_radius.is_some() {
+                " and bend"
+            } else {
+                ""
+            }
+        ),
+        preview,
+    );
 
     let mesh = build.map(mesh_stats).transpose()?;
     let mut assumptions = assumptions(design);
@@ -592,6 +661,7 @@ pub fn context(
         psf_rows,
         fab_rows,
         fab_feasible,
+        fab_notes,
         fab,
         figures,
         mesh,
@@ -726,4 +796,9 @@ pub fn assumptions(design: &Design) -> Vec<String> {
         v.push("Hexagonal holes: a is the width across flats; α uses it, so rays along the corners see a slightly wider hole.".into());
     }
     v
+}
+
+/// The flat collimation angle α₀ = 2·atan(a/H), degrees.
+fn optics_flat_deg(c: &crate::model::Collimator) -> f64 {
+    crate::optics::alpha_flat_rad(c.height, c.hole_width()).to_degrees()
 }

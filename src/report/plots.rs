@@ -85,94 +85,189 @@ pub fn light_gathering(design: &Design) -> String {
     ch.markers.push(Marker {
         x: c.alpha_deg,
         y: l,
-        label: format!(
-            "{}: α = {}°, L = {}",
-            design.name,
-            round_sig(c.alpha_deg, 4),
-            round_sig(l, 4)
-        ),
+        // Labelled in the inset, where there is room beside the point.
+        label: String::new(),
         colour: 3,
     });
-    ch.render()
-}
-
-/// The heights of Fig. 9 for the design's hole width: its own, and those giving a flat α of
-/// 2° and 90° (45° replaces one that is within 5° of the design's).
-pub fn fig9_heights(design: &Design) -> Vec<(f64, String)> {
-    let c = &design.collimator;
-    let a = c.hole_width();
-    let a0 = optics::alpha_flat_rad(c.height, a).to_degrees();
-    let mut v = vec![(
-        c.height,
-        format!("H = {} (this design)", format_length(c.height)),
-    )];
-    for target in [2.0_f64, 90.0] {
-        let t = if (target - a0).abs() < 5.0 {
-            45.0
-        } else {
-            target
-        };
-        let h = a / (t.to_radians() / 2.0).tan();
-        v.push((h, format!("H = {} (flat α = {}°)", format_length(h), t)));
+    // Inset: the same curves zoomed to α ≤ 2.5 × the design's and L ≤ 3 × its L, so the
+    // design point is not flat on the axis. Top left, where the curves are lowest.
+    let (ix, iy, iw, ih) = (72.0 + 14.0, 16.0 + 10.0, 260.0, 130.0);
+    ch.keep_out
+        .push([ix - 40.0, iy - 4.0, iw + 44.0, ih + 24.0]);
+    let xmax = (2.5 * c.alpha_deg).min(alpha_max);
+    // The design point at a third of the inset's height; curves leave through the top.
+    let ymax = 3.0 * l;
+    let mut svg_text = ch.render();
+    let mut g = String::new();
+    let mx = |v: f64| ix + v / xmax * iw;
+    let my = |v: f64| iy + ih - v / ymax * ih;
+    let _ = write!(
+        g,
+        r##"<g class="inset" data-x-domain="0 {}" data-y-domain="0 {}" data-x-range="{} {}" data-y-range="{} {}"><rect x="{}" y="{}" width="{}" height="{}" fill="#ffffff" stroke="#333333"/>"##,
+        num(xmax),
+        num(ymax),
+        px(ix),
+        px(ix + iw),
+        px(iy + ih),
+        px(iy),
+        px(ix),
+        px(iy),
+        px(iw),
+        px(ih)
+    );
+    for se in &ch.series {
+        let pts: Vec<String> = se
+            .points
+            .iter()
+            .filter(|p| p.0 <= xmax && p.1 <= ymax)
+            .map(|p| format!("{},{}", px(mx(p.0)), px(my(p.1))))
+            .collect();
+        let _ = write!(
+            g,
+            r#"<polyline class="inset-series" data-series="{}" points="{}" fill="none" stroke="{}" stroke-width="1.5"{}/>"#,
+            esc(&se.name),
+            pts.join(" "),
+            svg::COLOURS[se.colour % svg::COLOURS.len()],
+            if se.dashed {
+                r#" stroke-dasharray="4 3""#
+            } else {
+                ""
+            }
+        );
     }
-    v
+    let _ = write!(
+        g,
+        r##"<circle class="inset-marker" data-x="{}" data-y="{}" cx="{}" cy="{}" r="4" fill="{}" stroke="#000000"/><text x="{}" y="{}" font-size="10" text-anchor="middle">0</text><text x="{}" y="{}" font-size="10" text-anchor="middle">{}°</text><text x="{}" y="{}" font-size="10" text-anchor="end">{}</text><text x="{}" y="{}" font-size="10" text-anchor="end">0</text><text x="{}" y="{}" font-size="10">zoom: α ≤ {}°, L ≤ {}</text><text class="inset-label" x="{}" y="{}" font-size="10">● this design: α = {}°, L = {}</text></g>"##,
+        num(c.alpha_deg),
+        num(l),
+        px(mx(c.alpha_deg)),
+        px(my(l)),
+        svg::COLOURS[3],
+        px(ix),
+        px(iy + ih + 11.0),
+        px(ix + iw),
+        px(iy + ih + 11.0),
+        round_sig(xmax, 3),
+        px(ix - 3.0),
+        px(iy + 8.0),
+        round_sig(ymax, 2),
+        px(ix - 3.0),
+        px(iy + ih),
+        px(ix + 20.0),
+        px(iy + ih + 11.0),
+        round_sig(xmax, 3),
+        round_sig(ymax, 2),
+        px(ix),
+        px(iy + ih + 24.0),
+        round_sig(c.alpha_deg, 4),
+        round_sig(l, 4)
+    );
+    if let Some(pos) = svg_text.rfind("</svg>") {
+        svg_text.insert_str(pos, &g);
+    }
+    svg_text
 }
 
-/// **Fig. 9**: α (Eq. 1) against the curvature κ for the design's hole width at its height
-/// and two others; κ from −κₘ to κₘ with κₘ = max(π/W, 1.5·|κ|) (π/W bends the plate to
-/// β = 180°), each curve drawn where Eq. 1 is defined.
+/// The paper's example flat angles of Fig. 9, degrees: the small-angle limit (drawn at
+/// 0.01°), the printed prototype's 15.19° and 90°.
+pub const FIG9_ANGLES_DEG: [f64; 3] = [0.01, 15.19, 90.0];
+
+/// **Fig. 9** as the paper draws it: the relative change α_κ/α₀ − 1 (per cent) against the
+/// curvature κ from 0 to κₘ = [`optics::sweep_kappa_max`] (the range of
+/// `soller optics --sweep-bend`). Solid: the design's flat α₀ at the three heights of
+/// [`optics::sweep_heights`] (H, H/20, H/800; each with the hole a = H·tan(α₀/2)), the same
+/// curves `optics --sweep-bend` tabulates. Dashed: the paper's example angles → 0°, 15.19°
+/// and 90° at this design's H. A vertical line marks κ = π/W, the curvature that bends the
+/// design's width W to 180°; a marker the design itself when bent.
 pub fn alpha_curvature(design: &Design) -> String {
     let c = &design.collimator;
     let a = c.hole_width();
     let k_design = c.curvature();
     let width = c.outline.bend_width();
-    let km = (std::f64::consts::PI / width)
-        .max(1.5 * k_design.abs())
-        .min(1.9 / a);
+    let alpha0 = optics::alpha_flat_rad(c.height, a);
+    let km = optics::sweep_kappa_max(k_design, Some(width));
     let n = 200;
     let mut ch = Chart::new(
         "fig-alpha-curvature-svg",
-        "Collimation angle against curvature",
-        Axis::new(-km, km, "curvature κ = 1/r (1/mm; > 0 convex)"),
-        Axis::new(0.0, 1.0, "collimation angle α (deg)"),
+        "Relative change of the collimation angle with curvature",
+        Axis::new(0.0, km, "curvature κ = 1/r (1/mm, convex)"),
+        Axis::new(0.0, 1.0, "α_κ/α₀ − 1 (%)"),
     );
-    let mut top: f64 = 0.0;
-    for (k, (h, name)) in fig9_heights(design).into_iter().enumerate() {
-        let pts: Vec<(f64, f64)> = (0..=n)
+    let curve = |h: f64, al0: f64| -> Vec<(f64, f64)> {
+        let hole = h * (al0 / 2.0).tan();
+        (0..=n)
             .filter_map(|i| {
-                let kappa = -km + 2.0 * km * i as f64 / n as f64;
-                optics::alpha_rad(h, a, kappa)
+                let kappa = km * i as f64 / n as f64;
+                optics::alpha_rad(h, hole, kappa)
                     .ok()
-                    .map(|al| (kappa, al.to_degrees()))
+                    .map(|al| (kappa, 100.0 * (al / al0 - 1.0)))
             })
-            .collect();
+            .collect()
+    };
+    let (mut lo, mut hi): (f64, f64) = (0.0, 0.0);
+    let mut push = |ch: &mut Chart, name: String, h: f64, al0: f64, colour: usize, dashed: bool| {
+        let pts = curve(h, al0);
         for p in &pts {
-            top = top.max(p.1);
+            lo = lo.min(p.1);
+            hi = hi.max(p.1);
         }
         ch.series.push(Series {
             name,
             points: pts,
-            colour: k,
-            dashed: false,
-            data: vec![("height-mm".into(), num(h)), ("hole-mm".into(), num(a))],
+            colour,
+            dashed,
+            data: vec![
+                ("height-mm".into(), num(h)),
+                ("alpha-flat-deg".into(), num(al0.to_degrees())),
+                ("hole-mm".into(), num(h * (al0 / 2.0).tan())),
+            ],
+        });
+    };
+    for (k, h) in optics::sweep_heights(c.height).into_iter().enumerate() {
+        push(
+            &mut ch,
+            format!(
+                "H = {}, α₀ = {}°{}",
+                format_length(h),
+                round_sig(alpha0.to_degrees(), 4),
+                if k == 0 { " (this design)" } else { "" }
+            ),
+            h,
+            alpha0,
+            k,
+            false,
+        );
+    }
+    for (k, t) in FIG9_ANGLES_DEG.into_iter().enumerate() {
+        let name = if t < 1.0 {
+            format!("H = {}, α₀ → 0°", format_length(c.height))
+        } else {
+            format!("H = {}, α₀ = {t}°", format_length(c.height))
+        };
+        push(&mut ch, name, c.height, t.to_radians(), 3 + k, true);
+    }
+    // Round-off puts a −1e-14 at κ = 0; it must not open a negative decade.
+    let lo = if lo > -1e-9 { 0.0 } else { lo };
+    ch.y = Axis::nice(lo, hi.max(1e-3), "α_κ/α₀ − 1 (%)");
+    if k_design > 0.0
+        && let Ok(al) = optics::alpha_rad(c.height, a, k_design)
+    {
+        ch.markers.push(Marker {
+            x: k_design,
+            y: 100.0 * (al / alpha0 - 1.0),
+            label: format!(
+                "{}: κ = {} 1/mm, {}%",
+                design.name,
+                round_sig(k_design, 4),
+                round_sig(100.0 * (al / alpha0 - 1.0), 3)
+            ),
+            colour: 0,
         });
     }
-    ch.y = Axis::nice(0.0, top.min(180.0), "collimation angle α (deg)");
-    ch.markers.push(Marker {
-        x: k_design,
-        y: c.alpha_deg,
-        label: format!(
-            "{}: κ = {} 1/mm, α = {}°",
-            design.name,
-            round_sig(k_design, 4),
-            round_sig(c.alpha_deg, 4)
-        ),
-        colour: 0,
-    });
     ch.lines.push(RefLine {
         horizontal: false,
-        at: 0.0,
-        label: "flat".into(),
+        at: std::f64::consts::PI / width,
+        label: format!("180° bend of W = {}", format_length(width)),
     });
     ch.render()
 }
@@ -253,6 +348,9 @@ pub struct PsfPanel {
     pub average: Psf,
     /// The single emitter above a hole centre.
     pub single: Psf,
+    /// The single emitter over the cell average's full window (its profile is drawn, so it
+    /// is not cut at the zoomed window of `single`).
+    pub single_full: Psf,
 }
 
 /// Simulates the report's PSFs at every design distance (coarse and fast: 101 × 101 px).
@@ -291,7 +389,14 @@ fn simulate_panel(design: &Design, d: f64) -> Result<PsfPanel, PsfError> {
             s.window = Some(30.0 * c.pitch);
         }
         let single = design.psf(&s)?;
-        Ok(PsfPanel { average, single })
+        let mut f = o.clone();
+        f.mode = Mode::Single;
+        let single_full = design.psf(&f)?;
+        Ok(PsfPanel {
+            average,
+            single,
+            single_full,
+        })
     }
 }
 
@@ -307,7 +412,7 @@ fn png_uri(p: &Psf) -> Result<String, PsfError> {
 /// single-emitter image (each with a scale bar) and both line profiles.
 pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
     let img = 180.0;
-    let row_h = img + 44.0;
+    let row_h = img + 58.0;
     let w = 2.0 * img + 40.0 + 330.0;
     let h = row_h * panels.len() as f64 + 8.0;
     let mut s = String::new();
@@ -356,7 +461,15 @@ pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
             let bw = bar / win * img;
             let _ = write!(
                 s,
-                r##"<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="#ffffff" stroke-width="3"/><text x="{}" y="{}" fill="#ffffff" font-size="11">{}</text>"##,
+                r##"<rect class="scale-backing" x="{}" y="{}" width="{}" height="24" fill="#000000" fill-opacity="0.6"/>"##,
+                px(x + 4.0),
+                px(y0 + img - 30.0),
+                px((bw + 8.0).max(64.0))
+            );
+            let _ = write!(
+                s,
+                r##"<line class="scale-bar" data-length-mm="{}" x1="{}" y1="{}" x2="{}" y2="{}" stroke="#ffffff" stroke-width="3"/><text x="{}" y="{}" fill="#ffffff" font-size="11">{}</text>"##,
+                num(bar),
                 px(x + 8.0),
                 px(y0 + img - 10.0),
                 px(x + 8.0 + bw),
@@ -373,39 +486,92 @@ pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
                 esc(label)
             );
         }
-        // Profiles, normalised to the cell-average peak.
-        let gx = 4.0 + 2.0 * (img + 16.0) + 30.0;
+        // Profiles, each normalised to its own peak, over ±max(window/2, 0.6·b): the
+        // single emitter's from the full-window simulation, so neither is cut short.
+        let gx = 4.0 + 2.0 * (img + 16.0) + 46.0;
         let gw = w - gx - 12.0;
         let gh = img;
-        let win = p.average.stats.window_mm;
+        let b_eq3 = st.eq3_blur_diameter_mm;
+        let half = (p.average.stats.window_mm / 2.0).max(0.6 * b_eq3);
+        let xa = svg::Axis::nice(-half, half, "x (mm)");
+        let half = xa.max.max(-xa.min);
+        let win = 2.0 * half;
         let _ = write!(
             s,
-            r##"<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#333333"/>"##,
+            r##"<rect class="profile-axes" data-x-domain="{} {}" x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#333333"/>"##,
+            num(-half),
+            num(half),
             px(gx),
             px(y0),
             px(gw),
             px(gh)
         );
-        for (j, psf) in [&p.average, &p.single].into_iter().enumerate() {
+        for t in svg::Axis::new(-half, half, "").ticks(6) {
+            let xx = gx + (t / win + 0.5) * gw;
+            let _ = write!(
+                s,
+                r##"<line class="tick" x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="#333333"/><text class="tick-label" x="{0}" y="{3}" font-size="10" text-anchor="middle">{4}</text>"##,
+                px(xx),
+                px(y0 + gh),
+                px(y0 + gh + 4.0),
+                px(y0 + gh + 14.0),
+                esc(&svg::tick_label(t))
+            );
+        }
+        for t in [0.0, 0.5, 1.0] {
+            let yy = y0 + gh - t * gh * 0.95;
+            let _ = write!(
+                s,
+                r##"<line class="tick" x1="{0}" y1="{1}" x2="{2}" y2="{1}" stroke="#333333"/><text class="tick-label" x="{3}" y="{4}" font-size="10" text-anchor="end">{5}</text>"##,
+                px(gx - 4.0),
+                px(yy),
+                px(gx),
+                px(gx - 6.0),
+                px(yy + 3.0),
+                t
+            );
+        }
+        let _ = write!(
+            s,
+            r#"<text x="{}" y="{}" font-size="10" text-anchor="middle" transform="rotate(-90 {} {})">relative intensity</text>"#,
+            px(gx - 30.0),
+            px(y0 + gh / 2.0),
+            px(gx - 30.0),
+            px(y0 + gh / 2.0)
+        );
+        for (j, psf) in [&p.average, &p.single_full].into_iter().enumerate() {
             let peak = psf.profile.iter().map(|q| q.1).fold(0.0, f64::max);
             let pts: Vec<String> = psf
                 .profile
                 .iter()
-                .filter(|q| q.0.abs() <= win / 2.0)
+                .filter(|q| q.0.abs() <= half)
                 .map(|q| {
                     let xx = gx + (q.0 / win + 0.5) * gw;
                     let yy = y0 + gh - if peak > 0.0 { q.1 / peak } else { 0.0 } * gh * 0.95;
                     format!("{},{}", px(xx), px(yy))
                 })
                 .collect();
+            let data: Vec<String> = psf
+                .profile
+                .iter()
+                .filter(|q| q.0.abs() <= half)
+                .map(|q| {
+                    format!(
+                        "{},{}",
+                        num(q.0),
+                        num(if peak > 0.0 { q.1 / peak } else { 0.0 })
+                    )
+                })
+                .collect();
             let _ = write!(
                 s,
-                r#"<polyline class="series" data-series="{}" points="{}" fill="none" stroke="{}" stroke-width="{}"/>"#,
+                r#"<polyline class="series" data-series="{}" data-points="{}" points="{}" fill="none" stroke="{}" stroke-width="{}"/>"#,
                 if j == 0 {
                     "cell average"
                 } else {
                     "single emitter"
                 },
+                data.join(" "),
                 pts.join(" "),
                 svg::COLOURS[j],
                 if j == 0 { 2 } else { 1 }
@@ -425,9 +591,9 @@ pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
         }
         let _ = write!(
             s,
-            r#"<text x="{}" y="{}">profiles along x; dashed: ±b/2 = ±{} (Eq. 3)</text></g>"#,
+            r#"<text x="{}" y="{}">profiles along x (mm); dashed: ±b/2 = ±{} (Eq. 3)</text></g>"#,
             px(gx),
-            px(y0 + gh + 14.0),
+            px(y0 + gh + 28.0),
             esc(&format_length(b / 2.0))
         );
     }
@@ -466,20 +632,49 @@ pub fn cross_section(design: &Design) -> String {
         px(x(span) + 16.0),
         px(y(0.0) + 8.0)
     );
-    // Walls: half wall at 0, full at w and 2w, half at 3w.
+    // Walls: half wall at 0, full at w and 2w, half at 3w. The half walls are the section's
+    // cut: their outer side is drawn as a dashed cut line, not as a wall face.
     for k in 0..=3 {
         let cx = k as f64 * w;
         let l = if k == 0 { cx } else { cx - g / 2.0 };
         let r = if k == 3 { cx } else { cx + g / 2.0 };
+        let half = k == 0 || k == 3;
         let _ = write!(
             s,
-            r##"<rect class="wall" x="{}" y="{}" width="{}" height="{}" fill="url(#hatch)" stroke="#333333"/>"##,
+            r##"<rect class="{}" x="{}" y="{}" width="{}" height="{}" fill="url(#hatch)" stroke="{}"/>"##,
+            if half { "wall half-wall" } else { "wall" },
             px(x(l)),
             px(y(hh)),
             px((r - l) * scale),
-            px(hh * scale)
+            px(hh * scale),
+            if half { "none" } else { "#333333" }
         );
+        if half {
+            let (inner, outer) = if k == 0 { (r, l) } else { (l, r) };
+            let _ = write!(
+                s,
+                r##"<polyline points="{},{} {},{} {},{} {},{}" fill="none" stroke="#333333"/><line class="cut" x1="{}" y1="{}" x2="{}" y2="{}" stroke="#333333" stroke-dasharray="3 3"/>"##,
+                px(x(outer)),
+                px(y(hh)),
+                px(x(inner)),
+                px(y(hh)),
+                px(x(inner)),
+                px(y(0.0)),
+                px(x(outer)),
+                px(y(0.0)),
+                px(x(outer)),
+                px(y(hh)),
+                px(x(outer)),
+                px(y(0.0))
+            );
+        }
     }
+    let _ = write!(
+        s,
+        r##"<text x="{}" y="{}" font-size="10" fill="#555555" text-anchor="middle">g/2 (cut)</text>"##,
+        px(x(0.0)),
+        px(y(hh) - 4.0)
+    );
     // Steepest rays through the middle hole: bottom-left corner to top-right and mirrored.
     let hl = w + g / 2.0;
     let hr = 2.0 * w - g / 2.0;
@@ -499,15 +694,41 @@ pub fn cross_section(design: &Design) -> String {
         px(x(1.5 * w)),
         px(y(hh))
     );
+    // The rays are the flat section's: label them with the flat α₀, and state the bent α
+    // separately, so no label contradicts the caption.
+    let alpha0 = optics::alpha_flat_rad(hh, a).to_degrees();
     let _ = write!(
         s,
-        r##"<text x="{}" y="{}" fill="#D55E00">α = {}°</text><text x="{}" y="{}" fill="#D55E00">α/2 = atan(a/H)</text>"##,
+        r##"<text class="alpha-label" data-alpha-deg="{}" x="{}" y="{}" fill="#D55E00">α₀ = {}° (flat)</text><text x="{}" y="{}" fill="#D55E00">α₀/2 = atan(a/H)</text>"##,
+        num(alpha0),
         px(x(span) + 16.0),
         px((y(0.0) + y(hh)) / 2.0),
-        round_sig(c.alpha_deg, 5),
+        round_sig(alpha0, 5),
         px(x(span) + 16.0),
         px((y(0.0) + y(hh)) / 2.0 + 16.0)
     );
+    if c.lattice == Lattice::Hexagonal
+        && let Ok(ac) = optics::alpha_rad(hh, 2.0 * a / 3f64.sqrt(), c.curvature())
+    {
+        let _ = write!(
+            s,
+            r##"<text class="alpha-corners-label" data-alpha-deg="{}" x="{}" y="{}" fill="#333333">across corners: α_c = {}°</text>"##,
+            num(ac.to_degrees()),
+            px(x(span) + 16.0),
+            px((y(0.0) + y(hh)) / 2.0 + 48.0),
+            round_sig(ac.to_degrees(), 5)
+        );
+    }
+    if c.bend_radius.is_some() {
+        let _ = write!(
+            s,
+            r##"<text class="alpha-label" data-alpha-deg="{}" x="{}" y="{}" fill="#333333">bent: α = {}° (Eq. 1)</text>"##,
+            num(c.alpha_deg),
+            px(x(span) + 16.0),
+            px((y(0.0) + y(hh)) / 2.0 + 32.0),
+            round_sig(c.alpha_deg, 5)
+        );
+    }
     // Dimension lines.
     let dim = |s: &mut String,
                x1: f64,
@@ -586,13 +807,14 @@ pub fn cross_section(design: &Design) -> String {
     let bend = match c.bend_radius {
         None => "flat".to_string(),
         Some(r) => format!(
-            "drawn flat; bent to r = {} about y (α above includes the bend)",
+            "drawn flat; the plate is bent to r = {} about y",
             format_length(r)
         ),
     };
+    // One fact per subtitle line, each well inside the 640 px width.
     let _ = write!(
         s,
-        r##"<text x="10" y="16">Section through hole centres, to scale (1 mm = {} px)</text><text x="10" y="32">{}; {}</text></svg>"##,
+        r##"<text class="subtitle" x="10" y="16">Section through hole centres, to scale (1 mm = {} px)</text><text class="subtitle" x="10" y="32">{}</text><text class="subtitle" x="10" y="48">{}</text></svg>"##,
         round_sig(scale, 4),
         esc(lat),
         esc(&bend)
