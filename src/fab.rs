@@ -26,6 +26,13 @@ use crate::units::{format_length, round_sig};
 /// Relative tolerance of the comparisons (a wall of exactly the minimum passes).
 pub const REL_TOL: f64 = 1e-9;
 
+/// Relative distance below a limit that still counts as "at the limit", not a failure: the
+/// precision of the inputs. A design given as α = 15.19° (four significant digits) carries a
+/// relative uncertainty of 3·10⁻⁴ in the dimensions derived from it; the paper's prototype so
+/// given comes out 38 nm (4.8·10⁻⁵) under PolyJet's 800 µm wall, which is the rounding of its
+/// input, not a fabrication problem.
+pub const AT_LIMIT_TOL: f64 = 1e-4;
+
 /// The fabrication processes soller knows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -476,8 +483,15 @@ impl Dimensions {
 
 fn min_check(id: &'static str, field: &'static str, name: &str, value: f64, lim: &Limit) -> Check {
     let margin = value / lim.value;
-    let pass = margin >= 1.0 - REL_TOL;
-    let message = if pass {
+    let pass = margin >= 1.0 - AT_LIMIT_TOL;
+    let message = if pass && margin < 1.0 - REL_TOL {
+        format!(
+            "{name} = {} is at the minimum {} (within {} %, the precision of the inputs)",
+            format_length(value),
+            format_length(lim.value),
+            AT_LIMIT_TOL * 100.0
+        )
+    } else if pass {
         format!(
             "{name} = {} meets the minimum {} (margin ×{})",
             format_length(value),

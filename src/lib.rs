@@ -4,25 +4,41 @@
 //! (pitch w, wall thickness g). Laid on a flat or flexible image sensor it gives a
 //! lens-less camera a usable field of view (Koppelhuber & Bimber, Optics Express 2017).
 //!
-//! Data flows one way:
+//! # The house
+//!
+//! Data flows one way; a lower layer never imports a higher one (`tests/architecture.rs`
+//! reads the `use crate::` graph and fails on a cycle or an upward import):
 //!
 //! ```text
-//! design file / CLI flags → validated Design → optics (pure functions)
-//!   → geometry (lattice × outline) → mesh sink → exporters (STL, glTF)
-//!   → summary
+//! units → model                                    quantities; what a collimator is
+//!   → wave, mesh → optics, validate, geometry      pure queries and the mesh protocol
+//!   → fab → solve, psf, lc → camera, explore       pure queries on the model, no I/O
+//!   → io                                           file formats: writers into impl Write,
+//!                                                   readers from bytes
+//!   → design                                       the design file: text, parse, resolve
+//!   → build                                        the only orchestrator: preflight,
+//!                                                   stage (atomic), typed summary
+//!   → report → error → cli
 //! ```
 //!
 //! * [`units`] parses quantities with units at the edges; inside, lengths are millimetres.
-//! * [`optics`] holds the paper's equations as pure functions; [`solve`] inverts them.
-//! * [`design`] is the design-file format and its validation.
-//! * [`geometry`] turns a validated plate into a conforming triangle stream.
-//! * [`mesh`] holds the sink trait and the exporters; [`validate`] checks meshes.
-//! * [`fab`] checks a design against fabrication processes; [`psf`] simulates its PSF;
-//!   [`report`] renders the design report (HTML and Markdown).
-//! * [`lc`] is the luminescent-concentrator film: edge-aperture cut, fibres, Radon sampling,
-//!   light transport and the camera stack.
-//! * [`io`] holds the file formats (STL, GLB, 3MF, STEP), one module per format.
-//! * [`build`] wires a design to files on disk; [`cli`] is the command line.
+//! * [`model`] is the domain: [`model::Collimator`], lattice, outline, hole shape, the
+//!   optics, mesh and fabrication settings, the defaults and the one [`model::InputError`].
+//! * [`optics`] holds the paper's equations (Eq. 1–6); [`wave`] the scalar wave model of one
+//!   hole where geometry fails; [`solve`] inverts Eq. 1 (within a process's limits).
+//! * [`fab`] checks a collimator against fabrication processes; [`psf`] simulates its PSF;
+//!   [`lc`] is the luminescent-concentrator film (cut, fibres, Radon sampling, transport T);
+//!   [`camera`] simulates the whole imaging chain (Eq. 7–9); [`explore`] sweeps designs.
+//! * [`geometry`] turns a plate into a conforming triangle stream into a [`mesh::MeshSink`];
+//!   [`validate`] checks meshes, one invariant per file.
+//! * [`io`] holds the file formats, one module per format (STL, GLB, 3MF, STEP, GDSII, GWL,
+//!   the LC's SVG and DXF); no format knows the design file, none creates files.
+//! * [`design`] is the design-file format: text quantities, file types, resolution (each
+//!   rule once), the resolved form and the JSON Schema.
+//! * [`build`] is the only orchestrator: preflight (counts and sizes before writing), the
+//!   atomic stage every file goes through, the typed summary; [`report`] renders the design
+//!   report from that summary; [`error`] maps every layer's error to an exit code; [`cli`]
+//!   is the command line.
 
 pub mod build;
 pub mod camera;

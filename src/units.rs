@@ -159,6 +159,8 @@ fn unit_factor(kind: Kind, unit: &str) -> Option<(f64, f64)> {
 fn parse_kind(field: &str, s: &str, kind: Kind) -> Result<f64, UnitError> {
     let value = s.trim();
     let (expected, unit_hint) = match kind {
+        // A wavelength's suggestion is in nm ("550 nm"), every other length's in mm.
+        Kind::Length if field.contains("wavelength") => (LENGTH_UNITS, "nm"),
         Kind::Length => (LENGTH_UNITS, "mm"),
         Kind::Angle => (ANGLE_UNITS, "deg"),
     };

@@ -352,3 +352,80 @@ fn out_naming_a_file_is_bad_input() {
         assert!(err.starts_with("error: --out"), "{cmd}: {err}");
     }
 }
+
+#[test]
+fn a_bare_wavelength_is_suggested_in_nanometres() {
+    let o = soller()
+        .args([
+            "optics", "--height", "6 mm", "--pitch", "1.6 mm", "--wall", "0.8 mm",
+        ])
+        .args(["--wavelength", "550"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("\"550 nm\""), "{err}");
+}
+
+#[test]
+fn the_paper_prototype_given_by_its_rounded_angle_is_at_polyjets_limit_not_below() {
+    // α = 15.19° and H = 6 mm, w = 1.6 mm give g = 1.6 − 2·6·tan(7.595°) = 0.79996 mm: 38 nm
+    // under PolyJet's 0.8 mm minimum wall, which is the rounding of the input angle.
+    let dir = tempfile::tempdir().unwrap();
+    let d = write(
+        dir.path(),
+        "p.json",
+        r#"{"name": "p", "collimator": {"alpha": "15.19 deg", "height": "6 mm", "pitch": "1.6 mm",
+            "outline": {"rectangle": {"width": "60 mm", "depth": "60 mm"}}}}"#,
+    );
+    let design = soller::design::load(&d).unwrap();
+    let g = design.collimator.wall;
+    assert!(g < 0.8 && (0.8 - g) < 5e-5, "{g}");
+    let r = design.fab_report();
+    let p = r.get(soller::fab::Preset::Polyjet).unwrap();
+    let wall = p
+        .checks
+        .iter()
+        .find(|c| c.field == "collimator.wall")
+        .unwrap();
+    assert!(wall.pass, "{}", wall.message);
+    assert!(wall.message.contains("at the minimum"), "{}", wall.message);
+    // A wall 1 % under the limit still fails.
+    let mut c = design.collimator.clone();
+    c.wall = 0.792;
+    let r = soller::fab::check(&c, None, &Default::default());
+    let p = r.get(soller::fab::Preset::Polyjet).unwrap();
+    assert!(
+        !p.checks
+            .iter()
+            .find(|c| c.field == "collimator.wall")
+            .unwrap()
+            .pass
+    );
+}
+
+#[test]
+fn schema_and_report_take_json() {
+    let o = soller().args(["schema", "--json"]).output().unwrap();
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["title"], "soller design");
+    let dir = tempfile::tempdir().unwrap();
+    let d = write(dir.path(), "d.json", &plate("r", "10 mm", 1000.0, 500.0));
+    let o = soller()
+        .args(["report", d.to_str().unwrap(), "--json", "--out"])
+        .arg(dir.path().join("o"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let files = v["files"].as_array().unwrap();
+    assert!(
+        files
+            .iter()
+            .any(|f| f.as_str().unwrap().ends_with("report.html"))
+    );
+    for f in files {
+        assert!(Path::new(f.as_str().unwrap()).is_file(), "{f}");
+    }
+}

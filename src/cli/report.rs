@@ -17,6 +17,9 @@ pub struct ReportArgs {
     /// (*.html.j2 or *.md.j2) replacing the built-in one.
     #[arg(long, value_name = "T")]
     pub template: Option<PathBuf>,
+    /// Print the written files as JSON (`{"files": [...]}`) instead of one line each.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Runs `soller report`.
@@ -28,6 +31,17 @@ pub fn run(args: &ReportArgs) -> Result<u8, crate::Error> {
         None => Templates::default(),
     };
     let paths = report::write_report_with(&design, &out_dir, &templates)?;
+    if args.json {
+        let files: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+        let text = serde_json::to_string_pretty(&serde_json::json!({ "files": files })).map_err(
+            |source| crate::build::BuildError::Json {
+                what: "the file list",
+                source,
+            },
+        )?;
+        super::print_bytes(format!("{text}\n").as_bytes())?;
+        return Ok(0);
+    }
     for p in paths {
         println!("wrote {}", p.display());
     }

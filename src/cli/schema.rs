@@ -3,7 +3,11 @@
 
 /// Arguments of `soller schema`.
 #[derive(Debug, clap::Args)]
-pub struct SchemaArgs {}
+pub struct SchemaArgs {
+    /// Accepted for symmetry with every other command: the schema is JSON already.
+    #[arg(long)]
+    pub json: bool,
+}
 
 /// Runs `soller schema`; returns the exit code on success.
 pub fn run(_args: &SchemaArgs) -> Result<u8, crate::Error> {
