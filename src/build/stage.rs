@@ -54,6 +54,9 @@ pub struct AtomicFile {
 static LIVE: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
 /// Held while a stage renames its files, so that an interrupt waits for a commit to finish.
 static COMMITTING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+/// Held from creating a temporary file until it is in [`LIVE`], so that an interrupt never
+/// sees a file that exists on disk but is not listed yet.
+static CREATING: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// A temporary file's entry in [`LIVE`], removed when the file is committed or dropped.
 struct Live(PathBuf);
@@ -87,6 +90,7 @@ fn temp_prefix() -> String {
 /// handler: waits for a commit under way to finish first.
 pub fn remove_live_temporaries() -> usize {
     let _commit = COMMITTING.lock();
+    let _create = CREATING.lock();
     let Ok(v) = LIVE.lock() else { return 0 };
     v.iter().filter(|p| std::fs::remove_file(p).is_ok()).count()
 }
@@ -176,8 +180,10 @@ impl AtomicFile {
             use std::os::unix::fs::PermissionsExt;
             builder.permissions(std::fs::Permissions::from_mode(0o644));
         }
+        let creating = CREATING.lock();
         let tmp = builder.tempfile_in(dir).map_err(io_err(target))?;
         let live = Live::new(tmp.path());
+        drop(creating);
         Ok(AtomicFile {
             target: target.to_path_buf(),
             tmp,
