@@ -60,10 +60,17 @@ fn main() {
     unsafe {
         std::env::set_var("RAYON_NUM_THREADS", &threads);
     }
+    // `cargo bench` passes `--bench`; `cargo test --all-targets` runs this without it, as a
+    // smoke run at a small size (the paper's size in a debug build would take an hour).
+    let benching = std::env::args().any(|a| a == "--bench");
     let train = std::env::var("SOLLER_CAMERA_TRAIN")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(camera::DEFAULT_TRAINING);
+        .unwrap_or(if benching {
+            camera::DEFAULT_TRAINING
+        } else {
+            200
+        });
     let c = Collimator {
         height: 6.0,
         pitch: 1.6,
@@ -80,6 +87,9 @@ fn main() {
     let lc = Lc::default();
     let mut o = CameraOptions::new(vec![30.0, 130.0]);
     o.training = train;
+    if !benching {
+        o.pixels = 16;
+    }
     let t0 = Instant::now();
     let cpu0 = cpu_s();
     let run = camera::run("prototype", &c, &lc, &o).unwrap();
@@ -113,6 +123,10 @@ fn main() {
         );
     }
 
+    if !benching {
+        println!("(smoke run under cargo test; `cargo bench --bench camera` compares with numpy)");
+        return;
+    }
     // ---- numpy: export the same inputs.
     let py = std::env::var("SOLLER_PYTHON")
         .unwrap_or_else(|_| "/work/main/target/pyenv/bin/python".into());

@@ -15,6 +15,8 @@ use std::time::Instant;
 use soller::explore::{self, Spec};
 
 fn main() {
+    // `cargo bench` passes `--bench`; `cargo test --all-targets` runs a 10 × 10 smoke run.
+    let benching = std::env::args().any(|a| a == "--bench");
     let d = soller::design::load(
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/prototype.json"),
     )
@@ -41,12 +43,19 @@ fn main() {
             solved: None,
             vary: vary
                 .iter()
-                .map(|s| explore::parse_range(s).expect("range"))
+                .map(|s| {
+                    let s = if benching {
+                        s.to_string()
+                    } else {
+                        s.replace(":100", ":10")
+                    };
+                    explore::parse_range(&s).expect("range")
+                })
                 .collect(),
         };
         let mut best = f64::INFINITY;
         let mut rows = 0;
-        for _ in 0..5 {
+        for _ in 0..if benching { 5 } else { 1 } {
             let t = Instant::now();
             let e = explore::explore(&spec).expect("explore");
             let mut csv = Vec::new();

@@ -111,28 +111,33 @@ fn gwl(kind: Lattice, side: f64) -> (u64, u64, u64, u64) {
 }
 
 fn main() {
-    println!("GDSII (placement + plan + stream), best of 3:");
-    let (t, (holes, bytes)) = best(3, || gds(Lattice::Square, 1.0));
+    // `cargo bench` passes `--bench`; `cargo test --all-targets` runs a smoke run at 1/20 size.
+    let benching = std::env::args().any(|a| a == "--bench");
+    let scale = if benching { 1.0 } else { 0.05 };
+    let runs = if benching { 3 } else { 1 };
+    println!("GDSII (placement + plan + stream), best of {runs}:");
+    let (t, (holes, bytes)) = best(runs, || gds(Lattice::Square, scale));
     println!(
         "  square  1 mm: {holes:>10} holes {bytes:>8} B {:8.3} s, peak RSS {} kB",
         t.as_secs_f64(),
         peak_rss_kb()
     );
     for kind in [Lattice::Square, Lattice::Hexagonal] {
-        let (t, (holes, bytes)) = best(3, || gds(kind, 10.0));
+        let (t, (holes, bytes)) = best(runs, || gds(kind, 10.0 * scale));
         println!(
             "  {kind:?} 10 mm: {holes:>10} holes {bytes:>8} B {:8.3} s, peak RSS {} kB",
             t.as_secs_f64(),
             peak_rss_kb()
         );
     }
-    println!("GWL (plan + every file into a counting sink), best of 3:");
+    println!("GWL (plan + every file into a counting sink), best of {runs}:");
     for (kind, side) in [
         (Lattice::Square, 5.0),
         (Lattice::Square, 10.0),
         (Lattice::Hexagonal, 10.0),
     ] {
-        let (t, (blocks, interior, files, bytes)) = best(3, || gwl(kind, side));
+        let side = side * scale;
+        let (t, (blocks, interior, files, bytes)) = best(runs, || gwl(kind, side));
         println!(
             "  {kind:?} {side:>4} mm: {blocks:>5} blocks ({interior} interior), {files} files, {bytes} B, {:8.3} s",
             t.as_secs_f64()

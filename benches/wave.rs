@@ -34,6 +34,10 @@ fn case(name: &str, a: f64, h: f64, wall: WallIndex, target_s: f64) {
 
 fn main() {
     case("1 µm × 7.5 µm", 1e-3, 7.5e-3, WallIndex::BLACK_RESIN, 1.0);
+    // `cargo bench` passes `--bench`; `cargo test --all-targets` runs the small case only.
+    if !std::env::args().any(|a| a == "--bench") {
+        return;
+    }
     case("40 µm × 300 µm", 0.04, 0.3, WallIndex::BLACK_RESIN, 10.0);
     case(
         "40 µm × 300 µm",
