@@ -20,12 +20,12 @@ use crate::mesh::MeshError;
 use crate::model::InputError;
 use crate::validate::{Expect, check_mesh};
 
-use super::BuildError;
 use super::assembly;
 use super::stage::{Kind, Stage, StageError};
 use super::summary::{
     AssemblySummary, FilmMeshSummary, LcCounts, LcSummary, LcUnits, TransportSummary,
 };
+use super::{BuildError, json_bytes};
 
 /// Relative tolerance of the film-volume check.
 pub const VOLUME_REL_TOL: f64 = 1e-9;
@@ -88,10 +88,6 @@ pub fn lc_figures(name: &str, lc: &Lc) -> LcFigures {
         radon_svg: svg::radon_svg(&ms, lc.sensing_side / 2.0, name),
         counts: counts(lc, ms.len()),
     }
-}
-
-fn json_bytes<T: serde::Serialize>(what: &'static str, v: &T) -> Result<Vec<u8>, BuildError> {
-    super::summary::to_json_bytes(v).map_err(|source| BuildError::Json { what, source })
 }
 
 /// Checks the film of `d` and stages every LC output (see [`FILES`]) into `stage`; returns

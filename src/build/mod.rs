@@ -173,7 +173,8 @@ pub struct BuildOutcome {
     pub out_dir: PathBuf,
 }
 
-fn json_bytes<T: serde::Serialize>(what: &'static str, v: &T) -> Result<Vec<u8>, BuildError> {
+/// `v` as pretty JSON with sorted keys and a final newline; `what` names it in the error.
+pub fn json_bytes<T: serde::Serialize>(what: &'static str, v: &T) -> Result<Vec<u8>, BuildError> {
     summary::to_json_bytes(v).map_err(|source| BuildError::Json { what, source })
 }
 

@@ -112,16 +112,13 @@ pub fn plan(
     let mut files = Vec::new();
     for f in formats {
         let mut refused = None;
-        let mut limited = |r: Result<u64, MeshError>, fallback: u64| match r {
-            Ok(b) => b,
-            Err(e @ MeshError::FormatLimit { .. }) => {
+        // A format that cannot hold the mesh is recorded, not raised: the plan still shows
+        // the size, and `check_formats` refuses the build.
+        let mut limited = |r: Result<u64, MeshError>, fallback: u64| {
+            r.unwrap_or_else(|e| {
                 refused = Some(e.to_string());
                 fallback
-            }
-            Err(e) => {
-                refused = Some(e.to_string());
-                fallback
-            }
+            })
         };
         let (bytes, exact) = match f {
             Format::Stl => (limited(stl_bytes(h.triangles), 84 + 50 * h.triangles), true),

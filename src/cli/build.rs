@@ -71,12 +71,7 @@ pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
     )?;
     let s = &outcome.summary;
     if args.json {
-        let text = crate::build::summary::to_json_bytes(s).map_err(|source| {
-            crate::build::BuildError::Json {
-                what: "summary.json",
-                source,
-            }
-        })?;
+        let text = crate::build::json_bytes("summary.json", s)?;
         super::print_bytes(&text)?;
         return Ok(0);
     }
@@ -151,12 +146,7 @@ fn dry_run(
     use crate::units::format_bytes;
     let plan = crate::build::plan(design, opts, report)?;
     if json {
-        let text = crate::build::summary::to_json_bytes(&plan).map_err(|source| {
-            crate::build::BuildError::Json {
-                what: "the plan",
-                source,
-            }
-        })?;
+        let text = crate::build::json_bytes("the plan", &plan)?;
         super::print_bytes(&text)?;
         return Ok(0);
     }

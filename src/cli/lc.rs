@@ -32,12 +32,7 @@ pub fn run(args: &LcArgs) -> Result<u8, crate::Error> {
     let summary = &outputs.summary;
     let summary_path = out_dir.join("lc_summary.json");
     if args.json {
-        let text = crate::build::summary::to_json_bytes(summary).map_err(|source| {
-            crate::build::BuildError::Json {
-                what: "lc_summary.json",
-                source,
-            }
-        })?;
+        let text = crate::build::json_bytes("lc_summary.json", summary)?;
         super::print_bytes(&text)?;
         return Ok(0);
     }

@@ -404,7 +404,7 @@ impl<'a> Tokens<'a> {
             .ok_or_else(|| "truncated ASCII STL: unexpected end of file".to_string())
     }
 
-    fn expect(&mut self, word: &str) -> Result<(), String> {
+    fn keyword(&mut self, word: &str) -> Result<(), String> {
         let (ln, t) = self.need()?;
         if t.eq_ignore_ascii_case(word) {
             Ok(())
@@ -452,14 +452,14 @@ fn read_ascii(text: &[u8]) -> Result<IndexedMesh, String> {
                 "line {ln}: expected `facet` or `endsolid`, found `{t}`"
             ));
         }
-        tk.expect("normal")?;
+        tk.keyword("normal")?;
         for _ in 0..3 {
             // The stored normal is ignored (recomputed from the vertices when needed), but
             // it must still be a number.
             tk.number("normal component")?;
         }
-        tk.expect("outer")?;
-        tk.expect("loop")?;
+        tk.keyword("outer")?;
+        tk.keyword("loop")?;
         poly.clear();
         loop {
             let (ln, t) = tk.need()?;
@@ -487,7 +487,7 @@ fn read_ascii(text: &[u8]) -> Result<IndexedMesh, String> {
         for k in 1..poly.len() - 1 {
             w.triangle([poly[0], poly[k], poly[k + 1]])?;
         }
-        tk.expect("endfacet")?;
+        tk.keyword("endfacet")?;
     }
     if in_solid {
         return Err("truncated ASCII STL: missing `endsolid`".into());

@@ -1,4 +1,5 @@
 //! Small hand-built meshes for the invariant files' tests, with counts derived by hand.
+//! Compiled only for tests: `mod testmesh` is declared under `#[cfg(test)]` in `mod.rs`.
 
 use super::{MeshReport, StreamValidator, check_mesh};
 use crate::mesh::{IndexedMesh, Point3};
