@@ -97,15 +97,20 @@ pub fn training_moment_timed(n: usize, count: usize, seed: u64) -> (Mat<f64>, f6
 }
 
 /// Mean signal power per measurement, trace(Ĉ·G)/l (Ĉ and G symmetric).
+///
+/// The column dot products run in parallel, but they are summed in column order on one
+/// thread: a rayon `sum()` adds in whatever order work stealing produced, so the last bit
+/// (and every file downstream of σ²) would differ between runs.
 pub fn signal_power(c: &Mat<f64>, g: &Mat<f64>, measurements: usize) -> f64 {
     let m = c.nrows();
-    let tr: f64 = (0..m)
+    let columns: Vec<f64> = (0..m)
         .into_par_iter()
         .map(|j| {
             let (a, b) = (c.col_as_slice(j), g.col_as_slice(j));
             a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>()
         })
-        .sum();
+        .collect();
+    let tr: f64 = columns.iter().sum();
     tr / measurements.max(1) as f64
 }
 
