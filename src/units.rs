@@ -312,22 +312,111 @@ pub fn parse_number(field: &str, s: &str) -> Result<f64, UnitError> {
     Ok(x)
 }
 
-/// Formats a length (mm) for people: a unit suited to its size and 6 significant digits,
-/// e.g. `6 mm`, `40.0019 µm`, `550 nm`.
-pub fn format_length(mm: f64) -> String {
-    let a = mm.abs();
-    let (v, unit) = if a == 0.0 || !a.is_finite() {
-        (mm, "mm")
+/// The unit a length of this size (mm, absolute) is shown in: its scale from millimetres
+/// and its symbol. nm below 1 µm, µm below 1 mm, mm below 10 m, m above.
+fn length_unit(a: f64) -> (f64, &'static str) {
+    if a == 0.0 || !a.is_finite() {
+        (1.0, "mm")
     } else if a < 1e-3 {
-        (mm * 1e6, "nm")
+        (1e6, "nm")
     } else if a < 1.0 {
-        (mm * 1e3, "µm")
+        (1e3, "µm")
     } else if a < 1e4 {
-        (mm, "mm")
+        (1.0, "mm")
     } else {
-        (mm / 1e3, "m")
+        (1e-3, "m")
+    }
+}
+
+/// Formats a length (mm) for people: a unit suited to its size and 6 significant digits,
+/// e.g. `6 mm`, `40.0019 µm`, `550 nm`; sizes far outside nm…km get engineering notation
+/// in the nearest unit ([`format_number`]), never a long run of zeros.
+pub fn format_length(mm: f64) -> String {
+    let (scale, unit) = length_unit(mm.abs());
+    format!("{} {unit}", format_number(mm * scale))
+}
+
+/// Formats several lengths (mm) in one unit, chosen for the largest of them:
+/// `(-200, -200, 0) µm`.
+pub fn format_lengths(mm: &[f64]) -> String {
+    let big = mm.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let (scale, unit) = length_unit(big);
+    let parts: Vec<String> = mm.iter().map(|v| format_number(v * scale)).collect();
+    format!("({}) {unit}", parts.join(", "))
+}
+
+/// Formats the extents of a box (mm) in one unit: `2 × 2 × 0.3 mm`.
+pub fn format_size(mm: &[f64]) -> String {
+    let big = mm.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let (scale, unit) = length_unit(big);
+    let parts: Vec<String> = mm.iter().map(|v| format_number(v * scale)).collect();
+    format!("{} {unit}", parts.join(" × "))
+}
+
+/// Formats an area (mm²) with the unit chosen for its size: mm² down to 0.001 mm², then µm²
+/// down to 0.001 µm², then nm².
+pub fn format_area(mm2: f64) -> String {
+    let a = mm2.abs();
+    let (v, unit) = if a == 0.0 || !a.is_finite() || a >= 1e-3 {
+        (mm2, "mm²")
+    } else if a >= 1e-9 {
+        (mm2 * 1e6, "µm²")
+    } else {
+        (mm2 * 1e12, "nm²")
     };
-    format!("{} {unit}", sig(v, 6))
+    format!("{} {unit}", format_number(v))
+}
+
+/// Formats a volume (mm³) with the unit chosen for its size: mm³ down to 0.001 mm³, then
+/// µm³ down to 0.001 µm³, then nm³.
+pub fn format_volume(mm3: f64) -> String {
+    let a = mm3.abs();
+    let (v, unit) = if a == 0.0 || !a.is_finite() || a >= 1e-3 {
+        (mm3, "mm³")
+    } else if a >= 1e-12 {
+        (mm3 * 1e9, "µm³")
+    } else {
+        (mm3 * 1e18, "nm³")
+    };
+    format!("{} {unit}", format_number(v))
+}
+
+/// Formats a number for people with 6 significant digits: plainly between 0.001 and 10⁶
+/// (`0.25`, `15.1893`, `32400`), otherwise in engineering notation, a mantissa in
+/// [1, 1000) times a power of ten that is a multiple of 3 (`1.3595 × 10⁻¹⁵`,
+/// `215.316 × 10⁻¹⁸`, `2.5 × 10⁹`). Zero is `0`; a non-finite value prints as Rust does
+/// (outputs never carry one).
+pub fn format_number(x: f64) -> String {
+    let a = x.abs();
+    if a == 0.0 || !a.is_finite() {
+        return format!("{x}");
+    }
+    let r = round_sig(x, 6);
+    if (1e-3..1e6).contains(&r.abs()) {
+        return format!("{r}");
+    }
+    let e = r.abs().log10().floor() as i32;
+    let mut e3 = e.div_euclid(3) * 3;
+    let mut m = round_sig(r / 10f64.powi(e3), 6);
+    if m.abs() >= 1000.0 {
+        e3 += 3;
+        m = round_sig(r / 10f64.powi(e3), 6);
+    }
+    format!("{m} × 10{}", superscript(e3))
+}
+
+/// An integer in Unicode superscript digits: `⁻¹⁵`.
+fn superscript(n: i32) -> String {
+    const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let mut s = String::new();
+    if n < 0 {
+        s.push('⁻');
+    }
+    for c in n.unsigned_abs().to_string().chars() {
+        let d = c.to_digit(10).unwrap_or(0) as usize;
+        s.push(DIGITS[d]);
+    }
+    s
 }
 
 /// Formats a byte count for people in decimal units: `812 B`, `1.51 MB`, `24.1 GB`.
@@ -499,6 +588,40 @@ mod tests {
         assert_eq!(parse_number("--l", "0.001089").unwrap(), 0.001089);
         assert!(parse_length("x", "mm").is_err());
         assert!(parse_length("x", "").is_err());
+    }
+
+    #[test]
+    fn numbers_in_engineering_notation() {
+        assert_eq!(format_number(0.25), "0.25");
+        assert_eq!(format_number(15.18928673718289), "15.1893");
+        assert_eq!(format_number(32400.0), "32400");
+        assert_eq!(format_number(0.00109170305677), "0.0010917");
+        assert_eq!(format_number(1.3595e-15), "1.3595 × 10⁻¹⁵");
+        assert_eq!(format_number(2.15316e-16), "215.316 × 10⁻¹⁸");
+        assert_eq!(format_number(-2.5e9), "-2.5 × 10⁹");
+        assert_eq!(format_number(999999.7), "1 × 10⁶");
+        assert_eq!(format_number(0.0009999996), "0.001");
+        assert_eq!(format_number(0.0), "0");
+        // Lengths: the unit follows the magnitude, tiny and huge ones stay short.
+        assert_eq!(format_length(0.002), "2 µm");
+        assert_eq!(format_length(0.30000001192092896), "300 µm");
+        assert_eq!(format_length(1e-12), "1 × 10⁻⁶ nm");
+        assert_eq!(format_length(1e308), "100 × 10³⁰³ m");
+        assert_eq!(format_lengths(&[-0.2, -0.2, 0.0]), "(-200, -200, 0) µm");
+        assert_eq!(
+            format_lengths(&[1.0000000474974513, 2.0, 0.3000000142492354]),
+            "(1, 2, 0.3) mm"
+        );
+        assert_eq!(
+            format_size(&[2.0000000949949026, 2.0, 0.3000000142492354]),
+            "2 × 2 × 0.3 mm"
+        );
+        assert_eq!(format_area(1.2392), "1.2392 mm²");
+        assert_eq!(format_area(4e-6), "4 µm²");
+        assert_eq!(format_volume(0.184320), "0.18432 mm³");
+        assert_eq!(format_volume(0.000957), "957000 µm³");
+        assert_eq!(format_volume(3e-12), "0.003 µm³");
+        assert_eq!(format_volume(3e-15), "3000 nm³");
     }
 
     #[test]

@@ -61,7 +61,15 @@ fn good_stl_passes_with_genus_and_volume() {
         out.contains("genus") && out.contains("result: PASS"),
         "{out}"
     );
-    assert!(out.contains("8.000000 mm³"), "{out}");
+    assert!(out.contains(" 8 mm³\n"), "{out}");
+    // Engineering formatting: no figure carries f32 noise or a run of zeros (issue 14).
+    for tok in out.split(|c: char| !(c.is_ascii_digit() || c == '.')) {
+        let digits = tok.chars().filter(char::is_ascii_digit).count();
+        assert!(
+            !tok.contains('.') || digits <= 7,
+            "{tok} has {digits} digits in:\n{out}"
+        );
+    }
     assert!(out.contains("binary"), "{out}");
     // Other units for the expected volume: 8 mm³ = 0.008 cm³.
     let (code, out, _) = soller(&["check", s(&p), "--expect-volume", "0.008 cm3"]);

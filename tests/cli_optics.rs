@@ -587,3 +587,79 @@ fn solve_require_geometric() {
     ]);
     assert!((v["pitch_mm"].as_f64().unwrap() - 1.6).abs() < 1e-3);
 }
+
+/// Issue 14: the command line overrides the design file. `solve --design F --alpha X`
+/// re-solves one dimension (the pitch unless `--solve-for` names another); Eq. 1,
+/// α = 2·atan(a/H), is checked here independently.
+#[test]
+fn solve_overrides_the_design_file() {
+    let proto = example("prototype.json");
+    // --alpha on a file that gives α, H, w, g: the pitch is re-solved, H and g kept.
+    let v = json_of(&["solve", "--json", "--design", &proto, "--alpha", "12 deg"]);
+    let (h, w, g) = (
+        v["height_mm"].as_f64().unwrap(),
+        v["pitch_mm"].as_f64().unwrap(),
+        v["wall_mm"].as_f64().unwrap(),
+    );
+    assert_eq!((h, g), (6.0, 0.8));
+    let a = 6.0 * (6f64.to_radians()).tan();
+    assert!((w - (a + 0.8)).abs() < 1e-12, "w = {w}");
+    assert_eq!(v["solved"], serde_json::json!(["pitch"]));
+    assert!(v["method"].as_str().unwrap().contains("pitch re-solved"));
+    // --solve-for height keeps w and g: H = a / tan(α/2) with a = 0.8 mm.
+    let v = json_of(&[
+        "solve",
+        "--json",
+        "--design",
+        &proto,
+        "--alpha",
+        "12 deg",
+        "--solve-for",
+        "height",
+    ]);
+    let h = v["height_mm"].as_f64().unwrap();
+    assert!((h - 0.8 / 6f64.to_radians().tan()).abs() < 1e-9, "H = {h}");
+    assert_eq!(v["solved"], serde_json::json!(["height"]));
+    // --height on the same file keeps the file's α = 15.19° and re-solves the pitch.
+    let v = json_of(&["solve", "--json", "--design", &proto, "--height", "3 mm"]);
+    let w = v["pitch_mm"].as_f64().unwrap();
+    let a = 3.0 * (15.19f64 / 2.0).to_radians().tan();
+    assert!((w - (a + 0.8)).abs() < 1e-9, "w = {w}");
+    // Solving for a dimension the command line also gives is refused, naming the flag.
+    bad(
+        &[
+            "solve",
+            "--design",
+            &proto,
+            "--alpha",
+            "12 deg",
+            "--height",
+            "5 mm",
+            "--solve-for",
+            "height",
+        ],
+        &["--solve-for", "height", "--height"],
+    );
+}
+
+/// `optics --design F --height …` evaluates the design with that height: α from Eq. 1.
+#[test]
+fn optics_flags_override_the_design_file() {
+    let proto = example("prototype.json");
+    let v = json_of(&["optics", "--json", "--design", &proto, "--height", "8 mm"]);
+    let alpha = v["alpha_deg"].as_f64().unwrap();
+    assert!((alpha - 2.0 * (0.8f64 / 8.0).atan().to_degrees()).abs() < 1e-9);
+    assert_eq!(v["inputs"]["height_mm"].as_f64(), Some(8.0));
+    // The design's other values stay: its 60 mm width along the bend.
+    assert_eq!(v["inputs"]["width_mm"].as_f64(), Some(60.0));
+    let v = json_of(&[
+        "optics", "--json", "--design", &proto, "--hole", "hexagon", "--wall", "0.4 mm",
+    ]);
+    assert_eq!(v["inputs"]["hole_shape"], "hexagon");
+    assert_eq!(v["inputs"]["wall_mm"].as_f64(), Some(0.4));
+    // A wall the design's pitch cannot hold names the flag and the design's pitch.
+    bad(
+        &["optics", "--design", &proto, "--wall", "2 mm"],
+        &["--wall", "2 mm", "the design's pitch"],
+    );
+}

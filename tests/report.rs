@@ -815,3 +815,56 @@ fn fig2_inset_lifts_the_design_point_off_the_axis() {
         );
     }
 }
+
+/// Issue 14: a micrometre design reads in µm, volumes in the unit their size calls for,
+/// tiny numbers in engineering notation; no figure outside the resolved design's JSON is a
+/// run of zeros or a 17-digit float.
+#[test]
+fn micrometre_design_reads_in_engineering_units() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/lithography-7p5um.json"),
+    )
+    .unwrap()
+    .replace("0.4 mm", "0.1 mm");
+    let file = dir.path().join("small-7p5um.json");
+    std::fs::write(&file, text).unwrap();
+    let design = design::load(&file).unwrap();
+    let opts = soller::build::BuildOptions {
+        out_dir: dir.path().join("out"),
+        formats: vec![soller::build::Format::Stl],
+        progress: false,
+        limit_bytes: None,
+    };
+    let summary = soller::build::build(&design, &opts, None).unwrap().summary;
+    let (rdir, _) = write(&design, Some(&summary));
+    let md = std::fs::read_to_string(rdir.path().join("report.md")).unwrap();
+    let prose = md.split("```json").next().unwrap();
+    assert!(prose.contains("pitch 2 µm, hole 1 µm"), "{prose}");
+    assert!(prose.contains("20 µm border"), "{prose}");
+    // (100 − 2·20 µm)² less the holes, times 7.5 µm: of order 10⁴ µm³, so in µm³.
+    assert!(
+        Regex::new(r"\| volume, analytic \| [0-9.]+ µm³ \|")
+            .unwrap()
+            .is_match(prose),
+        "{prose}"
+    );
+    assert!(!prose.contains("0.0000"), "a run of zeros:\n{prose}");
+    // At most 6 significant digits in any decimal (integers such as byte counts are exact).
+    let decimal = Regex::new(r"[0-9]+\.[0-9]+").unwrap();
+    for m in decimal.find_iter(prose) {
+        let significant = m.as_str().replace('.', "");
+        let significant = significant.trim_start_matches('0');
+        assert!(
+            significant.len() <= 6,
+            "an unrounded float {:?}",
+            m.as_str()
+        );
+    }
+    assert!(
+        Regex::new(r"\| bounding box \| \(-50, -50, 0\) µm to \(50, 50, 7\.5\) µm \|")
+            .unwrap()
+            .is_match(prose),
+        "{prose}"
+    );
+}

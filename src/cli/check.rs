@@ -236,8 +236,8 @@ fn print_table(file: &Path, loaded: &Loaded, r: &MeshReport, failure: Option<&st
         r.genus
             .map_or_else(|| "undefined".to_string(), |g| g.to_string()),
     );
-    row("volume", format!("{:.6} mm³", r.volume_mm3));
-    row("area", format!("{:.6} mm²", r.area_mm2));
+    row("volume", crate::units::format_volume(r.volume_mm3));
+    row("area", crate::units::format_area(r.area_mm2));
     row(
         "shortest edge",
         r.shortest_edge.map_or_else(
@@ -249,17 +249,10 @@ fn print_table(file: &Path, loaded: &Loaded, r: &MeshReport, failure: Option<&st
         ),
     );
     let [lo, hi] = r.bbox_mm;
-    row("bbox min", format!("({}, {}, {}) mm", lo[0], lo[1], lo[2]));
-    row("bbox max", format!("({}, {}, {}) mm", hi[0], hi[1], hi[2]));
-    row(
-        "size",
-        format!(
-            "{} × {} × {} mm",
-            hi[0] - lo[0],
-            hi[1] - lo[1],
-            hi[2] - lo[2]
-        ),
-    );
+    row("bbox min", crate::units::format_lengths(&lo));
+    row("bbox max", crate::units::format_lengths(&hi));
+    let size = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
+    row("size", crate::units::format_size(&size));
     if r.problem_count == 0 {
         row("problems", "none".into());
     } else {

@@ -35,9 +35,9 @@ impl From<HoleArg> for HoleShape {
 /// Arguments of `soller optics`.
 #[derive(Debug, clap::Args)]
 pub struct OpticsArgs {
-    /// Design file (JSON) to evaluate instead of --height/--pitch/--wall.
-    #[arg(long, value_name = "FILE",
-          conflicts_with_all = ["height", "pitch", "wall", "bend_radius", "width", "hole"])]
+    /// Design file (JSON) to evaluate; --height, --pitch, --wall, --bend-radius, --width and
+    /// --hole given as well replace the design's resolved values (α is recomputed by Eq. 1).
+    #[arg(long, value_name = "FILE")]
     pub design: Option<PathBuf>,
     /// Collimator height H, with unit (e.g. "6 mm").
     #[arg(
@@ -190,6 +190,25 @@ pub fn report_for_args(args: &OpticsArgs) -> Result<OpticsReport, crate::Error> 
     if let Some(path) = &args.design {
         let d = crate::design::load(path)?;
         let mut input = optics::input_for(&d.collimator, &d.optics);
+        if let Some(v) = opt_positive("--height", &args.height)? {
+            input.height = v;
+        }
+        if let Some(v) = opt_positive("--pitch", &args.pitch)? {
+            input.pitch = v;
+        }
+        if let Some(v) = opt_positive("--wall", &args.wall)? {
+            input.wall = v;
+        }
+        if let Some(v) = opt_radius("--bend-radius", &args.bend_radius)? {
+            input.bend_radius = Some(v);
+        }
+        if let Some(v) = opt_positive("--width", &args.width)? {
+            input.width = Some(v);
+        }
+        if let Some(h) = args.hole {
+            input.hole = h.into();
+        }
+        check_wall_below_pitch(args, input.wall, input.pitch)?;
         if let Some(w) = wavelengths {
             input.wavelengths = w;
         }
@@ -197,7 +216,8 @@ pub fn report_for_args(args: &OpticsArgs) -> Result<OpticsReport, crate::Error> 
             input.distances = ds;
         }
         let wall = wall_index.unwrap_or(d.optics.wall_index);
-        return optics::report_with_wall(&input, wall).map_err(wave_context);
+        return optics::report_with_wall(&input, wall)
+            .map_err(|e| bend_context(e, "--bend-radius", &args.bend_radius));
     }
     let req = |flag: &str, v: &Option<String>| -> Result<f64, crate::Error> {
         match v {
@@ -210,17 +230,7 @@ pub fn report_for_args(args: &OpticsArgs) -> Result<OpticsReport, crate::Error> 
     let height = req("--height", &args.height)?;
     let pitch = req("--pitch", &args.pitch)?;
     let wall = req("--wall", &args.wall)?;
-    if wall >= pitch {
-        return Err(crate::model::InputError {
-            field: "--wall".into(),
-            value: args.wall.clone().unwrap_or_default().trim().to_string(),
-            limit: format!(
-                "must be less than --pitch = {}",
-                units::format_length(pitch)
-            ),
-        }
-        .into());
-    }
+    check_wall_below_pitch(args, wall, pitch)?;
     let input = OpticsInput {
         height,
         pitch,
@@ -235,16 +245,42 @@ pub fn report_for_args(args: &OpticsArgs) -> Result<OpticsReport, crate::Error> 
         .map_err(|e| bend_context(e, "--bend-radius", &args.bend_radius))
 }
 
+/// Refuses g ≥ w, naming the flag that was given (or the design's value).
+fn check_wall_below_pitch(args: &OpticsArgs, wall: f64, pitch: f64) -> Result<(), crate::Error> {
+    if wall < pitch {
+        return Ok(());
+    }
+    let (field, value) = match (&args.wall, &args.pitch) {
+        (Some(g), _) => ("--wall", g.trim().to_string()),
+        (None, Some(w)) => ("--pitch", w.trim().to_string()),
+        (None, None) => ("collimator.wall", units::format_length(wall)),
+    };
+    let limit = if field == "--pitch" {
+        format!(
+            "must be more than the wall = {}",
+            units::format_length(wall)
+        )
+    } else {
+        let of = if args.pitch.is_some() || args.design.is_none() {
+            "--pitch"
+        } else {
+            "the design's pitch"
+        };
+        format!("must be less than {of} = {}", units::format_length(pitch))
+    };
+    Err(crate::model::InputError {
+        field: field.into(),
+        value,
+        limit,
+    }
+    .into())
+}
+
 /// Parses an optional `--wall-index` flag.
 pub(crate) fn parse_wall_index(v: &Option<String>) -> Result<Option<WallIndex>, crate::Error> {
     Ok(v.as_ref()
         .map(|s| WallIndex::parse("--wall-index", s))
         .transpose()?)
-}
-
-/// Names the flag in a wave-model error raised inside the optics report.
-fn wave_context(e: optics::OpticsError) -> crate::Error {
-    bend_context(e, "--bend-radius", &None)
 }
 
 /// Runs `soller optics`; returns the exit code on success.

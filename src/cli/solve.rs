@@ -71,9 +71,92 @@ pub struct SolveArgs {
     /// number a²/(λH) below the geometric threshold, or a wave warning): exit code 2.
     #[arg(long)]
     pub require_geometric: bool,
+    /// The dimension to solve for (height, pitch or wall): dropped from the inputs, whether
+    /// the design file gives it or not. Without it, a flag that over-determines the design
+    /// (e.g. --alpha on a file that gives α, H, w and g) re-solves the first of pitch, height,
+    /// wall that the command line does not give.
+    #[arg(long, value_name = "DIM", value_enum)]
+    pub solve_for: Option<SolveFor>,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+}
+
+/// A dimension `--solve-for` can name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolveFor {
+    /// The plate height H.
+    Height,
+    /// The pitch w (hole + wall).
+    Pitch,
+    /// The wall thickness g.
+    Wall,
+}
+
+impl SolveFor {
+    fn key(self) -> &'static str {
+        match self {
+            SolveFor::Height => "height",
+            SolveFor::Pitch => "pitch",
+            SolveFor::Wall => "wall",
+        }
+    }
+
+    /// Whether the command line gives this dimension.
+    fn given(self, args: &SolveArgs) -> bool {
+        match self {
+            SolveFor::Height => args.height.is_some(),
+            SolveFor::Pitch => args.pitch.is_some(),
+            SolveFor::Wall => args.wall.is_some(),
+        }
+    }
+
+    fn clear(self, p: &mut Problem) {
+        match self {
+            SolveFor::Height => p.height = None,
+            SolveFor::Pitch => p.pitch = None,
+            SolveFor::Wall => p.wall = None,
+        }
+    }
+}
+
+/// Applies `--solve-for`, or picks the dimension to re-solve when a flag over-determines a
+/// design file; returns the note that says so.
+fn choose_solved(args: &SolveArgs, p: &mut Problem) -> Result<Option<String>, crate::Error> {
+    if let Some(d) = args.solve_for {
+        if d.given(args) {
+            return Err(crate::model::InputError {
+                field: "--solve-for".into(),
+                value: d.key().into(),
+                limit: format!(
+                    "--{} is also given; drop it or solve for another dimension",
+                    d.key()
+                ),
+            }
+            .into());
+        }
+        d.clear(p);
+        return Ok(Some(format!("{} solved (--solve-for)", d.key())));
+    }
+    let overrides = args.alpha.is_some()
+        || args.height.is_some()
+        || args.pitch.is_some()
+        || args.wall.is_some();
+    let full = p.alpha_deg.is_some() && p.height.is_some() && p.pitch.is_some() && p.wall.is_some();
+    if args.design.is_none() || !overrides || !full {
+        return Ok(None);
+    }
+    let Some(d) = [SolveFor::Pitch, SolveFor::Height, SolveFor::Wall]
+        .into_iter()
+        .find(|d| !d.given(args))
+    else {
+        return Ok(None);
+    };
+    d.clear(p);
+    Ok(Some(format!(
+        "{} re-solved: the command line overrides the design file (--solve-for picks another)",
+        d.key()
+    )))
 }
 
 /// Solves the problem the flags (and design file) describe and builds the report.
@@ -164,6 +247,7 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
     if let Some(w) = parse_wall_index(&args.wall_index)? {
         wall_index = w;
     }
+    let solved_note = choose_solved(args, &mut p)?;
     if let (Some(w), Some(g)) = (p.pitch, p.wall)
         && g >= w
     {
@@ -219,6 +303,10 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
         .into());
     }
     let mut out = SolveReport::new(&sol, report);
+    if let Some(n) = solved_note {
+        out.method.push_str("; ");
+        out.method.push_str(&n);
+    }
     if let (Some(choice), Some(limits)) = (&process, &limits) {
         let dims = crate::fab::Dimensions {
             height: sol.height,

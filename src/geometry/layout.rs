@@ -128,7 +128,7 @@ impl Layout {
         let tried: Vec<String> = self
             .candidates
             .iter()
-            .map(|(o, n)| format!("({:.6}, {:.6}) mm → {n}", o[0], o[1]))
+            .map(|(o, n)| format!("{} → {n}", crate::units::format_lengths(&[o[0], o[1]])))
             .collect();
         let widths: Vec<u64> = self.rows.iter().map(Row::hole_count).collect();
         let (lo, hi) = (
@@ -136,12 +136,13 @@ impl Layout {
             widths.iter().copied().max().unwrap_or(0),
         );
         format!(
-            "{kind}, pitch {:.6} mm, hole {:.6} mm: a hole is placed where its polygon lies \
-             wholly inside the outline shrunk by the {border:.6} mm border. The lattice origin is \
+            "{kind}, pitch {}, hole {}: a hole is placed where its polygon lies \
+             wholly inside the outline shrunk by the {} border. The lattice origin is \
              put on one of the cell's two-fold symmetry centres so that the pattern is centred; \
              origins tried (offset → holes): {}. Kept {} holes in {} rows of {lo} to {hi}.",
-            self.lattice.pitch,
-            self.lattice.hole,
+            crate::units::format_length(self.lattice.pitch),
+            crate::units::format_length(self.lattice.hole),
+            crate::units::format_length(border),
             tried.join(", "),
             self.holes,
             self.rows.len()

@@ -207,7 +207,7 @@ pub struct ReportContext {
 }
 
 fn six_sig(v: f64) -> String {
-    format!("{}", round_sig(v, 6))
+    crate::units::format_number(v)
 }
 
 /// Builds the context of a report.
@@ -687,6 +687,23 @@ fn scalar(v: &Value) -> String {
     }
 }
 
+/// One row of the validator's table: a readable label, and areas, volumes and lengths in
+/// the unit their size calls for.
+fn validation_row(key: &str, v: &Value) -> (String, String) {
+    use crate::units::{format_area, format_length, format_volume};
+    let num = v.as_f64();
+    let (label, text) = match (key, num) {
+        ("area_mm2", Some(x)) => ("area".to_string(), format_area(x)),
+        ("volume_mm3", Some(x)) => ("volume".to_string(), format_volume(x)),
+        (k, Some(x)) if k.ends_with("_mm") => (
+            k.trim_end_matches("_mm").replace('_', " "),
+            format_length(x),
+        ),
+        (k, _) => (k.replace('_', " "), scalar(v)),
+    };
+    (label, text)
+}
+
 fn opt_int(v: Option<i64>) -> String {
     v.map_or_else(|| "—".to_string(), |g| g.to_string())
 }
@@ -702,20 +719,25 @@ fn mesh_stats(s: &Summary) -> Result<MeshStats, ReportError> {
             opt_int(s.genus),
         ),
         (
-            "volume (mm³, from the mesh)".to_string(),
-            s.volume_mm3.map_or_else(|| "—".to_string(), six_sig),
+            "volume, from the mesh".to_string(),
+            s.volume_mm3
+                .map_or_else(|| "—".to_string(), crate::units::format_volume),
         ),
         (
-            "volume (mm³, analytic)".to_string(),
-            six_sig(s.analytic_volume_mm3),
+            "volume, analytic".to_string(),
+            crate::units::format_volume(s.analytic_volume_mm3),
         ),
         (
             "relative volume error".to_string(),
             s.volume_rel_error.map_or_else(|| "—".to_string(), six_sig),
         ),
         (
-            "bounding box (mm)".to_string(),
-            serde_json::to_string(&s.bbox_mm).map_err(|e| ReportError::Json(e.to_string()))?,
+            "bounding box".to_string(),
+            format!(
+                "{} to {}",
+                crate::units::format_lengths(&s.bbox_mm[0]),
+                crate::units::format_lengths(&s.bbox_mm[1])
+            ),
         ),
     ];
     // The validator's scalar figures, by name (its report is a flat record).
@@ -723,7 +745,7 @@ fn mesh_stats(s: &Summary) -> Result<MeshStats, ReportError> {
         Ok(Value::Object(m)) => m
             .iter()
             .filter(|(_, v)| !v.is_object() && !v.is_array())
-            .map(|(k, v)| (k.clone(), scalar(v)))
+            .map(|(k, v)| validation_row(k, v))
             .collect(),
         Ok(_) => Vec::new(),
         Err(e) => return Err(ReportError::Json(e.to_string())),
