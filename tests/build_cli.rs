@@ -335,3 +335,91 @@ fn a_design_with_an_lc_section_builds_the_camera_stack_and_reports_it() {
     // Inlined, not linked: the report stays self-contained.
     assert!(!html.contains("src=\"lc_cut.svg\""));
 }
+
+/// Issue 14: every stage of a build announces itself on the progress display (drawn on a
+/// terminal only), so none sits silent: each mesh writer and the validator as row bars,
+/// the exact STEP, the lithography files, the LC film, the report and the final renames as
+/// stage lines.
+#[test]
+fn every_build_stage_shows_progress() {
+    use soller::build::{self, BuildOptions, Format, Progress};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let design = soller::design::load(&root.join("tests/designs/sq-litho.json")).unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let opts = BuildOptions {
+        out_dir: out.path().join("o"),
+        formats: vec![Format::Stl, Format::Glb, Format::Step, Format::Gds],
+        progress: false,
+        limit_bytes: None,
+    };
+    let progress = Progress::recording();
+    let report = soller::report::ReportAttachment {
+        templates: Default::default(),
+    };
+    build::build_with(&design, &opts, Some(&report), &progress).unwrap();
+    let stages = progress.stages();
+    for want in [
+        "writing collimator.stl",
+        "writing collimator.glb",
+        "writing collimator.step (exact B-rep)",
+        "validating the mesh",
+        "writing the lithography files (GDSII, GWL)",
+        "report",
+        "moving the files into place",
+    ] {
+        assert!(
+            stages.iter().any(|s| s == want),
+            "{want} missing: {stages:?}"
+        );
+    }
+    // The renames come last.
+    assert_eq!(
+        stages.last().map(String::as_str),
+        Some("moving the files into place")
+    );
+}
+
+/// The same stages drawn on a real terminal (a pty from util-linux `script`), and nothing
+/// of it when stderr is a pipe.
+#[test]
+fn progress_is_drawn_on_a_terminal_and_hidden_in_a_pipe() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let design = root.join("tests/designs/sq-litho.json");
+    let dir = tempfile::tempdir().unwrap();
+    let bin = env!("CARGO_BIN_EXE_soller");
+    let log = dir.path().join("pty.log");
+    let cmd = format!(
+        "{bin} build {} --out {} --format stl,step,gds",
+        design.display(),
+        dir.path().join("tty").display()
+    );
+    let st = std::process::Command::new("script")
+        .args(["-qec", &cmd])
+        .arg(&log)
+        .stdout(std::process::Stdio::null())
+        .status()
+        .expect("util-linux `script` runs the build in a pty");
+    assert!(st.success());
+    let drawn = String::from_utf8_lossy(&std::fs::read(&log).unwrap()).to_string();
+    for want in [
+        "writing collimator.stl",
+        "writing collimator.step (exact B-rep)",
+        "validating the mesh",
+        "writing the lithography files",
+        "moving the files into place",
+    ] {
+        assert!(drawn.contains(want), "{want} not drawn:\n{drawn}");
+    }
+    let o = std::process::Command::new(bin)
+        .args(["build", &design.display().to_string(), "--out"])
+        .arg(dir.path().join("pipe"))
+        .args(["--format", "stl,step,gds"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !err.contains('\u{1b}') && !err.contains("moving the files"),
+        "{err}"
+    );
+}

@@ -32,6 +32,7 @@ pub mod format;
 pub mod lc;
 pub mod litho;
 pub mod preflight;
+pub mod progress;
 pub mod stage;
 pub mod summary;
 
@@ -57,6 +58,7 @@ pub use lc::{LC_PIXELS, LcFigures, LcOutputs};
 pub use stage::{FileEntry, Kind, Stage, StageError};
 pub use summary::{LcSummary, Summary};
 
+pub use progress::Progress;
 use stage::{AtomicFile, HashingWriter};
 use summary::{BendSummary, Candidate, LayoutSummary, Units};
 
@@ -185,6 +187,16 @@ pub fn build(
     opts: &BuildOptions,
     attachment: Option<&dyn Attachment>,
 ) -> Result<BuildOutcome, BuildError> {
+    build_with(design, opts, attachment, &Progress::new(opts.progress))
+}
+
+/// [`build`] with the progress display given (see [`progress`]): one line per stage.
+pub fn build_with(
+    design: &Design,
+    opts: &BuildOptions,
+    attachment: Option<&dyn Attachment>,
+    progress: &Progress,
+) -> Result<BuildOutcome, BuildError> {
     let optics = design.optics_report()?;
     let plate = Plate::new(PlateSpec::new(&design.collimator, &design.mesh))?;
     let plan = preflight::plan(design, &plate, &opts.formats, attachment.is_some())?;
@@ -213,9 +225,7 @@ pub fn build(
     let report = if mesh_formats.is_empty() {
         None
     } else {
-        let bar = progress_bar(opts.progress, plate.rows() as u64);
-        let (report, meshes) = write_meshes(&plate, &stage, &mesh_formats, &bar)?;
-        bar.finish_and_clear();
+        let (report, meshes) = write_meshes(&plate, &stage, &mesh_formats, progress)?;
         let expect = Expect {
             genus: Some(plate.holes() as i64),
             volume_mm3: Some(plate.analytic_volume()),
@@ -238,6 +248,7 @@ pub fn build(
         Some(report)
     };
     let litho_written = if opts.formats.iter().any(|f| !f.is_mesh()) {
+        let _line = progress.stage("writing the lithography files (GDSII, GWL)");
         let w = litho::write(&litho_plan, design, &plate, &mut stage)?;
         files.extend(w.files.iter().cloned());
         Some(w)
@@ -263,11 +274,10 @@ pub fn build(
         eprintln!("warning: {w}");
     }
     let lc = match &design.lc {
-        Some(_) => Some(lc::stage_lc(
-            &mut stage,
-            &LcDesign::from_design(design)?,
-            LC_PIXELS,
-        )?),
+        Some(_) => Some({
+            let _line = progress.stage("LC film: light transport, cut, figures");
+            lc::stage_lc(&mut stage, &LcDesign::from_design(design)?, LC_PIXELS)?
+        }),
         None => None,
     };
     let mut summary = summary_of(design, &plate, report.as_ref(), files, optics);
@@ -280,6 +290,7 @@ pub fn build(
     summary.lc = lc.as_ref().map(|o| o.summary.clone());
 
     if let Some(a) = attachment {
+        let _line = progress.stage("report");
         let attached = a
             .render(&AttachInput {
                 design,
@@ -300,6 +311,7 @@ pub fn build(
         },
         &json_bytes("summary.json", &summary)?,
     )?;
+    let _line = progress.stage("moving the files into place");
     stage.commit()?;
     Ok(BuildOutcome {
         report,
@@ -349,22 +361,6 @@ pub fn write_files(
     stage.commit()
 }
 
-fn progress_bar(enabled: bool, rows: u64) -> indicatif::ProgressBar {
-    if !enabled {
-        return indicatif::ProgressBar::hidden();
-    }
-    let bar = indicatif::ProgressBar::with_draw_target(
-        Some(rows),
-        indicatif::ProgressDrawTarget::stderr(),
-    );
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "{spinner} meshing {bar:40} {pos}/{len} rows, {elapsed_precise} (eta {eta})",
-    ) {
-        bar.set_style(style);
-    }
-    bar
-}
-
 fn io_err(path: &Path) -> impl Fn(std::io::Error) -> MeshError + '_ {
     move |source| MeshError::Io {
         path: path.display().to_string(),
@@ -383,8 +379,9 @@ fn write_meshes(
     plate: &Plate,
     stage: &Stage,
     formats: &[Format],
-    bar: &indicatif::ProgressBar,
+    progress: &Progress,
 ) -> Result<(MeshReport, StagedMeshes), BuildError> {
+    let rows = plate.rows() as u64;
     let mut staged = Vec::new();
     for f in formats {
         staged.push((*f, stage.open(f.file_name())?));
@@ -392,14 +389,23 @@ fn write_meshes(
     let (report, written) = std::thread::scope(|scope| {
         let writers: Vec<_> = staged
             .iter()
-            .enumerate()
-            .map(|(n, (format, file))| {
-                // The first writer drives the progress bar.
-                scope.spawn(move || write_one(plate, *format, file, n == 0, bar))
+            .map(|(format, file)| {
+                let line = match format {
+                    // The exact STEP solid is not written row by row.
+                    Format::Step if plate.bend().is_none() => {
+                        progress.stage(&format!("writing {} (exact B-rep)", format.file_name()))
+                    }
+                    _ => progress.rows(&format!("writing {}", format.file_name()), rows),
+                };
+                scope.spawn(move || write_one(plate, *format, file, &line))
             })
             .collect();
         let mut validator = StreamValidator::new();
-        let validated = plate.emit(&mut validator).map(|()| validator.into_report());
+        let line = progress.rows("validating the mesh", rows);
+        let validated = plate
+            .emit_with_progress(&mut validator, &mut |r| line.set(r as u64))
+            .map(|()| validator.into_report());
+        drop(line);
         let written: Vec<Result<Written, BuildError>> = writers
             .into_iter()
             .map(|h| {
@@ -432,15 +438,10 @@ fn write_one(
     plate: &Plate,
     format: Format,
     file: &AtomicFile,
-    show_progress: bool,
-    bar: &indicatif::ProgressBar,
+    line: &progress::Line,
 ) -> Result<Written, BuildError> {
     let path = file.target();
-    let mut tick = |rows: usize| {
-        if show_progress {
-            bar.set_position(rows as u64);
-        }
-    };
+    let mut tick = |rows: usize| line.set(rows as u64);
     match format {
         Format::Stl => {
             // STL is written front to back, so it is hashed on the way out.

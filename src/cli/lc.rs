@@ -28,7 +28,12 @@ pub fn run(args: &LcArgs) -> Result<u8, crate::Error> {
     let d = crate::design::load_lc_design(&args.design)?;
     let out_dir = super::out_dir(args.out.as_ref(), &d.name)?;
     let start = std::time::Instant::now();
-    let outputs = crate::build::build_lc(&d, &out_dir, args.pixels)?;
+    let outputs = {
+        use std::io::IsTerminal;
+        let progress = crate::build::Progress::new(std::io::stderr().is_terminal());
+        let _line = progress.stage("LC film: light transport, cut, figures");
+        crate::build::build_lc(&d, &out_dir, args.pixels)?
+    };
     let summary = &outputs.summary;
     let summary_path = out_dir.join("lc_summary.json");
     if args.json {
