@@ -86,10 +86,13 @@ pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
             out += &format!("triangles  {}\n", r.triangles);
             out += &format!("vertices   {}\n", r.vertices);
             out += &format!(
-                "volume     {:.6} mm³ (analytic {:.6} mm³, relative error {:.1e})\n",
-                r.volume_mm3,
-                s.analytic_volume_mm3,
-                s.volume_rel_error.unwrap_or(f64::NAN)
+                "volume     {} (analytic {}, relative error {})\n",
+                crate::units::format_volume(r.volume_mm3),
+                crate::units::format_volume(s.analytic_volume_mm3),
+                s.volume_rel_error.map_or_else(
+                    || "not computed".to_string(),
+                    |e| crate::units::format_number(crate::units::round_sig(e, 2))
+                )
             );
             out +=
                 "checks     watertight, 2-manifold, oriented outward, genus = holes, volume: ok\n";
