@@ -18,7 +18,7 @@ use serde::{Serialize, Serializer};
 use thiserror::Error;
 
 use crate::model::{Collimator, OpticsSettings, Outline};
-use crate::units::{format_length, round_sig};
+use crate::units::{format_length, format_number, round_sig};
 use crate::wave::{self, Regime, WallIndex};
 
 /// Errors when the optics of a geometry are undefined.
@@ -542,6 +542,10 @@ pub struct OpticsReport {
     /// Eq. 1 with κ = 0, degrees.
     #[serde(serialize_with = "ser_f64")]
     pub alpha_flat_deg: f64,
+    /// Hexagonal holes only: Eq. 1 (with the curvature) across the hexagon's corners, the
+    /// width a_c = 2a/√3 (a is across flats), degrees; absent for other shapes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alpha_corners_deg: Option<f64>,
     /// Eq. 2 β = W·κ, degrees (0 when flat or when no width was given).
     #[serde(serialize_with = "ser_f64")]
     pub beta_deg: f64,
@@ -856,6 +860,13 @@ pub fn report_with_wall(
         },
         alpha_deg: finite("alpha", alpha.to_degrees())?,
         alpha_flat_deg: finite("alpha (flat)", alpha0.to_degrees())?,
+        alpha_corners_deg: match input.hole {
+            HoleShape::Hexagon => Some(finite(
+                "alpha across corners",
+                alpha_rad(height, a * 2.0 / 3f64.sqrt(), kappa)?.to_degrees(),
+            )?),
+            HoleShape::Square | HoleShape::Circle => None,
+        },
         beta_deg: finite("beta", beta.to_degrees())?,
         fov_deg: finite("field of view", fov_rad(alpha, beta).to_degrees())?,
         numerical_aperture: finite("numerical aperture", na)?,
@@ -939,7 +950,7 @@ pub fn render_table(r: &OpticsReport) -> String {
         "quantity", "value", "unit"
     );
     let mut row = |name: &str, v: f64, unit: &str, eq: &str| {
-        let _ = writeln!(s, "{name:<34} {:>14}  {unit:<5} {eq}", round_sig(v, 6));
+        let _ = writeln!(s, "{name:<34} {:>14}  {unit:<5} {eq}", format_number(v));
     };
     row("collimation angle α", r.alpha_deg, "deg", "Eq. 1");
     row(
@@ -948,6 +959,14 @@ pub fn render_table(r: &OpticsReport) -> String {
         "deg",
         "Eq. 1, κ = 0: 2·atan(a/H)",
     );
+    if let Some(c) = r.alpha_corners_deg {
+        row(
+            "collimation angle α, across corners",
+            c,
+            "deg",
+            "Eq. 1 with the hexagon's corner width 2a/√3",
+        );
+    }
     let beta_note = if i.width_mm.is_none() && i.bend_radius_mm.is_some() {
         "Eq. 2: W·κ (no width given: 0)"
     } else {

@@ -663,3 +663,30 @@ fn optics_flags_override_the_design_file() {
         &["--wall", "2 mm", "the design's pitch"],
     );
 }
+
+/// Hexagons report α across corners as well as across flats (issues 12 and 15): a hexagon
+/// a across flats is 2a/√3 across corners, so α_c = 2·atan(2a/(√3·H)) on a flat plate.
+#[test]
+fn hexagons_report_alpha_across_corners() {
+    let v = json_of(&[
+        "optics", "--json", "--height", "2 mm", "--pitch", "0.6 mm", "--wall", "0.2 mm", "--hole",
+        "hexagon",
+    ]);
+    let ac = 2.0 * 0.4 / 3f64.sqrt();
+    let want = 2.0 * (ac / 2.0f64).atan().to_degrees();
+    let got = v["alpha_corners_deg"].as_f64().unwrap();
+    assert!((got - want).abs() < 1e-9, "{got} vs {want}");
+    assert!(got > v["alpha_deg"].as_f64().unwrap());
+    let o = soller(&[
+        "optics", "--height", "2 mm", "--pitch", "0.6 mm", "--wall", "0.2 mm", "--hole", "hexagon",
+    ]);
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        table.contains("collimation angle α, across corners"),
+        "{table}"
+    );
+    let v = json_of(&[
+        "optics", "--json", "--height", "2 mm", "--pitch", "0.6 mm", "--wall", "0.2 mm",
+    ]);
+    assert!(v.get("alpha_corners_deg").is_none());
+}

@@ -357,12 +357,8 @@ pub fn context(
         orow("bend angle", "β", r.beta_deg, "deg", "Eq. 2: W·κ"),
         orow("field of view", "FOV", r.fov_deg, "deg", "Eq. 2: α + |β|"),
     ];
-    if c.lattice == Lattice::Hexagonal {
+    if let Some(corners) = r.alpha_corners_deg {
         // A hexagon a across flats is 2a/√3 across corners: the widest acceptance.
-        let ac = 2.0 * c.hole_width() / 3f64.sqrt();
-        let corners = crate::optics::alpha_rad(c.height, ac, c.curvature())
-            .map(f64::to_degrees)
-            .map_err(ReportError::Optics)?;
         optics_rows.insert(
             2,
             orow(
