@@ -379,7 +379,10 @@ fn refused(name: &str, bytes: &[u8], needle: &str) {
     assert_eq!(err.lines().count(), 1, "{name}: one line, got {err}");
     assert!(err.starts_with("error: file = "), "{name}: {err}");
     assert!(err.contains(needle), "{name}: expected `{needle}` in {err}");
-    assert!(err.contains("reads STL, GLB, 3MF and OBJ"), "{name}: {err}");
+    assert!(
+        err.contains("reads STL, GLB, 3MF, OBJ and PLY"),
+        "{name}: {err}"
+    );
 }
 
 #[test]
@@ -410,13 +413,65 @@ fn step_is_refused_naming_its_schema() {
     );
 }
 
+/// A PLY from another writer (trimesh, binary and ASCII) reads as a mesh: trimesh's own
+/// volume and an annulus's genus 1.
 #[test]
-fn ply_is_refused() {
-    refused(
-        "mesh.ply",
-        b"ply\nformat binary_little_endian 1.0\nelement vertex 8\nproperty float x\nend_header\n\x00\x00",
-        "PLY mesh (format binary_little_endian 1.0)",
+fn ply_from_trimesh_is_read_as_a_mesh() {
+    let dir = tempfile::tempdir().unwrap();
+    let bin = dir.path().join("ring-binary.ply");
+    let ascii = dir.path().join("ring-ascii.ply");
+    let script = format!(
+        r#"
+import trimesh, json
+ring = trimesh.creation.annulus(r_min=2, r_max=4, height=5, sections=24)
+open({bin:?}, "wb").write(ring.export(file_type="ply", encoding="binary"))
+open({ascii:?}, "wb").write(ring.export(file_type="ply", encoding="ascii"))
+print(json.dumps({{"volume": ring.volume, "faces": len(ring.faces)}}))
+"#,
+        bin = bin.display().to_string(),
+        ascii = ascii.display().to_string()
     );
+    let py = std::env::var("SOLLER_PYTHON").unwrap_or_else(|_| {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("target/pyenv/bin/python")
+            .display()
+            .to_string()
+    });
+    let out = Command::new(&py).args(["-c", &script]).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let t: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = t["volume"].as_f64().unwrap();
+    for p in [&bin, &ascii] {
+        let j = check_json(p);
+        assert_eq!(j["format"], "ply", "{j}");
+        assert_eq!(j["passed"], true, "{j}");
+        assert_eq!(j["genus"], 1, "an annulus: {j}");
+        assert_eq!(j["triangles"].as_u64(), t["faces"].as_u64());
+        let got = j["volume_mm3"].as_f64().unwrap();
+        // trimesh writes float32 coordinates; the volume agrees to float precision.
+        assert!((got - v).abs() <= 1e-6 * v, "{got} vs trimesh {v}");
+    }
+}
+
+/// A PLY whose payload is cut short is a parse error naming the format, not a panic.
+#[test]
+fn truncated_ply_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("mesh.ply");
+    std::fs::write(
+        &p,
+        b"ply\nformat binary_little_endian 1.0\nelement vertex 8\nproperty float x\nend_header\n\x00\x00",
+    )
+    .unwrap();
+    let (code, out, err) = soller(&["check", s(&p)]);
+    assert_ne!(code, 0, "{out}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("PLY"), "{err}");
 }
 
 #[test]

@@ -1,4 +1,4 @@
-//! `soller check`: load a mesh file (STL, GLB, 3MF or OBJ, from soller or any other tool),
+//! `soller check`: load a mesh file (STL, GLB, 3MF, OBJ or PLY, from soller or any other tool),
 //! run the full invariant check ([`crate::validate::check_mesh`]) and print a table or
 //! one JSON object.
 //!
@@ -9,7 +9,7 @@
 //! found, exit code 2. STL is welded by position on reading (it has no shared vertices); GLB
 //! vertices are welded by exact position too (unless `--no-weld`), because other tools
 //! duplicate vertices along normal/UV seams and between primitives, which would otherwise
-//! show up as open edges. 3MF and OBJ index shared vertices and are checked as stored. 3MF
+//! show up as open edges. 3MF, OBJ and PLY index shared vertices and are checked as stored. 3MF
 //! is converted from its unit to millimetres; OBJ has no unit and is read as millimetres.
 //!
 //! Exit codes: 0 when every check passes, 1 when an invariant fails (the report is still
@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use crate::io::kind::{FileKind, identify};
-use crate::io::{glb, obj, stl, threemf};
+use crate::io::{glb, obj, ply, stl, threemf};
 use crate::mesh::{IndexedMesh, MeshError};
 use crate::validate::{Expect, MeshReport, check_mesh};
 
@@ -168,6 +168,7 @@ fn load(path: &Path, no_weld: bool) -> Result<Loaded, LoadError> {
             })
         }
         FileKind::Obj => Ok(plain(obj::read_obj(path)?, "obj")),
+        FileKind::Ply { .. } => Ok(plain(ply::read_ply(path)?, "ply")),
         other => Err(LoadError::NotAMesh(other)),
     }
 }
@@ -197,6 +198,7 @@ fn print_table(file: &Path, loaded: &Loaded, r: &MeshReport, failure: Option<&st
     match (&loaded.source_unit, loaded.format) {
         (Some(u), _) => row("file unit", format!("{u} (shown in mm)")),
         (None, "obj") => row("file unit", "none in OBJ (read as mm)".into()),
+        (None, "ply") => row("file unit", "none in PLY (read as mm)".into()),
         _ => {}
     }
     row("triangles", r.triangles.to_string());
@@ -277,7 +279,7 @@ pub fn run(args: &CheckArgs) -> Result<u8, crate::Error> {
         Ok(x) => x,
         Err(LoadError::NotAMesh(kind)) => {
             eprintln!(
-                "error: file = {}: {}: soller check reads STL, GLB, 3MF and OBJ meshes",
+                "error: file = {}: {}: soller check reads STL, GLB, 3MF, OBJ and PLY meshes",
                 args.file.display(),
                 kind.describe()
             );

@@ -13,6 +13,7 @@ pub mod hash;
 pub mod kind;
 pub mod lc_cut;
 pub mod obj;
+pub mod ply;
 pub mod radon_svg;
 pub mod step;
 pub mod stl;
