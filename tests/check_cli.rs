@@ -268,12 +268,7 @@ print(json.dumps({{"volume": ring.volume, "bounds": back.bounds.tolist()}}))
 "#,
         path = p.display().to_string()
     );
-    let py = std::env::var("SOLLER_PYTHON").unwrap_or_else(|_| {
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("target/pyenv/bin/python")
-            .display()
-            .to_string()
-    });
+    let py = python();
     let out = Command::new(&py)
         .args(["-c", &script])
         .output()
@@ -431,12 +426,7 @@ print(json.dumps({{"volume": ring.volume, "faces": len(ring.faces)}}))
         bin = bin.display().to_string(),
         ascii = ascii.display().to_string()
     );
-    let py = std::env::var("SOLLER_PYTHON").unwrap_or_else(|_| {
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("target/pyenv/bin/python")
-            .display()
-            .to_string()
-    });
+    let py = python();
     let out = Command::new(&py).args(["-c", &script]).output().unwrap();
     assert!(
         out.status.success(),
@@ -533,4 +523,14 @@ fn plain_text_is_refused() {
         b"just some notes about the collimator\n",
         "a text file",
     );
+}
+
+/// The test venv's Python (`SOLLER_PYTHON`, set by scripts/test.sh).
+fn python() -> String {
+    std::env::var("SOLLER_PYTHON").unwrap_or_else(|_| {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("target/pyenv/bin/python")
+            .display()
+            .to_string()
+    })
 }
