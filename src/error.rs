@@ -76,6 +76,7 @@ impl From<BuildError> for Error {
             BuildError::Cad(e) => Error::Cad(e),
             BuildError::Lc(e) => Error::Lc(e),
             BuildError::Psf(e) => Error::Psf(e),
+            BuildError::Camera(e) => Error::Camera(e),
             BuildError::Attachment(b) => match b.downcast::<crate::report::ReportError>() {
                 Ok(r) => Error::Report(*r),
                 Err(b) => Error::Build(BuildError::Attachment(b)),

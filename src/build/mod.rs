@@ -25,9 +25,11 @@
 //! * [`preflight`]: counts and sizes before anything is written, and the output limit;
 //! * [`lc`]: the LC film's outputs;
 //! * [`litho`]: the GDSII mask and the two-photon job (no mesh needed);
-//! * [`assembly`]: the camera stack `assembly.glb`.
+//! * [`assembly`]: the camera stack `assembly.glb`;
+//! * [`camera`]: the camera simulation's outputs `camera/` ([`build_with_camera`]).
 
 pub mod assembly;
+pub mod camera;
 pub mod format;
 pub mod lc;
 pub mod litho;
@@ -99,6 +101,9 @@ pub enum BuildError {
     /// A PSF could not be produced.
     #[error(transparent)]
     Psf(#[from] PsfError),
+    /// The camera simulation failed.
+    #[error(transparent)]
+    Camera(#[from] crate::camera::CameraError),
     /// A JSON output could not be serialised.
     #[error("{what}: {source}")]
     Json {
@@ -137,6 +142,8 @@ pub struct AttachInput<'a> {
     pub summary: &'a Summary,
     /// The LC's drawings and counts, when the design has an `lc` section.
     pub lc: Option<&'a LcFigures>,
+    /// The camera simulation's outputs, when it ran.
+    pub camera: Option<&'a camera::CameraOutputs>,
 }
 
 /// A file an attachment adds to the build.
@@ -179,15 +186,32 @@ pub fn json_bytes<T: serde::Serialize>(what: &'static str, v: &T) -> Result<Vec<
 }
 
 /// Builds every output of `design` into `opts.out_dir`, with `attachment`'s files (the
-/// report) when given; nothing is renamed into place unless everything succeeded.
+/// report) when given; nothing is renamed into place unless everything succeeded. Does not
+/// run the camera simulation (see [`build_with_camera`]).
 pub fn build(
     design: &Design,
     opts: &BuildOptions,
     attachment: Option<&dyn Attachment>,
 ) -> Result<BuildOutcome, BuildError> {
+    build_with_camera(design, opts, attachment, None)
+}
+
+/// [`build`], and with `camera_opts` given and an `lc` section in the design, the camera
+/// simulation too (`camera/`, `summary.json`'s `camera`, the report's Camera section), as
+/// `soller build` does unless `--no-camera`.
+pub fn build_with_camera(
+    design: &Design,
+    opts: &BuildOptions,
+    attachment: Option<&dyn Attachment>,
+    camera_opts: Option<&crate::camera::CameraOptions>,
+) -> Result<BuildOutcome, BuildError> {
     let optics = design.optics_report()?;
     let plate = Plate::new(PlateSpec::new(&design.collimator, &design.mesh))?;
-    let plan = preflight::plan(design, &plate, &opts.formats, attachment.is_some())?;
+    let camera_opts = camera_opts.filter(|_| design.lc.is_some());
+    let mut plan = preflight::plan(design, &plate, &opts.formats, attachment.is_some())?;
+    if let Some(o) = camera_opts {
+        camera::plan(&mut plan, design, o)?;
+    }
     preflight::check_formats(&plan)?;
     if let Some(limit) = opts.limit_bytes {
         preflight::check_limit(&plan, limit)?;
@@ -270,6 +294,16 @@ pub fn build(
         )?),
         None => None,
     };
+    let cam = match (&design.lc, camera_opts) {
+        (Some(film), Some(o)) => Some(camera::stage_camera(
+            &mut stage,
+            design,
+            film,
+            o,
+            opts.progress,
+        )?),
+        _ => None,
+    };
     let mut summary = summary_of(design, &plate, report.as_ref(), files, optics);
     if let Some(w) = litho_written {
         summary.litho = Some(w.litho);
@@ -278,6 +312,11 @@ pub fn build(
     summary.warnings = warnings;
     summary.step = step;
     summary.lc = lc.as_ref().map(|o| o.summary.clone());
+    if let Some(c) = &cam {
+        let cw = c.summary.warnings.iter().map(|w| format!("camera: {w}"));
+        summary.warnings.extend(cw);
+        summary.camera = Some(c.summary.clone());
+    }
 
     if let Some(a) = attachment {
         let attached = a
@@ -285,6 +324,7 @@ pub fn build(
                 design,
                 summary: &summary,
                 lc: lc.as_ref().map(|o| &o.figures),
+                camera: cam.as_ref(),
             })
             .map_err(BuildError::Attachment)?;
         for f in attached {
@@ -314,8 +354,23 @@ pub fn plan(
     opts: &BuildOptions,
     report: bool,
 ) -> Result<preflight::Plan, BuildError> {
+    plan_with_camera(design, opts, report, None)
+}
+
+/// [`plan`] with the camera files of [`build_with_camera`] (when `camera_opts` is given and the
+/// design has an `lc` section).
+pub fn plan_with_camera(
+    design: &Design,
+    opts: &BuildOptions,
+    report: bool,
+    camera_opts: Option<&crate::camera::CameraOptions>,
+) -> Result<preflight::Plan, BuildError> {
     let plate = Plate::new(PlateSpec::new(&design.collimator, &design.mesh))?;
-    preflight::plan(design, &plate, &opts.formats, report)
+    let mut plan = preflight::plan(design, &plate, &opts.formats, report)?;
+    if let Some(o) = camera_opts.filter(|_| design.lc.is_some()) {
+        camera::plan(&mut plan, design, o)?;
+    }
+    Ok(plan)
 }
 
 /// Stages the LC outputs of `d` and `lc_summary.json` into `out_dir` and commits them
@@ -593,5 +648,6 @@ fn summary_of(
         lc: None,
         litho: None,
         two_photon: None,
+        camera: None,
     }
 }

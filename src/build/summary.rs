@@ -173,6 +173,60 @@ pub struct Summary {
     /// The two-photon job's figures (with `--format gwl`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub two_photon: Option<serde_json::Value>,
+    /// The camera simulation, when the design has an `lc` section and it was run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub camera: Option<CameraSummary>,
+}
+
+/// Wall times of the camera simulation's stages, s (the only figures of a build that depend
+/// on the machine: they are not byte-identical between runs).
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct CameraTimings {
+    /// Film measurements, T and TᵀT.
+    pub transport_s: f64,
+    /// Training images and their second moment.
+    pub training_s: f64,
+    /// Generating the training images.
+    pub training_generate_s: f64,
+    /// Their second moment Ĉ.
+    pub training_moment_s: f64,
+    /// The whole simulation.
+    pub total_s: f64,
+}
+
+/// What the camera simulation (`camera/`) learned, as written into `summary.json`'s `camera`.
+#[derive(Debug, Clone, Serialize)]
+pub struct CameraSummary {
+    /// Reconstruction grid, pixels per side.
+    pub pixels: usize,
+    /// Pixel side on the scene plane, mm.
+    pub pixel_mm: f64,
+    /// Measurements (rows of T).
+    pub measurements: usize,
+    /// Fraction of Radon angles θ ∈ [0°, 180°) the film's wedges cover.
+    pub radon_coverage: f64,
+    /// Scene distances, mm.
+    pub distances_mm: Vec<f64>,
+    /// Training images n.
+    pub training_images: usize,
+    /// How the training images are generated.
+    pub training_model: String,
+    /// SNR of the measurements, dB (`null`: noise-free).
+    pub snr_db: Option<f64>,
+    /// Seed of the training images and the noise.
+    pub seed: u64,
+    /// Uncalibrated ambient offset, fraction of the mean measurement.
+    pub ambient: f64,
+    /// One row per test image, distance and optics; PNG paths relative to `camera/camera.json`.
+    pub rows: Vec<crate::camera::Row>,
+    /// The simulation's assumptions, in words.
+    pub assumptions: Vec<String>,
+    /// Warnings (low Radon coverage).
+    pub warnings: Vec<String>,
+    /// Stage timings.
+    pub timings: CameraTimings,
+    /// Every camera file written, with size and SHA-256 (paths relative to the output folder).
+    pub files: Vec<FileEntry>,
 }
 
 /// The counts of the LC film.

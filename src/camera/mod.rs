@@ -260,7 +260,8 @@ pub fn measure(
     y
 }
 
-fn mm_label(d: f64) -> String {
+/// A distance as it appears in file names: `30mm`, `130mm`, `2.5mm`.
+pub fn mm_label(d: f64) -> String {
     format!(
         "{}mm",
         crate::units::length_to_string(d).trim_end_matches(" mm")

@@ -4,6 +4,7 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use crate::build::{BuildOptions, Format};
+use crate::camera::CameraOptions;
 use crate::report::{ReportAttachment, Templates};
 
 /// Arguments of `soller build`.
@@ -37,6 +38,25 @@ pub struct BuildArgs {
     /// target file system, whichever is smaller).
     #[arg(long)]
     pub allow_large: bool,
+    /// Skip the camera simulation (camera/) that a design with an `lc` section gets.
+    #[arg(long)]
+    pub no_camera: bool,
+    /// Training images of the camera simulation.
+    #[arg(long, value_name = "N", default_value_t = crate::camera::DEFAULT_TRAINING)]
+    pub camera_train: usize,
+    /// Reconstruction grid of the camera simulation, pixels per side.
+    #[arg(long, value_name = "N", default_value_t = crate::camera::DEFAULT_PIXELS)]
+    pub camera_pixels: usize,
+}
+
+/// The camera simulation `soller build` runs: at the design's distances, unless `--no-camera`
+/// or the design has no `lc` section.
+fn camera_options(args: &BuildArgs, design: &crate::design::Design) -> Option<CameraOptions> {
+    (!args.no_camera && design.lc.is_some()).then(|| CameraOptions {
+        training: args.camera_train,
+        pixels: args.camera_pixels,
+        ..CameraOptions::new(design.optics.distances.clone())
+    })
 }
 
 /// Runs `soller build`.
@@ -51,7 +71,8 @@ pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
         progress: !args.quiet && std::io::stderr().is_terminal(),
     };
     if args.dry_run {
-        return dry_run(&design, &opts, !args.no_report, args.json);
+        let camera = camera_options(args, &design);
+        return dry_run(&design, &opts, !args.no_report, camera.as_ref(), args.json);
     }
     let report = if args.no_report {
         None
@@ -64,10 +85,12 @@ pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
         })
     };
     let start = std::time::Instant::now();
-    let outcome = crate::build::build(
+    let camera = camera_options(args, &design);
+    let outcome = crate::build::build_with_camera(
         &design,
         &opts,
         report.as_ref().map(|r| r as &dyn crate::build::Attachment),
+        camera.as_ref(),
     )?;
     let s = &outcome.summary;
     if args.json {
@@ -119,6 +142,14 @@ pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
             );
         }
     }
+    for f in s.camera.iter().flat_map(|c| &c.files) {
+        out += &format!(
+            "wrote      {} ({} bytes, {})\n",
+            outcome.out_dir.join(&f.path).display(),
+            f.bytes,
+            f.format
+        );
+    }
     for f in &s.files {
         out += &format!(
             "wrote      {} ({} bytes, {})\n",
@@ -141,10 +172,11 @@ fn dry_run(
     design: &crate::design::Design,
     opts: &BuildOptions,
     report: bool,
+    camera: Option<&CameraOptions>,
     json: bool,
 ) -> Result<u8, crate::Error> {
     use crate::units::format_bytes;
-    let plan = crate::build::plan(design, opts, report)?;
+    let plan = crate::build::plan_with_camera(design, opts, report, camera)?;
     if json {
         let text = crate::build::json_bytes("the plan", &plan)?;
         super::print_bytes(&text)?;

@@ -200,6 +200,9 @@ pub struct ReportContext {
     /// The LC section (layout drawing, Radon sampling), when the design has an LC and its
     /// files are in the output folder.
     pub lc: Option<LcSection>,
+    /// The Camera section, when the build ran the camera simulation (set by
+    /// [`super::render_files_with_camera`]).
+    pub camera: Option<super::camera::CameraSection>,
     /// Assumptions and approximations.
     pub assumptions: Vec<String>,
     /// The resolved design file, pretty JSON.
@@ -669,6 +672,7 @@ pub fn context(
             (Some(_), Some(outputs)) => Some(lc_section(outputs)),
             _ => None,
         },
+        camera: None,
         assumptions,
         design_json,
     })

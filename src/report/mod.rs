@@ -17,6 +17,7 @@
 //! * Deterministic: no dates, no host names; the same design and summary give identical bytes.
 //!   The PSFs are simulated at 101 × 101 pixels so that a report costs well under a second.
 
+pub mod camera;
 pub mod context;
 pub mod explore;
 pub mod plots;
@@ -27,6 +28,7 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
+use crate::build::camera::CameraOutputs;
 use crate::build::{AttachInput, Attached, Attachment, Kind, LcFigures, StageError, Summary};
 use crate::design::Design;
 use crate::optics::OpticsError;
@@ -213,10 +215,31 @@ pub fn render_files(
     lc: Option<&LcFigures>,
     templates: &Templates,
 ) -> Result<Vec<Attached>, ReportError> {
-    let ctx = context(design, build, lc)?;
+    render_files_with_camera(design, build, lc, None, templates)
+}
+
+/// [`render_files`] with the Camera section of the build's camera simulation (its SSIM plot
+/// also written as [`camera::SSIM_FILE`]).
+pub fn render_files_with_camera(
+    design: &Design,
+    build: Option<&Summary>,
+    lc: Option<&LcFigures>,
+    cam: Option<&CameraOutputs>,
+    templates: &Templates,
+) -> Result<Vec<Attached>, ReportError> {
+    let mut ctx = context(design, build, lc)?;
+    ctx.camera = cam.map(camera::section);
     let (html, md) = render(&ctx, templates)?;
     let mut files = Vec::new();
-    for f in &ctx.figures {
+    let camera_figure = ctx.camera.as_ref().map(|c| Figure {
+        id: "fig-camera-ssim".into(),
+        number: 0,
+        title: String::new(),
+        caption: String::new(),
+        svg: c.ssim_svg.clone(),
+        file: camera::SSIM_FILE.into(),
+    });
+    for f in ctx.figures.iter().chain(&camera_figure) {
         let mut text = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
         text.push_str(&f.svg);
         text.push('\n');
@@ -295,10 +318,11 @@ impl Attachment for ReportAttachment {
         &self,
         input: &AttachInput<'_>,
     ) -> Result<Vec<Attached>, Box<dyn std::error::Error + Send + Sync>> {
-        Ok(render_files(
+        Ok(render_files_with_camera(
             input.design,
             Some(input.summary),
             input.lc,
+            input.camera,
             &self.templates,
         )?)
     }
