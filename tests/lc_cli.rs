@@ -212,6 +212,7 @@ fn full_design_with_collimator_puts_it_on_top() {
         "--out",
         dir.path().join("b").to_str().unwrap(),
         "--json",
+        "--no-camera",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let resolved: Value =

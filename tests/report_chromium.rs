@@ -182,3 +182,55 @@ fn report_renders_in_chromium() {
         }
     }
 }
+
+/// The Camera section of a built lc design (a small film, 16 × 16 pixels, 400 training
+/// images, so the build takes seconds): no console messages, and Fig. 6 and the SSIM plot,
+/// each rendered alone, are not blank.
+#[test]
+fn camera_section_renders_in_chromium() {
+    let _g = CHROMIUM_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let text = serde_json::json!({
+        "name": "cam",
+        "collimator": {"alpha": "15.19 deg", "height": "6 mm", "pitch": "1.6 mm", "wall": "0.8 mm",
+                       "outline": {"rectangle": {"width": "48 mm", "depth": "48 mm"}}, "border": "1 mm"},
+        "lc": {"sensing_side": "48 mm", "apertures_per_edge": 6, "neck_width": "0.5 mm",
+               "chamber_depth": "3.5 mm", "bridge_width": "0.4 mm",
+               "fibres_per_aperture": 6, "fibre_diameter": "1.3 mm"}
+    });
+    let d = design::parse_str(&text.to_string()).unwrap();
+    let out = dir.path().join("cam");
+    let opts = soller::build::BuildOptions {
+        out_dir: out.clone(),
+        formats: vec![soller::build::Format::Stl],
+        progress: false,
+        limit_bytes: None,
+    };
+    let mut cam = soller::camera::CameraOptions::new(d.optics.distances.clone());
+    cam.pixels = 16;
+    cam.training = 400;
+    let report = soller::report::ReportAttachment {
+        templates: Default::default(),
+    };
+    soller::build::build_with_camera(&d, &opts, Some(&report), Some(&cam)).unwrap();
+    let page = out.join("report.html");
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(html.contains(r#"<section id="camera">"#));
+    let (stderr, rgba, ..) = shoot(&page, 1200, 3000);
+    let msgs = console_lines(&stderr);
+    assert!(msgs.is_empty(), "console messages: {msgs:?}");
+    let (non_white, dark) = ink(&rgba);
+    assert!(non_white > 50_000 && dark > 5_000, "page nearly blank");
+    // Fig. 6: 39 grey panels of 128 × 128 px; the SSIM plot: axes, ticks, two curves.
+    for (id, min_dark) in [("fig-camera", 20_000), ("fig-camera-ssim", 800)] {
+        let p = out.join(format!("isolated-{id}.html"));
+        std::fs::write(&p, isolate(&html, id)).unwrap();
+        let (stderr, rgba, ..) = shoot(&p, 1200, 1000);
+        assert!(console_lines(&stderr).is_empty(), "{id}: {stderr}");
+        let (nw, dark) = ink(&rgba);
+        assert!(
+            nw > 5_000 && dark > min_dark,
+            "figure {id} looks blank: {nw} non-white, {dark} dark pixels"
+        );
+    }
+}

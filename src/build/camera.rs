@@ -98,22 +98,37 @@ fn png16_estimate(n: u64) -> u64 {
     n * (2 * n + 1) + 100
 }
 
-/// Adds the camera files of `o` (`camera/…`, sizes estimated) to `plan`, before
-/// `summary.json`, and updates the total; checks the options first.
-pub fn plan(plan: &mut Plan, design: &Design, o: &CameraOptions) -> Result<(), InputError> {
+/// Adds the camera files of `o` (`camera/…`) to `plan`, before `summary.json`, and updates
+/// the total; checks the options first. The truths' PNGs are exact (they are encoded here,
+/// a few milliseconds); every other size is an estimate.
+pub fn plan(plan: &mut Plan, design: &Design, o: &CameraOptions) -> Result<(), BuildError> {
     check(design, o)?;
     let n = o.pixels as u64;
+    let mut truths = Vec::new();
+    for (name, img) in camera::test_images(o.pixels, o.seed) {
+        truths.push((
+            format!("truth-{name}.png"),
+            camera::metrics::png16(&img)?.len(),
+        ));
+    }
     let names = file_names(o);
     let rows = (names.len() as u64 - 5) / 2;
-    // The figure: one 8-bit panel per truth and per (distance, optics) pair of images,
-    // upscaled to ≥ 128 px and base64-encoded; measured on the default size at ~0.3 of the
-    // raw 8-bit bytes, plus the text.
-    let side = n * 128u64.div_ceil(n).max(2);
+    // The figure: one 8-bit panel per truth and per sensor image and reconstruction, upscaled
+    // by nearest neighbour (which deflate undoes: about 1.3 bytes per source pixel, measured),
+    // base64-encoded (4/3), plus each panel's markup and the titles.
     let panels = 3 + 2 * rows;
-    let figure = 4_000 + panels * (side * side * 4 / 10 + 300);
+    let figure = 4_000 + panels * ((n * n * 13 / 10 + 100) * 4 / 3 + 250);
     let planned: Vec<PlannedFile> = names
         .iter()
         .map(|name| {
+            if let Some((_, len)) = truths.iter().find(|t| t.0 == *name) {
+                return PlannedFile {
+                    path: format!("{DIR}/{name}"),
+                    bytes: *len as u64,
+                    exact: true,
+                    refused: None,
+                };
+            }
             let bytes = if name.ends_with(".png") {
                 png16_estimate(n)
             } else if name.ends_with(".svg") {
