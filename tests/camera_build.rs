@@ -305,3 +305,56 @@ fn a_design_without_lc_has_no_camera_and_bad_camera_flags_are_refused_before_wri
         assert!(!out.join("summary.json").exists() && !out.join("collimator.stl").exists());
     }
 }
+
+/// Two builds of one design: every camera file but camera.json byte-identical, camera.json
+/// and summary.json identical once the timings are removed, and the report identical (it
+/// shows no timing).
+#[test]
+fn two_builds_differ_only_in_the_camera_timings() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = design_file(dir.path(), true);
+    let outs: Vec<PathBuf> = (0..2).map(|k| dir.path().join(format!("o{k}"))).collect();
+    for out in &outs {
+        let o = build(&design, out, &SMALL);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let files = camera_files(&outs[0]);
+    assert_eq!(files, camera_files(&outs[1]));
+    let strip = |mut v: Value| {
+        v["timings"] = Value::Null;
+        for c in v["configurations"].as_array_mut().into_iter().flatten() {
+            c["timings_s"] = Value::Null;
+        }
+        v
+    };
+    for f in files
+        .iter()
+        .map(String::as_str)
+        .chain(["report.html", "report.md"])
+    {
+        let (a, b) = (
+            std::fs::read(outs[0].join(f)).unwrap(),
+            std::fs::read(outs[1].join(f)).unwrap(),
+        );
+        if f == "camera/camera.json" {
+            let (a, b) = (read_json(&outs[0].join(f)), read_json(&outs[1].join(f)));
+            assert_eq!(strip(a), strip(b));
+        } else {
+            assert!(a == b, "{f} differs between two builds");
+        }
+    }
+    let (mut a, mut b) = (
+        read_json(&outs[0].join("summary.json")),
+        read_json(&outs[1].join("summary.json")),
+    );
+    for s in [&mut a, &mut b] {
+        s["camera"]["timings"] = Value::Null;
+        for f in s["camera"]["files"].as_array_mut().unwrap() {
+            if f["path"] == "camera/camera.json" {
+                f["sha256"] = Value::Null;
+                f["bytes"] = Value::Null;
+            }
+        }
+    }
+    assert_eq!(a, b);
+}
