@@ -358,3 +358,39 @@ fn two_builds_differ_only_in_the_camera_timings() {
     }
     assert_eq!(a, b);
 }
+
+/// A film whose chambers are as deep as its pitch covers about 61 % of the Radon angles
+/// (fans of ±atan(1/2) = ±26.6° miss θ ≈ 27–63° and 117–153°, which is 40 % of 180°): the
+/// build warns on stderr, in summary.json and in the report.
+#[test]
+fn a_limited_angle_film_is_warned_about() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = design_file(dir.path(), true);
+    let mut d = read_json(&p);
+    d["lc"]["chamber_depth"] = json!("8 mm");
+    std::fs::write(&p, d.to_string()).unwrap();
+    let out = dir.path().join("o");
+    let o = build(&p, &out, &SMALL);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.lines()
+            .any(|l| l.starts_with("warning: camera: ") && l.contains("limited-angle")),
+        "{err}"
+    );
+    let s = read_json(&out.join("summary.json"));
+    let cov = s["camera"]["radon_coverage"].as_f64().unwrap();
+    assert!((0.5..0.7).contains(&cov), "{cov}");
+    assert!(
+        s["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w.as_str().unwrap().starts_with("camera: ")),
+        "{}",
+        s["warnings"]
+    );
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("(a limited-angle tomograph)"));
+    assert!(html.contains("Warning: the LC film"));
+}
