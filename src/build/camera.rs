@@ -114,10 +114,11 @@ pub fn plan(plan: &mut Plan, design: &Design, o: &CameraOptions) -> Result<(), B
     let names = file_names(o);
     let rows = (names.len() as u64 - 5) / 2;
     // The figure: one 8-bit panel per truth and per sensor image and reconstruction, upscaled
-    // by nearest neighbour (which deflate undoes: about 1.3 bytes per source pixel, measured),
-    // base64-encoded (4/3), plus each panel's markup and the titles.
+    // by nearest neighbour (which deflate undoes), base64-encoded (4/3), plus each panel's
+    // markup and the titles. Measured: a panel's PNG is about 0.65 bytes per source pixel
+    // plus 300 (105 kB for the default film at 64 px, 38 kB at 16 px; this gives 117 and 38).
     let panels = 3 + 2 * rows;
-    let figure = 4_000 + panels * ((n * n * 13 / 10 + 100) * 4 / 3 + 250);
+    let figure = 4_000 + panels * ((n * n * 65 / 100 + 300) * 4 / 3 + 250);
     let planned: Vec<PlannedFile> = names
         .iter()
         .map(|name| {
@@ -134,8 +135,9 @@ pub fn plan(plan: &mut Plan, design: &Design, o: &CameraOptions) -> Result<(), B
             } else if name.ends_with(".svg") {
                 figure
             } else {
-                // camera.json: the fixed text and one record per configuration and row.
-                6_000 + 450 * rows + 450 * 2 * o.distances.len() as u64
+                // camera.json: the fixed text and one record per row and per configuration
+                // (measured: 7.6 kB for 2 distances).
+                2_000 + 330 * rows + 400 * 2 * o.distances.len() as u64
             };
             PlannedFile {
                 path: format!("{DIR}/{name}"),
