@@ -100,7 +100,7 @@ pub fn run(args: &CameraArgs) -> Result<u8, crate::Error> {
     let files: Vec<(String, Vec<u8>, crate::build::Kind)> = run
         .files
         .iter()
-        .map(|(rel, bytes)| (rel.clone(), bytes.clone(), camera_kind(rel)))
+        .map(|(rel, bytes)| (rel.clone(), bytes.clone(), crate::build::camera::kind(rel)))
         .collect();
     crate::build::write_files(&out_dir, &files)?;
     if args.json {
@@ -140,19 +140,4 @@ pub fn run(args: &CameraArgs) -> Result<u8, crate::Error> {
         run.json["timings"]["total_s"].as_f64().unwrap_or(0.0)
     );
     Ok(0)
-}
-
-/// Format and unit of a camera output, for the staging step.
-fn camera_kind(rel: &str) -> crate::build::Kind {
-    let format = if rel.ends_with(".png") {
-        "PNG, 16-bit grey"
-    } else if rel.ends_with(".svg") {
-        "figure (SVG)"
-    } else {
-        "JSON"
-    };
-    crate::build::Kind {
-        format,
-        unit: "pixels of the reconstruction grid (mm in camera.json)",
-    }
 }
