@@ -572,15 +572,6 @@ fn rotating_the_scene_by_90_degrees_shifts_the_measurements_by_one_edge() {
 // Determinism and the command line
 // ---------------------------------------------------------------------------------------
 
-fn strip_timings(bytes: &[u8]) -> Value {
-    let mut v: Value = serde_json::from_slice(bytes).unwrap();
-    v.as_object_mut().unwrap().remove("timings");
-    for c in v["configurations"].as_array_mut().unwrap() {
-        c.as_object_mut().unwrap().remove("timings_s");
-    }
-    v
-}
-
 #[test]
 fn same_seed_same_files_other_seed_other_images() {
     let c = prototype();
@@ -592,14 +583,22 @@ fn same_seed_same_files_other_seed_other_images() {
     let a = camera::run("det", &c, &lc, &o).unwrap();
     let b = camera::run("det", &c, &lc, &o).unwrap();
     assert_eq!(a.files.len(), b.files.len());
+    // Every file, camera.json included, is the same bytes: the timings stay out of it.
     for (fa, fb) in a.files.iter().zip(&b.files) {
         assert_eq!(fa.0, fb.0);
-        if fa.0 == "camera.json" {
-            assert_eq!(strip_timings(&fa.1), strip_timings(&fb.1));
-        } else {
-            assert!(fa.1 == fb.1, "{} differs between runs", fa.0);
-        }
+        assert!(fa.1 == fb.1, "{} differs between runs", fa.0);
     }
+    let written: Value = serde_json::from_slice(&a.files[0].1).unwrap();
+    assert_eq!(a.files[0].0, "camera.json");
+    assert!(written.get("timings").is_none());
+    assert!(a.json["timings"]["total_s"].as_f64().unwrap() >= 0.0);
+    // Asked for, the timings are written.
+    let mut ot = o.clone();
+    ot.timings = true;
+    let t = camera::run("det", &c, &lc, &ot).unwrap();
+    let written: Value = serde_json::from_slice(&t.files[0].1).unwrap();
+    assert!(written["timings"]["total_s"].as_f64().unwrap() >= 0.0);
+    assert!(written["configurations"][0]["timings_s"]["gram"].is_number());
     o.seed = 4;
     let d = camera::run("det", &c, &lc, &o).unwrap();
     let rec = |r: &camera::CameraRun| {

@@ -37,8 +37,9 @@
 //!
 //! [`run`] returns every file in memory as (path relative to the `camera/` folder, bytes):
 //! `camera.json`, 16-bit grey PNGs of each truth, sensor image and reconstruction, and
-//! `fig-camera.svg`. It does no file I/O. Everything but `camera.json`'s `timings` is
-//! byte-identical for the same inputs and seed.
+//! `fig-camera.svg`. It does no file I/O. Every file is byte-identical for the same inputs
+//! and seed: the measured timings are in [`CameraRun::json`] (and printed by the commands),
+//! but written into `camera.json` only when [`CameraOptions::timings`] asks for them.
 
 pub mod figure;
 pub mod inverse;
@@ -95,6 +96,9 @@ pub enum CameraError {
     /// The collimator's PSF could not be simulated.
     #[error(transparent)]
     Psf(#[from] crate::psf::PsfError),
+    /// `camera.json` could not be serialised.
+    #[error("camera.json: {0}")]
+    Json(#[source] serde_json::Error),
 }
 
 impl CameraError {
@@ -125,6 +129,9 @@ pub struct CameraOptions {
     pub ambient: f64,
     /// User images: (name as given, PNG bytes).
     pub images: Vec<(String, Vec<u8>)>,
+    /// Write the measured timings into `camera.json` (`timings`, and `timings_s` per
+    /// configuration). Off by default: the file is then the same bytes on every run.
+    pub timings: bool,
 }
 
 impl CameraOptions {
@@ -138,6 +145,7 @@ impl CameraOptions {
             seed: DEFAULT_SEED,
             ambient: 0.0,
             images: Vec::new(),
+            timings: false,
         }
     }
 }
@@ -168,7 +176,8 @@ pub struct Row {
 /// The result of [`run`].
 #[derive(Debug, Clone)]
 pub struct CameraRun {
-    /// `camera.json` as a value.
+    /// `camera.json` as a value, always with the timings (the file has them only when
+    /// [`CameraOptions::timings`] is set).
     pub json: Value,
     /// Every file: (path relative to the camera folder, bytes), camera.json first.
     pub files: Vec<(String, Vec<u8>)>,
@@ -260,7 +269,8 @@ pub fn measure(
     y
 }
 
-fn mm_label(d: f64) -> String {
+/// A distance as it appears in file names: `30mm`, `130mm`, `2.5mm`.
+pub fn mm_label(d: f64) -> String {
     format!(
         "{}mm",
         crate::units::length_to_string(d).trim_end_matches(" mm")
@@ -527,7 +537,18 @@ pub fn run(
         },
         "rows": rows,
     });
-    let mut text = serde_json::to_string_pretty(&json).unwrap_or_default();
+    let mut written = json.clone();
+    if !o.timings {
+        if let Some(m) = written.as_object_mut() {
+            m.remove("timings");
+        }
+        if let Some(cs) = written["configurations"].as_array_mut() {
+            for c in cs.iter_mut().filter_map(Value::as_object_mut) {
+                c.remove("timings_s");
+            }
+        }
+    }
+    let mut text = serde_json::to_string_pretty(&written).map_err(CameraError::Json)?;
     text.push('\n');
     files.insert(0, ("camera.json".to_string(), text.into_bytes()));
     Ok(CameraRun {

@@ -44,6 +44,10 @@ pub struct CameraArgs {
     /// Uncalibrated ambient offset, as a fraction of the mean measurement.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub ambient: f64,
+    /// Write the measured stage timings into camera.json (they differ between runs; without
+    /// this flag the file is the same bytes for the same design and options).
+    #[arg(long)]
+    pub timings: bool,
     /// Print camera.json to stdout instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -87,20 +91,26 @@ pub fn run(args: &CameraArgs) -> Result<u8, crate::Error> {
         seed: args.seed,
         ambient: args.ambient,
         images,
+        timings: args.timings,
     };
     let out_dir = args
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&design.name))
         .join("camera");
-    let run = camera::run(&design.name, &design.collimator, &lc, &opts)?;
+    let run = {
+        use std::io::IsTerminal;
+        let progress = crate::build::Progress::new(std::io::stderr().is_terminal());
+        let _line = progress.stage("camera simulation");
+        camera::run(&design.name, &design.collimator, &lc, &opts)?
+    };
     for w in &run.warnings {
         eprintln!("warning: {w}");
     }
     let files: Vec<(String, Vec<u8>, crate::build::Kind)> = run
         .files
         .iter()
-        .map(|(rel, bytes)| (rel.clone(), bytes.clone(), camera_kind(rel)))
+        .map(|(rel, bytes)| (rel.clone(), bytes.clone(), crate::build::camera::kind(rel)))
         .collect();
     crate::build::write_files(&out_dir, &files)?;
     if args.json {
@@ -140,19 +150,4 @@ pub fn run(args: &CameraArgs) -> Result<u8, crate::Error> {
         run.json["timings"]["total_s"].as_f64().unwrap_or(0.0)
     );
     Ok(0)
-}
-
-/// Format and unit of a camera output, for the staging step.
-fn camera_kind(rel: &str) -> crate::build::Kind {
-    let format = if rel.ends_with(".png") {
-        "PNG, 16-bit grey"
-    } else if rel.ends_with(".svg") {
-        "figure (SVG)"
-    } else {
-        "JSON"
-    };
-    crate::build::Kind {
-        format,
-        unit: "pixels of the reconstruction grid (mm in camera.json)",
-    }
 }
