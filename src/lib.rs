@@ -47,6 +47,7 @@ pub mod design;
 pub mod error;
 pub mod explore;
 pub mod fab;
+pub mod fuzzing;
 pub mod geometry;
 pub mod io;
 pub mod lc;

@@ -29,6 +29,7 @@ const RANKS: &[(&str, u32)] = &[
     ("io", 7),
     ("design", 8),
     ("build", 9),
+    ("fuzzing", 9),
     ("report", 10),
     ("error", 11),
     ("cli", 12),

@@ -261,14 +261,31 @@ pub fn read_stl_flavor(path: &Path) -> Result<(IndexedMesh, StlFlavor), MeshErro
         path: name.clone(),
         source,
     };
+    let file = File::open(path).map_err(io)?;
+    let size = file.metadata().map_err(io)?.len();
+    read_stl_from(BufReader::with_capacity(1 << 20, file), size, &name)
+}
+
+/// As [`read_stl_flavor`], from bytes in memory; `name` stands for the file in messages.
+pub fn parse_stl(bytes: &[u8], name: &str) -> Result<(IndexedMesh, StlFlavor), MeshError> {
+    read_stl_from(bytes, bytes.len() as u64, name)
+}
+
+/// Reads an STL of `size` bytes from `r`.
+fn read_stl_from<R: Read>(
+    mut r: R,
+    size: u64,
+    name: &str,
+) -> Result<(IndexedMesh, StlFlavor), MeshError> {
+    let io = |source| MeshError::Io {
+        path: name.to_string(),
+        source,
+    };
     let parse = |reason: String| MeshError::Parse {
-        path: name.clone(),
+        path: name.to_string(),
         format: "STL",
         reason,
     };
-    let file = File::open(path).map_err(io)?;
-    let size = file.metadata().map_err(io)?.len();
-    let mut r = BufReader::with_capacity(1 << 20, file);
     let mut head = Vec::with_capacity(84);
     (&mut r).take(84).read_to_end(&mut head).map_err(io)?;
     let looks_ascii = {

@@ -49,7 +49,7 @@
 pub mod read;
 pub mod scene;
 
-pub use read::read_glb;
+pub use read::{read_glb, read_glb_bytes};
 
 use std::fs::File;
 use std::io::{Seek, SeekFrom, Write};

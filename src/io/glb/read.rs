@@ -453,8 +453,13 @@ pub fn read_glb(path: &Path) -> Result<IndexedMesh, MeshError> {
         path: path.display().to_string(),
         source,
     })?;
-    parse_glb(&bytes).map_err(|reason| MeshError::Parse {
-        path: path.display().to_string(),
+    read_glb_bytes(&bytes, &path.display().to_string())
+}
+
+/// As [`read_glb`], from bytes in memory; `name` stands for the file in messages.
+pub fn read_glb_bytes(bytes: &[u8], name: &str) -> Result<IndexedMesh, MeshError> {
+    parse_glb(bytes).map_err(|reason| MeshError::Parse {
+        path: name.to_string(),
         format: "GLB",
         reason,
     })

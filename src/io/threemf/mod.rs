@@ -37,7 +37,7 @@
 
 pub mod read;
 
-pub use read::{ThreeMfInfo, read_3mf};
+pub use read::{ThreeMfInfo, read_3mf, read_3mf_bytes};
 
 use std::fs::File;
 use std::io::{BufReader, BufWriter, Read, Seek, SeekFrom, Write};

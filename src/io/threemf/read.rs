@@ -355,17 +355,29 @@ fn parse_model(xml: &str, part: &str) -> Result<(IndexedMesh, ThreeMfInfo), Stri
 /// reason for anything malformed or unsupported.
 pub fn read_3mf(path: &Path) -> Result<(IndexedMesh, ThreeMfInfo), MeshError> {
     let name = path.display().to_string();
-    let parse = |reason: String| MeshError::Parse {
-        path: name.clone(),
-        format: "3MF",
-        reason,
-    };
     let file = std::fs::File::open(path).map_err(|source| MeshError::Io {
         path: name.clone(),
         source,
     })?;
-    let mut zip = zip::ZipArchive::new(std::io::BufReader::new(file))
-        .map_err(|e| parse(format!("not a readable ZIP archive: {e}")))?;
+    read_3mf_from(std::io::BufReader::new(file), &name)
+}
+
+/// As [`read_3mf`], from bytes in memory; `name` stands for the file in messages.
+pub fn read_3mf_bytes(bytes: &[u8], name: &str) -> Result<(IndexedMesh, ThreeMfInfo), MeshError> {
+    read_3mf_from(std::io::Cursor::new(bytes), name)
+}
+
+fn read_3mf_from<R: Read + std::io::Seek>(
+    r: R,
+    name: &str,
+) -> Result<(IndexedMesh, ThreeMfInfo), MeshError> {
+    let parse = |reason: String| MeshError::Parse {
+        path: name.to_string(),
+        format: "3MF",
+        reason,
+    };
+    let mut zip =
+        zip::ZipArchive::new(r).map_err(|e| parse(format!("not a readable ZIP archive: {e}")))?;
     let part = model_part(&mut zip).map_err(parse)?;
     let mut xml = String::new();
     zip.by_name(&part)
