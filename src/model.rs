@@ -227,6 +227,58 @@ impl MeshSettings {
     }
 }
 
+/// The shortest length a design may give, mm (1 nm, a few atoms): every plate dimension,
+/// the hole width w − g, tolerances and wavelengths must be at least this. Below it no process
+/// makes a feature, and a mesh coordinate differing by less would collapse triangles.
+pub const MIN_LENGTH: f64 = 1e-6;
+/// The longest plate dimension, mm (10 m): height, pitch, wall, outline, border, tolerances
+/// and the resolution target. Ten metres is past any build volume or wafer by a factor of 10.
+pub const MAX_PLATE_LENGTH: f64 = 1e4;
+/// The longest emitter distance, mm (10¹² mm = 10⁶ km).
+pub const MAX_DISTANCE: f64 = 1e12;
+/// The longest wavelength, mm (1 mm, the far infrared's end).
+pub const MAX_WAVELENGTH: f64 = 1.0;
+/// The largest |bend radius|, mm (10¹² mm). Larger radii are refused rather than treated as
+/// flat: over a 10 m plate the sag W²/(8r) is then below 13 nm, so omitting `bend_radius`
+/// gives the same part, and a refusal keeps the file honest about what it asks for.
+pub const MAX_BEND_RADIUS: f64 = 1e12;
+
+/// Checks that a length `mm` (written `value`) lies in `[min, max]` millimetres.
+pub fn check_length_range(
+    field: &str,
+    value: &str,
+    mm: f64,
+    min: f64,
+    max: f64,
+) -> Result<f64, InputError> {
+    use crate::units::format_length;
+    if mm.is_finite() && mm >= min && mm <= max {
+        Ok(mm)
+    } else if mm.is_finite() && mm < min {
+        Err(InputError::new(
+            field,
+            value.trim(),
+            format!(
+                "must be at least {} (the range is {} to {})",
+                format_length(min),
+                format_length(min),
+                format_length(max)
+            ),
+        ))
+    } else {
+        Err(InputError::new(
+            field,
+            value.trim(),
+            format!(
+                "must be at most {} (the range is {} to {})",
+                format_length(max),
+                format_length(min),
+                format_length(max)
+            ),
+        ))
+    }
+}
+
 /// The default border for an outline: min(1 mm, smaller dimension / 10).
 pub fn default_border(outline: &Outline) -> f64 {
     DEFAULT_BORDER_MAX.min(outline.smaller_dimension() / 10.0)

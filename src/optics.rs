@@ -233,6 +233,11 @@ pub fn ray_count_1d(
 ) -> Result<f64, OpticsError> {
     let (s, b, lo, hi) = ray_setup(height, pitch, wall, distance, emitter_x)?;
     let x0 = emitter_x;
+    // The support spans b/w holes, which grows without bound as H → 0 (α → 180°): past
+    // `RAY_COUNT_LOOP_MAX` holes the sum is taken in closed form (same model, same value).
+    if (hi - lo) / pitch > RAY_COUNT_LOOP_MAX {
+        return Ok(ray_count_1d_closed(height, pitch, wall, distance, x0) / b);
+    }
     let k0 = (lo / pitch).floor() as i64 - 1;
     let k1 = (hi / pitch).floor() as i64 + 1;
     let mut passed = 0.0;
@@ -249,6 +254,39 @@ pub fn ray_count_1d(
         }
     }
     Ok(passed / b)
+}
+
+/// Holes in the PSF support past which [`ray_count_1d`] sums in closed form.
+const RAY_COUNT_LOOP_MAX: f64 = 10_000.0;
+
+/// The passing measure of [`ray_count_1d`] (not yet divided by b) as arithmetic series.
+///
+/// With t = H/(d − H), a hole whose near edge lies u beyond the emitter's foot x₀ passes the
+/// landing points [l + u·t, r], of length max(0, a − u·t) (mirrored on the left); the hole
+/// over x₀, if any, passes all of its width a. Every passing interval lies inside the
+/// support (u·t < a implies r − x₀ < a·d/H = b/2), so no clipping is needed. The near edges
+/// are u₀, u₀ + w, …, so each side is n·a − t·(n·u₀ + w·n(n − 1)/2) over the n holes with
+/// u < a/t.
+fn ray_count_1d_closed(height: f64, pitch: f64, wall: f64, distance: f64, x0: f64) -> f64 {
+    let a = pitch - wall;
+    let t = height / (distance - height);
+    let reach = a / t;
+    let side = |u0: f64| -> f64 {
+        if u0 >= reach {
+            return 0.0;
+        }
+        let n = ((reach - u0) / pitch).floor() + 1.0;
+        n * a - t * (n * u0 + pitch * n * (n - 1.0) / 2.0)
+    };
+    // Right: the first hole whose left edge l = k·w + g/2 lies beyond x₀.
+    let k_right = ((x0 - wall / 2.0) / pitch).floor() + 1.0;
+    let u_right = k_right * pitch + wall / 2.0 - x0;
+    // Left: the last hole whose right edge r = (m + 1)·w − g/2 lies before x₀.
+    let m_left = ((x0 + wall / 2.0) / pitch).ceil() - 2.0;
+    let u_left = x0 - ((m_left + 1.0) * pitch - wall / 2.0);
+    // The hole k_right − 1 lies over x₀ when its right edge is at or past x₀.
+    let over = (k_right * pitch - wall / 2.0 >= x0) as u8 as f64 * a;
+    side(u_right) + side(u_left) + over
 }
 
 /// **Eq. 4** by brute force: `rays` landing points evenly spaced (midpoints) over the PSF
@@ -1070,6 +1108,42 @@ pub fn render_table(r: &OpticsReport) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ray_count_closed_form_matches_the_loop() {
+        // Deterministic spread of designs and emitter positions, the loop's regime.
+        let mut checked = 0;
+        for (h, w, g) in [
+            (6.0, 1.6, 0.8),
+            (0.3, 0.1, 0.01),
+            (2.0, 0.5, 0.45),
+            (0.05, 1.0, 0.2),
+        ] {
+            for d in [h * 1.01, h * 1.5, 30.0, 130.0] {
+                for j in 0..7 {
+                    let x0 = -3.0 * w + j as f64 * 0.37 * w;
+                    let (_, b, lo, hi) = ray_setup(h, w, g, d, x0).unwrap();
+                    if (hi - lo) / w > RAY_COUNT_LOOP_MAX {
+                        continue;
+                    }
+                    let looped = ray_count_1d(h, w, g, d, x0).unwrap();
+                    let closed = ray_count_1d_closed(h, w, g, d, x0) / b;
+                    assert!(
+                        (looped - closed).abs() < 1e-9,
+                        "H {h} w {w} g {g} d {d} x0 {x0}: loop {looped}, closed {closed}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 100);
+        // H → 0: 10¹⁰ holes in the support, answered at once, and (far from the plate)
+        // Eq. 5's (w − g)/(2w) in the limit.
+        let t = std::time::Instant::now();
+        let f = ray_count_1d(1e-9, 1.6, 0.8, 130.0, hole_centre_x(1.6)).unwrap();
+        assert!(t.elapsed().as_secs_f64() < 1.0);
+        assert!((f - 0.25).abs() < 1e-6, "{f}");
+    }
 
     #[test]
     fn prototype_alpha() {

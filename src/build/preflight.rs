@@ -243,7 +243,7 @@ pub fn check_limit(plan: &Plan, limit: u64) -> Result<(), InputError> {
         "output size",
         format_bytes(plan.total_bytes),
         format!(
-            "exceeds the output limit of {} (20 GB or the free space of the target file system, whichever is smaller): {} holes, {} triangles{largest}. Check the dimensions (a pitch in um where mm was meant?), or pass --allow-large to write it anyway",
+            "exceeds the output limit of {} (the smallest of 20 GB, the free space of the target file system and --max-output): {} holes, {} triangles{largest}. Check the dimensions (a pitch in um where mm was meant?), or pass --allow-large to write it anyway",
             format_bytes(limit),
             plan.holes,
             plan.triangles

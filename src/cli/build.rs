@@ -37,15 +37,53 @@ pub struct BuildArgs {
     /// target file system, whichever is smaller).
     #[arg(long)]
     pub allow_large: bool,
+    /// Lower the output limit to SIZE (e.g. "50 MB", "2 GB", "1500000 B"; decimal kB, MB, GB,
+    /// TB or binary KiB, MiB, GiB): a larger build is refused before writing, exit code 2.
+    /// `--allow-large` lifts every limit.
+    #[arg(long, value_name = "SIZE")]
+    pub max_output: Option<String>,
+}
+
+/// Parses `--max-output`: a byte count with a unit (a bare integer is bytes).
+pub fn parse_size(s: &str) -> Result<u64, crate::model::InputError> {
+    let bad = |why: &str| crate::model::InputError::new("--max-output", s.trim(), why);
+    let t = s.trim();
+    let split = t
+        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .unwrap_or(t.len());
+    let (num, unit) = t.split_at(split);
+    let x: f64 = num
+        .parse()
+        .map_err(|_| bad("expected a size such as \"50 MB\" or \"2 GB\""))?;
+    let factor: f64 = match unit.trim() {
+        "" | "B" => 1.0,
+        "kB" | "KB" => 1e3,
+        "MB" => 1e6,
+        "GB" => 1e9,
+        "TB" => 1e12,
+        "KiB" => 1024.0,
+        "MiB" => 1024.0 * 1024.0,
+        "GiB" => 1024.0 * 1024.0 * 1024.0,
+        _ => return Err(bad("unknown unit (B, kB, MB, GB, TB, KiB, MiB, GiB)")),
+    };
+    let bytes = x * factor;
+    if !(1.0..1.8e19).contains(&bytes) {
+        return Err(bad("must be at least 1 B and below 18 EB"));
+    }
+    Ok(bytes as u64)
 }
 
 /// Runs `soller build`.
 pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
     let formats = Format::parse_list(&args.format)?;
     let design = crate::design::load(&args.design)?;
+    let max_output = args.max_output.as_deref().map(parse_size).transpose()?;
     let out_dir = super::out_dir(args.out.as_ref(), &design.name)?;
     let opts = BuildOptions {
-        limit_bytes: (!args.allow_large).then(|| crate::build::preflight::output_limit(&out_dir)),
+        limit_bytes: (!args.allow_large).then(|| {
+            let limit = crate::build::preflight::output_limit(&out_dir);
+            max_output.map_or(limit, |m| m.min(limit))
+        }),
         out_dir,
         formats,
         progress: !args.quiet && std::io::stderr().is_terminal(),

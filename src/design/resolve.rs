@@ -12,8 +12,9 @@ use crate::lc::design::{
 };
 use crate::lc::{Lc, LcLayer};
 use crate::model::{
-    Collimator, InputError, Lattice, MeshSettings, OpticsSettings, Outline, WallIndex,
-    default_border,
+    Collimator, InputError, Lattice, MAX_BEND_RADIUS, MAX_DISTANCE, MAX_PLATE_LENGTH,
+    MAX_WAVELENGTH, MIN_LENGTH, MeshSettings, OpticsSettings, Outline, WallIndex,
+    check_length_range, default_border,
 };
 use crate::optics;
 use crate::solve::{self, Labels, Problem, SolveError};
@@ -30,6 +31,17 @@ pub(crate) fn out_of_range(
     limit: impl Into<String>,
 ) -> DesignError {
     DesignError::Input(InputError::new(field, value, limit))
+}
+
+/// A length of a design file in its documented range, `[1 nm, max]`.
+fn ranged(field: &str, text: &str, mm: f64, max: f64) -> Result<f64, DesignError> {
+    Ok(check_length_range(field, text, mm, MIN_LENGTH, max)?)
+}
+
+/// A parsed plate length (`units::parse_positive_length`) in `[1 nm, 10 m]`.
+fn plate_length(field: &str, text: &str) -> Result<f64, DesignError> {
+    let v = units::parse_positive_length(field, text)?;
+    ranged(field, text, v, MAX_PLATE_LENGTH)
 }
 
 /// Checks a design name: letters, digits, '-', '_', '.'; not empty, not starting with '.',
@@ -89,9 +101,9 @@ pub fn collimator_inputs(c: &CollimatorFile) -> Result<CollimatorInputs, DesignE
         units::parse_collimation_angle_deg(&format!("{p}.alpha"), &t.0)
     })?;
     let len = |name: &str, t: &Option<LengthText>| {
-        opt(t, |t| {
-            units::parse_positive_length(&format!("{p}.{name}"), &t.0)
-        })
+        t.as_ref()
+            .map(|t| plate_length(&format!("{p}.{name}"), &t.0))
+            .transpose()
     };
     let height = len("height", &c.height)?;
     let pitch = len("pitch", &c.pitch)?;
@@ -99,16 +111,25 @@ pub fn collimator_inputs(c: &CollimatorFile) -> Result<CollimatorInputs, DesignE
     let bend_radius = opt(&c.bend_radius, |t| {
         units::parse_nonzero_length(&format!("{p}.bend_radius"), &t.0)
     })?;
+    if let (Some(r), Some(t)) = (bend_radius, &c.bend_radius)
+        && r.abs() > MAX_BEND_RADIUS
+    {
+        return Err(out_of_range(
+            "collimator.bend_radius",
+            t.0.trim(),
+            format!(
+                "|r| must be at most {} (the sag over a 10 m plate would be below 13 nm: omit bend_radius for a flat plate)",
+                format_length(MAX_BEND_RADIUS)
+            ),
+        ));
+    }
     let outline = match &c.outline {
         OutlineFile::Rectangle { width, depth } => Outline::Rectangle {
-            width: units::parse_positive_length("collimator.outline.rectangle.width", &width.0)?,
-            depth: units::parse_positive_length("collimator.outline.rectangle.depth", &depth.0)?,
+            width: plate_length("collimator.outline.rectangle.width", &width.0)?,
+            depth: plate_length("collimator.outline.rectangle.depth", &depth.0)?,
         },
         OutlineFile::Circle { diameter } => Outline::Circle {
-            diameter: units::parse_positive_length(
-                "collimator.outline.circle.diameter",
-                &diameter.0,
-            )?,
+            diameter: plate_length("collimator.outline.circle.diameter", &diameter.0)?,
         },
     };
     let lattice = match c.lattice {
@@ -122,6 +143,18 @@ pub fn collimator_inputs(c: &CollimatorFile) -> Result<CollimatorInputs, DesignE
             "collimator.wall",
             text(&c.wall),
             format!("must be less than collimator.pitch = {}", format_length(w)),
+        ));
+    }
+    if let (Some(w), Some(g)) = (pitch, wall)
+        && w - g < MIN_LENGTH
+    {
+        return Err(out_of_range(
+            "collimator.wall",
+            text(&c.wall),
+            format!(
+                "must be at most collimator.pitch − 1 nm = {} (the hole w − g is at least 1 nm)",
+                format_length(w - MIN_LENGTH)
+            ),
         ));
     }
     Ok(CollimatorInputs {
@@ -195,6 +228,29 @@ pub fn resolve(f: &DesignFile) -> Result<Design, DesignError> {
         ..Problem::new()
     };
     let sol = solve::solve(&problem).map_err(|e| solve_err(e, &bend_text))?;
+    // The solved dimension obeys the same ranges as a given one.
+    for (name, v, given) in [
+        ("height", sol.height, inp.height.is_some()),
+        ("pitch", sol.pitch, inp.pitch.is_some()),
+        ("wall", sol.wall, inp.wall.is_some()),
+    ] {
+        if !given {
+            let field = format!("collimator.{name}");
+            ranged(
+                &field,
+                &format!("{} (solved)", format_length(v)),
+                v,
+                MAX_PLATE_LENGTH,
+            )?;
+        }
+    }
+    if sol.pitch - sol.wall < MIN_LENGTH {
+        return Err(out_of_range(
+            "collimator.pitch − collimator.wall",
+            format_length(sol.pitch - sol.wall),
+            "the hole must be at least 1 nm wide",
+        ));
+    }
     let outline = inp
         .outline
         .ok_or_else(|| DesignError::Incomplete("outline is required".to_string()))?;
@@ -203,7 +259,7 @@ pub fn resolve(f: &DesignFile) -> Result<Design, DesignError> {
     let smaller = outline.smaller_dimension();
     let border = match &c.border {
         Some(t) => {
-            let b = units::parse_positive_length("collimator.border", &t.0)?;
+            let b = plate_length("collimator.border", &t.0)?;
             if b >= smaller / 2.0 {
                 return Err(out_of_range(
                     "collimator.border",
@@ -253,7 +309,9 @@ pub fn resolve(f: &DesignFile) -> Result<Design, DesignError> {
                 .iter()
                 .enumerate()
                 .map(|(i, t)| {
-                    units::parse_positive_length(&format!("optics.wavelengths[{i}]"), &t.0)
+                    let field = format!("optics.wavelengths[{i}]");
+                    let v = units::parse_positive_length(&field, &t.0)?;
+                    ranged(&field, &t.0, v, MAX_WAVELENGTH)
                 })
                 .collect::<Result<_, _>>()?;
         }
@@ -268,7 +326,11 @@ pub fn resolve(f: &DesignFile) -> Result<Design, DesignError> {
             optics_settings.distances = ds
                 .iter()
                 .enumerate()
-                .map(|(i, t)| units::parse_positive_length(&format!("optics.distances[{i}]"), &t.0))
+                .map(|(i, t)| {
+                    let field = format!("optics.distances[{i}]");
+                    let v = units::parse_positive_length(&field, &t.0)?;
+                    ranged(&field, &t.0, v, MAX_DISTANCE)
+                })
                 .collect::<Result<_, _>>()?;
         }
     }
@@ -295,20 +357,17 @@ pub fn resolve(f: &DesignFile) -> Result<Design, DesignError> {
         optics_settings.wall_index = WallIndex::parse("optics.wall_index", t)?;
     }
     if let Some(t) = f.optics.as_ref().and_then(|o| o.resolution_target.as_ref()) {
-        optics_settings.resolution_target = Some(units::parse_positive_length(
-            "optics.resolution_target",
-            &t.0,
-        )?);
+        optics_settings.resolution_target = Some(plate_length("optics.resolution_target", &t.0)?);
     }
     let process = f.process.as_ref().map(resolve_process).transpose()?;
 
     let mut mesh = MeshSettings::default();
     if let Some(t) = f.mesh.as_ref().and_then(|m| m.chord_tolerance.as_ref()) {
-        mesh.chord_tolerance = units::parse_positive_length("mesh.chord_tolerance", &t.0)?;
+        mesh.chord_tolerance = plate_length("mesh.chord_tolerance", &t.0)?;
     }
     mesh.bend_tolerance = MeshSettings::for_wall(sol.wall).bend_tolerance;
     if let Some(t) = f.mesh.as_ref().and_then(|m| m.bend_tolerance.as_ref()) {
-        mesh.bend_tolerance = units::parse_positive_length("mesh.bend_tolerance", &t.0)?;
+        mesh.bend_tolerance = plate_length("mesh.bend_tolerance", &t.0)?;
     }
 
     Ok(Design {
