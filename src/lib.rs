@@ -39,6 +39,8 @@
 //!   atomic stage every file goes through, the typed summary; [`report`] renders the design
 //!   report from that summary; [`error`] maps every layer's error to an exit code; [`cli`]
 //!   is the command line.
+//! * [`fuzzing`] holds the bodies of the fuzz targets (design, STL, GLB, 3MF, units), shared
+//!   by `fuzz/` (cargo fuzz) and `tests/fuzz_targets.rs` (proptest in `cargo test`).
 
 pub mod build;
 pub mod camera;

@@ -243,6 +243,13 @@ pub const MAX_WAVELENGTH: f64 = 1.0;
 /// gives the same part, and a refusal keeps the file honest about what it asks for.
 pub const MAX_BEND_RADIUS: f64 = 1e12;
 
+/// The smallest in-plane feature (hole w − g, wall, border; the height too when bent) as a
+/// fraction of the outline's larger dimension (10⁻⁶). STL, GLB and 3MF readers hold
+/// coordinates as f32, about 7 significant digits (a step of 1.2·10⁻⁷ of the coordinate): a
+/// feature below this would span fewer than 8 steps at the plate's edge and weld or collapse
+/// in the file, although the mesh in memory (f64) is valid.
+pub const MIN_FEATURE_FRACTION: f64 = 1e-6;
+
 /// Checks that a length `mm` (written `value`) lies in `[min, max]` millimetres.
 pub fn check_length_range(
     field: &str,

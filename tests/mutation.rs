@@ -473,6 +473,22 @@ const REGRESSIONS: &[(&str, &str, i32)] = &[
            "border": "1 mm"}}"#,
         0,
     ),
+    // Found by this suite's check of written files: a 1 nm hole on a 40 mm plate built
+    // (the f64 mesh is valid) but its STL and GLB, f32 coordinates with a step of 2–4 nm at
+    // 20 mm, welded the hole's walls into non-manifold edges, and `soller check` failed.
+    // Features must be at least 10⁻⁶ of the outline (50 nm here is accepted and valid).
+    (
+        "hole-1nm-on-40mm",
+        r#"{"name": "h", "collimator": {"height": "6 mm", "pitch": "1.6 mm", "wall": "1.599999 mm",
+           "outline": {"rectangle": {"width": "40 mm", "depth": "3.3 mm"}}, "border": "1 mm"}}"#,
+        2,
+    ),
+    (
+        "hole-50nm-on-40mm",
+        r#"{"name": "h", "collimator": {"height": "6 mm", "pitch": "1.6 mm", "wall": "1.59995 mm",
+           "outline": {"rectangle": {"width": "40 mm", "depth": "3.3 mm"}}, "border": "1 mm"}}"#,
+        0,
+    ),
     // The range's ends are accepted: a 1 nm border on a small plate builds and validates.
     (
         "border-1nm",
@@ -735,4 +751,219 @@ fn two_thousand_mutated_designs_are_built_or_refused_cleanly() {
     // The suite exercises both answers, not only refusals.
     assert!(t.built >= 150, "only {} cases built", t.built);
     assert!(t.refused >= 500, "only {} cases refused", t.refused);
+}
+
+/// The documented length ranges (docs/design-format.md, "Length ranges"): each end accepted,
+/// just past it refused with `FIELD = VALUE: LIMIT` naming the range.
+#[test]
+fn every_length_field_has_its_documented_range() {
+    fn design(field: &str, value: &str) -> String {
+        let mut v: Value = serde_json::json!({
+            "name": "r",
+            "collimator": {"height": "6 mm", "pitch": "1.6 mm", "wall": "0.8 mm",
+                "outline": {"rectangle": {"width": "40 mm", "depth": "40 mm"}}, "border": "1 mm"},
+            "optics": {"distances": ["13 cm"]},
+            "mesh": {}
+        });
+        let path: Vec<&str> = field.split('.').collect();
+        let mut node = &mut v;
+        for k in &path[..path.len() - 1] {
+            node = node.get_mut(*k).unwrap();
+        }
+        let last = path[path.len() - 1];
+        let val = if last == "wavelengths" || last == "distances" {
+            serde_json::json!([value])
+        } else {
+            Value::from(value)
+        };
+        node.as_object_mut().unwrap().insert(last.into(), val);
+        v.to_string()
+    }
+    // (field as set, field as reported, accepted end, refused beyond it, limit named)
+    let cases = [
+        (
+            "collimator.height",
+            "collimator.height",
+            "1 nm",
+            "0.9 nm",
+            "at least 1 nm",
+        ),
+        (
+            "collimator.height",
+            "collimator.height",
+            "10 m",
+            "10.1 m",
+            "at most 10 m",
+        ),
+        (
+            "collimator.wall",
+            "collimator.wall",
+            "1 nm",
+            "0.5 nm",
+            "at least 1 nm",
+        ),
+        (
+            "collimator.border",
+            "collimator.border",
+            "1 nm",
+            "1e-308 mm",
+            "at least 1 nm",
+        ),
+        (
+            "collimator.bend_radius",
+            "collimator.bend_radius",
+            "1e12 mm",
+            "1.01e12 mm",
+            "at most",
+        ),
+        (
+            "collimator.bend_radius",
+            "collimator.bend_radius",
+            "-1e12 mm",
+            "-1e308 mm",
+            "at most",
+        ),
+        (
+            "optics.wavelengths",
+            "optics.wavelengths[0]",
+            "1 mm",
+            "1.1 mm",
+            "at most 1 mm",
+        ),
+        (
+            "optics.wavelengths",
+            "optics.wavelengths[0]",
+            "1 nm",
+            "0.1 nm",
+            "at least 1 nm",
+        ),
+        (
+            "optics.distances",
+            "optics.distances[0]",
+            "1e12 mm",
+            "1e13 mm",
+            "at most",
+        ),
+        (
+            "optics.resolution_target",
+            "optics.resolution_target",
+            "1 nm",
+            "1e-9 mm",
+            "at least 1 nm",
+        ),
+        (
+            "mesh.chord_tolerance",
+            "mesh.chord_tolerance",
+            "1 nm",
+            "1e-308 mm",
+            "at least 1 nm",
+        ),
+        (
+            "mesh.bend_tolerance",
+            "mesh.bend_tolerance",
+            "10 m",
+            "1e308 mm",
+            "at most 10 m",
+        ),
+    ];
+    for (set, reported, ok, bad, limit) in cases {
+        let accepted = soller::design::parse_str(&design(set, ok));
+        // The accepted end passes the range check (other rules may still apply: a 10 m
+        // height needs distances beyond it, so only the range's own message is excluded).
+        if let Err(e) = &accepted {
+            assert!(
+                !e.to_string().contains("the range is"),
+                "{set} = {ok}: refused by the range: {e}"
+            );
+        }
+        let e = soller::design::parse_str(&design(set, bad))
+            .expect_err(&format!("{set} = {bad} accepted"))
+            .to_string();
+        let want = format!("{reported} = {bad}: ");
+        assert!(e.starts_with(&want), "{set} = {bad}: {e}");
+        assert!(e.contains(limit), "{set} = {bad}: {e}");
+        assert_eq!(e.lines().count(), 1, "{e}");
+    }
+    // Outline dimensions too, and a hole w − g below 1 nm.
+    let outline = |w: &str| {
+        format!(
+            r#"{{"name": "r", "collimator": {{"height": "6 mm", "pitch": "1.6 mm", "wall": "0.8 mm",
+            "outline": {{"rectangle": {{"width": "{w}", "depth": "40 mm"}}}}}}}}"#
+        )
+    };
+    let e = soller::design::parse_str(&outline("1e308 mm"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("collimator.outline.rectangle.width = 1e308 mm: must be at most 10 m"),
+        "{e}"
+    );
+    assert!(soller::design::parse_str(&outline("10 m")).is_ok());
+    let hole = r#"{"name": "r", "collimator": {"height": "6 mm", "pitch": "1.6 mm",
+        "wall": "1.5999999995 mm", "outline": {"circle": {"diameter": "40 mm"}}}}"#;
+    let e = soller::design::parse_str(hole).unwrap_err().to_string();
+    assert!(
+        e.starts_with("collimator.wall = 1.5999999995 mm: must be at most"),
+        "{e}"
+    );
+    assert!(e.contains("at least 1 nm"), "{e}");
+}
+
+/// `--max-output SIZE` lowers the output limit: a build past it is refused in preflight
+/// (exit 2, one line naming the sizes and the flag, nothing written); a bad size is refused
+/// the same way; a build within it writes.
+#[test]
+fn max_output_refuses_before_writing() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = root().join("tests/designs/sq-many.json");
+    let out = dir.path().join("o");
+    let o = soller()
+        .arg("build")
+        .arg(&design)
+        .arg("--out")
+        .arg(&out)
+        .args(["--format", "stl", "--no-report", "--max-output", "10 kB"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.starts_with("error: output size = "), "{err}");
+    assert!(
+        err.contains("output limit of 10 kB") && err.contains("--max-output"),
+        "{err}"
+    );
+    assert!(files_in(&out).is_empty());
+    for bad in ["10 parsec", "-5 MB", "0", "MB"] {
+        let o = soller()
+            .arg("build")
+            .arg(&design)
+            .arg("--out")
+            .arg(&out)
+            .arg(format!("--max-output={bad}"))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{bad}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.starts_with(&format!("error: --max-output = {}", bad.trim())),
+            "{err}"
+        );
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+    let o = soller()
+        .arg("build")
+        .arg(&design)
+        .arg("--out")
+        .arg(&out)
+        .args(["--format", "stl", "--no-report", "--max-output", "5MiB"])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(files_in(&out).contains(&"collimator.stl".to_string()));
 }

@@ -13,8 +13,8 @@ use crate::lc::design::{
 use crate::lc::{Lc, LcLayer};
 use crate::model::{
     Collimator, InputError, Lattice, MAX_BEND_RADIUS, MAX_DISTANCE, MAX_PLATE_LENGTH,
-    MAX_WAVELENGTH, MIN_LENGTH, MeshSettings, OpticsSettings, Outline, WallIndex,
-    check_length_range, default_border,
+    MAX_WAVELENGTH, MIN_FEATURE_FRACTION, MIN_LENGTH, MeshSettings, OpticsSettings, Outline,
+    WallIndex, check_length_range, default_border,
 };
 use crate::optics;
 use crate::solve::{self, Labels, Problem, SolveError};
@@ -118,8 +118,7 @@ pub fn collimator_inputs(c: &CollimatorFile) -> Result<CollimatorInputs, DesignE
             "collimator.bend_radius",
             t.0.trim(),
             format!(
-                "|r| must be at most {} (the sag over a 10 m plate would be below 13 nm: omit bend_radius for a flat plate)",
-                format_length(MAX_BEND_RADIUS)
+                "|r| must be at most {MAX_BEND_RADIUS:e} mm (the sag over a 10 m plate would be below 13 nm: omit bend_radius for a flat plate)"
             ),
         ));
     }
@@ -274,6 +273,48 @@ pub fn resolve(f: &DesignFile) -> Result<Design, DesignError> {
         }
         None => default_border(&outline),
     };
+
+    // Features the files' f32 coordinates can hold at the plate's extent.
+    let extent = match outline {
+        Outline::Rectangle { width, depth } => width.max(depth),
+        Outline::Circle { diameter } => diameter,
+    };
+    let min_feature = MIN_FEATURE_FRACTION * extent;
+    let given = |t: &Option<LengthText>, v: f64| {
+        t.as_ref().map_or_else(
+            || format!("{} (solved)", format_length(v)),
+            |t| t.0.trim().to_string(),
+        )
+    };
+    for (field, value, v) in [
+        ("collimator.wall", given(&c.wall, sol.wall), sol.wall),
+        (
+            "collimator.pitch − collimator.wall",
+            format_length(sol.pitch - sol.wall),
+            sol.pitch - sol.wall,
+        ),
+        ("collimator.border", format_length(border), border),
+        (
+            "collimator.height",
+            given(&c.height, sol.height),
+            sol.height,
+        ),
+    ] {
+        if field == "collimator.height" && inp.bend_radius.is_none() {
+            continue;
+        }
+        if v < min_feature {
+            return Err(out_of_range(
+                field,
+                value,
+                format!(
+                    "must be at least 10⁻⁶ of the outline's larger dimension {}, i.e. {} (STL, GLB and 3MF hold f32 coordinates, 7 significant digits: a smaller feature collapses in the file)",
+                    format_length(extent),
+                    format_length(min_feature)
+                ),
+            ));
+        }
+    }
 
     // Bend: Eq. 1 domain (already checked by solve through alpha_rad) and at most one turn.
     if let Some(r) = inp.bend_radius {
