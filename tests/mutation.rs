@@ -489,12 +489,19 @@ const REGRESSIONS: &[(&str, &str, i32)] = &[
            "outline": {"rectangle": {"width": "40 mm", "depth": "3.3 mm"}}, "border": "1 mm"}}"#,
         0,
     ),
-    // The range's ends are accepted: a 1 nm border on a small plate builds and validates.
+    // The range's ends are accepted: a 1 nm border on a 1 mm plate (10⁻⁶ of it) builds and
+    // validates; on a 4 mm plate it is below the f32 resolution and refused.
     (
         "border-1nm",
+        r#"{"name": "b", "collimator": {"height": "0.5 mm", "pitch": "0.2 mm", "wall": "0.1 mm",
+           "outline": {"rectangle": {"width": "1 mm", "depth": "1 mm"}}, "border": "1 nm"}}"#,
+        0,
+    ),
+    (
+        "border-1nm-on-4mm",
         r#"{"name": "b", "collimator": {"height": "6 mm", "pitch": "1.6 mm", "wall": "0.8 mm",
            "outline": {"rectangle": {"width": "4 mm", "depth": "4 mm"}}, "border": "1 nm"}}"#,
-        0,
+        2,
     ),
     (
         "bend-1e12",
