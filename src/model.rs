@@ -18,7 +18,7 @@ use thiserror::Error;
 /// A value the user gave is out of its range: the field (design path or flag), the value as
 /// written, and the limit it breaks. Printed as one line, `field = value: limit`.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
-#[error("{field} = {value}: {limit}")]
+#[error("{} = {}: {}", crate::units::one_line(.field), crate::units::one_line(.value), crate::units::one_line(.limit))]
 pub struct InputError {
     /// The field or flag, e.g. `collimator.wall` or `--height`.
     pub field: String,

@@ -27,11 +27,33 @@ pub const LENGTH_UNITS: &str = "nm, um, µm, mm, cm, m";
 /// The angle units accepted, as listed in error messages.
 pub const ANGLE_UNITS: &str = "deg, °, rad, mrad";
 
+/// `s` with its control characters escaped (`\n` as `\\n`, `\r` as `\\r`, `\t` as `\\t`, any
+/// other as `\\u{…}`, also U+2028/U+2029), so that a value echoed in a message keeps the
+/// message on one line (`error: FIELD = VALUE: LIMIT`). Text without such characters is
+/// returned as it is.
+pub fn one_line(s: &str) -> std::borrow::Cow<'_, str> {
+    let bad = |c: char| c.is_control() || c == '\u{2028}' || c == '\u{2029}' || c == '\u{85}';
+    if !s.chars().any(bad) {
+        return std::borrow::Cow::Borrowed(s);
+    }
+    let mut out = String::with_capacity(s.len() + 8);
+    for c in s.chars() {
+        match c {
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            '\t' => out.push_str("\\t"),
+            c if bad(c) => out.push_str(&format!("\\u{{{:x}}}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    std::borrow::Cow::Owned(out)
+}
+
 /// Errors parsing or range-checking a quantity. Each names the field or flag and the value.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum UnitError {
     /// A number without a unit.
-    #[error("{field}: \"{value}\" has no unit; write e.g. \"{example}\"")]
+    #[error("{field}: \"{}\" has no unit; write e.g. \"{}\"", one_line(.value), one_line(.example))]
     NoUnit {
         /// Field path or flag, e.g. `collimator.height` or `--height`.
         field: String,
@@ -41,7 +63,7 @@ pub enum UnitError {
         example: String,
     },
     /// A unit that is not one of the accepted ones (or of the wrong kind).
-    #[error("{field}: \"{value}\" has unit \"{unit}\", expected one of {expected}")]
+    #[error("{field}: \"{}\" has unit \"{}\", expected one of {expected}", one_line(.value), one_line(.unit))]
     UnknownUnit {
         /// Field path or flag.
         field: String,
@@ -53,7 +75,7 @@ pub enum UnitError {
         expected: &'static str,
     },
     /// Text that does not start with a decimal number.
-    #[error("{field}: \"{value}\" is not a number with a unit; expected e.g. \"{example}\"")]
+    #[error("{field}: \"{}\" is not a number with a unit; expected e.g. \"{}\"", one_line(.value), one_line(.example))]
     NotANumber {
         /// Field path or flag.
         field: String,
@@ -63,7 +85,7 @@ pub enum UnitError {
         example: String,
     },
     /// NaN, infinity, or a number too large for `f64`.
-    #[error("{field}: \"{value}\" is not a finite number")]
+    #[error("{field}: \"{}\" is not a finite number", one_line(.value))]
     NotFinite {
         /// Field path or flag.
         field: String,
@@ -71,7 +93,7 @@ pub enum UnitError {
         value: String,
     },
     /// A quantity outside its allowed range (zero or negative length, zero radius, …).
-    #[error("{field}: \"{value}\" {limit}")]
+    #[error("{field}: \"{}\" {limit}", one_line(.value))]
     OutOfRange {
         /// Field path or flag.
         field: String,

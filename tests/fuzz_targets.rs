@@ -171,7 +171,7 @@ fn cases() -> u32 {
     std::env::var("SOLLER_FUZZ_CASES")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(256)
+        .unwrap_or(1024)
 }
 
 fn check(target: &str, data: &[u8]) -> Result<(), TestCaseError> {

@@ -135,9 +135,9 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(
             format!("{path}: ")
         };
         DesignError::Format {
-            file: file.to_string(),
-            path,
-            message: e.into_inner().to_string(),
+            file: crate::units::one_line(file).into_owned(),
+            path: crate::units::one_line(&path).into_owned(),
+            message: crate::units::one_line(&e.into_inner().to_string()).into_owned(),
         }
     })
 }

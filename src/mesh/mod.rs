@@ -109,7 +109,7 @@ pub enum MeshError {
         limit: u64,
     },
     /// A mesh file could not be parsed.
-    #[error("{path}: not a valid {format} file: {reason}")]
+    #[error("{}: not a valid {format} file: {}", crate::units::one_line(.path), crate::units::one_line(.reason))]
     Parse {
         /// The file concerned.
         path: String,

@@ -163,6 +163,25 @@ fn describe(e: gltf::Error) -> String {
 
 /// Validates like `gltf::Document::validate`, tolerating only a missing POSITION min/max.
 fn validate(root: &gltf::json::Root) -> Result<(), String> {
+    // gltf-json 1.4's primitive hook indexes `accessors` by the POSITION attribute before its
+    // own index check, and panics on an index past the end: check every accessor a
+    // primitive names first (found by fuzzing, fuzz/corpus/glb/crash-position-accessor-*).
+    let n = root.accessors.len();
+    for (mi, m) in root.meshes.iter().enumerate() {
+        for (pi, p) in m.primitives.iter().enumerate() {
+            let named = p.attributes.values().chain(p.indices.as_ref()).chain(
+                p.targets
+                    .iter()
+                    .flatten()
+                    .flat_map(|t| t.positions.iter().chain(&t.normals).chain(&t.tangents)),
+            );
+            if let Some(bad) = named.map(|i| i.value()).find(|&i| i >= n) {
+                return Err(format!(
+                    "invalid glTF document: meshes[{mi}].primitives[{pi}] names accessor {bad}, but there are {n}"
+                ));
+            }
+        }
+    }
     let mut errors = Vec::new();
     root.validate(root, gltf::json::Path::new, &mut |path, error| {
         let p = path().to_string();
