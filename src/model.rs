@@ -18,7 +18,7 @@ use thiserror::Error;
 /// A value the user gave is out of its range: the field (design path or flag), the value as
 /// written, and the limit it breaks. Printed as one line, `field = value: limit`.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
-#[error("{field} = {value}: {limit}")]
+#[error("{} = {}: {}", crate::units::one_line(.field), crate::units::one_line(.value), crate::units::one_line(.limit))]
 pub struct InputError {
     /// The field or flag, e.g. `collimator.wall` or `--height`.
     pub field: String,
@@ -224,6 +224,65 @@ impl MeshSettings {
             chord_tolerance: DEFAULT_CHORD_TOLERANCE,
             bend_tolerance: DEFAULT_BEND_TOLERANCE_MAX.min(0.01 * wall),
         }
+    }
+}
+
+/// The shortest length a design may give, mm (1 nm, a few atoms): every plate dimension,
+/// the hole width w − g, tolerances and wavelengths must be at least this. Below it no process
+/// makes a feature, and a mesh coordinate differing by less would collapse triangles.
+pub const MIN_LENGTH: f64 = 1e-6;
+/// The longest plate dimension, mm (10 m): height, pitch, wall, outline, border, tolerances
+/// and the resolution target. Ten metres is past any build volume or wafer by a factor of 10.
+pub const MAX_PLATE_LENGTH: f64 = 1e4;
+/// The longest emitter distance, mm (10¹² mm = 10⁶ km).
+pub const MAX_DISTANCE: f64 = 1e12;
+/// The longest wavelength, mm (1 mm, the far infrared's end).
+pub const MAX_WAVELENGTH: f64 = 1.0;
+/// The largest |bend radius|, mm (10¹² mm). Larger radii are refused rather than treated as
+/// flat: over a 10 m plate the sag W²/(8r) is then below 13 nm, so omitting `bend_radius`
+/// gives the same part, and a refusal keeps the file honest about what it asks for.
+pub const MAX_BEND_RADIUS: f64 = 1e12;
+
+/// The smallest in-plane feature (hole w − g, wall, border; the height too when bent) as a
+/// fraction of the outline's larger dimension (10⁻⁶). STL, GLB and 3MF readers hold
+/// coordinates as f32, about 7 significant digits (a step of 1.2·10⁻⁷ of the coordinate): a
+/// feature below this would span fewer than 8 steps at the plate's edge and weld or collapse
+/// in the file, although the mesh in memory (f64) is valid.
+pub const MIN_FEATURE_FRACTION: f64 = 1e-6;
+
+/// Checks that a length `mm` (written `value`) lies in `[min, max]` millimetres.
+pub fn check_length_range(
+    field: &str,
+    value: &str,
+    mm: f64,
+    min: f64,
+    max: f64,
+) -> Result<f64, InputError> {
+    use crate::units::format_length;
+    if mm.is_finite() && mm >= min && mm <= max {
+        Ok(mm)
+    } else if mm.is_finite() && mm < min {
+        Err(InputError::new(
+            field,
+            value.trim(),
+            format!(
+                "must be at least {} (the range is {} to {})",
+                format_length(min),
+                format_length(min),
+                format_length(max)
+            ),
+        ))
+    } else {
+        Err(InputError::new(
+            field,
+            value.trim(),
+            format!(
+                "must be at most {} (the range is {} to {})",
+                format_length(max),
+                format_length(min),
+                format_length(max)
+            ),
+        ))
     }
 }
 

@@ -27,11 +27,33 @@ pub const LENGTH_UNITS: &str = "nm, um, µm, mm, cm, m";
 /// The angle units accepted, as listed in error messages.
 pub const ANGLE_UNITS: &str = "deg, °, rad, mrad";
 
+/// `s` with its control characters escaped (`\n` as `\\n`, `\r` as `\\r`, `\t` as `\\t`, any
+/// other as `\\u{…}`, also U+2028/U+2029), so that a value echoed in a message keeps the
+/// message on one line (`error: FIELD = VALUE: LIMIT`). Text without such characters is
+/// returned as it is.
+pub fn one_line(s: &str) -> std::borrow::Cow<'_, str> {
+    let bad = |c: char| c.is_control() || c == '\u{2028}' || c == '\u{2029}' || c == '\u{85}';
+    if !s.chars().any(bad) {
+        return std::borrow::Cow::Borrowed(s);
+    }
+    let mut out = String::with_capacity(s.len() + 8);
+    for c in s.chars() {
+        match c {
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            '\t' => out.push_str("\\t"),
+            c if bad(c) => out.push_str(&format!("\\u{{{:x}}}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    std::borrow::Cow::Owned(out)
+}
+
 /// Errors parsing or range-checking a quantity. Each names the field or flag and the value.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum UnitError {
     /// A number without a unit.
-    #[error("{field}: \"{value}\" has no unit; write e.g. \"{example}\"")]
+    #[error("{field}: \"{}\" has no unit; write e.g. \"{}\"", one_line(.value), one_line(.example))]
     NoUnit {
         /// Field path or flag, e.g. `collimator.height` or `--height`.
         field: String,
@@ -41,7 +63,7 @@ pub enum UnitError {
         example: String,
     },
     /// A unit that is not one of the accepted ones (or of the wrong kind).
-    #[error("{field}: \"{value}\" has unit \"{unit}\", expected one of {expected}")]
+    #[error("{field}: \"{}\" has unit \"{}\", expected one of {expected}", one_line(.value), one_line(.unit))]
     UnknownUnit {
         /// Field path or flag.
         field: String,
@@ -53,7 +75,7 @@ pub enum UnitError {
         expected: &'static str,
     },
     /// Text that does not start with a decimal number.
-    #[error("{field}: \"{value}\" is not a number with a unit; expected e.g. \"{example}\"")]
+    #[error("{field}: \"{}\" is not a number with a unit; expected e.g. \"{}\"", one_line(.value), one_line(.example))]
     NotANumber {
         /// Field path or flag.
         field: String,
@@ -63,7 +85,7 @@ pub enum UnitError {
         example: String,
     },
     /// NaN, infinity, or a number too large for `f64`.
-    #[error("{field}: \"{value}\" is not a finite number")]
+    #[error("{field}: \"{}\" is not a finite number", one_line(.value))]
     NotFinite {
         /// Field path or flag.
         field: String,
@@ -71,7 +93,7 @@ pub enum UnitError {
         value: String,
     },
     /// A quantity outside its allowed range (zero or negative length, zero radius, …).
-    #[error("{field}: \"{value}\" {limit}")]
+    #[error("{field}: \"{}\" {limit}", one_line(.value))]
     OutOfRange {
         /// Field path or flag.
         field: String,
@@ -392,16 +414,20 @@ pub fn format_number(x: f64) -> String {
         return format!("{x}");
     }
     let r = round_sig(x, 6);
+    if r == 0.0 || !r.is_finite() {
+        return format!("{r}");
+    }
     if (1e-3..1e6).contains(&r.abs()) {
         return format!("{r}");
     }
-    let e = r.abs().log10().floor() as i32;
-    let mut e3 = e.div_euclid(3) * 3;
-    let mut m = round_sig(r / 10f64.powi(e3), 6);
-    if m.abs() >= 1000.0 {
-        e3 += 3;
-        m = round_sig(r / 10f64.powi(e3), 6);
-    }
+    // Mantissa and exponent from the decimal text: exact where log10 rounds (1e-302) and
+    // where 10^e is out of range (subnormals, 10³⁰⁸).
+    let sci = format!("{r:e}");
+    let (mant, exp) = sci.split_once('e').unwrap_or((sci.as_str(), "0"));
+    let mant: f64 = mant.parse().unwrap_or(r);
+    let e: i32 = exp.parse().unwrap_or(0);
+    let e3 = e.div_euclid(3) * 3;
+    let m = round_sig(mant * 10f64.powi(e - e3), 6);
     format!("{m} × 10{}", superscript(e3))
 }
 
@@ -446,23 +472,14 @@ pub fn sig(x: f64, n: i32) -> String {
 }
 
 /// Rounds `x` to `n` significant decimal digits (used for report output; never for geometry).
+/// Goes through the decimal text (`{:.(n−1)e}`), so it is exact at every magnitude, from
+/// subnormals to 10³⁰⁸, and e.g. 0.8000000000000002 prints as 0.8.
 pub fn round_sig(x: f64, n: i32) -> f64 {
     if x == 0.0 || !x.is_finite() {
         return x;
     }
-    let e = x.abs().log10().floor() as i32;
-    let p = n - 1 - e;
-    if p >= 0 {
-        let s = 10f64.powi(p.min(300));
-        let r = (x * s).round() / s;
-        // Go through the decimal text so e.g. 0.8000000000000002 prints as 0.8.
-        format!("{r:.*}", p.clamp(0, 300) as usize)
-            .parse()
-            .unwrap_or(r)
-    } else {
-        let s = 10f64.powi(-p);
-        (x / s).round() * s
-    }
+    let digits = (n.max(1) - 1) as usize;
+    format!("{x:.digits$e}").parse().unwrap_or(x)
 }
 
 /// Writes a length (mm) as a unit string that [`parse_length`] turns back into the *same*
@@ -602,6 +619,10 @@ mod tests {
         assert_eq!(format_number(999999.7), "1 × 10⁶");
         assert_eq!(format_number(0.0009999996), "0.001");
         assert_eq!(format_number(0.0), "0");
+        assert_eq!(format_number(1e-302), "10 × 10⁻³⁰³");
+        assert_eq!(format_number(2.2250738585072014e-308), "22.2507 × 10⁻³⁰⁹");
+        assert_eq!(format_number(f64::MAX), "179.769 × 10³⁰⁶");
+        assert_eq!(format_length(1e-308), "10 × 10⁻³⁰³ nm");
         // Lengths: the unit follows the magnitude, tiny and huge ones stay short.
         assert_eq!(format_length(0.002), "2 µm");
         assert_eq!(format_length(0.30000001192092896), "300 µm");

@@ -690,3 +690,65 @@ fn hexagons_report_alpha_across_corners() {
     ]);
     assert!(v.get("alpha_corners_deg").is_none());
 }
+
+/// The documented length ranges hold on the command line too, not only in design files:
+/// a 1.6 mm "wavelength", a 1e-308 mm height or a 1e13 mm bend radius is refused in one
+/// line naming the flag (before any wave simulation or ray count runs).
+#[test]
+fn flags_obey_the_length_ranges() {
+    let proto = example("prototype.json");
+    bad(
+        &["optics", "--design", &proto, "--wavelength", "1.6 mm"],
+        &["--wavelength", "1.6 mm", "at most 1 mm"],
+    );
+    bad(
+        &["solve", "--design", &proto, "--wavelength", "1.6 mm"],
+        &["--wavelength", "at most 1 mm"],
+    );
+    bad(
+        &[
+            "optics",
+            "--height",
+            "1e-308 mm",
+            "--pitch",
+            "1.6 mm",
+            "--wall",
+            "0.8 mm",
+        ],
+        &["--height", "at least 1 nm"],
+    );
+    bad(
+        &[
+            "solve", "--alpha", "15 deg", "--height", "20 m", "--wall", "0.8 mm",
+        ],
+        &["--height", "at most 10 m"],
+    );
+    bad(
+        &[
+            "optics",
+            "--height",
+            "6 mm",
+            "--pitch",
+            "1.6 mm",
+            "--wall",
+            "0.8 mm",
+            "--bend-radius",
+            "1e13 mm",
+        ],
+        &["--bend-radius", "omit it for a flat plate"],
+    );
+    bad(
+        &[
+            "optics",
+            "--height",
+            "6 mm",
+            "--pitch",
+            "1.6 mm",
+            "--wall",
+            "0.8 mm",
+            "--distance",
+            "1e13 mm",
+        ],
+        &["--distance", "at most"],
+    );
+}

@@ -91,6 +91,24 @@ pub struct OpticsArgs {
     pub sweep_bend: bool,
 }
 
+/// A positive length within the documented range of its kind (docs/design-format.md,
+/// "Length ranges"): wavelengths 1 nm … 1 mm, distances up to 10¹² mm, every plate length
+/// 1 nm … 10 m. `field` names the flag or design key; its name picks the kind.
+pub(crate) fn ranged_length(field: &str, s: &str) -> Result<f64, crate::Error> {
+    use crate::model::{MAX_DISTANCE, MAX_PLATE_LENGTH, MAX_WAVELENGTH, MIN_LENGTH};
+    let mm = units::parse_positive_length(field, s)?;
+    let max = if field.contains("wavelength") {
+        MAX_WAVELENGTH
+    } else if field.contains("distance") {
+        MAX_DISTANCE
+    } else {
+        MAX_PLATE_LENGTH
+    };
+    Ok(crate::model::check_length_range(
+        field, s, mm, MIN_LENGTH, max,
+    )?)
+}
+
 /// Parses repeated length flags, or returns `None` when none was given.
 pub(crate) fn parse_list(flag: &str, values: &[String]) -> Result<Option<Vec<f64>>, crate::Error> {
     if values.is_empty() {
@@ -98,23 +116,35 @@ pub(crate) fn parse_list(flag: &str, values: &[String]) -> Result<Option<Vec<f64
     }
     let v = values
         .iter()
-        .map(|s| units::parse_positive_length(flag, s))
+        .map(|s| ranged_length(flag, s))
         .collect::<Result<Vec<_>, _>>()?;
     Ok(Some(v))
 }
 
-/// Parses an optional positive length flag.
+/// Parses an optional positive length flag (a plate length: 1 nm … 10 m).
 pub(crate) fn opt_positive(flag: &str, v: &Option<String>) -> Result<Option<f64>, crate::Error> {
-    Ok(v.as_ref()
-        .map(|s| units::parse_positive_length(flag, s))
-        .transpose()?)
+    v.as_ref().map(|s| ranged_length(flag, s)).transpose()
 }
 
-/// Parses an optional bend-radius flag.
+/// Parses an optional bend-radius flag (|r| ≤ 10¹² mm).
 pub(crate) fn opt_radius(flag: &str, v: &Option<String>) -> Result<Option<f64>, crate::Error> {
-    Ok(v.as_ref()
-        .map(|s| units::parse_nonzero_length(flag, s))
-        .transpose()?)
+    use crate::model::MAX_BEND_RADIUS;
+    let Some(s) = v else {
+        return Ok(None);
+    };
+    let r = units::parse_nonzero_length(flag, s)?;
+    if r.abs() > MAX_BEND_RADIUS {
+        return Err(crate::model::InputError::new(
+            flag,
+            s.trim(),
+            format!(
+                "|bend radius| must be at most {}; omit it for a flat plate",
+                units::format_length(MAX_BEND_RADIUS)
+            ),
+        )
+        .into());
+    }
+    Ok(Some(r))
 }
 
 /// Prints a report as JSON (one object) or as the table.
@@ -221,7 +251,7 @@ pub fn report_for_args(args: &OpticsArgs) -> Result<OpticsReport, crate::Error> 
     }
     let req = |flag: &str, v: &Option<String>| -> Result<f64, crate::Error> {
         match v {
-            Some(s) => Ok(units::parse_positive_length(flag, s)?),
+            Some(s) => ranged_length(flag, s),
             None => {
                 Err(crate::design::DesignError::Incomplete(format!("{flag} is required")).into())
             }

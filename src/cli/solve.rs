@@ -9,6 +9,7 @@ use std::path::PathBuf;
 
 use super::optics::{
     HoleArg, bend_context, opt_positive, opt_radius, parse_list, parse_wall_index, print_report,
+    ranged_length,
 };
 use crate::optics::{self, HoleShape, OpticsInput};
 use crate::solve::{self, Problem, SolveReport};
@@ -189,9 +190,7 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
                 wavelengths = ws
                     .iter()
                     .enumerate()
-                    .map(|(i, t)| {
-                        units::parse_positive_length(&format!("optics.wavelengths[{i}]"), &t.0)
-                    })
+                    .map(|(i, t)| ranged_length(&format!("optics.wavelengths[{i}]"), &t.0))
                     .collect::<Result<_, _>>()?;
             }
             if let Some(t) = &o.wall_index {
@@ -201,9 +200,7 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
                 distances = ds
                     .iter()
                     .enumerate()
-                    .map(|(i, t)| {
-                        units::parse_positive_length(&format!("optics.distances[{i}]"), &t.0)
-                    })
+                    .map(|(i, t)| ranged_length(&format!("optics.distances[{i}]"), &t.0))
                     .collect::<Result<_, _>>()?;
             }
         }
