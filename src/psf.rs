@@ -36,13 +36,37 @@
 //!   (flat) and its transmitted fraction is exactly Eq. 5 at every distance. On the square
 //!   flat lattice the average is separable and uses enough emitter positions that the
 //!   support is resolved to a pixel.
+//!
+//! # Angular response: geometric or wave
+//!
+//! Where the geometric model holds (every wavelength of the design in the `geometric` regime
+//! of [`crate::wave`], Fresnel number a²/(λH) ≥ [`wave::NF_GEOMETRIC`]) the PSF is the exact
+//! ray visibility above, unchanged. Otherwise [`angular_response`] tabulates the hole's wave
+//! transmission T(θ) (the split-step BPM of [`crate::wave`], the mean over the design's
+//! wavelengths, a flat spectrum over them) and the PSF uses it instead of the ray test:
+//!
+//! **Approximation: the far-field PSF is the angular response mapped to the distance.** A
+//! landing point at lateral offset (x, y) from the emitter's foot point sees the emitter under
+//! the incidence angles θx = atan(|x|/d), θy = atan(|y|/d) (local to the plate's normal when
+//! bent), and the hole passes T(θx)·T(θy) of the light (square holes are separable; a hexagon
+//! uses its across-flats width on both axes). A landing point on a wall gets nothing. The cell
+//! average is then exactly (a/w)²·T(θx)·T(θy)·cos³θ/d² on the flat square lattice, the wave
+//! analogue of the geometric (a/w)²·T_geo(θx)·T_geo(θy)·cos³θ/d² (T_geo = 1 − H·tan θ/a, which
+//! is what the ray count gives). The exit aperture's own diffraction pattern and the lattice's
+//! comb are averaged out (d ≫ H, d ≫ a²/λ); crosstalk through the walls is not modelled.
+//! The table's step is 1/16 of the geometric FWHM (at least 89°/400); it ends where T falls
+//! below 0.5 % of T(0) (or at 89°) and T is taken as 0 beyond. A design whose wave grid would
+//! cost more than [`WAVE_WORK`] point-steps keeps the geometric PSF and says so in the notes.
+
+use std::sync::Arc;
 
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::model::{Collimator, Lattice};
+use crate::model::{Collimator, Lattice, OpticsSettings, WallIndex};
 use crate::optics;
 use crate::units::format_length;
+use crate::wave::{self, Regime};
 
 /// √3.
 const SQRT3: f64 = 1.732_050_807_568_877_2;
@@ -97,6 +121,229 @@ pub struct PsfOptions {
     pub mode: Mode,
     /// Samples of the line profile along x through the foot point.
     pub profile_samples: usize,
+    /// Ray visibility (geometric) or the wave angular response ([`angular_response`]).
+    pub angular: Angular,
+}
+
+/// The angular response the PSF uses.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Angular {
+    /// Exact ray visibility (Eq. 1–6 hold).
+    #[default]
+    Geometric,
+    /// Ray visibility although the design is not geometric, because the wave table would be
+    /// too costly; the reason goes into the notes.
+    GeometricFallback(String),
+    /// The tabulated wave transmission T(θ).
+    Wave(Arc<WaveResponse>),
+}
+
+/// Budget of [`angular_response`]: transverse points × steps summed over every propagation.
+pub const WAVE_WORK: f64 = 4.0e8;
+
+/// The wave transmission of one hole, tabulated for the PSF (see the module doc).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WaveResponse {
+    /// Wavelengths averaged, nm.
+    pub wavelengths_nm: Vec<f64>,
+    /// Hole width of the 1D model (across flats for a hexagon), mm.
+    pub hole_mm: f64,
+    /// Hole length H, mm.
+    pub height_mm: f64,
+    /// Wall index of the model.
+    pub wall_index: WallIndex,
+    /// Smallest Fresnel number a²/(λH) over the wavelengths.
+    pub fresnel_number: f64,
+    /// Regime at that Fresnel number.
+    pub regime: Regime,
+    /// Table step, degrees.
+    pub step_deg: f64,
+    /// Mean T(θ) over the wavelengths at θ = k·step (T beyond the last entry: 0).
+    pub transmission: Vec<f64>,
+    /// T(0) of the table.
+    pub transmission_normal: f64,
+    /// FWHM of the tabulated T(θ), degrees (linear interpolation); `None` when it stays above
+    /// half to the end of the table.
+    pub acceptance_fwhm_deg: Option<f64>,
+    /// Geometric FWHM 2·atan(a/(2H)), degrees.
+    pub acceptance_fwhm_geometric_deg: f64,
+}
+
+impl WaveResponse {
+    /// T at incidence `theta` (radians, either sign): linear interpolation in the table, 0
+    /// beyond it.
+    pub fn t(&self, theta: f64) -> f64 {
+        let u = theta.abs() / self.step_deg.to_radians();
+        let i = u.floor() as usize;
+        if i + 1 >= self.transmission.len() {
+            return if i + 1 == self.transmission.len() && u == i as f64 {
+                self.transmission[i]
+            } else {
+                0.0
+            };
+        }
+        let f = u - i as f64;
+        self.transmission[i] * (1.0 - f) + self.transmission[i + 1] * f
+    }
+
+    /// The largest angle of the table, radians.
+    pub fn max_angle(&self) -> f64 {
+        (self.transmission.len().saturating_sub(1)) as f64 * self.step_deg.to_radians()
+    }
+
+    /// The angle where T first falls below `fraction`·T(0), radians (the table's end if never).
+    pub fn angle_below(&self, fraction: f64) -> f64 {
+        let lim = fraction * self.transmission_normal;
+        let step = self.step_deg.to_radians();
+        self.transmission
+            .iter()
+            .position(|&v| v < lim)
+            .map_or(self.max_angle(), |k| k as f64 * step)
+    }
+
+    /// The one-sentence statement of the approximation, for the JSON, the table and the report.
+    pub fn approximation(&self) -> String {
+        format!(
+            "wave angular response: the far-field PSF is the hole's wave transmission T(θ) mapped to the distance (θ = atan(offset/d) per axis, T(θx)·T(θy), exit-aperture diffraction and the lattice comb averaged out); T from the split-step BPM of a {} × {} slit, walls {}, mean over λ = {} nm ({}, Fresnel number {}); T(0) = {}, acceptance FWHM {} against the geometric {}°",
+            format_length(self.hole_mm),
+            format_length(self.height_mm),
+            self.wall_index,
+            self.wavelengths_nm
+                .iter()
+                .map(|l| crate::units::round_sig(*l, 6).to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+            self.regime.as_str(),
+            crate::units::round_sig(self.fresnel_number, 3),
+            crate::units::round_sig(self.transmission_normal, 3),
+            self.acceptance_fwhm_deg
+                .map_or("above the table".to_string(), |f| format!(
+                    "{}°",
+                    crate::units::round_sig(f, 4)
+                )),
+            crate::units::round_sig(self.acceptance_fwhm_geometric_deg, 4)
+        )
+    }
+}
+
+/// The angular response of the collimator `c` for the wavelengths and wall index of
+/// `optics`: [`Angular::Geometric`] when every wavelength is in the `geometric` regime, else
+/// the tabulated wave transmission (or [`Angular::GeometricFallback`] when the table would
+/// cost more than [`WAVE_WORK`]).
+pub fn angular_response(c: &Collimator, optics: &OpticsSettings) -> Result<Angular, PsfError> {
+    let a = c.hole_width();
+    let h = c.height;
+    let nfs: Vec<f64> = optics
+        .wavelengths
+        .iter()
+        .map(|&l| wave::fresnel_number(a, h, l))
+        .collect();
+    let nf_min = nfs.iter().copied().fold(f64::INFINITY, f64::min);
+    if optics.wavelengths.is_empty() || wave::regime(nf_min) == Regime::Geometric {
+        return Ok(Angular::Geometric);
+    }
+    let werr = |e: wave::WaveError| bad("wave model", e.to_string(), "the hole's wave model");
+    let mut holes = Vec::new();
+    let mut per_angle = 0.0;
+    for &l in &optics.wavelengths {
+        let hole = wave::Hole::new(a, h, l, optics.wall_index).map_err(werr)?;
+        match wave::Grid::auto(&hole) {
+            Ok(g) => {
+                per_angle += (g.points * g.steps) as f64;
+                holes.push((hole, g));
+            }
+            Err(e @ wave::WaveError::GridTooLarge { .. }) => {
+                return Ok(Angular::GeometricFallback(format!(
+                    "not geometric (Fresnel number {}), but the wave grid is too large for the PSF ({e}): the geometric PSF is shown; `soller wave` gives T(θ)",
+                    crate::units::round_sig(nf_min, 3)
+                )));
+            }
+            Err(e) => return Err(werr(e)),
+        }
+    }
+    let geo = wave::geometric_fwhm_rad(a, h);
+    let step = (geo / 16.0).max(89f64.to_radians() / 400.0);
+    let limit = 89f64.to_radians();
+    let fallback = |done: f64| {
+        Angular::GeometricFallback(format!(
+            "not geometric (Fresnel number {}), but the wave table for the PSF would exceed {WAVE_WORK:e} point-steps ({done:e} so far): the geometric PSF is shown; `soller wave` gives T(θ)",
+            crate::units::round_sig(nf_min, 3)
+        ))
+    };
+    if per_angle * 16.0 > WAVE_WORK {
+        return Ok(fallback(per_angle * 16.0));
+    }
+    use rayon::prelude::*;
+    let nl = holes.len() as f64;
+    let mut table: Vec<f64> = Vec::new();
+    let mut done = 0.0;
+    let batch = 16usize;
+    let mut k = 0usize;
+    loop {
+        let ks: Vec<usize> = (k..k + batch)
+            .filter(|&i| i as f64 * step <= limit)
+            .collect();
+        if ks.is_empty() {
+            break;
+        }
+        let jobs: Vec<(usize, usize)> = ks
+            .iter()
+            .flat_map(|&i| (0..holes.len()).map(move |j| (i, j)))
+            .collect();
+        let ts: Vec<f64> = jobs
+            .par_iter()
+            .map(|&(i, j)| {
+                wave::propagate(&holes[j].0, &holes[j].1, i as f64 * step).map(|p| p.transmission)
+            })
+            .collect::<Result<_, _>>()
+            .map_err(werr)?;
+        done += per_angle * ks.len() as f64;
+        let mut stop = false;
+        for (m, _) in ks.iter().enumerate() {
+            let mean = ts[m * holes.len()..(m + 1) * holes.len()]
+                .iter()
+                .sum::<f64>()
+                / nl;
+            table.push(mean);
+            if mean < 0.005 * table[0] {
+                stop = true;
+                break;
+            }
+        }
+        if stop {
+            break;
+        }
+        if done > WAVE_WORK {
+            return Ok(fallback(done));
+        }
+        k += batch;
+    }
+    let t0 = table[0];
+    if !(t0.is_finite() && t0 > 0.0) {
+        return Err(bad(
+            "wave model",
+            format!("T(0) = {t0}"),
+            "must be positive and finite",
+        ));
+    }
+    let fwhm = table.iter().position(|&v| v < t0 / 2.0).map(|i| {
+        let (t1, t2) = (table[i - 1], table[i]);
+        let f = (t1 - t0 / 2.0) / (t1 - t2);
+        2.0 * ((i - 1) as f64 + f) * step.to_degrees()
+    });
+    Ok(Angular::Wave(Arc::new(WaveResponse {
+        wavelengths_nm: optics.wavelengths.iter().map(|l| l * 1e6).collect(),
+        hole_mm: a,
+        height_mm: h,
+        wall_index: optics.wall_index,
+        fresnel_number: nf_min,
+        regime: wave::regime(nf_min),
+        step_deg: step.to_degrees(),
+        transmission_normal: t0,
+        transmission: table,
+        acceptance_fwhm_deg: fwhm,
+        acceptance_fwhm_geometric_deg: geo.to_degrees(),
+    })))
 }
 
 impl PsfOptions {
@@ -110,6 +357,7 @@ impl PsfOptions {
             offset: [0.0, 0.0],
             mode: Mode::CellAverage { phases: None },
             profile_samples: 2001,
+            angular: Angular::Geometric,
         }
     }
 }
@@ -165,6 +413,16 @@ pub struct PsfStats {
     pub peak_irradiance_w_per_mm2: f64,
     /// True when the lit region touches the image border (enlarge the window).
     pub clipped: bool,
+    /// `geometric` (exact ray visibility) or `wave` (the wave angular response; see
+    /// `approximation`).
+    pub angular_response: &'static str,
+    /// The approximation of the wave PSF, stated; absent for the geometric one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub approximation: Option<String>,
+    /// The wave acceptance mapped to the distance, 2·d·tan(FWHM/2), mm (the FWHM of the
+    /// visibility profile); absent for the geometric PSF.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wave_fwhm_at_distance_mm: Option<f64>,
     /// Remarks.
     pub notes: Vec<String>,
     /// Units of the fields.
@@ -339,6 +597,25 @@ impl Scene {
         }
     }
 
+    /// Wave weight of the ray from emitter `e` to the LC point (u, v): nothing on a wall,
+    /// else T(θx)·T(θy) with the angles to the local plate normal, times the irradiance
+    /// factor cos θ / R²: (transmission weight, irradiance).
+    fn wave_ray(&self, e: [f64; 3], u: f64, v: f64, resp: &WaveResponse) -> Option<(f64, f64)> {
+        self.hole_at(u, v)?;
+        let p = self.map(u, v, 0.0);
+        let phi = self.bend.map_or(0.0, |r| u / r);
+        let (n, t) = ([phi.sin(), 0.0, phi.cos()], [phi.cos(), 0.0, -phi.sin()]);
+        let dv = [e[0] - p[0], e[1] - p[1], e[2] - p[2]];
+        let len2 = dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2];
+        let along = dv[0] * n[0] + dv[2] * n[2];
+        if along <= 0.0 {
+            return None;
+        }
+        let across = dv[0] * t[0] + dv[2] * t[2];
+        let w = resp.t((across / along).atan()) * resp.t((dv[1] / along).atan());
+        Some((w, w * along / (len2 * len2.sqrt())))
+    }
+
     /// 1D visibility on the flat square lattice: does the ray from an emitter at x0 (height
     /// d) to landing point x pass along this axis?
     fn pass_1d(&self, x: f64, x0: f64, d: f64) -> bool {
@@ -408,10 +685,18 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
     };
     let alpha = c.alpha_deg.to_radians();
     let b = optics::blur_diameter(alpha, d);
+    let resp = match &opts.angular {
+        Angular::Wave(r) => Some(r.as_ref()),
+        _ => None,
+    };
     let window = match opts.window {
         Some(w) if w.is_finite() && w > 0.0 => w,
         Some(w) => return Err(bad("window", format!("{w}"), "must be a positive length")),
-        None => 1.4 * b,
+        // Wave: out to where T falls to 5 % of T(0) (capped at 80°).
+        None => match resp {
+            Some(r) => 1.4 * b.max(2.0 * d * r.angle_below(0.05).min(80f64.to_radians()).tan()),
+            None => 1.4 * b,
+        },
     };
     let n = opts.pixels;
     let pixel = window / n as f64;
@@ -457,14 +742,28 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
     let fy;
     let fraction_method;
     if separable {
+        let single = opts.mode == Mode::Single;
+        let open = scene.hole / scene.pitch;
         let axis = |xs: &[f64], ph: &[f64], o: f64| -> Vec<f64> {
             xs.iter()
-                .map(|&xi| {
-                    let k = ph
-                        .iter()
-                        .filter(|&&p| scene.pass_1d(o + p + xi, o + p, d))
-                        .count();
-                    k as f64 / ph.len() as f64
+                .map(|&xi| match resp {
+                    // Wave: on a hole (single) or the open fraction a/w (cell average, exact
+                    // over a uniform period), times T at the incidence angle.
+                    Some(r) => {
+                        let on = if single {
+                            f64::from(u8::from(scene.axis_hole(o + xi).is_some()))
+                        } else {
+                            open
+                        };
+                        on * r.t((xi.abs() / d).atan())
+                    }
+                    None => {
+                        let k = ph
+                            .iter()
+                            .filter(|&&p| scene.pass_1d(o + p + xi, o + p, d))
+                            .count();
+                        k as f64 / ph.len() as f64
+                    }
                 })
                 .collect()
         };
@@ -510,14 +809,18 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
         let count = emitters.len() as f64;
         let eval = |x: f64, y: f64| -> (f64, f64) {
             let mut w = 0.0;
-            let mut k = 0usize;
+            let mut k = 0.0;
             for (e, &(fu, fv)) in emitters.iter().zip(&feet) {
-                if let Some(wt) = scene.ray(*e, fu + x, fv + y, interior) {
+                let hit = match resp {
+                    Some(r) => scene.wave_ray(*e, fu + x, fv + y, r),
+                    None => scene.ray(*e, fu + x, fv + y, interior).map(|wt| (1.0, wt)),
+                };
+                if let Some((tv, wt)) = hit {
                     w += wt;
-                    k += 1;
+                    k += tv;
                 }
             }
-            (w / count, k as f64 / count)
+            (w / count, k / count)
         };
         use rayon::prelude::*;
         let rows: Vec<Vec<(f64, f64)>> = (0..n)
@@ -548,11 +851,17 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
         fraction_method = "non-separable lattice or bend: square root of the lit area over b², from the image pixels".into();
     }
 
-    // Support: bounding box of lit pixels.
+    // Support: bounding box of lit pixels (wave: above 5 % of the peak visibility, since T(θ)
+    // has no hard edge).
+    let lit_min = if resp.is_some() {
+        0.05 * vis.iter().copied().fold(0.0, f64::max)
+    } else {
+        0.0
+    };
     let (mut imin, mut imax, mut jmin, mut jmax) = (usize::MAX, 0usize, usize::MAX, 0usize);
     for j in 0..n {
         for i in 0..n {
-            if vis[j * n + i] > 0.0 {
+            if vis[j * n + i] > lit_min {
                 imin = imin.min(i);
                 imax = imax.max(i);
                 jmin = jmin.min(j);
@@ -578,6 +887,17 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
     let na = optics::numerical_aperture(alpha);
     let peak = irr.iter().copied().fold(0.0, f64::max);
     let mut notes = Vec::new();
+    match &opts.angular {
+        Angular::GeometricFallback(reason) => notes.push(reason.clone()),
+        Angular::Wave(r) => {
+            notes.push(r.approximation());
+            notes.push("wave PSF: visibility is the transmission-weighted open fraction, the support is where it exceeds 5 % of its peak, and the transmitted fractions are the wave analogue of Eq. 4 (T-weighted lit length over Eq. 3's b)".into());
+            if c.lattice == Lattice::Hexagonal {
+                notes.push("hexagonal holes: the wave response of the across-flats width is used along both axes".into());
+            }
+        }
+        Angular::Geometric => {}
+    }
     if c.bend_radius.is_some() {
         notes.push(format!(
             "bent plate (r = {}): image coordinates are arc lengths on the LC; Eq. 3 uses the bent α, which the flat-LC formula only approximates",
@@ -640,6 +960,11 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
         eq6_light_gathering: optics::light_gathering(na, f),
         peak_irradiance_w_per_mm2: peak,
         clipped,
+        angular_response: if resp.is_some() { "wave" } else { "geometric" },
+        approximation: resp.map(WaveResponse::approximation),
+        wave_fwhm_at_distance_mm: resp
+            .and_then(|r| r.acceptance_fwhm_deg)
+            .map(|f| 2.0 * d * (f.to_radians() / 2.0).tan()),
         notes,
         units: PsfUnits {
             length: "mm",

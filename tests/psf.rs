@@ -319,3 +319,158 @@ fn psf_cli_writes_files_and_rejects_bad_distance() {
     assert!(err.contains("--distance") && err.contains("6 mm"), "{err}");
     assert!(!dir.path().join("bad").exists());
 }
+
+/// FWHM of a sampled profile peaking at x = 0: the outermost half-maximum crossings on each
+/// side, linearly interpolated between samples.
+fn fwhm(xs: &[f64], ys: &[f64]) -> f64 {
+    let peak = ys.iter().copied().fold(0.0, f64::max);
+    let half = peak / 2.0;
+    let i0 = ys.iter().position(|&v| v >= half).unwrap();
+    let i1 = ys.iter().rposition(|&v| v >= half).unwrap();
+    assert!(i0 > 0 && i1 + 1 < ys.len(), "profile does not fall to half");
+    let cross = |i: usize, j: usize| xs[i] + (half - ys[i]) / (ys[j] - ys[i]) * (xs[j] - xs[i]);
+    cross(i1, i1 + 1) - cross(i0 - 1, i0)
+}
+
+#[test]
+fn wave_psf_of_the_7p5um_design_follows_the_wave_acceptance() {
+    use soller::wave::{self, Hole, WallIndex};
+    // The paper's 7.5 µm design (H 7.5 µm, w 2 µm, g 1 µm) at one wavelength, 550 nm.
+    let d = design::parse_str(
+        r#"{"name": "litho", "collimator": {"height": "7.5 um", "pitch": "2 um", "wall": "1 um",
+            "outline": {"rectangle": {"width": "0.4 mm", "depth": "0.4 mm"}}, "border": "20 um"},
+            "optics": {"wavelengths": ["550 nm"], "distances": ["3 cm"]}}"#,
+    )
+    .unwrap();
+    let angular = soller::psf::angular_response(&d.collimator, &d.optics).unwrap();
+    assert!(matches!(angular, soller::psf::Angular::Wave(_)));
+    // Independent reference: the wave model's own FWHM search on the same hole, mapped to the
+    // distance as 2·d·tan(FWHM/2) (the PSF's stated approximation: θ = atan(x/d)).
+    let hole = Hole::new(1e-3, 7.5e-3, 550e-6, WallIndex::BLACK_RESIN).unwrap();
+    let acc = wave::acceptance(&hole).unwrap();
+    let fwhm_wave = acc.fwhm_deg.unwrap();
+    let geo = acc.fwhm_geometric_deg;
+    assert!(
+        fwhm_wave > 2.0 * geo,
+        "wave {fwhm_wave}° vs geometric {geo}°"
+    );
+    let dist = 30.0;
+    let want = 2.0 * dist * (fwhm_wave.to_radians() / 2.0).tan();
+    let want_geo = 2.0 * dist * (geo.to_radians() / 2.0).tan();
+
+    let mut o = PsfOptions::new(dist);
+    o.pixels = 63;
+    o.profile_samples = 4001;
+    o.angular = angular;
+    let p = d.psf(&o).unwrap();
+    assert_eq!(p.stats.angular_response, "wave");
+    assert!(
+        p.stats
+            .approximation
+            .as_deref()
+            .unwrap()
+            .contains("mapped to the distance")
+    );
+    let xs: Vec<f64> = p.profile.iter().map(|q| q.0).collect();
+    let vis: Vec<f64> = p.profile.iter().map(|q| q.2).collect();
+    let got = fwhm(&xs, &vis);
+    assert!(
+        (got / want - 1.0).abs() < 0.02,
+        "PSF visibility FWHM {got} mm vs wave 2·d·tan(FWHM/2) = {want} mm (geometric {want_geo} mm)"
+    );
+    // The peak visibility is T(0)·(a/w)² of the cell average (open fraction 1/2 per axis).
+    let peak = vis.iter().copied().fold(0.0, f64::max);
+    let t0 = acc.transmission_normal;
+    assert!(
+        (peak / (t0 * t0 * 0.25) - 1.0).abs() < 1e-3,
+        "peak {peak} vs T(0)²/4 = {}",
+        t0 * t0 / 4.0
+    );
+    // The geometric ray model would have given the triangle of base 2·a·d/H: FWHM a·d/H.
+    let geo_psf = d.psf(&PsfOptions::new(dist)).unwrap();
+    let gx: Vec<f64> = geo_psf.profile.iter().map(|q| q.0).collect();
+    let gv: Vec<f64> = geo_psf.profile.iter().map(|q| q.2).collect();
+    let g = fwhm(&gx, &gv);
+    assert!((g / (1e-3 * dist / 7.5e-3) - 1.0).abs() < 0.02, "{g}");
+    assert!(got > 2.0 * g);
+}
+
+#[test]
+fn prototype_psf_is_unchanged_by_the_wave_path() {
+    // The prototype is geometric at 450–650 nm (N_F = a²/(λH) ≥ 164): the CLI (which asks for
+    // the wave response) gives bit for bit the geometric library PSF.
+    let proto = example("prototype.json");
+    let angular = soller::psf::angular_response(&proto.collimator, &proto.optics).unwrap();
+    assert_eq!(angular, soller::psf::Angular::Geometric);
+    let dir = tempfile::tempdir().unwrap();
+    let ex = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/prototype.json");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_soller"))
+        .args([
+            "psf",
+            ex.to_str().unwrap(),
+            "--distance",
+            "30 mm",
+            "--pixels",
+            "51",
+            "--profile-samples",
+            "301",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let mut o = PsfOptions::new(30.0);
+    o.pixels = 51;
+    o.profile_samples = 301;
+    let p = soller::psf::simulate(&proto.name, &proto.collimator, &o).unwrap();
+    assert_eq!(
+        std::fs::read(dir.path().join("psf.png")).unwrap(),
+        p.png(16).unwrap()
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("psf-profile.csv")).unwrap(),
+        p.profile_csv()
+    );
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("psf.json")).unwrap())
+            .unwrap();
+    assert_eq!(j["angular_response"], "geometric");
+    assert!(j.get("approximation").is_none());
+}
+
+#[test]
+fn psf_cli_states_the_wave_approximation() {
+    let dir = tempfile::tempdir().unwrap();
+    let ex = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/lithography-7p5um.json");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_soller"))
+        .args([
+            "psf",
+            ex.to_str().unwrap(),
+            "--pixels",
+            "31",
+            "--profile-samples",
+            "201",
+            "--json",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["angular_response"], "wave");
+    let a = j["approximation"].as_str().unwrap();
+    assert!(
+        a.contains("angular response mapped to the distance")
+            || a.contains("mapped to the distance"),
+        "{a}"
+    );
+    assert!(a.contains("diffraction-limited"), "{a}");
+    // The wave FWHM at 3 cm is much wider than Eq. 3's b/2 = 4 mm.
+    assert!(j["wave_fwhm_at_distance_mm"].as_f64().unwrap() > 8.0);
+}

@@ -125,6 +125,9 @@ pub struct CameraOptions {
     pub ambient: f64,
     /// User images: (name as given, PNG bytes).
     pub images: Vec<(String, Vec<u8>)>,
+    /// The collimator PSF's angular response (wave for a design that is not geometric:
+    /// [`crate::psf::angular_response`]).
+    pub angular: crate::psf::Angular,
 }
 
 impl CameraOptions {
@@ -138,6 +141,7 @@ impl CameraOptions {
             seed: DEFAULT_SEED,
             ambient: 0.0,
             images: Vec::new(),
+            angular: crate::psf::Angular::Geometric,
         }
     }
 }
@@ -364,6 +368,13 @@ pub fn run(
     let s = sparse.gram();
     let t_transport = t0.elapsed().as_secs_f64();
     let mut warnings = Vec::new();
+    match &o.angular {
+        crate::psf::Angular::Wave(r) => {
+            warnings.push(format!("the collimator's H uses the {}", r.approximation()))
+        }
+        crate::psf::Angular::GeometricFallback(reason) => warnings.push(reason.clone()),
+        crate::psf::Angular::Geometric => {}
+    }
     if coverage < COVERAGE_WARN {
         warnings.push(format!(
             "the LC film's wedges cover {:.1} % of Radon angles θ ∈ [0°, 180°) (under {:.0} %): a limited-angle tomograph; make lc.chamber_depth at most half the aperture pitch ({} mm) for full coverage",
@@ -392,7 +403,7 @@ pub fn run(
             .enumerate()
         {
             let tc = Instant::now();
-            let h = Blur::new(optics, c, d, delta, n)?;
+            let h = Blur::with_angular(optics, c, d, delta, n, &o.angular)?;
             let fwd = Forward { t: &sparse, h };
             let g = fwd.gram(&s);
             let t_gram = tc.elapsed().as_secs_f64();

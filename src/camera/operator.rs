@@ -162,10 +162,26 @@ fn integrate(fine: &[f64], radius: usize, s: usize) -> Kernel {
 }
 
 /// The collimator kernel at distance `d` on pixels of side `delta` (mm), from the
-/// cell-averaged PSF of [`crate::psf`].
+/// cell-averaged geometric PSF of [`crate::psf`].
 pub fn collimator_kernel(c: &Collimator, d: f64, delta: f64) -> Result<Kernel, super::CameraError> {
+    collimator_kernel_with(c, d, delta, &psf::Angular::Geometric)
+}
+
+/// [`collimator_kernel`] with the PSF's angular response (the wave one for a design that is
+/// not geometric, [`psf::angular_response`]); the kernel then reaches out to where T falls to
+/// 1 % of T(0) (at most 80°).
+pub fn collimator_kernel_with(
+    c: &Collimator,
+    d: f64,
+    delta: f64,
+    angular: &psf::Angular,
+) -> Result<Kernel, super::CameraError> {
     check_distance(c, d).map_err(super::CameraError::from)?;
     let b = crate::optics::blur_diameter(c.alpha_deg.to_radians(), d);
+    let b = match angular {
+        psf::Angular::Wave(r) => b.max(2.0 * d * r.angle_below(0.01).min(80f64.to_radians()).tan()),
+        _ => b,
+    };
     let radius = (b / (2.0 * delta)).ceil() as usize + 1;
     let s = 16usize.max((32.0 * delta / b).ceil() as usize).min(64);
     let nf = 2 * (radius + 1) * s;
@@ -176,6 +192,7 @@ pub fn collimator_kernel(c: &Collimator, d: f64, delta: f64) -> Result<Kernel, s
         offset: [0.0, 0.0],
         mode: Mode::CellAverage { phases: None },
         profile_samples: 3,
+        angular: angular.clone(),
     };
     let p = psf::simulate("camera", c, &opts)?;
     // psf irradiance is W/mm² per W/sr; the kernel integrates over offsets in pixel units,
@@ -388,9 +405,21 @@ impl Blur {
         delta: f64,
         n: usize,
     ) -> Result<Blur, super::CameraError> {
+        Blur::with_angular(optics, c, d, delta, n, &psf::Angular::Geometric)
+    }
+
+    /// [`Blur::new`] with the collimator PSF's angular response ([`psf::angular_response`]).
+    pub fn with_angular(
+        optics: Optics,
+        c: &Collimator,
+        d: f64,
+        delta: f64,
+        n: usize,
+        angular: &psf::Angular,
+    ) -> Result<Blur, super::CameraError> {
         check_distance(c, d).map_err(super::CameraError::from)?;
         let kernel = match optics {
-            Optics::Collimator => collimator_kernel(c, d, delta)?,
+            Optics::Collimator => collimator_kernel_with(c, d, delta, angular)?,
             Optics::BareFilm => bare_kernel(d, delta, n),
             Optics::Identity => Kernel::identity(),
         };

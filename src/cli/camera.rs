@@ -87,6 +87,7 @@ pub fn run(args: &CameraArgs) -> Result<u8, crate::Error> {
         seed: args.seed,
         ambient: args.ambient,
         images,
+        angular: crate::psf::angular_response(&design.collimator, &design.optics)?,
     };
     let out_dir = args
         .out

@@ -76,6 +76,8 @@ pub fn run(args: &PsfArgs) -> Result<u8, crate::Error> {
             phases: args.phases,
         }
     };
+    // The wave angular response when the design is not geometric (module doc of psf).
+    o.angular = psf::angular_response(&design.collimator, &design.optics)?;
     let p = design.psf(&o).map_err(|e| match e {
         psf::PsfError::OutOfRange {
             field,
@@ -150,7 +152,23 @@ pub fn run(args: &PsfArgs) -> Result<u8, crate::Error> {
             units::sig(s.light_gathered_vs_open_support, 6),
             units::sig(s.eq6_light_gathering, 6)
         );
-        for n in &s.notes {
+        match &s.approximation {
+            Some(a) => println!("angular      {a}"),
+            None => {
+                println!("angular      geometric ray visibility (Eq. 1–6 hold at every wavelength)")
+            }
+        }
+        if let Some(f) = s.wave_fwhm_at_distance_mm {
+            println!(
+                "wave FWHM    {} = 2·d·tan(FWHM/2) of the wave acceptance",
+                units::format_length(f)
+            );
+        }
+        for n in s
+            .notes
+            .iter()
+            .filter(|n| Some(*n) != s.approximation.as_ref())
+        {
             println!("note         {n}");
         }
         for path in paths {
