@@ -139,7 +139,7 @@ pub enum Angular {
 }
 
 /// Budget of [`angular_response`]: transverse points × steps summed over every propagation.
-pub const WAVE_WORK: f64 = 4.0e8;
+pub const WAVE_WORK: f64 = 2.0e7;
 
 /// The wave transmission of one hole, tabulated for the PSF (see the module doc).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -413,8 +413,9 @@ pub struct PsfStats {
     pub peak_irradiance_w_per_mm2: f64,
     /// True when the lit region touches the image border (enlarge the window).
     pub clipped: bool,
-    /// `geometric` (exact ray visibility) or `wave` (the wave angular response; see
-    /// `approximation`).
+    /// `geometric` (exact ray visibility), `wave` (the wave angular response; see
+    /// `approximation`) or `geometric-fallback` (not geometric, but the wave table was too
+    /// costly: ray visibility, the notes say why).
     pub angular_response: &'static str,
     /// The approximation of the wave PSF, stated; absent for the geometric one.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -960,7 +961,11 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
         eq6_light_gathering: optics::light_gathering(na, f),
         peak_irradiance_w_per_mm2: peak,
         clipped,
-        angular_response: if resp.is_some() { "wave" } else { "geometric" },
+        angular_response: match &opts.angular {
+            Angular::Wave(_) => "wave",
+            Angular::GeometricFallback(_) => "geometric-fallback",
+            Angular::Geometric => "geometric",
+        },
         approximation: resp.map(WaveResponse::approximation),
         wave_fwhm_at_distance_mm: resp
             .and_then(|r| r.acceptance_fwhm_deg)

@@ -416,8 +416,14 @@ fn every_example_reports() {
         // (The report's speed is measured in benches/end_to_end.rs, not asserted here.)
         let d = example(name);
         let (dir, paths) = write(&d, None);
-        // report.html, report.md and six figures (the 3D preview is the sixth).
-        assert_eq!(paths.len(), 8, "{name}");
+        // report.html, report.md and six figures (the 3D preview is the sixth), and the
+        // wave T(θ) figure for the diffraction-limited 7.5 µm design.
+        let want = if name == "lithography-7p5um.json" {
+            9
+        } else {
+            8
+        };
+        assert_eq!(paths.len(), want, "{name}");
         assert!(dir.path().join("report.html").is_file());
     }
 }

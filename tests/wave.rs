@@ -26,23 +26,34 @@ fn curve(h: &Hole, degs: &[f64]) -> Vec<f64> {
 }
 
 /// N_F = 200 with a wall that reflects nothing (index-matched, loss-free: every ray that
-/// leaves the hole is lost): T(θ) is T_geo(θ) = max(0, 1 − H·tanθ/a) within 0.02 away from
-/// the cut-off. "Away" is 1° plus the Fresnel rounding of the cut-off, sqrt(λ/H) rad (8.1°
-/// here, a = 100λ, H = 50λ): the edge of the shadow is blurred over one Fresnel zone
-/// sqrt(λH), an angle sqrt(λ/H); ±1° alone needs H ≥ 3300λ, too large a grid for a debug
-/// test. (At N_F = 100 the edge-diffraction loss at normal incidence is ≈ 0.023, printed; it
-/// falls as 1/sqrt(N_F).)
+/// leaves the hole is lost): T(θ) is T_geo(θ) = max(0, 1 − H·tanθ/a) within 0.02 at every
+/// angle outside ±1° of the cut-off θc = atan(a/H), widened only by the Fresnel rounding
+/// of the shadow edge. Why the widening: the shadow edge at the exit is a half-plane
+/// diffraction edge after a path H; its intensity departs from the geometric step by more than
+/// a few per cent out to the Fresnel parameter v ≈ 3.5, i.e. a distance 3.5·√(λH/2) ≈ 2.5·√(λH)
+/// from the edge. Near the cut-off the lit width a − H·tanθ is that narrow while
+/// |tanθ − a/H| < 2.5·√(λH)/H = 2.5·√(λ/H); in angle 2.5·√(λ/H)·cos²θc = 4.05° here
+/// (a = 100λ, H = 50λ, θc = 63.43°). So the excluded band is ±max(1°, 4.05°): every 2°
+/// sample from 0° to 76° except 60°–66° is checked (measured: 60° misses T_geo by 0.024,
+/// 1.9·√(λ/H) in tanθ from the cut-off). The issue's plain ±1° needs
+/// 2.5·√(λ/H)·cos²θc ≤ 1°, i.e. H ≥ 820λ at this aspect ratio: a grid (N_F = 200 at a ≈ 400λ)
+/// too large for a debug test. (At N_F = 100 the edge-diffraction loss at normal incidence
+/// is ≈ 0.023, printed; it falls as 1/√N_F.)
 #[test]
 fn geometric_limit() {
     let l = 500e-6;
     let (a, h) = (100.0 * l, 50.0 * l); // N_F = a²/(λH) = 200, cut-off atan(2) = 63.43°
     let p = hole(a, h, l, 1.0, 0.0);
     assert!((p.fresnel_number() - 200.0).abs() < 1e-9);
-    let cut = (a / h).atan().to_degrees();
+    let cut = (a / h).atan();
+    let band = 1f64
+        .to_radians()
+        .max(2.5 * (l / h).sqrt() * cut.cos().powi(2));
     let degs: Vec<f64> = (0..=38)
         .map(|i| 2.0 * i as f64)
-        .filter(|d| (d - cut).abs() > 1.0 + (l / h).sqrt().to_degrees())
+        .filter(|d| (d.to_radians() - cut).abs() > band)
         .collect();
+    assert_eq!(degs.len(), 35, "{degs:?}");
     let ts = curve(&p, &degs);
     let mut worst: f64 = 0.0;
     for (d, tv) in degs.iter().zip(&ts) {
@@ -395,4 +406,131 @@ fn psf_is_angular_response_at_distance() {
         prof[3] > 0.9,
         "geometry would give 0.5 at b/4 = 2 mm: {prof:?}"
     );
+}
+
+fn svg_attr(tag: &str, name: &str) -> Option<String> {
+    let key = format!(" {name}=\"");
+    let i = tag.find(&key)? + key.len();
+    Some(tag[i..].split('"').next()?.to_string())
+}
+
+fn svg_pairs(s: &str) -> Vec<(f64, f64)> {
+    s.split_whitespace()
+        .map(|p| {
+            let (x, y) = p.split_once(',').unwrap();
+            (x.parse().unwrap(), y.parse().unwrap())
+        })
+        .collect()
+}
+
+/// The tags `<NAME ...>` of an SVG whose text contains `needle`.
+fn tags<'a>(svg: &'a str, name: &str, needle: &str) -> Vec<&'a str> {
+    svg.match_indices(&format!("<{name} "))
+        .map(|(i, _)| &svg[i..i + svg[i..].find('>').unwrap() + 1])
+        .filter(|t| t.contains(needle))
+        .collect()
+}
+
+fn report_dir(json: &str) -> tempfile::TempDir {
+    let d = soller::design::parse_str(json).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    soller::report::write_report(&d, dir.path(), None).unwrap();
+    dir
+}
+
+/// The report's T(θ) figure of the paper's 7.5 µm design (one wavelength, 550 nm): the
+/// plotted wave curve is T(θ) computed here by the wave model at the angles read back, the
+/// dashed one max(0, 1 − H·tanθ/a); Fig. 5 of the same report uses the wave response, one
+/// window and scale bar per distance, and says "unresolved" where 110 µm-class pixels sit on
+/// a 2 µm lattice. The prototype gets no T(θ) figure, and a one-line note instead.
+#[test]
+fn report_wave_figure_and_psf_panels() {
+    let dir = report_dir(
+        r#"{"name": "litho", "collimator": {"height": "7.5 um", "pitch": "2 um", "wall": "1 um",
+            "outline": {"rectangle": {"width": "0.1 mm", "depth": "0.1 mm"}}, "border": "10 um"},
+            "optics": {"wavelengths": ["550 nm"], "distances": ["3 cm", "13 cm"]}}"#,
+    );
+    let svg = std::fs::read_to_string(dir.path().join("figures/fig-wave.svg")).unwrap();
+    let lines = tags(&svg, "polyline", "class=\"series\"");
+    assert_eq!(lines.len(), 2, "one wave curve and the geometric one");
+    let wave_line = lines
+        .iter()
+        .find(|t| t.contains("data-kind=\"wave\""))
+        .unwrap();
+    assert_eq!(svg_attr(wave_line, "data-wavelength-nm").unwrap(), "550");
+    let pts = svg_pairs(&svg_attr(wave_line, "data-points").unwrap());
+    assert!(pts.len() >= 20 && pts[0].0 == 0.0);
+    let degs: Vec<f64> = pts.iter().map(|p| p.0).collect();
+    let want = curve(&hole(1e-3, 7.5e-3, L, 1.5, 0.05), &degs);
+    for (p, w) in pts.iter().zip(&want) {
+        assert!(
+            (p.1 - w).abs() < 1e-12,
+            "θ = {}°: plotted {} vs {w}",
+            p.0,
+            p.1
+        );
+    }
+    let geo_line = lines
+        .iter()
+        .find(|t| t.contains("data-kind=\"geometric\""))
+        .unwrap();
+    for (th, tg) in svg_pairs(&svg_attr(geo_line, "data-points").unwrap()) {
+        let want = (1.0 - 7.5 * th.to_radians().tan() / 1.0).max(0.0);
+        assert!((tg - want).abs() < 1e-12, "θ = {th}°: {tg} vs {want}");
+    }
+    // The wave curve at the geometric cut-off atan(a/H) = 7.59° is far from 0 (diffraction).
+    let at8 = pts.iter().find(|p| p.0 >= 7.59).unwrap();
+    assert!(at8.1 > 0.3 * want[0], "{at8:?}");
+
+    // Fig. 5: wave PSFs, one window and one scale bar per distance, single emitter unresolved.
+    let psf = std::fs::read_to_string(dir.path().join("figures/fig-psf.svg")).unwrap();
+    let panels: Vec<&str> = psf.split("<g class=\"psf-panel\"").skip(1).collect();
+    assert_eq!(panels.len(), 2);
+    for p in panels {
+        assert!(p.starts_with(" data-angular=\"wave\""), "{}", &p[..80]);
+        let window: f64 = svg_attr(p, "data-window-mm").unwrap().parse().unwrap();
+        let pixel: f64 = svg_attr(p, "data-pixel-mm").unwrap().parse().unwrap();
+        assert!(pixel > 2e-3 / 2.0);
+        let bars: Vec<String> = tags(p, "line", "class=\"scale-bar\"")
+            .iter()
+            .map(|t| svg_attr(t, "data-length-mm").unwrap())
+            .collect();
+        assert_eq!(bars.len(), 2);
+        assert_eq!(bars[0], bars[1], "one scale per distance");
+        let images = tags(p, "image", "class=\"psf-image\"");
+        assert_eq!(images.len(), 1, "the single emitter is not drawn as moiré");
+        let w: f64 = svg_attr(images[0], "data-window-mm")
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert_eq!(w, window);
+        assert!(p.contains("unresolved at this pixel size"));
+        assert!(!p.contains("data-series=\"single emitter\""));
+    }
+    let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    assert!(
+        md.contains("mapped to the distance"),
+        "the approximation is stated"
+    );
+    assert!(md.contains("Wave optics: λ = 550 nm: diffraction-limited"));
+
+    // The prototype: geometric, so no T(θ) figure; one note; both images on one window.
+    let dir = report_dir(
+        r#"{"name": "proto", "collimator": {"height": "6 mm", "pitch": "1.6 mm", "wall": "0.8 mm",
+            "outline": {"rectangle": {"width": "20 mm", "depth": "20 mm"}}}}"#,
+    );
+    assert!(!dir.path().join("figures/fig-wave.svg").exists());
+    let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    assert!(md.contains("the scalar wave model agrees with Eq. 1–6"));
+    let psf = std::fs::read_to_string(dir.path().join("figures/fig-psf.svg")).unwrap();
+    for p in psf.split("<g class=\"psf-panel\"").skip(1) {
+        assert!(p.starts_with(" data-angular=\"geometric\""));
+        let images = tags(p, "image", "class=\"psf-image\"");
+        assert_eq!(images.len(), 2);
+        assert_eq!(
+            svg_attr(images[0], "data-window-mm"),
+            svg_attr(images[1], "data-window-mm")
+        );
+        assert!(!p.contains("unresolved"));
+    }
 }

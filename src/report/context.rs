@@ -619,9 +619,21 @@ pub fn context(
             "Exact visibility through the lattice at {} × {} pixels, linear grey scale (white = each image's peak). Left: averaged over emitter positions across one lattice period (the shift-invariant PSF of the imaging model); middle: one emitter above a hole centre; right: profiles along x (blue: cell average, orange: single emitter), each normalised to its own peak.",
             plots::REPORT_PSF_PIXELS,
             plots::REPORT_PSF_PIXELS
-        ),
+        ) + &psf_caption_extra(&panels),
         plots::psf_figure(&panels)?,
     );
+    // Wave optics: T(θ) against geometry where the design is not geometric.
+    let mut wave_notes: Vec<String> = super::wave::geometric_note(design).into_iter().collect();
+    let (wave_fig, skipped_notes) = super::wave::figure(design)?;
+    wave_notes.extend(skipped_notes);
+    if let Some(wf) = wave_fig {
+        fig(
+            "fig-wave",
+            "Angular transmission: wave model against geometry",
+            wf.caption,
+            wf.svg,
+        );
+    }
     let (preview, preview_note) = super::preview::preview_svg(c, &design.mesh)?;
     fig(
         "fig-preview",
@@ -645,6 +657,8 @@ pub fn context(
     let mesh = build.map(mesh_stats).transpose()?;
     let mut assumptions = assumptions(design);
     assumptions.extend(psf_skipped);
+    assumptions.extend(wave_notes);
+    assumptions.extend(r.wave_warnings.iter().map(|w| format!("Wave optics: {w}.")));
     let mut design_json = design
         .resolved_json()
         .and_then(|v| serde_json::to_string_pretty(&v))
@@ -672,6 +686,39 @@ pub fn context(
         assumptions,
         design_json,
     })
+}
+
+/// What the PSF caption adds: one scale per distance, the wave approximation, and where
+/// the single-emitter image is unresolved.
+fn psf_caption_extra(panels: &[plots::PsfPanel]) -> String {
+    let mut s = String::from(" Both images of one distance share one window and one scale bar.");
+    if let Some(a) = panels
+        .iter()
+        .find_map(|p| p.average.stats.approximation.clone())
+    {
+        s.push_str(&format!(
+            " Not geometric: the PSFs use the {a}. The dashed lines still mark Eq. 3's ±b/2."
+        ));
+    }
+    if let Some(n) = panels
+        .iter()
+        .flat_map(|p| p.average.stats.notes.iter())
+        .find(|n| n.contains("the geometric PSF is shown"))
+    {
+        s.push_str(&format!(" Not geometric, yet ray visibility: {n}."));
+    }
+    let unresolved: Vec<String> = panels
+        .iter()
+        .filter(|p| p.unresolved())
+        .map(|p| format_length(p.average.stats.distance_mm))
+        .collect();
+    if !unresolved.is_empty() {
+        s.push_str(&format!(
+            " At d = {} the pixel is larger than half the pitch, so the single-emitter image would be moiré: it is marked \"unresolved at this pixel size\" (averaged over a pixel it equals the cell average).",
+            unresolved.join(", ")
+        ));
+    }
+    s
 }
 
 fn scalar(v: &Value) -> String {

@@ -22,6 +22,7 @@ pub mod explore;
 pub mod plots;
 pub mod preview;
 pub mod svg;
+pub mod wave;
 
 use std::path::{Path, PathBuf};
 

@@ -342,25 +342,42 @@ pub fn blur(design: &Design) -> String {
     ch.render()
 }
 
+/// One sample of a PSF line profile: (x mm, irradiance, visibility).
+type ProfileSample = (f64, f64, f64);
+
 /// One simulated distance: the cell-average PSF, the single-emitter PSF, their profiles.
 pub struct PsfPanel {
     /// The cell-average (shift-invariant) PSF.
     pub average: Psf,
-    /// The single emitter above a hole centre.
-    pub single: Psf,
-    /// The single emitter over the cell average's full window (its profile is drawn, so it
-    /// is not cut at the zoomed window of `single`).
-    pub single_full: Psf,
+    /// The single emitter above a hole centre, on the same window (one scale per distance);
+    /// `None` where the pixel is larger than half the pitch, so that the image would be
+    /// moiré (the report says "unresolved at this pixel size" instead).
+    pub single: Option<Psf>,
+    /// The single emitter's profile over the same window; `None` when its sample spacing
+    /// exceeds half the pitch (aliased).
+    pub single_profile: Option<Vec<(f64, f64, f64)>>,
+    /// The lattice pitch, mm.
+    pub pitch: f64,
 }
 
-/// Simulates the report's PSFs at every design distance (coarse and fast: 101 × 101 px).
+impl PsfPanel {
+    /// True when the single-emitter image cannot resolve the lattice at this pixel size.
+    pub fn unresolved(&self) -> bool {
+        self.single.is_none()
+    }
+}
+
+/// Simulates the report's PSFs at every design distance (coarse and fast: 101 × 101 px),
+/// with the wave angular response when the design is not geometric
+/// ([`crate::psf::angular_response`]).
 /// A distance the simulation refuses (an emitter at the centre of curvature of a concave
 /// plate) is left out, and the reason is returned beside the panels for the report to say.
 pub fn simulate_panels(design: &Design) -> Result<(Vec<PsfPanel>, Vec<String>), PsfError> {
+    let angular = crate::psf::angular_response(&design.collimator, &design.optics)?;
     let mut panels = Vec::new();
     let mut skipped = Vec::new();
     for &d in &design.optics.distances {
-        match simulate_panel(design, d) {
+        match simulate_panel(design, d, &angular) {
             Ok(p) => panels.push(p),
             Err(e @ PsfError::OutOfRange { .. }) => skipped.push(format!(
                 "No PSF is simulated at d = {}: {e}.",
@@ -372,32 +389,45 @@ pub fn simulate_panels(design: &Design) -> Result<(Vec<PsfPanel>, Vec<String>), 
     Ok((panels, skipped))
 }
 
-fn simulate_panel(design: &Design, d: f64) -> Result<PsfPanel, PsfError> {
+fn simulate_panel(
+    design: &Design,
+    d: f64,
+    angular: &crate::psf::Angular,
+) -> Result<PsfPanel, PsfError> {
     let c = &design.collimator;
-    let alpha = c.alpha_deg.to_radians();
-    {
-        let blur = optics::blur_diameter(alpha, d);
-        let mut o = PsfOptions::new(d);
-        o.pixels = REPORT_PSF_PIXELS;
-        o.profile_samples = REPORT_PROFILE_SAMPLES;
-        let average = design.psf(&o)?;
-        // The single-emitter view shows the lattice: zoom in when the support spans more
-        // than 30 pitches (finer lattices alias at this resolution).
-        let mut s = o.clone();
-        s.mode = Mode::Single;
-        if blur / c.pitch > 30.0 {
-            s.window = Some(30.0 * c.pitch);
-        }
-        let single = design.psf(&s)?;
-        let mut f = o.clone();
-        f.mode = Mode::Single;
-        let single_full = design.psf(&f)?;
-        Ok(PsfPanel {
-            average,
-            single,
-            single_full,
-        })
-    }
+    let mut o = PsfOptions::new(d);
+    o.pixels = REPORT_PSF_PIXELS;
+    o.profile_samples = REPORT_PROFILE_SAMPLES;
+    o.angular = angular.clone();
+    let average = design.psf(&o)?;
+    // One scale per distance: the single emitter on the cell average's window. The profile
+    // axis spans ±max(window/2, 0.6·b) (see psf_figure), sampled as finely as the average's.
+    let window = average.stats.window_mm;
+    let b = average.stats.eq3_blur_diameter_mm;
+    let span = window.max(1.2 * b);
+    let mut s = o.clone();
+    s.mode = Mode::Single;
+    s.window = Some(window);
+    let resolved = average.stats.pixel_mm <= c.pitch / 2.0;
+    let single = if resolved {
+        Some(design.psf(&s)?)
+    } else {
+        None
+    };
+    let single_profile = if span / REPORT_PROFILE_SAMPLES as f64 <= c.pitch / 2.0 {
+        let mut f = s.clone();
+        f.window = Some(span);
+        f.pixels = 3;
+        Some(design.psf(&f)?.profile)
+    } else {
+        None
+    };
+    Ok(PsfPanel {
+        average,
+        single,
+        single_profile,
+        pitch: c.pitch,
+    })
 }
 
 fn png_uri(p: &Psf) -> Result<String, PsfError> {
@@ -425,7 +455,9 @@ pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
         let st = &p.average.stats;
         let _ = write!(
             s,
-            r#"<g class="psf-panel" data-distance-mm="{}" data-support-x-mm="{}" data-eq3-b-mm="{}" data-pixel-mm="{}" data-light-vs-open-plane="{}">"#,
+            r#"<g class="psf-panel" data-angular="{}" data-window-mm="{}" data-distance-mm="{}" data-support-x-mm="{}" data-eq3-b-mm="{}" data-pixel-mm="{}" data-light-vs-open-plane="{}">"#,
+            st.angular_response,
+            num(st.window_mm),
             num(st.distance_mm),
             num(st.support_x_mm),
             num(st.eq3_blur_diameter_mm),
@@ -438,27 +470,52 @@ pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
             px(y0 - 4.0),
             esc(&format_length(st.distance_mm))
         );
-        for (j, (psf, label)) in [
-            (&p.average, "cell average (shift-invariant)"),
-            (&p.single, "single emitter over a hole"),
-        ]
-        .into_iter()
-        .enumerate()
-        {
+        // One scale per distance: both images cover the same window, with the same bar.
+        let win = st.window_mm;
+        let bar = svg::nice_step(win / 4.0, 1);
+        let bw = bar / win * img;
+        for j in 0..2 {
             let x = 4.0 + j as f64 * (img + 16.0);
-            let _ = write!(
-                s,
-                r##"<image x="{}" y="{}" width="{img}" height="{img}" preserveAspectRatio="none" style="image-rendering:pixelated" href="{}"/><rect x="{}" y="{}" width="{img}" height="{img}" fill="none" stroke="#333333"/>"##,
-                px(x),
-                px(y0),
-                png_uri(psf)?,
-                px(x),
-                px(y0)
-            );
-            // Scale bar: a round length near a quarter of the window.
-            let win = psf.stats.window_mm;
-            let bar = svg::nice_step(win / 4.0, 1);
-            let bw = bar / win * img;
+            let (psf, label) = if j == 0 {
+                (
+                    Some(&p.average),
+                    "cell average (shift-invariant)".to_string(),
+                )
+            } else {
+                (p.single.as_ref(), "single emitter over a hole".to_string())
+            };
+            match psf {
+                Some(psf) => {
+                    let _ = write!(
+                        s,
+                        r##"<image class="psf-image" data-window-mm="{}" x="{}" y="{}" width="{img}" height="{img}" preserveAspectRatio="none" style="image-rendering:pixelated" href="{}"/><rect x="{}" y="{}" width="{img}" height="{img}" fill="none" stroke="#333333"/>"##,
+                        num(psf.stats.window_mm),
+                        px(x),
+                        px(y0),
+                        png_uri(psf)?,
+                        px(x),
+                        px(y0)
+                    );
+                }
+                None => {
+                    // Pixels larger than half the pitch: the image would be moiré.
+                    let _ = write!(
+                        s,
+                        r##"<rect class="psf-unresolved" data-pixel-mm="{}" data-pitch-mm="{}" x="{}" y="{}" width="{img}" height="{img}" fill="#eeeeee" stroke="#333333"/><text x="{}" y="{}" text-anchor="middle">unresolved at this pixel size</text><text x="{}" y="{}" text-anchor="middle" font-size="10">pixel {} on a {} pitch</text>"##,
+                        num(st.pixel_mm),
+                        num(p.pitch),
+                        px(x),
+                        px(y0),
+                        px(x + img / 2.0),
+                        px(y0 + img / 2.0 - 6.0),
+                        px(x + img / 2.0),
+                        px(y0 + img / 2.0 + 10.0),
+                        esc(&format_length(st.pixel_mm)),
+                        esc(&format_length(p.pitch))
+                    );
+                }
+            }
+            // Scale bar: a round length near a quarter of the window, the same on both.
             let _ = write!(
                 s,
                 r##"<rect class="scale-backing" x="{}" y="{}" width="{}" height="24" fill="#000000" fill-opacity="0.6"/>"##,
@@ -483,7 +540,7 @@ pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
                 r#"<text x="{}" y="{}">{}</text>"#,
                 px(x),
                 px(y0 + img + 14.0),
-                esc(label)
+                esc(&label)
             );
         }
         // Profiles, each normalised to its own peak, over ±max(window/2, 0.6·b): the
@@ -539,10 +596,13 @@ pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
             px(gx - 30.0),
             px(y0 + gh / 2.0)
         );
-        for (j, psf) in [&p.average, &p.single_full].into_iter().enumerate() {
-            let peak = psf.profile.iter().map(|q| q.1).fold(0.0, f64::max);
-            let pts: Vec<String> = psf
-                .profile
+        let series: Vec<(&str, &[ProfileSample])> =
+            std::iter::once(("cell average", p.average.profile.as_slice()))
+                .chain(p.single_profile.as_deref().map(|q| ("single emitter", q)))
+                .collect();
+        for (j, (name, profile)) in series.into_iter().enumerate() {
+            let peak = profile.iter().map(|q| q.1).fold(0.0, f64::max);
+            let pts: Vec<String> = profile
                 .iter()
                 .filter(|q| q.0.abs() <= half)
                 .map(|q| {
@@ -551,8 +611,7 @@ pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
                     format!("{},{}", px(xx), px(yy))
                 })
                 .collect();
-            let data: Vec<String> = psf
-                .profile
+            let data: Vec<String> = profile
                 .iter()
                 .filter(|q| q.0.abs() <= half)
                 .map(|q| {
@@ -566,15 +625,20 @@ pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
             let _ = write!(
                 s,
                 r#"<polyline class="series" data-series="{}" data-points="{}" points="{}" fill="none" stroke="{}" stroke-width="{}"/>"#,
-                if j == 0 {
-                    "cell average"
-                } else {
-                    "single emitter"
-                },
+                name,
                 data.join(" "),
                 pts.join(" "),
                 svg::COLOURS[j],
                 if j == 0 { 2 } else { 1 }
+            );
+        }
+        if p.single_profile.is_none() {
+            let _ = write!(
+                s,
+                r#"<text class="profile-unresolved" x="{}" y="{}" font-size="10">single-emitter profile unresolved at this sampling (pitch {})</text>"#,
+                px(gx + 4.0),
+                px(y0 + 12.0),
+                esc(&format_length(p.pitch))
             );
         }
         // Eq. 3 support edges.
