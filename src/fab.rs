@@ -444,9 +444,27 @@ pub struct FabReport {
     pub processes: Vec<ProcessCheck>,
     /// Keys of the processes that can make the design.
     pub feasible: Vec<&'static str>,
+    /// Wave-optics warnings ([`FabReport::with_wave`]): one per wavelength at which the design
+    /// is not geometric, naming the wave acceptance against α and the transmission at normal
+    /// incidence; absent when Eq. 1–6 hold.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub wave_warnings: Vec<String>,
 }
 
 impl FabReport {
+    /// The report with the wave-optics warnings of the design's optics (the same sentences
+    /// as `optics`, prefixed so that a fab reads them before a run).
+    pub fn with_wave(mut self, optics: &crate::optics::OpticsReport) -> Self {
+        self.wave_warnings = optics
+            .wave_warnings
+            .iter()
+            .map(|w| {
+                format!("before fabricating: the part will not collimate as Eq. 1–6 predict: {w}")
+            })
+            .collect();
+        self
+    }
+
     /// The entry for a preset.
     pub fn get(&self, preset: Preset) -> Option<&ProcessCheck> {
         self.processes.iter().find(|p| p.process == preset.key())
@@ -869,6 +887,7 @@ pub fn check(
         selected: process.map(|c| c.preset.key()),
         processes,
         feasible,
+        wave_warnings: Vec::new(),
     }
 }
 

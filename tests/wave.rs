@@ -534,3 +534,100 @@ fn report_wave_figure_and_psf_panels() {
         assert!(!p.contains("unresolved"));
     }
 }
+
+/// Not geometric → `solve` and the fabrication path (`build`'s summary, the report's
+/// fabrication section) warn on stderr and in JSON, naming the wave acceptance against α and
+/// the transmission at normal incidence; the prototype raises no such warning.
+#[test]
+fn fab_and_solve_warn_when_not_geometric() {
+    let named = |s: &str| {
+        s.contains("diffraction-limited")
+            && s.contains("wave acceptance FWHM")
+            && s.contains("against α = 15.19°")
+            && s.contains("transmission at normal incidence")
+    };
+    let out = soller(&[
+        "solve",
+        "--alpha",
+        "15.19 deg",
+        "--height",
+        "7.5 um",
+        "--wall",
+        "1 um",
+        "--json",
+    ]);
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.lines().filter(|l| l.starts_with("warning: ")).count() >= 3,
+        "{err}"
+    );
+    assert!(named(&err), "{err}");
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let ws = j["wave_warnings"].as_array().unwrap();
+    assert_eq!(ws.len(), 3, "one per default wavelength");
+    assert!(ws.iter().all(|w| named(w.as_str().unwrap())));
+    let out = soller(&[
+        "solve",
+        "--alpha",
+        "15.19 deg",
+        "--height",
+        "6 mm",
+        "--wall",
+        "0.8 mm",
+        "--json",
+    ]);
+    assert!(out.status.success());
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("warning"));
+
+    // build of a tiny 7.5 µm plate: stderr and summary.json's fabrication.wave_warnings.
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("tiny.json");
+    std::fs::write(
+        &file,
+        r#"{"name": "tiny-litho", "collimator": {"height": "7.5 um", "pitch": "2 um", "wall": "1 um",
+            "outline": {"rectangle": {"width": "20 um", "depth": "20 um"}}, "border": "4 um"},
+            "optics": {"wavelengths": ["550 nm"]}, "mesh": {"chord_tolerance": "0.1 um"}}"#,
+    )
+    .unwrap();
+    let out_dir = dir.path().join("out");
+    let out = soller(&[
+        "build",
+        file.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("warning: before fabricating") && named(&err),
+        "{err}"
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
+            .unwrap();
+    let fw = s["fabrication"]["wave_warnings"].as_array().unwrap();
+    assert_eq!(fw.len(), 1);
+    assert!(named(fw[0].as_str().unwrap()));
+    // The report's fabrication section says it under the table.
+    let d = soller::design::load(&file).unwrap();
+    let ctx = soller::report::context(&d, None, None).unwrap();
+    assert!(
+        ctx.fab_notes.iter().any(|n| named(n)),
+        "{:?}",
+        ctx.fab_notes
+    );
+    // The prototype: no wave warning in its fabrication report.
+    let proto = soller::design::load(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/prototype.json"),
+    )
+    .unwrap();
+    let fab = proto
+        .fab_report()
+        .with_wave(&proto.optics_report().unwrap());
+    assert!(fab.wave_warnings.is_empty());
+}

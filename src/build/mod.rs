@@ -259,6 +259,7 @@ pub fn build(
 
     let mut warnings = warnings(&plate);
     warnings.extend(sliver_warnings);
+    warnings.extend(design.fab_report().with_wave(&optics).wave_warnings);
     for w in &warnings {
         eprintln!("warning: {w}");
     }
@@ -548,6 +549,7 @@ fn summary_of(
         volume_error_bound_mm3: plate.volume_error_bound(),
         note: "analytic volume = V_flat·(1 + H/(2r)); the mesh's facets are chords, so its volume may differ by at most volume_error_bound_mm3",
     });
+    let fabrication = design.fab_report().with_wave(&optics);
     Summary {
         name: design.name.clone(),
         generator: format!("soller {}", env!("CARGO_PKG_VERSION")),
@@ -589,7 +591,7 @@ fn summary_of(
         optics,
         warnings: Vec::new(),
         step: None,
-        fabrication: design.fab_report(),
+        fabrication,
         lc: None,
         litho: None,
         two_photon: None,

@@ -267,6 +267,10 @@ pub fn render_table(r: &SolveReport) -> String {
 /// Runs `soller solve`; returns the exit code on success.
 pub fn run(args: &SolveArgs) -> Result<u8, crate::Error> {
     let r = report_for_args(args)?;
+    // Not geometric: say so on stderr too (the JSON carries `wave_warnings`).
+    for w in &r.optics.wave_warnings {
+        eprintln!("warning: {w}");
+    }
     print_report(&r, || render_table(&r), args.json)?;
     Ok(0)
 }

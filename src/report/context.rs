@@ -474,19 +474,22 @@ pub fn context(
     let diffraction_pass = diffraction_rows.iter().all(|d| d.pass);
 
     // Fabrication.
-    let fab = design.fab_report();
-    // A note every process carries (the bent design's) is said once, under the table.
-    let fab_notes: Vec<String> = fab
-        .processes
-        .first()
-        .map(|p0| {
-            p0.notes
-                .iter()
-                .filter(|n| fab.processes.iter().all(|p| p.notes.contains(n)))
-                .cloned()
-                .collect()
-        })
-        .unwrap_or_default();
+    let fab = design.fab_report().with_wave(&r);
+    // A note every process carries (the bent design's) is said once, under the table, after
+    // the wave-optics warnings.
+    let mut fab_notes: Vec<String> = fab.wave_warnings.clone();
+    fab_notes.extend(
+        fab.processes
+            .first()
+            .map(|p0| {
+                p0.notes
+                    .iter()
+                    .filter(|n| fab.processes.iter().all(|p| p.notes.contains(n)))
+                    .cloned()
+                    .collect::<Vec<_>>()
+            })
+            .unwrap_or_default(),
+    );
     let fab_rows = fab
         .processes
         .iter()
