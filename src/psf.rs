@@ -893,6 +893,7 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
         Angular::Wave(r) => {
             notes.push(r.approximation());
             notes.push("wave PSF: visibility is the transmission-weighted open fraction, the support is where it exceeds 5 % of its peak, and the transmitted fractions are the wave analogue of Eq. 4 (T-weighted lit length over Eq. 3's b)".into());
+            notes.extend(wave::caveats(r.wall_index).into_iter().skip(1));
             if c.lattice == Lattice::Hexagonal {
                 notes.push("hexagonal holes: the wave response of the across-flats width is used along both axes".into());
             }

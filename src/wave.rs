@@ -291,6 +291,34 @@ pub fn hexagon_widths(across_flats: f64) -> (f64, f64) {
     (across_flats, 2.0 * across_flats / 3f64.sqrt())
 }
 
+/// Index contrast |n − 1| above which [`caveats`] flags the wall as high-contrast.
+pub const HIGH_CONTRAST_INDEX: f64 = 0.1;
+/// Extinction κ above which [`caveats`] flags the wall as strongly absorbing (metal-like).
+pub const HIGH_CONTRAST_KAPPA: f64 = 0.5;
+
+/// The accuracy caveats of a run with walls `wall`: always the scalar model's limits; for a
+/// high real-index contrast (|n − 1| > [`HIGH_CONTRAST_INDEX`]) or a strongly absorbing,
+/// metal-like wall (κ > [`HIGH_CONTRAST_KAPPA`]) the BPM's reduced accuracy, in numbers from
+/// the convergence study (tests/wave.rs `convergence`, docs/wave.md).
+pub fn caveats(wall: WallIndex) -> Vec<String> {
+    let mut v = vec![
+        "scalar model of a slit (TE wall reflection), one hole: light that crosses a wall is counted as lost (no crosstalk to neighbouring holes), wall roughness is not modelled".to_string(),
+    ];
+    if (wall.n - 1.0).abs() > HIGH_CONTRAST_INDEX {
+        v.push(format!(
+            "high-contrast wall (|n − 1| = {}): the split-step medium step propagates light inside the wall with air's k_z, so light that enters the wall and returns is modelled only qualitatively; in the convergence study (1 µm × 7.5 µm, 1.5+0.05i) halving dx or doubling the window moved T by 30–46 % relative (index-matched walls: < 3 %). Treat T and the acceptance as ±40 %; the trend (more grazing reflection, wider acceptance) is robust",
+            crate::units::round_sig((wall.n - 1.0).abs(), 3)
+        ));
+    }
+    if wall.kappa > HIGH_CONTRAST_KAPPA {
+        v.push(format!(
+            "strongly absorbing, metal-like wall (κ = {}): the large impedance contrast makes the wall a reflector at grazing incidence, which the BPM resolves less accurately than a weak absorber (as for high real-index contrast, up to tens of per cent); treat T and the acceptance as qualitative",
+            crate::units::round_sig(wall.kappa, 3)
+        ));
+    }
+    v
+}
+
 /// Validity regime of the geometric model (Eq. 1–6) for one hole and wavelength.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]

@@ -180,6 +180,7 @@ fn convergence() {
         wave::transmission_curve_on(p, &g, &rad).unwrap()
     };
     let base = Resolution::default();
+    let mut rel_grid = Vec::new();
     for (n, k, tol_dz, tol_grid) in [(1.0, 0.05, 0.005, 0.005), (1.5, 0.05, 0.01, 0.05)] {
         let p = hole(1e-3, 7.5e-3, L, n, k);
         let t0 = run(&p, base);
@@ -215,7 +216,36 @@ fn convergence() {
                 "window {n}+{k}i: {win:?} vs {t0:?}"
             );
         }
+        // Largest relative change under dx/2 or window × 2.
+        let rel = (0..degs.len())
+            .map(|i| ((dx[i] - t0[i]).abs().max((win[i] - t0[i]).abs())) / t0[i])
+            .fold(0.0, f64::max);
+        rel_grid.push(rel);
     }
+    // The caveat's trend, pinned: the index-matched wall is converged to a few per cent, the
+    // high-contrast (n = 1.5) one moves by tens of per cent (31–46 % measured), so `soller
+    // wave` states the caveat for it and not for the index-matched wall.
+    println!(
+        "convergence relative grid change: 1+0.05i {:.3}, 1.5+0.05i {:.3}",
+        rel_grid[0], rel_grid[1]
+    );
+    assert!(rel_grid[0] < 0.03, "{rel_grid:?}");
+    assert!(rel_grid[1] > 0.2 && rel_grid[1] < 0.6, "{rel_grid:?}");
+    assert!(rel_grid[1] > 8.0 * rel_grid[0]);
+    let high = |w| {
+        wave::caveats(w)
+            .iter()
+            .any(|c| c.contains("high-contrast") || c.contains("metal-like"))
+    };
+    assert!(high(WallIndex {
+        n: 1.5,
+        kappa: 0.05
+    }));
+    assert!(high(WallIndex { n: 1.0, kappa: 2.0 }));
+    assert!(!high(WallIndex {
+        n: 1.0,
+        kappa: 0.05
+    }));
 }
 
 /// The thresholds of the module doc, re-derived with the loss-free index-matched wall at the
@@ -333,6 +363,10 @@ fn cli_json_and_table() {
     assert!(v["acceptance_fwhm_deg"].as_f64().unwrap() > 3.0 * geo);
     assert_eq!(v["regime"], "diffraction-limited");
     assert_eq!(v["units"]["angle"], "deg");
+    // Index-matched wall: only the scalar model's general caveat.
+    let cav = v["caveats"].as_array().unwrap();
+    assert_eq!(cav.len(), 1, "{cav:?}");
+    assert!(cav[0].as_str().unwrap().contains("scalar"));
     let o = soller(&[
         "wave", "--hole", "1um", "--height", "7.5um", "--angles", "0,10",
     ]);
@@ -344,6 +378,12 @@ fn cli_json_and_table() {
             && s.contains("T geometric"),
         "{s}"
     );
+    // The default wall (black resin, 1.5+0.05i) is high-contrast: the caveat is printed.
+    assert!(
+        s.contains("caveat: high-contrast wall (|n − 1| = 0.5)"),
+        "{s}"
+    );
+    assert!(s.contains("30–46 %"), "{s}");
 }
 
 #[test]

@@ -58,6 +58,8 @@ pub struct WaveReport {
     pub acceptance_fwhm_geometric_deg: f64,
     /// N_F = a²/(λH).
     pub fresnel_number: f64,
+    /// Accuracy caveats of the model for these walls ([`wave::caveats`]).
+    pub caveats: Vec<String>,
     /// λ/a, degrees.
     pub diffraction_half_angle_deg: f64,
     /// Regime by Fresnel number.
@@ -186,6 +188,7 @@ pub fn report_for_args(args: &WaveArgs) -> Result<WaveReport, crate::Error> {
             acceptance_fwhm_deg: acc.fwhm_deg.map(|x| units::round_sig(x, 6)),
             acceptance_fwhm_geometric_deg: units::round_sig(acc.fwhm_geometric_deg, 6),
             fresnel_number: units::round_sig(nf, 6),
+            caveats: wave::caveats(wall),
             diffraction_half_angle_deg: units::round_sig(
                 wave::diffraction_half_angle_rad(a, l).to_degrees(),
                 6,
@@ -250,6 +253,10 @@ pub fn render_table(r: &WaveReport) -> String {
         .zip(&r.transmission_geometric)
     {
         let _ = writeln!(s, "{a:>10}  {t:>12.6}  {g:>12.6}");
+    }
+    let _ = writeln!(s);
+    for c in &r.caveats {
+        let _ = writeln!(s, "caveat: {c}");
     }
     s
 }
