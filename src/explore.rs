@@ -29,8 +29,17 @@
 //! * Grid points where Eq. 1 or the geometry is undefined (g ≥ w, a bend tighter than the
 //!   hole allows, a distance not above the plate) are not rows: they are listed in
 //!   [`Exploration::skipped`] with the reason, so no NaN reaches an output.
-//! * The `wave` column is a hook for the wave-optics layer (issue 15, `src/wave.rs`): it is
-//!   `null` until that layer exists and the lead wires its regime/transmission in here.
+//! * The `wave` column ([`WaveCell`]) gives, at the row's wavelength, the Fresnel number
+//!   a²/(λH), the diffraction half-angle and the regime of [`crate::wave`] for every row, and
+//!   T(0) and the acceptance FWHM: simulated (`source: simulation`) once per distinct
+//!   (a, H, λ) where N_F < [`wave::NF_SIMULATE`] and the grid is at most [`WAVE_GRID_WORK`]
+//!   point-steps per propagation, within a total of [`WAVE_BUDGET`] simulations per
+//!   exploration (in row order, so the output is deterministic); otherwise the geometric
+//!   values (T(0) = 1, FWHM 2·atan(a/(2H))), labelled `geometric` where N_F ≥
+//!   [`wave::NF_SIMULATE`] (geometry holds there) and `not-simulated` where it does not (the
+//!   regime then says how far from geometric the point is; `soller wave` gives the curve).
+//!   Geometric designs such as the prototype run no simulation at all, so the 10⁴-point
+//!   speed goal holds.
 
 use std::collections::HashMap;
 use std::io::Write;
@@ -47,6 +56,35 @@ use crate::model::{Collimator, InputError, OpticsSettings, Outline};
 use crate::optics;
 use crate::solve;
 use crate::units;
+use crate::wave::{self, Regime};
+
+/// Largest grid (transverse points × steps) per propagation `explore` simulates.
+pub const WAVE_GRID_WORK: f64 = 2.0e5;
+/// Most distinct (a, H, λ) simulated per exploration (each an acceptance search of about 20–30
+/// propagations).
+pub const WAVE_BUDGET: usize = 32;
+
+/// The wave-optics figures of one row (see the module doc).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WaveCell {
+    /// The hole width the 1D model uses (across flats for a hexagon), mm.
+    pub hole_mm: f64,
+    /// N_F = a²/(λH) at the row's wavelength.
+    pub fresnel_number: f64,
+    /// λ/a, degrees.
+    pub diffraction_half_angle_deg: f64,
+    /// `geometric`, `transitional` or `diffraction-limited`.
+    pub regime: Regime,
+    /// T at normal incidence (1 unless simulated).
+    pub transmission_normal: f64,
+    /// Acceptance FWHM, degrees (null: T stays above half up to 89°).
+    pub acceptance_fwhm_deg: Option<f64>,
+    /// Geometric FWHM 2·atan(a/(2H)), degrees.
+    pub acceptance_fwhm_geometric_deg: f64,
+    /// `simulation`, `geometric` (N_F ≥ the simulation threshold) or `not-simulated` (grid
+    /// or budget exceeded: geometric values although the regime is not geometric).
+    pub source: &'static str,
+}
 
 /// The flag every range error names.
 pub const VARY_FLAG: &str = "--vary";
@@ -63,6 +101,9 @@ pub enum ExploreError {
     /// Writing the CSV failed.
     #[error("writing the exploration CSV: {0}")]
     Io(#[source] std::io::Error),
+    /// The wave model refused a point (a bug for validated dimensions).
+    #[error(transparent)]
+    Wave(#[from] wave::WaveError),
 }
 
 /// A dimension that can be varied.
@@ -317,8 +358,9 @@ pub struct Row {
     pub wavelength_nm: f64,
     /// a exceeds both diffraction cut-offs at that wavelength.
     pub diffraction_ok: bool,
-    /// Wave-optics figures (issue 15); `null` until that layer is wired in.
-    pub wave: Option<serde_json::Value>,
+    /// Wave-optics figures at `wavelength_nm` ([`WaveCell`]); `null` when the design has no
+    /// wavelength.
+    pub wave: Option<WaveCell>,
     /// Holes placed in the outline (as `soller build` places them).
     pub holes: u64,
     /// Fabrication per process.
@@ -589,6 +631,7 @@ pub fn explore(spec: &Spec) -> Result<Exploration, ExploreError> {
             .copied()
             .unwrap_or(0);
     }
+    fill_wave(&mut rows, spec)?;
     let front = pareto_front(
         &rows
             .iter()
@@ -625,6 +668,79 @@ pub fn explore(spec: &Spec) -> Result<Exploration, ExploreError> {
             wavelength: "nm",
         },
     })
+}
+
+/// Fills every row's [`WaveCell`]: one computation per distinct (a, H, λ).
+fn fill_wave(rows: &mut [Row], spec: &Spec) -> Result<(), ExploreError> {
+    use std::collections::BTreeMap;
+    let wall = spec.optics.wall_index;
+    let key = |r: &Row| {
+        (
+            r.hole_mm.to_bits(),
+            r.height_mm.to_bits(),
+            (r.wavelength_nm * 1e-6).to_bits(),
+        )
+    };
+    // Distinct keys in row order; decide which to simulate.
+    let mut order: Vec<(u64, u64, u64)> = Vec::new();
+    let mut seen: BTreeMap<(u64, u64, u64), usize> = BTreeMap::new();
+    for r in rows.iter().filter(|r| r.wavelength_nm > 0.0) {
+        let k = key(r);
+        if let std::collections::btree_map::Entry::Vacant(e) = seen.entry(k) {
+            e.insert(order.len());
+            order.push(k);
+        }
+    }
+    let mut budget = WAVE_BUDGET;
+    let plan: Vec<(f64, f64, f64, Option<(wave::Hole, wave::Grid)>)> = order
+        .iter()
+        .map(|&(a, h, l)| {
+            let (a, h, l) = (f64::from_bits(a), f64::from_bits(h), f64::from_bits(l));
+            let mut sim = None;
+            if wave::fresnel_number(a, h, l) < wave::NF_SIMULATE && budget > 0 {
+                let hole = wave::Hole::new(a, h, l, wall)?;
+                match wave::Grid::auto(&hole) {
+                    Ok(g) if ((g.points * g.steps) as f64) <= WAVE_GRID_WORK => {
+                        budget -= 1;
+                        sim = Some((hole, g));
+                    }
+                    Ok(_) | Err(wave::WaveError::GridTooLarge { .. }) => {}
+                    Err(e) => return Err(e),
+                }
+            }
+            Ok((a, h, l, sim))
+        })
+        .collect::<Result<_, wave::WaveError>>()?;
+    let cells: Vec<WaveCell> = plan
+        .par_iter()
+        .map(|(a, h, l, sim)| {
+            let (a, h, l) = (*a, *h, *l);
+            let nf = wave::fresnel_number(a, h, l);
+            let geo = wave::geometric_fwhm_rad(a, h).to_degrees();
+            let (t0, fwhm, source) = match sim {
+                Some((hole, g)) => {
+                    let acc = wave::acceptance_on(hole, g)?;
+                    (acc.transmission_normal, acc.fwhm_deg, "simulation")
+                }
+                None if nf >= wave::NF_SIMULATE => (1.0, Some(geo), "geometric"),
+                None => (1.0, Some(geo), "not-simulated"),
+            };
+            Ok(WaveCell {
+                hole_mm: a,
+                fresnel_number: nf,
+                diffraction_half_angle_deg: wave::diffraction_half_angle_rad(a, l).to_degrees(),
+                regime: wave::regime(nf),
+                transmission_normal: t0,
+                acceptance_fwhm_deg: fwhm,
+                acceptance_fwhm_geometric_deg: geo,
+                source,
+            })
+        })
+        .collect::<Result<_, wave::WaveError>>()?;
+    for r in rows.iter_mut().filter(|r| r.wavelength_nm > 0.0) {
+        r.wave = seen.get(&key(r)).map(|&i| cells[i].clone());
+    }
+    Ok(())
 }
 
 fn row(
@@ -782,6 +898,11 @@ pub fn write_csv(e: &Exploration, mut out: impl Write) -> Result<(), ExploreErro
     head.extend([
         "wavelength_nm".into(),
         "diffraction_ok".into(),
+        "fresnel_number".into(),
+        "wave_regime".into(),
+        "wave_transmission_normal".into(),
+        "wave_fwhm_deg".into(),
+        "wave_source".into(),
         "holes".into(),
     ]);
     for p in &e.processes {
@@ -810,6 +931,16 @@ pub fn write_csv(e: &Exploration, mut out: impl Write) -> Result<(), ExploreErro
         }
         f.push(format!("{}", r.wavelength_nm));
         f.push(r.diffraction_ok.to_string());
+        match &r.wave {
+            Some(w) => {
+                f.push(format!("{}", w.fresnel_number));
+                f.push(w.regime.as_str().to_string());
+                f.push(format!("{}", w.transmission_normal));
+                f.push(opt(w.acceptance_fwhm_deg));
+                f.push(w.source.to_string());
+            }
+            None => f.extend(std::iter::repeat_n(String::new(), 5)),
+        }
         f.push(r.holes.to_string());
         for c in &r.fabrication {
             f.push(c.pass.to_string());

@@ -87,7 +87,9 @@ fn every_row_obeys_eq1_and_the_paper_prototype_is_on_the_grid() {
         let na = (a.to_radians() / 2.0).sin();
         let l = (na * (w - g) / (2.0 * w)).powi(2);
         assert!((f(&r["light_gathering"]) - l).abs() < 1e-12 * l.max(1.0));
-        assert!(r["wave"].is_null());
+        // The wave column: N_F = a²/(λH) at the design's longest wavelength, 650 nm.
+        let nf = (w - g).powi(2) / (650e-6 * h);
+        assert!((f(&r["wave"]["fresnel_number"]) / nf - 1.0).abs() < 1e-12);
     }
     // H = 6 mm, w = 1.6 mm is a grid point: the paper's 15.19° (Sec. 4).
     let p = rows
@@ -401,5 +403,67 @@ fn impossible_points_are_skipped_not_nan() {
     );
     for r in &e.rows {
         assert!(r.alpha_deg.is_finite() && r.light_gathering.is_finite());
+    }
+}
+
+/// The `wave` column: for the paper's 7.5 µm design, every row's Fresnel number is a²/(λH)
+/// recomputed here at the row's wavelength (the design's longest, 650 nm), the regime follows
+/// the documented thresholds, and T(0) and the FWHM are the wave model's own acceptance of
+/// that hole (run here, independently of explore); the CSV carries the same figures. The
+/// prototype's rows are geometric and labelled so (no simulation).
+#[test]
+fn wave_column_is_filled() {
+    use soller::wave::{self, Hole, WallIndex};
+    let (j, dir) = explore_json(
+        &example("lithography-7p5um.json"),
+        &["height=6 um:9 um:3", "pitch=2 um:3 um:2"],
+        &[],
+    );
+    let rows = j["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 6);
+    let csv = std::fs::read_to_string(dir.join("explore.csv")).unwrap();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    for (r, line) in rows.iter().zip(lines) {
+        let cells: Vec<&str> = line.split(',').collect();
+        let w = &r["wave"];
+        let (a, h, l) = (f(&r["hole_mm"]), f(&r["height_mm"]), 650e-6);
+        assert_eq!(f(&r["wavelength_nm"]), 650.0);
+        let nf = a * a / (l * h);
+        assert!((f(&w["fresnel_number"]) / nf - 1.0).abs() < 1e-12);
+        let want_regime = if nf >= 25.0 {
+            "geometric"
+        } else if nf >= 0.7 {
+            "transitional"
+        } else {
+            "diffraction-limited"
+        };
+        assert_eq!(w["regime"], want_regime, "N_F = {nf}");
+        assert_eq!(w["source"], "simulation");
+        let acc = wave::acceptance(&Hole::new(a, h, l, WallIndex::BLACK_RESIN).unwrap()).unwrap();
+        assert!((f(&w["transmission_normal"]) - acc.transmission_normal).abs() < 1e-12);
+        assert!((f(&w["acceptance_fwhm_deg"]) - acc.fwhm_deg.unwrap()).abs() < 1e-9);
+        assert!(f(&w["acceptance_fwhm_deg"]) > f(&w["acceptance_fwhm_geometric_deg"]));
+        assert_eq!(cells[col("wave_regime")], want_regime);
+        assert_eq!(cells[col("wave_source")], "simulation");
+        let t: f64 = cells[col("wave_transmission_normal")].parse().unwrap();
+        assert!(same(t, f(&w["transmission_normal"])));
+        let n: f64 = cells[col("fresnel_number")].parse().unwrap();
+        assert!(same(n, f(&w["fresnel_number"])));
+    }
+    let (j, _) = explore_json(
+        &example("prototype.json"),
+        &["height=4 mm:8 mm:3", "pitch=1.6 mm:2.4 mm:2"],
+        &[],
+    );
+    for r in j["rows"].as_array().unwrap() {
+        let w = &r["wave"];
+        assert_eq!(w["regime"], "geometric");
+        assert_eq!(w["source"], "geometric");
+        assert_eq!(f(&w["transmission_normal"]), 1.0);
+        let (a, h) = (f(&r["hole_mm"]), f(&r["height_mm"]));
+        let geo = 2.0 * (a / (2.0 * h)).atan().to_degrees();
+        assert!((f(&w["acceptance_fwhm_deg"]) - geo).abs() < 1e-12);
     }
 }

@@ -43,6 +43,7 @@ pub struct ExploreArgs {
 fn to_error(e: ExploreError) -> crate::Error {
     match e {
         ExploreError::Input(i) => crate::Error::Input(i),
+        ExploreError::Wave(w) => crate::Error::Wave(w),
         ExploreError::Io(source) => crate::build::StageError::Io {
             path: "explore.csv".into(),
             source,
