@@ -670,6 +670,9 @@ pub fn explore(spec: &Spec) -> Result<Exploration, ExploreError> {
     })
 }
 
+/// One distinct (a, H, λ) and, when it is simulated, its hole and grid.
+type WavePlan = (f64, f64, f64, Option<(wave::Hole, wave::Grid)>);
+
 /// Fills every row's [`WaveCell`]: one computation per distinct (a, H, λ).
 fn fill_wave(rows: &mut [Row], spec: &Spec) -> Result<(), ExploreError> {
     use std::collections::BTreeMap;
@@ -692,7 +695,7 @@ fn fill_wave(rows: &mut [Row], spec: &Spec) -> Result<(), ExploreError> {
         }
     }
     let mut budget = WAVE_BUDGET;
-    let plan: Vec<(f64, f64, f64, Option<(wave::Hole, wave::Grid)>)> = order
+    let plan: Vec<WavePlan> = order
         .iter()
         .map(|&(a, h, l)| {
             let (a, h, l) = (f64::from_bits(a), f64::from_bits(h), f64::from_bits(l));
