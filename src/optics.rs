@@ -499,6 +499,10 @@ pub struct WaveRow {
     /// Geometric FWHM 2·atan(a/(2H)), degrees.
     #[serde(serialize_with = "ser_f64")]
     pub acceptance_fwhm_geometric_deg: f64,
+    /// Geometric collimation angle along this direction, 2·atan(a/H) with the row's hole
+    /// width (flat Eq. 1): for a hexagon across flats and across corners (2a/√3), degrees.
+    #[serde(serialize_with = "ser_f64")]
+    pub alpha_geometric_deg: f64,
     /// `geometric`, `transitional` or `diffraction-limited` (by Fresnel number).
     pub regime: Regime,
     /// `simulation` (the wave model ran) or `geometric` (N_F ≥ 50: geometric values).
@@ -666,6 +670,7 @@ pub fn wave_rows(
                 transmission_normal: finite("wave transmission", t0)?,
                 acceptance_fwhm_deg: fwhm,
                 acceptance_fwhm_geometric_deg: finite("geometric acceptance", geo)?,
+                alpha_geometric_deg: finite("geometric α", 2.0 * (a / height).atan().to_degrees())?,
                 regime: wave::regime(nf),
                 source,
             })
@@ -706,6 +711,12 @@ pub fn wave_warnings(rows: &[WaveRow], alpha_deg: f64) -> Vec<String> {
     let mut out = Vec::new();
     for w in rows {
         let dir = w.direction.map_or(String::new(), |d| format!(" ({d})"));
+        // Across a hexagon's corners the geometric α is that of the wider width 2a/√3.
+        let alpha_deg = if w.direction == Some("across corners") {
+            w.alpha_geometric_deg
+        } else {
+            alpha_deg
+        };
         let fwhm = w.acceptance_fwhm_deg.map_or("above 178°".to_string(), |f| {
             format!("{}°", round_sig(f, 3))
         });
@@ -1029,7 +1040,13 @@ pub fn render_table(r: &OpticsReport) -> String {
         );
     }
     for w in &r.wave {
-        let dir = w.direction.map_or(String::new(), |d| format!(", {d}"));
+        let dir = w.direction.map_or(String::new(), |d| {
+            format!(
+                ", {d}: a = {} µm, α = {}°",
+                round_sig(w.hole_um, 4),
+                round_sig(w.alpha_geometric_deg, 4)
+            )
+        });
         let fwhm = w
             .acceptance_fwhm_deg
             .map_or("> 178".to_string(), |f| format!("{}", round_sig(f, 4)));

@@ -671,3 +671,82 @@ fn fab_and_solve_warn_when_not_geometric() {
         .with_wave(&proto.optics_report().unwrap());
     assert!(fab.wave_warnings.is_empty());
 }
+
+/// Hexagonal holes: `optics` gives wave rows across flats (a = w − g) and across corners
+/// (2a/√3), each with its own Fresnel number, geometric α = 2·atan(width/H) and simulated
+/// acceptance; the wider direction accepts more. Widths and angles are recomputed here.
+#[test]
+fn hexagon_rows_across_flats_and_corners() {
+    let o = soller(&[
+        "optics",
+        "--height",
+        "30um",
+        "--pitch",
+        "12um",
+        "--wall",
+        "2um",
+        "--hole",
+        "hexagon",
+        "--wavelength",
+        "550nm",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = v["wave"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    let (flats, corners) = (&rows[0], &rows[1]);
+    assert_eq!(flats["direction"], "across flats");
+    assert_eq!(corners["direction"], "across corners");
+    let (a, h) = (10e-3, 30e-3);
+    let ac = a * 2.0 / 3f64.sqrt();
+    let g = |r: &serde_json::Value, k: &str| r[k].as_f64().unwrap();
+    assert!((g(flats, "hole_um") - 10.0).abs() < 1e-9);
+    assert!((g(corners, "hole_um") - ac * 1e3).abs() < 1e-9);
+    assert!((g(flats, "alpha_geometric_deg") - 2.0 * (a / h).atan().to_degrees()).abs() < 1e-9);
+    assert!((g(corners, "alpha_geometric_deg") - 2.0 * (ac / h).atan().to_degrees()).abs() < 1e-9);
+    assert!((g(corners, "fresnel_number") - ac * ac / (L * h)).abs() < 1e-9);
+    assert!((g(flats, "fresnel_number") - a * a / (L * h)).abs() < 1e-9);
+    for r in rows {
+        assert_eq!(r["source"], "simulation");
+    }
+    // The wave model along each direction: its own acceptance, the corners' the wider.
+    let want = |w: f64| {
+        wave::acceptance(&Hole::new(w, h, L, WallIndex::BLACK_RESIN).unwrap())
+            .unwrap()
+            .fwhm_deg
+            .unwrap()
+    };
+    assert!((g(flats, "acceptance_fwhm_deg") - want(a)).abs() < 1e-6);
+    assert!((g(corners, "acceptance_fwhm_deg") - want(ac)).abs() < 1e-6);
+    assert!(g(corners, "acceptance_fwhm_deg") > g(flats, "acceptance_fwhm_deg"));
+    // The warning across corners names the corners' α.
+    let ws: Vec<&str> = v["wave_warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap())
+        .collect();
+    assert!(
+        ws.iter()
+            .any(|w| w.contains("(across corners)") && w.contains("against α = 42.1°")),
+        "{ws:?}"
+    );
+    // The table names both directions with their widths and α.
+    let o = soller(&[
+        "optics",
+        "--height",
+        "30um",
+        "--pitch",
+        "12um",
+        "--wall",
+        "2um",
+        "--hole",
+        "hexagon",
+        "--wavelength",
+        "550nm",
+    ]);
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("across flats: a = 10 µm, α = 36.87°"), "{s}");
+    assert!(s.contains("across corners: a = 11.55 µm, α = 42.1°"), "{s}");
+}
