@@ -474,3 +474,59 @@ fn psf_cli_states_the_wave_approximation() {
     // The wave FWHM at 3 cm is much wider than Eq. 3's b/2 = 4 mm.
     assert!(j["wave_fwhm_at_distance_mm"].as_f64().unwrap() > 8.0);
 }
+
+/// The camera's H uses the wave response for the 7.5 µm design: the kernel's central row has
+/// the wave model's half width (T(θ)·cos³θ at half of T(0), in pixels, within 1.5 pixels of
+/// pixel integration), not the geometric a·d/H; with the geometric response it has the
+/// geometric one.
+#[test]
+fn camera_kernel_uses_the_wave_response() {
+    use soller::camera::operator::collimator_kernel_with;
+    use soller::wave::{self, Hole, WallIndex};
+    let d = design::parse_str(
+        r#"{"name": "litho", "collimator": {"height": "7.5 um", "pitch": "2 um", "wall": "1 um",
+            "outline": {"rectangle": {"width": "0.4 mm", "depth": "0.4 mm"}}, "border": "20 um"},
+            "optics": {"wavelengths": ["550 nm"], "distances": ["3 cm"]}}"#,
+    )
+    .unwrap();
+    let angular = soller::psf::angular_response(&d.collimator, &d.optics).unwrap();
+    let acc = wave::acceptance(&Hole::new(1e-3, 7.5e-3, 550e-6, WallIndex::BLACK_RESIN).unwrap())
+        .unwrap();
+    let (dist, delta) = (30.0, 2.0);
+    let row_fwhm = |k: &soller::camera::operator::Kernel| {
+        let r = k.radius as isize;
+        let xs: Vec<f64> = (-r..=r).map(|u| u as f64).collect();
+        let ys: Vec<f64> = (-r..=r).map(|u| k.at(u, 0)).collect();
+        fwhm(&xs, &ys)
+    };
+    let kw = collimator_kernel_with(&d.collimator, dist, delta, &angular).unwrap();
+    // The kernel is irradiance: T(θ)·cos³θ/d² along the row (θ = atan(x/d)), so its half
+    // maximum is where T(θ)·cos³θ = T(0)/2, found here by bisection on the wave model itself.
+    let hole = Hole::new(1e-3, 7.5e-3, 550e-6, WallIndex::BLACK_RESIN).unwrap();
+    let rel = |x: f64| {
+        let th = (x / dist).atan();
+        wave::transmission_curve(&hole, &[th]).unwrap()[0] * th.cos().powi(3)
+            / acc.transmission_normal
+    };
+    let (mut lo, mut hi) = (0.0, dist);
+    for _ in 0..30 {
+        let mid = (lo + hi) / 2.0;
+        if rel(mid) > 0.5 { lo = mid } else { hi = mid }
+    }
+    let want = (lo + hi) / delta;
+    // Without the cos³ factor it would be the visibility FWHM 2·d·tan(FWHM/2), wider.
+    assert!(want < 2.0 * dist * (acc.fwhm_deg.unwrap().to_radians() / 2.0).tan() / delta);
+    let got = row_fwhm(&kw);
+    assert!(
+        (got - want).abs() < 1.5,
+        "wave kernel FWHM {got} px vs {want} px"
+    );
+    let kg = collimator_kernel_with(&d.collimator, dist, delta, &soller::psf::Angular::Geometric)
+        .unwrap();
+    let geo = 1e-3 * dist / 7.5e-3 / delta;
+    let got_geo = row_fwhm(&kg);
+    assert!(
+        (got_geo - geo).abs() < 1.5,
+        "geometric kernel FWHM {got_geo} px vs {geo} px"
+    );
+}
