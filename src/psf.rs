@@ -893,6 +893,9 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
         Angular::Wave(r) => {
             notes.push(r.approximation());
             notes.push("wave PSF: visibility is the transmission-weighted open fraction, the support is where it exceeds 5 % of its peak, and the transmitted fractions are the wave analogue of Eq. 4 (T-weighted lit length over Eq. 3's b)".into());
+            if separable && matches!(opts.mode, Mode::CellAverage { .. }) {
+                notes.push("wave cell average on the flat square lattice: the open fraction a/w per axis is exact, so phases_per_axis is not used".into());
+            }
             notes.extend(wave::caveats(r.wall_index).into_iter().skip(1));
             if c.lattice == Lattice::Hexagonal {
                 notes.push("hexagonal holes: the wave response of the across-flats width is used along both axes".into());
