@@ -553,6 +553,9 @@ fn report_wave_figure_and_psf_panels() {
         "the approximation is stated"
     );
     assert!(md.contains("Wave optics: λ = 550 nm: diffraction-limited"));
+    // The diffraction section states the regime beside the paper's PASS.
+    assert!(md.contains("(the paper's cut-off criterion)"));
+    assert!(md.contains("Wave optics: **NOT geometric**"));
 
     // The prototype: geometric, so no T(θ) figure; one note; both images on one window.
     let dir = report_dir(
@@ -562,6 +565,7 @@ fn report_wave_figure_and_psf_panels() {
     assert!(!dir.path().join("figures/fig-wave.svg").exists());
     let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
     assert!(md.contains("the scalar wave model agrees with Eq. 1–6"));
+    assert!(md.contains("Wave optics: **geometric**"));
     let psf = std::fs::read_to_string(dir.path().join("figures/fig-psf.svg")).unwrap();
     for p in psf.split("<g class=\"psf-panel\"").skip(1) {
         assert!(p.starts_with(" data-angular=\"geometric\""));

@@ -183,6 +183,11 @@ pub struct ReportContext {
     pub diffraction_rows: Vec<DiffractionRow>,
     /// True when every wavelength passes.
     pub diffraction_pass: bool,
+    /// True when the wave model finds the design geometric at every wavelength.
+    pub wave_geometric: bool,
+    /// The wave-optics verdicts: one warning per non-geometric row, or one sentence saying
+    /// the wave model agrees with Eq. 1–6.
+    pub wave_verdicts: Vec<String>,
     /// PSF table (cell average at each distance).
     pub psf_rows: Vec<PsfRow>,
     /// Fabrication table.
@@ -675,6 +680,24 @@ pub fn context(
         optics_rows,
         diffraction_rows,
         diffraction_pass,
+        wave_geometric: r.is_geometric(),
+        wave_verdicts: if r.wave_warnings.is_empty() {
+            vec![format!(
+                "the scalar wave model agrees with Eq. 1–6 at every wavelength ({}).",
+                r.wave
+                    .iter()
+                    .map(|w| format!(
+                        "λ = {} nm: {}, N_F = {}",
+                        six_sig(w.wavelength_nm),
+                        w.regime.as_str(),
+                        round_sig(w.fresnel_number, 3)
+                    ))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            )]
+        } else {
+            r.wave_warnings.clone()
+        },
         psf_rows,
         fab_rows,
         fab_feasible,

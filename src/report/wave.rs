@@ -162,7 +162,7 @@ pub fn figure(design: &Design) -> Result<(Option<WaveFigure>, Vec<String>), Opti
     );
     ch.series = series;
     let caption = format!(
-        "T(θ) of one {} × {} hole (a slit along one axis; square holes are separable, so the 2D response is T(θx)·T(θy)) from the split-step angular-spectrum beam propagation of `soller wave`, walls n + iκ = {}, at every wavelength where the design is not geometric; dashed: the geometric T_geo, whose FWHM is 2·atan(a/(2H)) = {}°. The PSF (Fig. of the PSFs) uses this response mapped to the distance.{}",
+        "T(θ) of one {} × {} hole (a slit along one axis; square holes are separable, so the 2D response is T(θx)·T(θy)) from the split-step angular-spectrum beam propagation of `soller wave`, walls n + iκ = {}, at every wavelength where the design is not geometric; dashed: the geometric T_geo, whose FWHM is 2·atan(a/(2H)) = {}°. The PSF figure uses this response mapped to the distance.{}",
         format_length(a),
         format_length(h),
         wall,
