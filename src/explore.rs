@@ -700,7 +700,14 @@ fn fill_wave(rows: &mut [Row], spec: &Spec) -> Result<(), ExploreError> {
         .map(|&(a, h, l)| {
             let (a, h, l) = (f64::from_bits(a), f64::from_bits(h), f64::from_bits(l));
             let mut sim = None;
-            if wave::fresnel_number(a, h, l) < wave::NF_SIMULATE && budget > 0 {
+            // A lower bound of the grid's point-steps (hole cells × steps, module doc of
+            // wave): most mm-scale points are ruled out without building a grid.
+            let contrast = (4.0 * (wall.n - 1.0).abs()).max(4.0 * wall.kappa).max(1.0);
+            let lower = (a / (l / 4.0).min(a / 16.0)) * (h * 4.0 * contrast / l);
+            if wave::fresnel_number(a, h, l) < wave::NF_SIMULATE
+                && budget > 0
+                && lower <= WAVE_GRID_WORK
+            {
                 let hole = wave::Hole::new(a, h, l, wall)?;
                 match wave::Grid::auto(&hole) {
                     Ok(g) if ((g.points * g.steps) as f64) <= WAVE_GRID_WORK => {
