@@ -174,6 +174,12 @@ pub fn stage_camera(
     progress: &Progress,
 ) -> Result<CameraOutputs, BuildError> {
     check(design, o)?;
+    // The physics follows the design: the wave angular response when it is not geometric,
+    // as the report's PSF (psf::angular_response), whatever the caller's options say.
+    let o = &CameraOptions {
+        angular: crate::psf::angular_response(&design.collimator, &design.optics)?,
+        ..o.clone()
+    };
     let run = {
         let _line = progress.stage(&format!(
             "camera: {} distances × (bare film, collimator), {} × {} px, n = {} training images",

@@ -132,6 +132,9 @@ pub struct CameraOptions {
     /// Write the measured timings into `camera.json` (`timings`, and `timings_s` per
     /// configuration). Off by default: the file is then the same bytes on every run.
     pub timings: bool,
+    /// The collimator PSF's angular response (wave for a design that is not geometric:
+    /// [`crate::psf::angular_response`]).
+    pub angular: crate::psf::Angular,
 }
 
 impl CameraOptions {
@@ -146,6 +149,7 @@ impl CameraOptions {
             ambient: 0.0,
             images: Vec::new(),
             timings: false,
+            angular: crate::psf::Angular::Geometric,
         }
     }
 }
@@ -374,6 +378,13 @@ pub fn run(
     let s = sparse.gram();
     let t_transport = t0.elapsed().as_secs_f64();
     let mut warnings = Vec::new();
+    match &o.angular {
+        crate::psf::Angular::Wave(r) => {
+            warnings.push(format!("the collimator's H uses the {}", r.approximation()))
+        }
+        crate::psf::Angular::GeometricFallback(reason) => warnings.push(reason.clone()),
+        crate::psf::Angular::Geometric => {}
+    }
     if coverage < COVERAGE_WARN {
         warnings.push(format!(
             "the LC film's wedges cover {:.1} % of Radon angles θ ∈ [0°, 180°) (under {:.0} %): a limited-angle tomograph; make lc.chamber_depth at most half the aperture pitch ({} mm) for full coverage",
@@ -402,7 +413,7 @@ pub fn run(
             .enumerate()
         {
             let tc = Instant::now();
-            let h = Blur::new(optics, c, d, delta, n)?;
+            let h = Blur::with_angular(optics, c, d, delta, n, &o.angular)?;
             let fwd = Forward { t: &sparse, h };
             let g = fwd.gram(&s);
             let t_gram = tc.elapsed().as_secs_f64();

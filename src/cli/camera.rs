@@ -92,6 +92,7 @@ pub fn run(args: &CameraArgs) -> Result<u8, crate::Error> {
         ambient: args.ambient,
         images,
         timings: args.timings,
+        angular: crate::psf::angular_response(&design.collimator, &design.optics)?,
     };
     let out_dir = args
         .out

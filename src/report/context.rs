@@ -183,6 +183,11 @@ pub struct ReportContext {
     pub diffraction_rows: Vec<DiffractionRow>,
     /// True when every wavelength passes.
     pub diffraction_pass: bool,
+    /// True when the wave model finds the design geometric at every wavelength.
+    pub wave_geometric: bool,
+    /// The wave-optics verdicts: one warning per non-geometric row, or one sentence saying
+    /// the wave model agrees with Eq. 1–6.
+    pub wave_verdicts: Vec<String>,
     /// PSF table (cell average at each distance).
     pub psf_rows: Vec<PsfRow>,
     /// Fabrication table.
@@ -473,19 +478,22 @@ pub fn context(
     let diffraction_pass = diffraction_rows.iter().all(|d| d.pass);
 
     // Fabrication.
-    let fab = design.fab_report();
-    // A note every process carries (the bent design's) is said once, under the table.
-    let fab_notes: Vec<String> = fab
-        .processes
-        .first()
-        .map(|p0| {
-            p0.notes
-                .iter()
-                .filter(|n| fab.processes.iter().all(|p| p.notes.contains(n)))
-                .cloned()
-                .collect()
-        })
-        .unwrap_or_default();
+    let fab = design.fab_report().with_wave(&r);
+    // A note every process carries (the bent design's) is said once, under the table, after
+    // the wave-optics warnings.
+    let mut fab_notes: Vec<String> = fab.wave_warnings.clone();
+    fab_notes.extend(
+        fab.processes
+            .first()
+            .map(|p0| {
+                p0.notes
+                    .iter()
+                    .filter(|n| fab.processes.iter().all(|p| p.notes.contains(n)))
+                    .cloned()
+                    .collect::<Vec<_>>()
+            })
+            .unwrap_or_default(),
+    );
     let fab_rows = fab
         .processes
         .iter()
@@ -618,9 +626,21 @@ pub fn context(
             "Exact visibility through the lattice at {} × {} pixels, linear grey scale (white = each image's peak). Left: averaged over emitter positions across one lattice period (the shift-invariant PSF of the imaging model); middle: one emitter above a hole centre; right: profiles along x (blue: cell average, orange: single emitter), each normalised to its own peak.",
             plots::REPORT_PSF_PIXELS,
             plots::REPORT_PSF_PIXELS
-        ),
+        ) + &psf_caption_extra(&panels),
         plots::psf_figure(&panels)?,
     );
+    // Wave optics: T(θ) against geometry where the design is not geometric.
+    let mut wave_notes: Vec<String> = super::wave::geometric_note(design).into_iter().collect();
+    let (wave_fig, skipped_notes) = super::wave::figure(design)?;
+    wave_notes.extend(skipped_notes);
+    if let Some(wf) = wave_fig {
+        fig(
+            "fig-wave",
+            "Angular transmission: wave model against geometry",
+            wf.caption,
+            wf.svg,
+        );
+    }
     let (preview, preview_note) = super::preview::preview_svg(c, &design.mesh)?;
     fig(
         "fig-preview",
@@ -644,6 +664,8 @@ pub fn context(
     let mesh = build.map(mesh_stats).transpose()?;
     let mut assumptions = assumptions(design);
     assumptions.extend(psf_skipped);
+    assumptions.extend(wave_notes);
+    assumptions.extend(r.wave_warnings.iter().map(|w| format!("Wave optics: {w}.")));
     let mut design_json = design
         .resolved_json()
         .and_then(|v| serde_json::to_string_pretty(&v))
@@ -657,6 +679,24 @@ pub fn context(
         optics_rows,
         diffraction_rows,
         diffraction_pass,
+        wave_geometric: r.is_geometric(),
+        wave_verdicts: if r.wave_warnings.is_empty() {
+            vec![format!(
+                "the scalar wave model agrees with Eq. 1–6 at every wavelength ({}).",
+                r.wave
+                    .iter()
+                    .map(|w| format!(
+                        "λ = {} nm: {}, N_F = {}",
+                        six_sig(w.wavelength_nm),
+                        w.regime.as_str(),
+                        round_sig(w.fresnel_number, 3)
+                    ))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            )]
+        } else {
+            r.wave_warnings.clone()
+        },
         psf_rows,
         fab_rows,
         fab_feasible,
@@ -672,6 +712,39 @@ pub fn context(
         assumptions,
         design_json,
     })
+}
+
+/// What the PSF caption adds: one scale per distance, the wave approximation, and where
+/// the single-emitter image is unresolved.
+fn psf_caption_extra(panels: &[plots::PsfPanel]) -> String {
+    let mut s = String::from(" Both images of one distance share one window and one scale bar.");
+    if let Some(a) = panels
+        .iter()
+        .find_map(|p| p.average.stats.approximation.clone())
+    {
+        s.push_str(&format!(
+            " Not geometric: the PSFs use the {a}. The dashed lines still mark Eq. 3's ±b/2."
+        ));
+    }
+    if let Some(n) = panels
+        .iter()
+        .flat_map(|p| p.average.stats.notes.iter())
+        .find(|n| n.contains("the geometric PSF is shown"))
+    {
+        s.push_str(&format!(" Not geometric, yet ray visibility: {n}."));
+    }
+    let unresolved: Vec<String> = panels
+        .iter()
+        .filter(|p| p.unresolved())
+        .map(|p| format_length(p.average.stats.distance_mm))
+        .collect();
+    if !unresolved.is_empty() {
+        s.push_str(&format!(
+            " At d = {} the pixel is larger than half the pitch, so the single-emitter image would be moiré: it is marked \"unresolved at this pixel size\" (averaged over a pixel it equals the cell average).",
+            unresolved.join(", ")
+        ));
+    }
+    s
 }
 
 fn scalar(v: &Value) -> String {

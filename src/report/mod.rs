@@ -23,6 +23,7 @@ pub mod explore;
 pub mod plots;
 pub mod preview;
 pub mod svg;
+pub mod wave;
 
 use std::path::{Path, PathBuf};
 
