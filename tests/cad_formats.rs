@@ -436,3 +436,155 @@ fn prototype_step_opens_in_opencascade() {
         r["transfer_s"].as_f64().unwrap()
     );
 }
+
+fn bent_plate(lattice: Lattice, outline: Outline, border: f64, r: f64) -> Plate {
+    Plate::new(PlateSpec {
+        lattice,
+        pitch: 1.6,
+        wall: 0.8,
+        height: 6.0,
+        outline,
+        border,
+        chord_tolerance: 0.01,
+        bend_radius: Some(r),
+        bend_tolerance: 0.001,
+    })
+    .expect("bent plate")
+}
+
+/// A bent square lattice in a rectangle is an exact B-rep (issue 11): OpenCascade reads one
+/// valid solid whose faces lie on two cylinders of radii |r| and |r + H| (the LC and scene
+/// sides, one face per 2 × 2 cells) and on planes (the radial walls and the walls and rim
+/// sides perpendicular to the axis), with the volume V_flat·(1 + H/(2r)) to 1e-9.
+///
+/// The 8 × 8 mm plate with a 0.4 mm border holds 5 × 5 holes whose cell edges lie on the
+/// outline, so the faces are counted by hand: 3 × 3 groups of cells on each cylinder, 25 × 4
+/// hole walls and 4 × 5 rim pieces; V_flat = (64 − 25 · 0.8²) · 6 mm³.
+#[test]
+fn bent_square_step_is_exact_in_opencascade() {
+    let dir = tempfile::tempdir().unwrap();
+    let square = Outline::Rectangle {
+        width: 8.0,
+        depth: 8.0,
+    };
+    for (name, r) in [("convex", 40.0), ("concave", -40.0), ("gentle", 900.0)] {
+        let p = bent_plate(Lattice::Square, square, 0.4, r);
+        assert_eq!(p.holes(), 25);
+        assert!(step::has_exact_brep(&p), "{name}");
+        let v = (64.0 - 25.0 * 0.64) * 6.0 * (1.0 + 6.0 / (2.0 * r));
+        let (path, info) = write_step(dir.path(), name, &p);
+        assert_eq!(info.solid_kind, "exact B-rep", "{name}");
+        assert!(
+            (info.volume_mm3 - v).abs() <= 1e-12 * v,
+            "{name}: {info:?} vs {v}"
+        );
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(text.matches("CYLINDRICAL_SURFACE(").count(), 2, "{name}");
+        assert!(!text.contains("B_SPLINE"), "{name}: no approximations");
+        let r = check_cad(&[
+            "step".into(),
+            path.display().to_string(),
+            "--faces".into(),
+            (9 * 2 + 25 * 4 + 20).to_string(),
+            "--volume".into(),
+            format!("{v:.17e}"),
+            "--rel".into(),
+            "1e-9".into(),
+        ]);
+        assert_eq!(
+            (r["solids"].as_i64(), r["valid"].as_bool()),
+            (Some(1), Some(true))
+        );
+        assert_eq!(r["face_surfaces"]["cylinder"], 18, "{name}: {r}");
+        assert_eq!(r["face_surfaces"]["plane"], 120, "{name}: {r}");
+        let radii: Vec<f64> = r["cylinder_radii"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let mut want = [
+            p.bend().unwrap().radius.abs(),
+            (p.bend().unwrap().radius + 6.0).abs(),
+        ];
+        want.sort_by(f64::total_cmp);
+        assert_eq!(radii, want, "{name}");
+        // truck-stepio reads it too: one shell, Euler–Poincaré with 2N rings.
+        let shell = truck_shell(&path);
+        let (f, e, vx) = (
+            shell.faces.len() as i64,
+            shell.edges.len() as i64,
+            shell.vertices.len() as i64,
+        );
+        assert_eq!(
+            (f as u64, e as u64, vx as u64),
+            (info.faces, info.edges, info.vertices)
+        );
+        assert_eq!(vx - e + f, 2, "{name}");
+    }
+    // A plate whose cells are clipped by the outline, both senses.
+    for r in [35.0, -35.0] {
+        let p = bent_plate(Lattice::Square, RECT, 1.0, r);
+        let v = step::exact_volume(&p);
+        let flat = (20.0 * 12.0 - p.holes() as f64 * 0.64) * 6.0;
+        assert!((v - flat * (1.0 + 6.0 / (2.0 * r))).abs() <= 1e-12 * v);
+        let (path, info) = write_step(dir.path(), &format!("rect{r}"), &p);
+        let c = check_cad(&[
+            "step".into(),
+            path.display().to_string(),
+            "--faces".into(),
+            info.faces.to_string(),
+            "--volume".into(),
+            format!("{v:.17e}"),
+            "--rel".into(),
+            "1e-9".into(),
+        ]);
+        assert_eq!(c["valid"], true);
+    }
+}
+
+/// Bent hexagons (and bent circle outlines) have no exact B-rep in planes and cylinders: four
+/// of the six walls become helicoids ([`soller::io::step::bent`]). They keep the faceted
+/// B-rep of the bent mesh, which OpenCascade reads as one valid solid with the mesh's volume;
+/// that volume lies below the exact V_flat·(1 + H/(2r)) by at most the chord error (sagitta ×
+/// the two cylinders' area), convex and concave.
+#[test]
+fn bent_hexagons_are_faceted_within_the_chord_error() {
+    let dir = tempfile::tempdir().unwrap();
+    for r in [40.0, -40.0] {
+        let p = bent_plate(Lattice::Hexagonal, RECT, 1.0, r);
+        assert!(!step::has_exact_brep(&p));
+        assert!(
+            step::write_step(&p, Vec::new(), "x.step", "<t>").is_err(),
+            "the exact writer refuses what it cannot write exactly"
+        );
+        let mesh = mesh_of(&p);
+        let path = dir.path().join(format!("hex{r}.step"));
+        let info = write_faceted(&path, &mesh);
+        let exact = step::exact_volume(&p);
+        let flat = (20.0 * 12.0 - p.holes() as f64 * p.layout.lattice.hole_area()) * 6.0;
+        assert!((exact - flat * (1.0 + 6.0 / (2.0 * r))).abs() <= 1e-12 * exact);
+        let b = p.bend().unwrap();
+        let area = 2.0 * 20.0 * 12.0 * (1.0 + 6.0 / r.abs());
+        assert!(
+            (info.volume_mm3 - exact).abs() <= b.sagitta * area,
+            "{r}: mesh {} vs exact {exact}, sagitta {}",
+            info.volume_mm3,
+            b.sagitta
+        );
+        let c = check_cad(&[
+            "step".into(),
+            path.display().to_string(),
+            "--faces".into(),
+            mesh.triangles.len().to_string(),
+            "--volume".into(),
+            format!("{:.17e}", info.volume_mm3),
+            "--rel".into(),
+            "1e-9".into(),
+        ]);
+        assert_eq!(
+            (c["solids"].as_i64(), c["valid"].as_bool()),
+            (Some(1), Some(true))
+        );
+    }
+}

@@ -476,9 +476,10 @@ fn write_one(
         Format::Step => {
             let w = BufWriter::with_capacity(WRITE_BUFFER, file.file());
             let shown = path.display().to_string();
-            // Flat plates are exact prisms; a bent plate is written as the faceted B-rep of
-            // its validated mesh (held in memory).
-            let (info, mut w) = if plate.bend().is_none() {
+            // Flat plates and bent square-lattice rectangles are exact B-reps (planes and
+            // cylinders); other bent plates are the faceted B-rep of their validated mesh
+            // (held in memory).
+            let (info, mut w) = if crate::io::step::has_exact_brep(plate) {
                 crate::io::step::write_step(plate, w, "collimator.step", &shown)?
             } else {
                 let mut mesh = crate::mesh::IndexedMesh::default();

@@ -6,7 +6,8 @@ Usage:
       solid, made of closed shells, valid for BRepCheck, with N faces and volume V mm³ within
       relative R (OpenCascade converts lengths to millimetres, so a wrong unit shows as a
       volume off by 10^3k). Reports the time to read and to transfer (read_s, transfer_s,
-      import_s) and the most wires on one face (max_face_wires).
+      import_s), the most wires on one face (max_face_wires), the faces per surface kind
+      (face_surfaces: plane, cylinder, ...) and the distinct cylinder radii (cylinder_radii).
   check_cad.py 3mf FILE --vertices N --triangles T --holes G --volume V [--rel R]
       The package is unzipped, its parts parsed as XML (well-formed), the model must be in
       millimetres with one object whose mesh has N vertices (no two equal) and T triangles;
@@ -91,6 +92,23 @@ def check_step(args):
         most = max(most, count(ef.Current(), TopAbs_WIRE))
         ef.Next()
     found["max_face_wires"] = most
+    # Surface kinds of the faces, and the distinct cylinder radii (to 1e-9 mm).
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.GeomAbs import GeomAbs_Plane, GeomAbs_Cylinder
+
+    kinds = {}
+    radii = set()
+    ef = TopExp_Explorer(solid, TopAbs_FACE)
+    while ef.More():
+        a = BRepAdaptor_Surface(TopoDS.Face(ef.Current()))
+        t = a.GetType()
+        name = {GeomAbs_Plane: "plane", GeomAbs_Cylinder: "cylinder"}.get(t, str(t))
+        kinds[name] = kinds.get(name, 0) + 1
+        if t == GeomAbs_Cylinder:
+            radii.add(round(a.Cylinder().Radius(), 9))
+        ef.Next()
+    found["face_surfaces"] = kinds
+    found["cylinder_radii"] = sorted(radii)
     t3 = time.perf_counter()
     found["valid"] = BRepCheck_Analyzer(solid).IsValid()
     found["check_s"] = time.perf_counter() - t3

@@ -10,8 +10,14 @@
 //!   rectangle outline is its four exact sides; a **circle outline is a true circle**
 //!   (`CIRCLE` edges on one `CYLINDRICAL_SURFACE`), not the chord-tolerance polygon of the
 //!   mesh, so CAD tools see the design's cylinder and its volume is π·R²·H less the holes.
-//! * [`write_faceted_step`]: any closed, consistently oriented triangle mesh (a bent plate)
-//!   as a **faceted B-rep** ([`faceted`]).
+//!   A **bent** plate with a square lattice in a rectangle outline is the same complex carried
+//!   through the bend map, still exact ([`bent`]): the LC and scene sides are the two
+//!   `CYLINDRICAL_SURFACE`s of radii |r| and |r + H|, walls along y are radial planes, walls
+//!   along x planes perpendicular to the axis, edges `CIRCLE` arcs and `LINE`s.
+//! * [`write_faceted_step`]: any closed, consistently oriented triangle mesh as a **faceted
+//!   B-rep** ([`faceted`]): what bent hexagonal lattices and bent circle outlines get, whose
+//!   oblique walls are helicoids (not planes, cylinders or rational surfaces; see [`bent`]).
+//!   [`has_exact_brep`] says which writer a plate needs.
 //!
 //! Both are an `ADVANCED_BREP_SHAPE_REPRESENTATION` holding one `MANIFOLD_SOLID_BREP` whose
 //! `CLOSED_SHELL` lists the faces, in a representation context whose length unit is
@@ -35,6 +41,7 @@
 //! maps from corner and edge keys to entity ids and the list of face ids, tens of bytes per
 //! hole, never the text.
 
+pub mod bent;
 pub mod cells;
 pub mod faceted;
 pub mod part21;
@@ -90,25 +97,45 @@ pub struct StepInfo {
     pub sha256: String,
 }
 
-/// Writes the exact B-rep of a flat plate into `out`, whose `FILE_NAME` is `file_name`; I/O
+/// Writes the exact B-rep of a plate into `out`, whose `FILE_NAME` is `file_name`; I/O
 /// errors name `path`. Returns what was written and the writer (not flushed).
+///
+/// A flat plate, or a bent one for which [`has_exact_brep`] holds (a square lattice in a
+/// rectangle, [`bent`]); any other bent plate is refused ([`StepError::Geometry`]): write its
+/// mesh with [`write_faceted_step`].
 pub fn write_step<W: Write>(
     plate: &Plate,
     out: W,
     file_name: &str,
     path: &str,
 ) -> Result<(StepInfo, W), StepError> {
+    if !has_exact_brep(plate) {
+        return Err(StepError::Geometry {
+            format: "STEP",
+            reason: "a bent plate with hexagonal holes or a circle outline has no exact B-rep                      in planes and cylinders (its walls are helicoids); write its faceted B-rep"
+                .into(),
+        });
+    }
     prism::write_profile(&prism::Profile::of_plate(plate), out, file_name, path)
 }
 
+/// True when [`write_step`] writes `plate` exactly: flat, or bent with a square lattice in a
+/// rectangle outline ([`bent::exact_bend`]).
+pub fn has_exact_brep(plate: &Plate) -> bool {
+    plate.bend().is_none() || bent::exact_bend(plate).is_some()
+}
+
 /// The volume of the exact solid [`write_step`] writes: the outline's true area (π·R² for a
-/// circle, not the mesh's inscribed polygon) less the holes, times H, mm³.
+/// circle, not the mesh's inscribed polygon) less the holes, times H, and for a bent plate
+/// times 1 + H/(2r) (the bend keeps arc length on the LC side), mm³.
 pub fn exact_volume(plate: &Plate) -> f64 {
     let outline = match plate.spec().outline {
         Outline::Circle { diameter } => std::f64::consts::PI * diameter * diameter / 4.0,
         Outline::Rectangle { .. } => plate.outline.area(),
     };
-    (outline - plate.holes() as f64 * plate.layout.lattice.hole_area()) * plate.spec().height
+    let h = plate.spec().height;
+    let factor = plate.bend().map_or(1.0, |b| 1.0 + h / (2.0 * b.radius));
+    (outline - plate.holes() as f64 * plate.layout.lattice.hole_area()) * h * factor
 }
 
 /// Writes a closed, outward-oriented triangle mesh into `out` as a faceted B-rep; see

@@ -24,6 +24,37 @@
 //! reading and checking the solid is linear in the hole count. All top faces lie on one shared
 //! `PLANE`, all bottom faces on another.
 //!
+//! # What a reader still spends its time on (measured, OpenCascade 8.0.1 through OCP)
+//!
+//! With this split the import is linear in the hole count, but not fast: a 100 × 100-hole
+//! plate (45 816 faces, 40 000 of them hole walls) takes 3.5 s to read and 30 s to transfer
+//! with `STEPControl_Reader`'s defaults on an idle core. Profiling the transfer (perf, DWARF
+//! stacks) puts 80–90 % of it in the shape healing that `STEPControl_ActorRead` runs on every
+//! shape it transfers (`XSAlgo_ShapeProcessor` → `ShapeFix_Shape` → `ShapeFix_Shell` →
+//! `ShapeFix_Face` → `ShapeFix_Wire`: self-intersection, notched-edge, gap and vertex-tolerance
+//! checks per wire; about 40 % of those samples are `ShapeBuild_ReShape::Apply` and 36 % are
+//! `BRep_Tool::CurveOnPlane`, which projects an edge onto its plane afresh on every query).
+//! The healing finds nothing to fix: running `ShapeFix_Shape` again on the healed solid takes
+//! as long as the first time. It is a cost per face and per wire (≈ 0.5 ms per face inside
+//! the shell, 0.12 ms for a lone one-wire face), not something the file does wrong. Variants
+//! measured on the 30 × 30 plate (transfer CPU time):
+//!
+//! | variant | faces | transfer |
+//! |---|---|---|
+//! | one face per cell (1 inner wire) | 5776 | 2.66 s |
+//! | 2 × 2 cells per face (this writer) | 4240 | 2.26 s |
+//! | 4 × 4 cells per face | 3856 | 2.27 s |
+//! | 8 × 8 cells per face | 3760 | 2.69 s |
+//! | 64 × 64 (one top and one bottom face) | 3736 | 4.62 s |
+//! | the same solid re-written by OpenCascade's own writer, with `PCURVE`s | 4240 | 2.12 s |
+//! | reader parameters `read.step.sequence`, `read.precision.*`, `read.surfacecurve.mode` | 4240 | no change |
+//!
+//! So the grouping stays at 2 × 2 (larger groups add wires per face, and the per-wire checks
+//! grow faster than the face count shrinks), and `PCURVE`s are not written (they double the
+//! file and saved nothing in the measurement above). What remains is four planar
+//! wall faces per hole, which no choice of entities removes while each wall stays one planar
+//! face; the 100 × 100 plate misses the 15 s (see the README's table).
+//!
 //! # Clipping without tolerance creep
 //!
 //! Each cell edge is clipped to the outline **once**, in a canonical direction (from its lower
@@ -58,6 +89,7 @@ use rustc_hash::FxHashMap as HashMap;
 use std::f64::consts::PI;
 use std::io::Write;
 
+use super::bent::{Along, Bent, along};
 pub use super::cells::GROUP;
 use super::cells::{
     Acc, Complex, EKey, EdgeIds, PlanarFace, VKey, VertexIds, check_finite, dist, ends, geometry,
@@ -66,6 +98,7 @@ use super::cells::{
 use super::part21::{Part21Writer, Real, SharedIds, write_header, write_tail};
 use super::{EXACT_BREP, StepError, StepInfo, VOLUME_REL_TOL};
 use crate::geometry::Plate;
+use crate::geometry::bend::Bend;
 use crate::geometry::lattice::CellLattice;
 use crate::model::Outline;
 
@@ -90,6 +123,8 @@ pub(crate) struct Profile<'a> {
     pub lattice: CellLattice,
     /// Rows `(j, first, last)` of placed holes.
     pub rows: &'a [crate::geometry::layout::Row],
+    /// The bend when the plate is bent ([`super::bent`]).
+    pub bend: Option<&'a Bend>,
 }
 
 impl<'a> Profile<'a> {
@@ -106,6 +141,7 @@ impl<'a> Profile<'a> {
             boundary,
             lattice: plate.layout.lattice,
             rows: &plate.layout.rows,
+            bend: plate.bend(),
         }
     }
 
@@ -162,17 +198,75 @@ struct Writer<'c, W: Write> {
     bottom_plane: u64,
     faces: Vec<u64>,
     acc: Acc,
+    /// The bend, when writing a bent plate.
+    bent: Option<Bent<'c>>,
 }
 
 impl<W: Write> Writer<'_, W> {
+    /// The LC-side and scene-side positions of profile point `at`.
+    fn place(&self, at: [f64; 2]) -> ([f64; 3], [f64; 3]) {
+        match &self.bent {
+            Some(b) => (b.point(at, 0.0), b.point(at, self.h)),
+            None => ([at[0], at[1], 0.0], [at[0], at[1], self.h]),
+        }
+    }
+
+    /// On a bent plate, writes the two copies (LC side, scene side) of the profile segment
+    /// `pa → pb` of direction `d` between the given vertices: circle arcs about the axis
+    /// along x, lines parallel to the axis along y. `None` when flat.
+    fn bent_edge(
+        &mut self,
+        pa: [f64; 2],
+        pb: [f64; 2],
+        d: [f64; 2],
+        bottom: (u64, u64),
+        top: (u64, u64),
+    ) -> Result<Option<EdgeIds>, StepError> {
+        let Some(b) = self.bent.as_mut() else {
+            return Ok(None);
+        };
+        let p = &mut self.p;
+        let (cb, ct, sense) = match along(d)? {
+            Along::X(s) => (
+                b.circle(p, pa[1], false)?,
+                b.circle(p, pa[1], true)?,
+                s > 0.0,
+            ),
+            Along::Y(s) => {
+                let (_, v) = self.dirs.get(p, [0.0, s])?;
+                let (qb, qt) = (b.point(pa, 0.0), b.point(pa, self.h));
+                let pb3 = p.point(qb)?;
+                let pt3 = p.point(qt)?;
+                let lb = p.entity(format_args!("LINE('',#{pb3},#{v})"))?;
+                let lt = p.entity(format_args!("LINE('',#{pt3},#{v})"))?;
+                (lb, lt, true)
+            }
+        };
+        let _ = pb;
+        let sense = super::part21::logical(sense);
+        let eb = p.entity(format_args!(
+            "EDGE_CURVE('',#{},#{},#{cb},{sense})",
+            bottom.0, bottom.1
+        ))?;
+        let et = p.entity(format_args!(
+            "EDGE_CURVE('',#{},#{},#{ct},{sense})",
+            top.0, top.1
+        ))?;
+        Ok(Some(EdgeIds {
+            bottom: eb,
+            top: et,
+        }))
+    }
+
     fn vertex(&mut self, key: VKey) -> Result<VertexIds, StepError> {
         if let Some(&ids) = self.vertex_ids.get(&key) {
             return Ok(ids);
         }
         let at = self.cx.vertices[&key].at;
+        let (qb, qt) = self.place(at);
         let p = &mut self.p;
-        let point_bottom = p.point([at[0], at[1], 0.0])?;
-        let point_top = p.point([at[0], at[1], self.h])?;
+        let point_bottom = p.point(qb)?;
+        let point_top = p.point(qt)?;
         let bottom = p.entity(format_args!("VERTEX_POINT('',#{point_bottom})"))?;
         let top = p.entity(format_args!("VERTEX_POINT('',#{point_top})"))?;
         let ids = VertexIds {
@@ -197,6 +291,13 @@ impl<W: Write> Writer<'_, W> {
                 let (pa, pb) = (self.cx.vertices[&a].at, self.cx.vertices[&b].at);
                 let d = unit(sub(pb, pa))
                     .ok_or_else(|| geometry(format!("edge {a:?}–{b:?} has no length")))?;
+                if let Some(ids) =
+                    self.bent_edge(pa, pb, d, (va.bottom, vb.bottom), (va.top, vb.top))?
+                {
+                    self.acc.edges += 2;
+                    self.edge_ids.insert(e, ids);
+                    return Ok(ids);
+                }
                 let (_, v) = self.dirs.get(&mut self.p, d)?;
                 let p = &mut self.p;
                 let lb = p.entity(format_args!("LINE('',#{},#{v})", va.point_bottom))?;
@@ -212,6 +313,11 @@ impl<W: Write> Writer<'_, W> {
                 EdgeIds { bottom, top }
             }
             EKey::Arc(..) => {
+                if self.bent.is_some() {
+                    return Err(geometry(
+                        "a bent circle outline has no exact B-rep (a bug)".into(),
+                    ));
+                }
                 let (cb, ct, _) = self.circle()?;
                 let p = &mut self.p;
                 let bottom = p.entity(format_args!(
@@ -262,7 +368,10 @@ impl<W: Write> Writer<'_, W> {
             return Ok(id);
         }
         let v = self.vertex(key)?;
-        let up = self.shared.up_vector;
+        let up = match self.bent.as_mut() {
+            Some(b) => b.radial(&mut self.p, self.cx.vertices[&key].at[0])?,
+            None => self.shared.up_vector,
+        };
         let p = &mut self.p;
         let line = p.entity(format_args!("LINE('',#{},#{up})", v.point_bottom))?;
         let id = p.entity(format_args!(
@@ -309,10 +418,10 @@ impl<W: Write> Writer<'_, W> {
         let o = reference_point(h);
         let mut pts = Vec::with_capacity(m);
         for q in template {
-            let (x, y) = (c[0] + q[0], c[1] + q[1]);
+            let (qb, qt) = self.place([c[0] + q[0], c[1] + q[1]]);
             let p = &mut self.p;
-            let pb = p.point([x, y, 0.0])?;
-            let pt = p.point([x, y, h])?;
+            let pb = p.point(qb)?;
+            let pt = p.point(qt)?;
             let vb = p.entity(format_args!("VERTEX_POINT('',#{pb})"))?;
             let vt = p.entity(format_args!("VERTEX_POINT('',#{pt})"))?;
             pts.push((pb, pt, vb, vt));
@@ -323,12 +432,27 @@ impl<W: Write> Writer<'_, W> {
             let (pb, pt, vb, vt) = pts[k];
             let (_, _, vb1, vt1) = pts[(k + 1) % m];
             let v = dirs[k].vector;
-            let up = self.shared.up_vector;
+            let q0 = [c[0] + template[k][0], c[1] + template[k][1]];
+            let q1 = [
+                c[0] + template[(k + 1) % m][0],
+                c[1] + template[(k + 1) % m][1],
+            ];
+            let up = match self.bent.as_mut() {
+                Some(b) => b.radial(&mut self.p, q0[0])?,
+                None => self.shared.up_vector,
+            };
+            let (eb, et) = match self.bent_edge(q0, q1, dirs[k].d, (vb, vb1), (vt, vt1))? {
+                Some(ids) => (ids.bottom, ids.top),
+                None => {
+                    let p = &mut self.p;
+                    let lb = p.entity(format_args!("LINE('',#{pb},#{v})"))?;
+                    let eb = p.entity(format_args!("EDGE_CURVE('',#{vb},#{vb1},#{lb},.T.)"))?;
+                    let lt = p.entity(format_args!("LINE('',#{pt},#{v})"))?;
+                    let et = p.entity(format_args!("EDGE_CURVE('',#{vt},#{vt1},#{lt},.T.)"))?;
+                    (eb, et)
+                }
+            };
             let p = &mut self.p;
-            let lb = p.entity(format_args!("LINE('',#{pb},#{v})"))?;
-            let eb = p.entity(format_args!("EDGE_CURVE('',#{vb},#{vb1},#{lb},.T.)"))?;
-            let lt = p.entity(format_args!("LINE('',#{pt},#{v})"))?;
-            let et = p.entity(format_args!("EDGE_CURVE('',#{vt},#{vt1},#{lt},.T.)"))?;
             let lv = p.entity(format_args!("LINE('',#{pb},#{up})"))?;
             let ev = p.entity(format_args!("EDGE_CURVE('',#{vb},#{vt},#{lv},.T.)"))?;
             edges.push([eb, et, ev]);
@@ -337,19 +461,32 @@ impl<W: Write> Writer<'_, W> {
             let [eb, et, ev] = edges[k];
             let ev1 = edges[(k + 1) % m][2];
             let bound = self.bound(&[(eb, true), (ev1, true), (et, false), (ev, false)], true)?;
+            let (q0, q1) = (template[k], template[(k + 1) % m]);
+            let n = dirs[k].normal;
+            let q = [c[0] + q0[0], c[1] + q0[1]];
+            let normal = match &self.bent {
+                Some(b) => {
+                    let bn = b.normal(n, q[0])?;
+                    self.p.direction(bn)?
+                }
+                None => dirs[k].normal_id,
+            };
             let p = &mut self.p;
             let ax = p.entity(format_args!(
-                "AXIS2_PLACEMENT_3D('',#{},#{},#{})",
-                pts[k].0, dirs[k].normal_id, dirs[k].direction
+                "AXIS2_PLACEMENT_3D('',#{},#{normal},#{})",
+                pts[k].0, dirs[k].direction
             ))?;
             let pl = p.entity(format_args!("PLANE('',#{ax})"))?;
             let face = p.entity(format_args!("ADVANCED_FACE('',(#{bound}),#{pl},.T.)"))?;
             self.faces.push(face);
-            let (q0, q1) = (template[k], template[(k + 1) % m]);
             let len = dist(q0, q1);
-            let n = dirs[k].normal;
-            let rel = [c[0] + q0[0] - o[0], c[1] + q0[1] - o[1]];
-            self.acc.flux += (rel[0] * n[0] + rel[1] * n[1]) * len * h;
+            self.acc.flux += match &self.bent {
+                Some(b) => b.wall_flux(n, q, len),
+                None => {
+                    let rel = [q[0] - o[0], q[1] - o[1]];
+                    (rel[0] * n[0] + rel[1] * n[1]) * len * h
+                }
+            };
         }
         self.acc.faces += m as u64;
         self.acc.edges += 3 * m as u64;
@@ -378,9 +515,13 @@ impl<W: Write> Writer<'_, W> {
         bottom.reverse();
         let outer_top = self.bound(&top, true)?;
         let outer_bottom = self.bound(&bottom, true)?;
-        for (outer, level, plane) in [
-            (outer_top, 0, self.top_plane),
-            (outer_bottom, 1, self.bottom_plane),
+        let (top_sense, bottom_sense) = match &self.bent {
+            Some(b) => (b.scene_sense(), !b.scene_sense()),
+            None => (true, true),
+        };
+        for (outer, level, plane, sense) in [
+            (outer_top, 0, self.top_plane, top_sense),
+            (outer_bottom, 1, self.bottom_plane, bottom_sense),
         ] {
             let bounds = std::iter::once(outer).chain(
                 holes
@@ -390,7 +531,7 @@ impl<W: Write> Writer<'_, W> {
             let face = self.p.entity_with_list(
                 format_args!("ADVANCED_FACE('',"),
                 bounds,
-                &format!(",#{plane},.T.)"),
+                &format!(",#{plane},{})", super::part21::logical(sense)),
             )?;
             self.faces.push(face);
         }
@@ -420,10 +561,25 @@ impl<W: Write> Writer<'_, W> {
             Boundary::Polygon(_) => {
                 let d = unit(sub(pb, pa))
                     .ok_or_else(|| geometry(format!("rim piece {a:?}–{b:?} has no length")))?;
-                let n = [d[1], -d[0]];
-                self.acc.flux += ((pa[0] - o[0]) * n[0] + (pa[1] - o[1]) * n[1]) * dist(pa, pb) * h;
+                let (d, n3) = match &self.bent {
+                    Some(bent) => {
+                        let d = match along(d)? {
+                            Along::X(s) => [s, 0.0],
+                            Along::Y(s) => [0.0, s],
+                        };
+                        let n = [d[1], -d[0]];
+                        self.acc.flux += bent.wall_flux(n, pa, dist(pa, pb));
+                        (d, bent.normal(n, pa[0])?)
+                    }
+                    None => {
+                        let n = [d[1], -d[0]];
+                        self.acc.flux +=
+                            ((pa[0] - o[0]) * n[0] + (pa[1] - o[1]) * n[1]) * dist(pa, pb) * h;
+                        (d, [n[0], n[1], 0.0])
+                    }
+                };
                 let (dir, _) = self.dirs.get(&mut self.p, d)?;
-                let normal = self.p.direction([n[0], n[1], 0.0])?;
+                let normal = self.p.direction(n3)?;
                 let point = self.vertex(a)?.point_bottom;
                 let ax = self.p.entity(format_args!(
                     "AXIS2_PLACEMENT_3D('',#{point},#{normal},#{dir})"
@@ -448,6 +604,8 @@ struct HoleEdgeDir {
     normal_id: u64,
     /// The outward normal of the wall face (into the hole), (d_y, −d_x).
     normal: [f64; 2],
+    /// The edge's unit direction.
+    d: [f64; 2],
 }
 
 /// The hole polygon relative to its centre, in top-face order (clockwise from +z).
@@ -507,17 +665,29 @@ pub(crate) fn write_profile<W: Write>(
         "Soller collimator, exact B-rep, lengths in millimetres",
         file_name,
     )?;
-    let top_centre = p.point([0.0, 0.0, h])?;
-    let top_axis = p.entity(format_args!(
-        "AXIS2_PLACEMENT_3D('',#{top_centre},#{},#{})",
-        shared.up, shared.x_axis
-    ))?;
-    let top_plane = p.entity(format_args!("PLANE('',#{top_axis})"))?;
-    let bottom_axis = p.entity(format_args!(
-        "AXIS2_PLACEMENT_3D('',#{},#{},#{})",
-        shared.origin, shared.down, shared.x_axis
-    ))?;
-    let bottom_plane = p.entity(format_args!("PLANE('',#{bottom_axis})"))?;
+    let bent = match profile.bend {
+        Some(b) => Some(Bent::new(&mut p, b, h)?),
+        None => None,
+    };
+    let (top_plane, bottom_plane) = match &bent {
+        Some(b) => (b.scene, b.lc),
+        None => {
+            let top_centre = p.point([0.0, 0.0, h])?;
+            let top_axis = p.entity(format_args!(
+                "AXIS2_PLACEMENT_3D('',#{top_centre},#{},#{})",
+                shared.up, shared.x_axis
+            ))?;
+            let top_plane = p.entity(format_args!("PLANE('',#{top_axis})"))?;
+            let bottom_axis = p.entity(format_args!(
+                "AXIS2_PLACEMENT_3D('',#{},#{},#{})",
+                shared.origin, shared.down, shared.x_axis
+            ))?;
+            (
+                top_plane,
+                p.entity(format_args!("PLANE('',#{bottom_axis})"))?,
+            )
+        }
+    };
     let mut w = Writer {
         p,
         shared,
@@ -534,6 +704,7 @@ pub(crate) fn write_profile<W: Write>(
         bottom_plane,
         faces: Vec::new(),
         acc: Acc::default(),
+        bent,
     };
     let mut hole_dirs = Vec::with_capacity(template.len());
     for k in 0..template.len() {
@@ -547,6 +718,7 @@ pub(crate) fn write_profile<W: Write>(
             vector,
             normal_id,
             normal: [d[1], -d[0]],
+            d,
         });
     }
 
@@ -618,7 +790,10 @@ pub(crate) fn write_profile<W: Write>(
             let face_area = area + centres.len() as f64 * hole_area;
             // Top: (H − o_z)·A along +z; bottom: (0 − o_z)·(−1)·A along −z.
             let o = reference_point(h);
-            w.acc.flux += (h - o[2]) * face_area + o[2] * face_area;
+            w.acc.flux += match &w.bent {
+                Some(b) => b.sides_flux(face_area),
+                None => (h - o[2]) * face_area + o[2] * face_area,
+            };
             profile_area += face_area;
         }
     }
@@ -643,7 +818,8 @@ pub(crate) fn write_profile<W: Write>(
     let entities = write_tail(&mut w.p, &w.shared, faces.iter().copied())?;
 
     let volume = w.acc.flux / 3.0;
-    let expected = h * (outline_area - holes as f64 * hole_area.abs());
+    let factor = w.bent.as_ref().map_or(1.0, Bent::volume_factor);
+    let expected = h * (outline_area - holes as f64 * hole_area.abs()) * factor;
     let rel = (volume - expected).abs() / expected.abs();
     let area_rel = (profile_area - (outline_area + holes as f64 * hole_area)).abs() / outline_area;
     if rel.is_nan() || rel > VOLUME_REL_TOL || area_rel > VOLUME_REL_TOL {
