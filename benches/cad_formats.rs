@@ -8,9 +8,15 @@
 //!   it and formatting its STEP text with `truck-stepio` (not a product path);
 //! * 3MF: generation + the streaming 3MF sink into a file;
 //! * the faceted-B-rep STEP of the plate's triangle mesh (what bent designs get);
+//! * the exact STEP of the same plate bent to r = 200 mm (cylinders and radial planes);
 //! * when `SOLLER_PYTHON` names the test venv and `SOLLER_BENCH_OCC=1`, what a user would
 //!   otherwise wait for: OpenCascade (OCP) reading and transferring the exact STEP file
-//!   (`tests/py/check_cad.py`, which also checks the solid and its volume to 1e-9).
+//!   (`tests/py/check_cad.py`, which also checks the solid and its volume to 1e-9);
+//! * when `SOLLER_PYTHON` is set, OpenCascade's stock import (`benches/occ_import.py`: CPU and
+//!   wall time of `STEPControl_Reader` read + transfer, one fresh process per file) of flat
+//!   plates of `SOLLER_BENCH_OCC_SIZES` (default 30,100,300) × as many holes and of the bent
+//!   100 × 100 plate, with the growth exponent of the CPU time in the hole count. Under
+//!   `cargo test` the smoke run imports only the small plate. No time is asserted.
 
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -80,6 +86,79 @@ fn truck_step(plate: &Plate) -> (Duration, Duration, Duration, usize) {
         t.elapsed() - compressed,
         text.len(),
     )
+}
+
+fn square_plate(n: usize, bend_radius: Option<f64>) -> Plate {
+    let (w, g, b) = (1.6, 0.8, 0.4);
+    let side = n as f64 * w + 2.0 * b;
+    Plate::new(PlateSpec {
+        lattice: Lattice::Square,
+        pitch: w,
+        wall: g,
+        height: 6.0,
+        outline: Outline::Rectangle {
+            width: side,
+            depth: side,
+        },
+        border: b,
+        chord_tolerance: 0.01,
+        bend_radius,
+        bend_tolerance: 0.001,
+    })
+    .expect("plate")
+}
+
+/// Writes the exact STEP of `plate` to `path`.
+fn step_file(plate: &Plate, path: &Path) -> step::StepInfo {
+    let f = BufWriter::with_capacity(1 << 20, std::fs::File::create(path).expect("file"));
+    let (info, mut w) = step::write_step(plate, f, "collimator.step", "<bench>").expect("step");
+    w.flush().expect("flush");
+    info
+}
+
+/// OpenCascade's stock import of each file (benches/occ_import.py): (holes, JSON) per file.
+fn occ_import(py: &str, files: &[(String, u64, std::path::PathBuf)]) {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/occ_import.py");
+    let mut flat: Vec<(f64, f64)> = Vec::new();
+    println!("OpenCascade import (STEPControl_Reader defaults), CPU and wall time:");
+    for (label, holes, path) in files {
+        let out = std::process::Command::new(py)
+            .arg(&script)
+            .arg(path)
+            .output()
+            .expect("run occ_import.py");
+        let text = String::from_utf8_lossy(&out.stdout);
+        let Ok(v) = serde_json::from_str::<serde_json::Value>(text.trim()) else {
+            println!(
+                "  {label}: failed: {} {}",
+                text.trim(),
+                String::from_utf8_lossy(&out.stderr).trim()
+            );
+            continue;
+        };
+        let f = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
+        println!(
+            "  {label:<22} {holes:>7} holes {:>7} faces  read {:7.2} s  transfer {:7.2} s               total CPU {:7.2} s  wall {:7.2} s",
+            v["faces"],
+            f("read_cpu_s"),
+            f("transfer_cpu_s"),
+            f("import_cpu_s"),
+            f("import_wall_s")
+        );
+        if label.starts_with("flat") {
+            flat.push((*holes as f64, f("import_cpu_s")));
+        }
+    }
+    if let (Some(a), Some(b)) = (flat.first(), flat.last())
+        && b.0 > a.0
+    {
+        println!(
+            "  growth of the CPU time in the hole count: n^{:.2} ({} to {} holes)",
+            (b.1 / a.1).ln() / (b.0 / a.0).ln(),
+            a.0,
+            b.0
+        );
+    }
 }
 
 fn main() {
@@ -154,6 +233,41 @@ fn main() {
             "OpenCascade read + transfer     {}",
             String::from_utf8_lossy(&out.stdout).trim()
         );
+    }
+
+    let bent = square_plate(n, Some(200.0));
+    let bent_path = dir.join("bent.step");
+    let (d, info) = best(3, || step_file(&bent, &bent_path));
+    println!(
+        "STEP exact bent B-rep (r 200 mm) {}  {} faces, {:.1} MB (target < 0.5 s)",
+        secs(d),
+        info.faces,
+        info.bytes as f64 / 1e6
+    );
+
+    if let Ok(py) = std::env::var("SOLLER_PYTHON") {
+        let sizes: Vec<usize> = if benching {
+            std::env::var("SOLLER_BENCH_OCC_SIZES")
+                .unwrap_or_else(|_| "30,100,300".into())
+                .split(',')
+                .filter_map(|s| s.trim().parse().ok())
+                .collect()
+        } else {
+            vec![n]
+        };
+        let mut files = Vec::new();
+        for &m in &sizes {
+            let p = square_plate(m, None);
+            let path = dir.join(format!("flat-{m}.step"));
+            step_file(&p, &path);
+            files.push((format!("flat {m} x {m}"), p.holes(), path));
+        }
+        let m = if benching { 100 } else { n };
+        let p = square_plate(m, Some(200.0));
+        let path = dir.join(format!("bent-{m}.step"));
+        step_file(&p, &path);
+        files.push((format!("bent {m} x {m}, r 200 mm"), p.holes(), path));
+        occ_import(&py, &files);
     }
 
     let (d, (built, compressed, text, bytes)) = best(1, || truck_step(&plate));

@@ -266,6 +266,19 @@ fn circle_outline_is_a_true_cylinder() {
     assert!(info.volume_mm3 > p.analytic_volume());
 }
 
+/// Volume enclosed by a closed, outward-wound triangle mesh (divergence theorem), mm³.
+fn mesh_volume(m: &IndexedMesh) -> f64 {
+    m.triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| m.positions[i as usize]);
+            (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+                + a[2] * (b[0] * c[1] - b[1] * c[0]))
+                / 6.0
+        })
+        .sum()
+}
+
 fn mesh_of(p: &Plate) -> IndexedMesh {
     let mut m = IndexedMesh::default();
     p.emit(&mut m).unwrap();
@@ -437,6 +450,12 @@ fn prototype_step_opens_in_opencascade() {
     );
 }
 
+/// A small rectangle for the bent hexagons (their faceted files are large).
+const HEX_RECT: Outline = Outline::Rectangle {
+    width: 10.0,
+    depth: 8.0,
+};
+
 fn bent_plate(lattice: Lattice, outline: Outline, border: f64, r: f64) -> Plate {
     Plate::new(PlateSpec {
         lattice,
@@ -521,6 +540,31 @@ fn bent_square_step_is_exact_in_opencascade() {
             (info.faces, info.edges, info.vertices)
         );
         assert_eq!(vx - e + f, 2, "{name}");
+        // The bent mesh is the chord approximation of this solid: every hole corner, carried
+        // through the mesh's own bend map, is a vertex of both, bit for bit, and the mesh's
+        // volume lies within the chord error (sagitta × the two cylinders' area) of the exact
+        // one (and differs from it: the chords cut the cylinders).
+        let mesh = mesh_of(&p);
+        let key = |q: [f64; 3]| q.map(f64::to_bits);
+        let in_mesh: std::collections::HashSet<[u64; 3]> =
+            mesh.positions.iter().map(|q| key(*q)).collect();
+        let in_step: std::collections::HashSet<[u64; 3]> = shell
+            .vertices
+            .iter()
+            .map(|q| key([q.x, q.y, q.z]))
+            .collect();
+        for c in hole_corners(&p) {
+            let q = p.bend().unwrap().map(c.map(f64::from_bits));
+            assert!(in_mesh.contains(&key(q)), "{name}: {q:?} is no mesh vertex");
+            assert!(in_step.contains(&key(q)), "{name}: {q:?} is no STEP vertex");
+        }
+        let b = p.bend().unwrap();
+        let area = 2.0 * 64.0 * (1.0 + 6.0 / b.radius.abs());
+        let mv = mesh_volume(&mesh);
+        assert!(
+            (mv - v).abs() <= b.sagitta * area && mv != v,
+            "{name}: mesh {mv} vs exact {v}"
+        );
     }
     // A plate whose cells are clipped by the outline, both senses.
     for r in [35.0, -35.0] {
@@ -552,7 +596,7 @@ fn bent_square_step_is_exact_in_opencascade() {
 fn bent_hexagons_are_faceted_within_the_chord_error() {
     let dir = tempfile::tempdir().unwrap();
     for r in [40.0, -40.0] {
-        let p = bent_plate(Lattice::Hexagonal, RECT, 1.0, r);
+        let p = bent_plate(Lattice::Hexagonal, HEX_RECT, 1.0, r);
         assert!(!step::has_exact_brep(&p));
         assert!(
             step::write_step(&p, Vec::new(), "x.step", "<t>").is_err(),
@@ -562,10 +606,10 @@ fn bent_hexagons_are_faceted_within_the_chord_error() {
         let path = dir.path().join(format!("hex{r}.step"));
         let info = write_faceted(&path, &mesh);
         let exact = step::exact_volume(&p);
-        let flat = (20.0 * 12.0 - p.holes() as f64 * p.layout.lattice.hole_area()) * 6.0;
+        let flat = (10.0 * 8.0 - p.holes() as f64 * p.layout.lattice.hole_area()) * 6.0;
         assert!((exact - flat * (1.0 + 6.0 / (2.0 * r))).abs() <= 1e-12 * exact);
         let b = p.bend().unwrap();
-        let area = 2.0 * 20.0 * 12.0 * (1.0 + 6.0 / r.abs());
+        let area = 2.0 * 10.0 * 8.0 * (1.0 + 6.0 / r.abs());
         assert!(
             (info.volume_mm3 - exact).abs() <= b.sagitta * area,
             "{r}: mesh {} vs exact {exact}, sagitta {}",

@@ -240,3 +240,68 @@ impl<'b> Bent<'b> {
         1.0 + self.h / (2.0 * self.r)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sub3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+        [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+    }
+
+    fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+        a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    }
+
+    /// The entities agree with the mesh's bend map, checked by finite differences of the map
+    /// itself: the circle about the axis through a point, the radial direction, and the wall
+    /// normals (the image of the flat normal must be normal to the bent wall and point the
+    /// same way as the map's x-derivative).
+    #[test]
+    fn entities_follow_the_bend_map() {
+        for r in [40.0, -40.0, 7.0] {
+            let map = Bend::new(r, 6.0, vec![-10.0, 10.0], 0.001, 0.8).unwrap();
+            let mut p = Part21Writer::new(Vec::new(), "<t>");
+            let b = Bent::new(&mut p, &map, 6.0).unwrap();
+            for (x, y, z) in [(3.0, 1.5, 0.0), (-7.25, -2.0, 6.0), (0.5, 0.0, 2.0)] {
+                let q = b.point([x, y], z);
+                // Distance to the axis (x = 0, z = −r) is |r + z|; y is kept.
+                let rho = q[0].hypot(q[2] + r);
+                assert!((rho - (r + z).abs()).abs() < 1e-12, "{r} {x}: {rho}");
+                assert_eq!(q[1], y);
+                // The circle parameterisation with axis sign(r)·y, reference sign(r)·z and
+                // t = x/|r| gives the same point.
+                let (s, c) = (x / r.abs()).sin_cos();
+                let sg = r.signum();
+                let circ = [rho * s, y, -r + rho * sg * c];
+                assert!(
+                    dot(sub3(circ, q), sub3(circ, q)).sqrt() < 1e-12,
+                    "{circ:?} {q:?}"
+                );
+                // d/dz of the map is the radial direction.
+                let e = 1e-6;
+                let dz = sub3(b.point([x, y], z + e), b.point([x, y], z - e));
+                let (s, c) = (x / r).sin_cos();
+                assert!((dot(dz, [s, 0.0, c]) / (2.0 * e) - 1.0).abs() < 1e-6);
+                // Flat normal +x (a wall along y): the bent normal is ⊥ to the wall's two
+                // tangents (y and the radius) and along the map's x-derivative.
+                let dx = sub3(b.point([x + e, y], z), b.point([x - e, y], z));
+                let n = b.normal([1.0, 0.0], x).unwrap();
+                assert!(dot(n, [s, 0.0, c]).abs() < 1e-12 && n[1] == 0.0);
+                assert!(dot(n, dx) > 0.0, "{r}: {n:?} against {dx:?}");
+                let n = b.normal([0.0, -1.0], x).unwrap();
+                assert_eq!(n, [0.0, -1.0, 0.0]);
+            }
+            assert_eq!(b.scene_sense(), r > 0.0);
+            // V_flat (1 + H/2r) from the faces of a 1 × 1 × 6 block at x ∈ [0, 1]: two radial
+            // ends (no flux), two y-walls and the two cylinders.
+            let walls = b.wall_flux([0.0, 1.0], [0.0, 1.0], 1.0)
+                + b.wall_flux([0.0, -1.0], [0.0, 0.0], 1.0);
+            let v = (walls + b.sides_flux(1.0)) / 3.0;
+            assert!((v - 6.0 * b.volume_factor()).abs() < 1e-12, "{v}");
+            assert!((b.volume_factor() - (1.0 + 3.0 / r)).abs() < 1e-15);
+        }
+        assert!(along([0.6, 0.8]).is_err());
+        assert_eq!(along([-1.0, 1e-12]).unwrap(), Along::X(-1.0));
+    }
+}
