@@ -138,7 +138,7 @@ fn occ_import(py: &str, files: &[(String, u64, std::path::PathBuf)]) {
         };
         let f = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
         println!(
-            "  {label:<22} {holes:>7} holes {:>7} faces  read {:7.2} s  transfer {:7.2} s               total CPU {:7.2} s  wall {:7.2} s",
+            "  {label:<22} {holes:>7} holes {:>7} faces  read {:7.2} s  transfer {:7.2} s  total CPU {:7.2} s  wall {:7.2} s",
             v["faces"],
             f("read_cpu_s"),
             f("transfer_cpu_s"),

@@ -7,6 +7,10 @@
 //!   closed, valid solid whose volume is the analytic value to 1e-9, with at most two wires
 //!   on any face; the prototype (1225 holes) and a 100 × 100-hole plate are read within the
 //!   issue's time budget.
+//! * Bent plates: a square lattice in a rectangle is exact (two `CYLINDRICAL_SURFACE`s of radii
+//!   |r| and |r + H| read back by OpenCascade, radial planes, face counts by hand, volume
+//!   V_flat·(1 + H/(2r)) to 1e-9, valid for `BRepCheck_Analyzer`, convex and concave, truck
+//!   reads it too); bent hexagons keep the faceted B-rep, within the chord error.
 //! * 3MF packages are unzipped and parsed here, then loaded by trimesh (with lxml and
 //!   networkx): watertight, winding consistent, Euler number 2 − 2·holes, volume to 1e-9.
 //!

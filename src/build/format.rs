@@ -18,7 +18,8 @@ pub enum Format {
     Glb,
     /// 3MF Core, millimetres, z up (one object).
     ThreeMf,
-    /// STEP AP214, millimetres, z up: exact B-rep when flat, faceted B-rep when bent.
+    /// STEP AP214, millimetres, z up: exact B-rep when flat or a bent square lattice in a
+    /// rectangle, faceted B-rep for other bent plates.
     Step,
     /// GDSII mask layout, µm / nm (no mesh; see [`crate::io::gds`]).
     Gds,

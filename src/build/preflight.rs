@@ -92,9 +92,10 @@ fn threemf_bound(vertices: u64, triangles: u64) -> u64 {
 }
 
 /// Estimated bytes of the STEP file: per hole for the exact flat B-rep, per triangle for the
-/// faceted one (measured on the shipped examples, rounded up).
+/// faceted one (measured on the shipped examples, rounded up; a bent exact B-rep of 10⁴ holes
+/// is 5.2 kB per hole).
 fn step_estimate(plate: &Plate, triangles: u64) -> u64 {
-    if plate.bend().is_none() {
+    if crate::io::step::has_exact_brep(plate) {
         10_000 + 8_000 * plate.holes()
     } else {
         10_000 + 1_600 * triangles

@@ -28,7 +28,8 @@
 //! * a circle outline's side wall maps to a ruled surface of radial segments over the curve
 //!   (r·sin(R cos φ / r), R sin φ, r·cos(R cos φ / r) − r), again not rational.
 //!
-//! [`exact_bend`] tells the two apart, and the build hooks in there.
+//! [`exact_bend`] tells the two apart; the build asks [`super::has_exact_brep`] which writer
+//! a plate needs.
 //!
 //! # Volume
 //!

@@ -112,7 +112,8 @@ pub fn write_step<W: Write>(
     if !has_exact_brep(plate) {
         return Err(StepError::Geometry {
             format: "STEP",
-            reason: "a bent plate with hexagonal holes or a circle outline has no exact B-rep                      in planes and cylinders (its walls are helicoids); write its faceted B-rep"
+            reason: "a bent plate with hexagonal holes or a circle outline has no exact B-rep \
+                     in planes and cylinders (its walls are helicoids); write its faceted B-rep"
                 .into(),
         });
     }
