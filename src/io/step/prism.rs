@@ -20,15 +20,16 @@
 //!   rectangle side, one patch of the one `CYLINDRICAL_SURFACE` per arc of a circle outline
 //!   (a true circle: `CIRCLE` edges, no chords); each hole has its S planar wall faces.
 //!
-//! Every face then has at most S + 2 edges on its outer wire and at most one inner wire, so
-//! reading and checking the solid is linear in the hole count. All top faces lie on one shared
+//! Every face then has a bounded number of edges and inner wires, so the work per face is
+//! bounded. All top faces lie on one shared
 //! `PLANE`, all bottom faces on another.
 //!
 //! # What a reader still spends its time on (measured, OpenCascade 8.0.1 through OCP)
 //!
-//! With this split the import is linear in the hole count, but not fast: a 100 × 100-hole
-//! plate (45 816 faces, 40 000 of them hole walls) takes 3.5 s to read and 30 s to transfer
-//! with `STEPControl_Reader`'s defaults on an idle core. Profiling the transfer (perf, DWARF
+//! With this split the import no longer grows as N², but it is neither fast nor quite linear
+//! (CPU time n^1.26 in the hole count from 30² to 300², README): a 100 × 100-hole plate
+//! (45 816 faces, 40 000 of them hole walls) takes 3.5 s to read and 30 s to transfer with
+//! `STEPControl_Reader`'s defaults on an idle core. Profiling the transfer (perf, DWARF
 //! stacks) puts 80–90 % of it in the shape healing that `STEPControl_ActorRead` runs on every
 //! shape it transfers (`XSAlgo_ShapeProcessor` → `ShapeFix_Shape` → `ShapeFix_Shell` →
 //! `ShapeFix_Face` → `ShapeFix_Wire`: self-intersection, notched-edge, gap and vertex-tolerance
