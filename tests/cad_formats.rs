@@ -7,6 +7,10 @@
 //!   closed, valid solid whose volume is the analytic value to 1e-9, with at most two wires
 //!   on any face; the prototype (1225 holes) and a 100 × 100-hole plate are read within the
 //!   issue's time budget.
+//! * Bent plates: a square lattice in a rectangle is exact (two `CYLINDRICAL_SURFACE`s of radii
+//!   |r| and |r + H| read back by OpenCascade, radial planes, face counts by hand, volume
+//!   V_flat·(1 + H/(2r)) to 1e-9, valid for `BRepCheck_Analyzer`, convex and concave, truck
+//!   reads it too); bent hexagons keep the faceted B-rep, within the chord error.
 //! * 3MF packages are unzipped and parsed here, then loaded by trimesh (with lxml and
 //!   networkx): watertight, winding consistent, Euler number 2 − 2·holes, volume to 1e-9.
 //!
@@ -266,6 +270,19 @@ fn circle_outline_is_a_true_cylinder() {
     assert!(info.volume_mm3 > p.analytic_volume());
 }
 
+/// Volume enclosed by a closed, outward-wound triangle mesh (divergence theorem), mm³.
+fn mesh_volume(m: &IndexedMesh) -> f64 {
+    m.triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| m.positions[i as usize]);
+            (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+                + a[2] * (b[0] * c[1] - b[1] * c[0]))
+                / 6.0
+        })
+        .sum()
+}
+
 fn mesh_of(p: &Plate) -> IndexedMesh {
     let mut m = IndexedMesh::default();
     p.emit(&mut m).unwrap();
@@ -435,4 +452,187 @@ fn prototype_step_opens_in_opencascade() {
         r["read_s"].as_f64().unwrap(),
         r["transfer_s"].as_f64().unwrap()
     );
+}
+
+/// A small rectangle for the bent hexagons (their faceted files are large).
+const HEX_RECT: Outline = Outline::Rectangle {
+    width: 10.0,
+    depth: 8.0,
+};
+
+fn bent_plate(lattice: Lattice, outline: Outline, border: f64, r: f64) -> Plate {
+    Plate::new(PlateSpec {
+        lattice,
+        pitch: 1.6,
+        wall: 0.8,
+        height: 6.0,
+        outline,
+        border,
+        chord_tolerance: 0.01,
+        bend_radius: Some(r),
+        bend_tolerance: 0.001,
+    })
+    .expect("bent plate")
+}
+
+/// A bent square lattice in a rectangle is an exact B-rep (issue 11): OpenCascade reads one
+/// valid solid whose faces lie on two cylinders of radii |r| and |r + H| (the LC and scene
+/// sides, one face per 2 × 2 cells) and on planes (the radial walls and the walls and rim
+/// sides perpendicular to the axis), with the volume V_flat·(1 + H/(2r)) to 1e-9.
+///
+/// The 8 × 8 mm plate with a 0.4 mm border holds 5 × 5 holes whose cell edges lie on the
+/// outline, so the faces are counted by hand: 3 × 3 groups of cells on each cylinder, 25 × 4
+/// hole walls and 4 × 5 rim pieces; V_flat = (64 − 25 · 0.8²) · 6 mm³.
+#[test]
+fn bent_square_step_is_exact_in_opencascade() {
+    let dir = tempfile::tempdir().unwrap();
+    let square = Outline::Rectangle {
+        width: 8.0,
+        depth: 8.0,
+    };
+    for (name, r) in [("convex", 40.0), ("concave", -40.0), ("gentle", 900.0)] {
+        let p = bent_plate(Lattice::Square, square, 0.4, r);
+        assert_eq!(p.holes(), 25);
+        assert!(step::has_exact_brep(&p), "{name}");
+        let v = (64.0 - 25.0 * 0.64) * 6.0 * (1.0 + 6.0 / (2.0 * r));
+        let (path, info) = write_step(dir.path(), name, &p);
+        assert_eq!(info.solid_kind, "exact B-rep", "{name}");
+        assert!(
+            (info.volume_mm3 - v).abs() <= 1e-12 * v,
+            "{name}: {info:?} vs {v}"
+        );
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(text.matches("CYLINDRICAL_SURFACE(").count(), 2, "{name}");
+        assert!(!text.contains("B_SPLINE"), "{name}: no approximations");
+        let r = check_cad(&[
+            "step".into(),
+            path.display().to_string(),
+            "--faces".into(),
+            (9 * 2 + 25 * 4 + 20).to_string(),
+            "--volume".into(),
+            format!("{v:.17e}"),
+            "--rel".into(),
+            "1e-9".into(),
+        ]);
+        assert_eq!(
+            (r["solids"].as_i64(), r["valid"].as_bool()),
+            (Some(1), Some(true))
+        );
+        assert_eq!(r["face_surfaces"]["cylinder"], 18, "{name}: {r}");
+        assert_eq!(r["face_surfaces"]["plane"], 120, "{name}: {r}");
+        let radii: Vec<f64> = r["cylinder_radii"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let mut want = [
+            p.bend().unwrap().radius.abs(),
+            (p.bend().unwrap().radius + 6.0).abs(),
+        ];
+        want.sort_by(f64::total_cmp);
+        assert_eq!(radii, want, "{name}");
+        // truck-stepio reads it too: one shell, Euler–Poincaré with 2N rings.
+        let shell = truck_shell(&path);
+        let (f, e, vx) = (
+            shell.faces.len() as i64,
+            shell.edges.len() as i64,
+            shell.vertices.len() as i64,
+        );
+        assert_eq!(
+            (f as u64, e as u64, vx as u64),
+            (info.faces, info.edges, info.vertices)
+        );
+        assert_eq!(vx - e + f, 2, "{name}");
+        // The bent mesh is the chord approximation of this solid: every hole corner, carried
+        // through the mesh's own bend map, is a vertex of both, bit for bit, and the mesh's
+        // volume lies within the chord error (sagitta × the two cylinders' area) of the exact
+        // one (and differs from it: the chords cut the cylinders).
+        let mesh = mesh_of(&p);
+        let key = |q: [f64; 3]| q.map(f64::to_bits);
+        let in_mesh: std::collections::HashSet<[u64; 3]> =
+            mesh.positions.iter().map(|q| key(*q)).collect();
+        let in_step: std::collections::HashSet<[u64; 3]> = shell
+            .vertices
+            .iter()
+            .map(|q| key([q.x, q.y, q.z]))
+            .collect();
+        for c in hole_corners(&p) {
+            let q = p.bend().unwrap().map(c.map(f64::from_bits));
+            assert!(in_mesh.contains(&key(q)), "{name}: {q:?} is no mesh vertex");
+            assert!(in_step.contains(&key(q)), "{name}: {q:?} is no STEP vertex");
+        }
+        let b = p.bend().unwrap();
+        let area = 2.0 * 64.0 * (1.0 + 6.0 / b.radius.abs());
+        let mv = mesh_volume(&mesh);
+        assert!(
+            (mv - v).abs() <= b.sagitta * area && mv != v,
+            "{name}: mesh {mv} vs exact {v}"
+        );
+    }
+    // A plate whose cells are clipped by the outline, both senses.
+    for r in [35.0, -35.0] {
+        let p = bent_plate(Lattice::Square, RECT, 1.0, r);
+        let v = step::exact_volume(&p);
+        let flat = (20.0 * 12.0 - p.holes() as f64 * 0.64) * 6.0;
+        assert!((v - flat * (1.0 + 6.0 / (2.0 * r))).abs() <= 1e-12 * v);
+        let (path, info) = write_step(dir.path(), &format!("rect{r}"), &p);
+        let c = check_cad(&[
+            "step".into(),
+            path.display().to_string(),
+            "--faces".into(),
+            info.faces.to_string(),
+            "--volume".into(),
+            format!("{v:.17e}"),
+            "--rel".into(),
+            "1e-9".into(),
+        ]);
+        assert_eq!(c["valid"], true);
+    }
+}
+
+/// Bent hexagons (and bent circle outlines) have no exact B-rep in planes and cylinders: four
+/// of the six walls become helicoids ([`soller::io::step::bent`]). They keep the faceted
+/// B-rep of the bent mesh, which OpenCascade reads as one valid solid with the mesh's volume;
+/// that volume lies below the exact V_flat·(1 + H/(2r)) by at most the chord error (sagitta ×
+/// the two cylinders' area), convex and concave.
+#[test]
+fn bent_hexagons_are_faceted_within_the_chord_error() {
+    let dir = tempfile::tempdir().unwrap();
+    for r in [40.0, -40.0] {
+        let p = bent_plate(Lattice::Hexagonal, HEX_RECT, 1.0, r);
+        assert!(!step::has_exact_brep(&p));
+        assert!(
+            step::write_step(&p, Vec::new(), "x.step", "<t>").is_err(),
+            "the exact writer refuses what it cannot write exactly"
+        );
+        let mesh = mesh_of(&p);
+        let path = dir.path().join(format!("hex{r}.step"));
+        let info = write_faceted(&path, &mesh);
+        let exact = step::exact_volume(&p);
+        let flat = (10.0 * 8.0 - p.holes() as f64 * p.layout.lattice.hole_area()) * 6.0;
+        assert!((exact - flat * (1.0 + 6.0 / (2.0 * r))).abs() <= 1e-12 * exact);
+        let b = p.bend().unwrap();
+        let area = 2.0 * 10.0 * 8.0 * (1.0 + 6.0 / r.abs());
+        assert!(
+            (info.volume_mm3 - exact).abs() <= b.sagitta * area,
+            "{r}: mesh {} vs exact {exact}, sagitta {}",
+            info.volume_mm3,
+            b.sagitta
+        );
+        let c = check_cad(&[
+            "step".into(),
+            path.display().to_string(),
+            "--faces".into(),
+            mesh.triangles.len().to_string(),
+            "--volume".into(),
+            format!("{:.17e}", info.volume_mm3),
+            "--rel".into(),
+            "1e-9".into(),
+        ]);
+        assert_eq!(
+            (c["solids"].as_i64(), c["valid"].as_bool()),
+            (Some(1), Some(true))
+        );
+    }
 }
