@@ -326,14 +326,17 @@ pub fn run(args: &OpticsArgs) -> Result<u8, crate::Error> {
     let kmax = optics::sweep_kappa_max(kappa, i.width_mm);
     let rows = optics::bend_sweep(r.alpha_flat_deg.to_radians(), &heights, kmax, 16);
     if args.json {
-        let mut v = serde_json::to_value(&r).unwrap_or(serde_json::Value::Null);
+        let not_finite = |e: serde_json::Error| optics::OpticsError::NotFinite {
+            what: format!("report ({e})"),
+        };
+        let mut v = serde_json::to_value(&r).map_err(not_finite)?;
         v["bend_sweep"] = serde_json::json!({
             "alpha_flat_deg": r.alpha_flat_deg,
             "heights_mm": heights,
             "rows": rows,
             "equation": "Eq. 1 with a = H·tan(α₀/2) per height",
         });
-        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+        println!("{}", serde_json::to_string_pretty(&v).map_err(not_finite)?);
         return Ok(0);
     }
     println!("{}", optics::render_table(&r));
