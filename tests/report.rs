@@ -874,3 +874,21 @@ fn micrometre_design_reads_in_engineering_units() {
         "{prose}"
     );
 }
+
+/// A design outside the geometric regime never reads as if geometric optics held: the
+/// assumptions say the PSFs use the wave model, and no "diffraction enters only through
+/// the cut-off check"; the prototype keeps the geometric statement (issue 15).
+#[test]
+fn assumptions_follow_the_regime() {
+    let (dir, _) = write(&example("lithography-7p5um.json"), None);
+    let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    let assumptions = md.split("## Assumptions").nth(1).unwrap();
+    assert!(!assumptions.contains("diffraction enters only through the waveguide cut-off check"));
+    assert!(
+        assumptions.contains("scalar wave model's angular response"),
+        "{assumptions}"
+    );
+    let (dir, _) = write(&example("prototype.json"), None);
+    let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    assert!(md.contains("diffraction enters only through the waveguide cut-off check"));
+}

@@ -663,6 +663,11 @@ pub fn context(
 
     let mesh = build.map(mesh_stats).transpose()?;
     let mut assumptions = assumptions(design);
+    if !r.is_geometric() {
+        // Not geometric: the first assumption (geometric optics throughout) no longer holds
+        // for the PSF; say what does.
+        assumptions[0] = "Eq. 1–6, the section, Fig. 2–4 and the fabrication checks use geometric optics (opaque, absorbing walls). This design is not in the geometric regime (the wave-optics notes below): its PSFs (Fig. 5) and the camera's H use the scalar wave model's angular response of one hole instead, and the geometric figures overstate how well it collimates.".into();
+    }
     assumptions.extend(psf_skipped);
     assumptions.extend(wave_notes);
     assumptions.extend(r.wave_warnings.iter().map(|w| format!("Wave optics: {w}.")));
