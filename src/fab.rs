@@ -21,7 +21,7 @@
 use serde::Serialize;
 
 use crate::model::{Collimator, InputError, Lattice, Outline, TwoPhotonSettings};
-use crate::units::{format_length, round_sig};
+use crate::units::{format_length, format_sig};
 
 /// Relative tolerance of the comparisons (a wall of exactly the minimum passes).
 pub const REL_TOL: f64 = 1e-9;
@@ -514,7 +514,7 @@ fn min_check(id: &'static str, field: &'static str, name: &str, value: f64, lim:
             "{name} = {} meets the minimum {} (margin ×{})",
             format_length(value),
             format_length(lim.value),
-            round_sig(margin, 3)
+            format_sig(margin, 3)
         )
     } else {
         format!(
@@ -552,7 +552,7 @@ fn max_check(
         if unit == "mm" {
             format_length(v)
         } else {
-            format!("{}", round_sig(v, 4))
+            format_sig(v, 4)
         }
     };
     let message = if pass {
@@ -560,7 +560,7 @@ fn max_check(
             "{name} = {} is within the maximum {} (margin ×{})",
             show(value),
             show(lim.value),
-            round_sig(margin, 3)
+            format_sig(margin, 3)
         )
     } else {
         format!(
@@ -683,7 +683,7 @@ pub fn check_dimensions_with(
                     format_length(w),
                     format_length(d),
                     format_length(field.value),
-                    n
+                    format_sig(n, 3)
                 ));
             }
         }
@@ -831,12 +831,12 @@ pub fn two_photon_checks(
     );
     t.message = format!(
         "estimated write time {} h ({} blocks, {} m of written path at {} mm/s) {} the maximum {} h",
-        round_sig(hours(est.write_time_s), 3),
+        format_sig(hours(est.write_time_s), 3),
         est.blocks,
-        round_sig(est.path_length_um * 1e-6, 3),
-        round_sig(s.scan_speed_um_s * 1e-3, 3),
+        format_sig(est.path_length_um * 1e-6, 3),
+        format_sig(s.scan_speed_um_s * 1e-3, 3),
         if t.pass { "is within" } else { "exceeds" },
-        round_sig(hours(s.max_write_time_s), 3)
+        format_sig(hours(s.max_write_time_s), 3)
     );
     let a = c.hole_width();
     let mut k = max_check(

@@ -266,8 +266,10 @@ pub fn angular_response(c: &Collimator, optics: &OpticsSettings) -> Result<Angul
     let limit = 89f64.to_radians();
     let fallback = |done: f64| {
         Angular::GeometricFallback(format!(
-            "not geometric (Fresnel number {}), but the wave table for the PSF would exceed {WAVE_WORK:e} point-steps ({done:e} so far): the geometric PSF is shown; `soller wave` gives T(θ)",
-            crate::units::round_sig(nf_min, 3)
+            "not geometric (Fresnel number {}), but the wave table for the PSF would exceed {} point-steps ({} so far): the geometric PSF is shown; `soller wave` gives T(θ)",
+            crate::units::format_sig(nf_min, 3),
+            crate::units::format_sig(WAVE_WORK, 3),
+            crate::units::format_sig(done, 3)
         ))
     };
     if per_angle * 16.0 > WAVE_WORK {

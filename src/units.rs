@@ -409,11 +409,16 @@ pub fn format_volume(mm3: f64) -> String {
 /// `215.316 × 10⁻¹⁸`, `2.5 × 10⁹`). Zero is `0`; a non-finite value prints as Rust does
 /// (outputs never carry one).
 pub fn format_number(x: f64) -> String {
+    format_sig(x, 6)
+}
+
+/// [`format_number`] with `n` significant digits: `format_sig(7.82e6, 3)` is `7.82 × 10⁶`.
+pub fn format_sig(x: f64, n: i32) -> String {
     let a = x.abs();
     if a == 0.0 || !a.is_finite() {
         return format!("{x}");
     }
-    let r = round_sig(x, 6);
+    let r = round_sig(x, n);
     if r == 0.0 || !r.is_finite() {
         return format!("{r}");
     }
@@ -427,7 +432,7 @@ pub fn format_number(x: f64) -> String {
     let mant: f64 = mant.parse().unwrap_or(r);
     let e: i32 = exp.parse().unwrap_or(0);
     let e3 = e.div_euclid(3) * 3;
-    let m = round_sig(mant * 10f64.powi(e - e3), 6);
+    let m = round_sig(mant * 10f64.powi(e - e3), n);
     format!("{m} × 10{}", superscript(e3))
 }
 
@@ -619,6 +624,9 @@ mod tests {
         assert_eq!(format_number(999999.7), "1 × 10⁶");
         assert_eq!(format_number(0.0009999996), "0.001");
         assert_eq!(format_number(0.0), "0");
+        assert_eq!(format_sig(7_820_000.0, 3), "7.82 × 10⁶");
+        assert_eq!(format_sig(282_000_000.0, 3), "282 × 10⁶");
+        assert_eq!(format_sig(1.23456, 3), "1.23");
         assert_eq!(format_number(1e-302), "10 × 10⁻³⁰³");
         assert_eq!(format_number(2.2250738585072014e-308), "22.2507 × 10⁻³⁰⁹");
         assert_eq!(format_number(f64::MAX), "179.769 × 10³⁰⁶");

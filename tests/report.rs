@@ -425,6 +425,20 @@ fn every_example_reports() {
         };
         assert_eq!(paths.len(), want, "{name}");
         assert!(dir.path().join("report.html").is_file());
+        // Engineering formatting (issue 14): outside the file table and the resolved design's
+        // JSON no figure carries more than 6 significant digits (a two-photon write time
+        // of 7820000 h once did; it reads 7.82 × 10⁶ h now).
+        let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+        let prose = md.split("```json").next().unwrap();
+        let number = Regex::new(r"(?:^|[^\w.#])(\d+\.\d+|\d{7,})").unwrap();
+        for line in prose.lines().filter(|l| !l.starts_with("| `")) {
+            for c in number.captures_iter(line) {
+                let t = &c[1];
+                let significant = t.replace('.', "");
+                let significant = significant.trim_start_matches('0');
+                assert!(significant.len() <= 6, "{name}: {t} in {line}");
+            }
+        }
     }
 }
 
