@@ -407,6 +407,7 @@ fn user_templates() {
 
 #[test]
 fn every_example_reports() {
+    let number = Regex::new(r"(?:^|[^\w.#])(\d+\.\d+|\d{7,})").unwrap();
     for name in [
         "prototype.json",
         "thin-300um.json",
@@ -430,7 +431,6 @@ fn every_example_reports() {
         // of 7820000 h once did; it reads 7.82 × 10⁶ h now).
         let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
         let prose = md.split("```json").next().unwrap();
-        let number = Regex::new(r"(?:^|[^\w.#])(\d+\.\d+|\d{7,})").unwrap();
         for line in prose.lines().filter(|l| !l.starts_with("| `")) {
             for c in number.captures_iter(line) {
                 let t = &c[1];
