@@ -87,6 +87,7 @@ fn main() {
     let lc = Lc::default();
     let mut o = CameraOptions::new(vec![30.0, 130.0]);
     o.training = train;
+    o.timings = true;
     if !benching {
         o.pixels = 16;
     }
@@ -98,13 +99,13 @@ fn main() {
     let rss = peak_rss_mb();
     println!(
         "soller camera, 64x64, {} measurements, n = {train}, 2 distances x (bare, collimator), {threads} threads: {soller_s:.2} s, peak RSS {rss:.0} MB",
-        run.json["measurements"]
+        run.measurements
     );
     println!(
         "  CPU time {soller_cpu:.1} s (the wall time on {threads} dedicated cores is at least {:.1} s; the machine's load makes the wall time above larger)",
         soller_cpu / threads.parse::<f64>().unwrap_or(2.0)
     );
-    println!("  timings: {}", run.json["timings"]);
+    println!("  timings: {:?}", run.timings);
     for cfg in run.json["configurations"].as_array().unwrap() {
         println!(
             "  d = {} mm collimator {}: {}",

@@ -233,12 +233,7 @@ impl WaveResponse {
 pub fn angular_response(c: &Collimator, optics: &OpticsSettings) -> Result<Angular, PsfError> {
     let a = c.hole_width();
     let h = c.height;
-    let nfs: Vec<f64> = optics
-        .wavelengths
-        .iter()
-        .map(|&l| wave::fresnel_number(a, h, l))
-        .collect();
-    let nf_min = nfs.iter().copied().fold(f64::INFINITY, f64::min);
+    let nf_min = wave::min_fresnel_number(a, h, &optics.wavelengths);
     if optics.wavelengths.is_empty() || wave::regime(nf_min) == Regime::Geometric {
         return Ok(Angular::Geometric);
     }

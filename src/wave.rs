@@ -269,6 +269,15 @@ pub fn fresnel_number(hole: f64, height: f64, wavelength: f64) -> f64 {
     hole * hole / (wavelength * height)
 }
 
+/// The smallest Fresnel number a²/(λH) over `wavelengths` (the least geometric one);
+/// infinity when there is none.
+pub fn min_fresnel_number(hole: f64, height: f64, wavelengths: &[f64]) -> f64 {
+    wavelengths
+        .iter()
+        .map(|&l| fresnel_number(hole, height, l))
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Diffraction half-angle λ/a, radians (the small-angle spread of a slit of width a).
 pub fn diffraction_half_angle_rad(hole: f64, wavelength: f64) -> f64 {
     wavelength / hole

@@ -591,7 +591,7 @@ fn same_seed_same_files_other_seed_other_images() {
     let written: Value = serde_json::from_slice(&a.files[0].1).unwrap();
     assert_eq!(a.files[0].0, "camera.json");
     assert!(written.get("timings").is_none());
-    assert!(a.json["timings"]["total_s"].as_f64().unwrap() >= 0.0);
+    assert!(a.timings.total_s >= 0.0);
     // Asked for, the timings are written.
     let mut ot = o.clone();
     ot.timings = true;

@@ -23,7 +23,7 @@ use crate::model::InputError;
 
 use super::preflight::{Plan, PlannedFile};
 use super::stage::{Kind, Stage};
-use super::summary::{CameraSummary, CameraTimings};
+use super::summary::CameraSummary;
 use super::{BuildError, Progress, json_bytes};
 
 /// The folder of the camera outputs, relative to the output folder.
@@ -154,16 +154,6 @@ pub fn plan(plan: &mut Plan, design: &Design, o: &CameraOptions) -> Result<(), B
     Ok(())
 }
 
-/// `json[key]` as a `T`; a missing or mistyped key is an error naming `what`.
-fn typed<T: serde::de::DeserializeOwned>(
-    json: &serde_json::Value,
-    key: &str,
-    what: &'static str,
-) -> Result<T, BuildError> {
-    let v = json.get(key).cloned().unwrap_or_default();
-    serde_json::from_value(v).map_err(|source| BuildError::Json { what, source })
-}
-
 /// Runs the camera simulation of `design` over its film `lc` and stages its files under
 /// `camera/`; prints its warnings on stderr. A spinner shows on stderr when `progress`.
 pub fn stage_camera(
@@ -201,31 +191,21 @@ pub fn stage_camera(
             figure_svg = String::from_utf8_lossy(bytes).into_owned();
         }
     }
-    let j = &run.json;
-    let timings: Option<CameraTimings> = if o.timings {
-        Some(typed(j, "timings", "camera.json timings")?)
-    } else {
-        None
-    };
-    let assumptions: Vec<String> = typed(j, "assumptions", "camera.json assumptions")?;
-    let training_model: String = typed(j, "training_model", "camera.json training_model")?;
-    let measurements: usize = typed(j, "measurements", "camera.json measurements")?;
-    let pixel_mm: f64 = typed(j, "pixel_mm", "camera.json pixel_mm")?;
     let summary = CameraSummary {
         pixels: o.pixels,
-        pixel_mm,
-        measurements,
+        pixel_mm: run.pixel_mm,
+        measurements: run.measurements,
         radon_coverage: run.radon_coverage,
         distances_mm: o.distances.clone(),
         training_images: o.training,
-        training_model,
+        training_model: camera::TRAINING_MODEL.to_string(),
         snr_db: o.snr_db.is_finite().then_some(o.snr_db),
         seed: o.seed,
         ambient: o.ambient,
         rows: run.rows.clone(),
-        assumptions,
+        assumptions: camera::ASSUMPTIONS.iter().map(|a| a.to_string()).collect(),
         warnings: run.warnings.clone(),
-        timings,
+        timings: o.timings.then(|| run.timings.clone()),
         files,
     };
     // Serialisable as summary.json will need it (no NaN): fail here, naming the block.

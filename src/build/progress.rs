@@ -50,6 +50,12 @@ impl Progress {
         }
     }
 
+    /// Progress drawn when stderr is a terminal (what the commands use).
+    pub fn on_terminal() -> Progress {
+        use std::io::IsTerminal;
+        Progress::new(std::io::stderr().is_terminal())
+    }
+
     /// No drawing; the names of the stages are kept for [`Progress::stages`].
     pub fn recording() -> Progress {
         Progress {

@@ -178,21 +178,8 @@ pub struct Summary {
     pub camera: Option<CameraSummary>,
 }
 
-/// Wall times of the camera simulation's stages, s (the only figures of a build that depend
-/// on the machine: they are not byte-identical between runs).
-#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
-pub struct CameraTimings {
-    /// Film measurements, T and TᵀT.
-    pub transport_s: f64,
-    /// Training images and their second moment.
-    pub training_s: f64,
-    /// Generating the training images.
-    pub training_generate_s: f64,
-    /// Their second moment Ĉ.
-    pub training_moment_s: f64,
-    /// The whole simulation.
-    pub total_s: f64,
-}
+/// Wall times of the camera simulation's stages, s.
+pub type CameraTimings = crate::camera::Timings;
 
 /// What the camera simulation (`camera/`) learned, as written into `summary.json`'s `camera`.
 #[derive(Debug, Clone, Serialize)]

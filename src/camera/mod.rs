@@ -180,9 +180,14 @@ pub struct Row {
 /// The result of [`run`].
 #[derive(Debug, Clone)]
 pub struct CameraRun {
-    /// `camera.json` as a value, always with the timings (the file has them only when
-    /// [`CameraOptions::timings`] is set).
+    /// `camera.json` as a value (with `timings` only when [`CameraOptions::timings`] is set).
     pub json: Value,
+    /// Wall times of the stages (always measured; written only when asked for).
+    pub timings: Timings,
+    /// Pixel side on the scene plane, mm.
+    pub pixel_mm: f64,
+    /// Measurements (rows of T).
+    pub measurements: usize,
     /// Every file: (path relative to the camera folder, bytes), camera.json first.
     pub files: Vec<(String, Vec<u8>)>,
     /// The scored rows.
@@ -192,6 +197,34 @@ pub struct CameraRun {
     /// Radon coverage of the film.
     pub radon_coverage: f64,
 }
+
+/// Wall times of the camera simulation's stages, s: the only figures that depend on the
+/// machine, so files carry them only when [`CameraOptions::timings`] asks.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Timings {
+    /// Film measurements, T and TᵀT.
+    pub transport_s: f64,
+    /// Training images and their second moment.
+    pub training_s: f64,
+    /// Generating the training images.
+    pub training_generate_s: f64,
+    /// Their second moment Ĉ.
+    pub training_moment_s: f64,
+    /// The whole simulation.
+    pub total_s: f64,
+}
+
+/// How the training images are generated (`camera.json`'s `training_model`).
+pub const TRAINING_MODEL: &str =
+    "dead leaves: discs, radius pdf ∝ r^-3 on [1, N] px, uniform grey in [0, 1], front to back";
+
+/// The simulation's assumptions, in words (`camera.json`'s `assumptions`).
+pub const ASSUMPTIONS: [&str; 4] = [
+    "scene plane parallel to the LC, same extent as the sensing area, zero outside",
+    "isotropic emitters (cos^3 / d^2); the PSF is the collimator's cell average (shift invariant; bent plates use the apex PSF)",
+    "the LC film is flat; T from the lc model (wedge overlap x exp(-mu r))",
+    "Gaussian noise at a per-configuration SNR; ambient offset uncalibrated",
+];
 
 /// The angular interval (degrees, start and width) of the lines through a measurement's wedge.
 fn wedge_angles(m: &Measurement) -> (f64, f64) {
@@ -458,7 +491,7 @@ pub fn run(
                 res.push((sensor, rec, sensor_ssim, ssim));
             }
             results.push(res);
-            configs.push(json!({
+            let mut config = json!({
                 "distance_mm": d,
                 "collimator": with,
                 "kernel_radius_px": fwd.h.kernel.radius,
@@ -466,8 +499,11 @@ pub fn run(
                 "signal_power": inv.signal_power,
                 "noise_sigma": inv.sigma2.sqrt(),
                 "ridge": inv.ridge,
-                "timings_s": {"gram": t_gram, "factor": t_factor, "reconstruct": tr.elapsed().as_secs_f64()},
-            }));
+            });
+            if o.timings {
+                config["timings_s"] = json!({"gram": t_gram, "factor": t_factor, "reconstruct": tr.elapsed().as_secs_f64()});
+            }
+            configs.push(config);
         }
     }
 
@@ -514,7 +550,7 @@ pub fn run(
     )?;
     files.push(("fig-camera.svg".to_string(), svg.into_bytes()));
 
-    let json = json!({
+    let mut json = json!({
         "generator": format!("soller {}", env!("CARGO_PKG_VERSION")),
         "design": name,
         "units": {"length": "mm", "snr": "dB", "psnr": "dB", "time": "s"},
@@ -523,7 +559,7 @@ pub fn run(
         "measurements": sparse.t.rows,
         "radon_coverage": coverage,
         "training_images": o.training,
-        "training_model": "dead leaves: discs, radius pdf ∝ r^-3 on [1, N] px, uniform grey in [0, 1], front to back",
+        "training_model": TRAINING_MODEL,
         "snr_db": if o.snr_db.is_finite() { json!(o.snr_db) } else { json!("inf") },
         "snr_definition": "per configuration: sigma^2 = mean noise-free training measurement power / 10^(snr/10)",
         "ambient": o.ambient,
@@ -531,39 +567,29 @@ pub fn run(
         "inverse": "sample-covariance form X^-1 = C X^T (X C X^T + sigma^2 I)^-1 = (C G + sigma^2 I)^-1 C X^T, C = P^T P / n, G = X^T X (ridge regression with lambda = n sigma^2 on noise-free measurements), LU in the m-space (faer)",
         "ssim": "Wang et al. 2004: 11x11 Gaussian window sigma 1.5, K1 0.01, K2 0.03, data range 1, mean over the valid region (iqa), on images clipped to [0, 1] and quantised to 16 bits",
         "sensor_images": "H p scaled to the truth's mean (exposure); sensor_ssim compares that to the truth",
-        "assumptions": [
-            "scene plane parallel to the LC, same extent as the sensing area, zero outside",
-            "isotropic emitters (cos^3 / d^2); the PSF is the collimator's cell average (shift invariant; bent plates use the apex PSF)",
-            "the LC film is flat; T from the lc model (wedge overlap x exp(-mu r))",
-            "Gaussian noise at a per-configuration SNR; ambient offset uncalibrated"
-        ],
+        "assumptions": ASSUMPTIONS,
         "configurations": configs,
         "warnings": warnings,
-        "timings": {
-            "transport_s": t_transport,
-            "training_s": t_training,
-            "training_generate_s": t_generate,
-            "training_moment_s": t_moment,
-            "total_s": t_all.elapsed().as_secs_f64(),
-        },
         "rows": rows,
     });
-    let mut written = json.clone();
-    if !o.timings {
-        if let Some(m) = written.as_object_mut() {
-            m.remove("timings");
-        }
-        if let Some(cs) = written["configurations"].as_array_mut() {
-            for c in cs.iter_mut().filter_map(Value::as_object_mut) {
-                c.remove("timings_s");
-            }
-        }
+    let timings = Timings {
+        transport_s: t_transport,
+        training_s: t_training,
+        training_generate_s: t_generate,
+        training_moment_s: t_moment,
+        total_s: t_all.elapsed().as_secs_f64(),
+    };
+    if o.timings {
+        json["timings"] = serde_json::to_value(&timings).map_err(CameraError::Json)?;
     }
-    let mut text = serde_json::to_string_pretty(&written).map_err(CameraError::Json)?;
+    let mut text = serde_json::to_string_pretty(&json).map_err(CameraError::Json)?;
     text.push('\n');
     files.insert(0, ("camera.json".to_string(), text.into_bytes()));
     Ok(CameraRun {
         json,
+        timings,
+        pixel_mm: delta,
+        measurements: sparse.t.rows,
         files,
         rows,
         warnings,

@@ -100,8 +100,7 @@ pub fn run(args: &CameraArgs) -> Result<u8, crate::Error> {
         .unwrap_or_else(|| PathBuf::from("out").join(&design.name))
         .join("camera");
     let run = {
-        use std::io::IsTerminal;
-        let progress = crate::build::Progress::new(std::io::stderr().is_terminal());
+        let progress = crate::build::Progress::on_terminal();
         let _line = progress.stage("camera simulation");
         camera::run(&design.name, &design.collimator, &lc, &opts)?
     };
@@ -146,9 +145,6 @@ pub fn run(args: &CameraArgs) -> Result<u8, crate::Error> {
         run.files.len(),
         out_dir.display()
     );
-    println!(
-        "time            {:.2} s",
-        run.json["timings"]["total_s"].as_f64().unwrap_or(0.0)
-    );
+    println!("time            {:.2} s", run.timings.total_s);
     Ok(0)
 }

@@ -29,8 +29,7 @@ pub fn run(args: &LcArgs) -> Result<u8, crate::Error> {
     let out_dir = super::out_dir(args.out.as_ref(), &d.name)?;
     let start = std::time::Instant::now();
     let outputs = {
-        use std::io::IsTerminal;
-        let progress = crate::build::Progress::new(std::io::stderr().is_terminal());
+        let progress = crate::build::Progress::on_terminal();
         let _line = progress.stage("LC film: light transport, cut, figures");
         crate::build::build_lc(&d, &out_dir, args.pixels)?
     };

@@ -76,6 +76,29 @@ pub enum OpticsError {
     },
 }
 
+impl From<wave::WaveError> for OpticsError {
+    /// A wave-model refusal is an input error of the optics (same field, value and limit).
+    fn from(e: wave::WaveError) -> Self {
+        match e {
+            wave::WaveError::Input {
+                field,
+                value,
+                limit,
+            }
+            | wave::WaveError::GridTooLarge {
+                field,
+                value,
+                limit,
+            } => OpticsError::InvalidInput {
+                field,
+                value,
+                limit,
+            },
+            wave::WaveError::NotFinite { what } => OpticsError::NotFinite { what },
+        }
+    }
+}
+
 pub use crate::model::{DEFAULT_DISTANCES, DEFAULT_WAVELENGTHS, HoleShape};
 
 fn positive(field: &str, v: f64) -> Result<(), OpticsError> {

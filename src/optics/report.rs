@@ -278,13 +278,13 @@ pub fn wave_rows(
             let nf = wave::fresnel_number(a, height, l);
             let geo = wave::geometric_fwhm_rad(a, height).to_degrees();
             let simulated = if nf < wave::NF_SIMULATE {
-                let h = wave::Hole::new(a, height, l, wall).map_err(wave_error)?;
+                let h = wave::Hole::new(a, height, l, wall)?;
                 match wave::Grid::auto(&h) {
                     Ok(g) if (g.points * g.steps) as f64 <= SUMMARY_WORK => {
-                        Some(wave::acceptance_on(&h, &g).map_err(wave_error)?)
+                        Some(wave::acceptance_on(&h, &g)?)
                     }
                     Ok(_) | Err(wave::WaveError::GridTooLarge { .. }) => None,
-                    Err(e) => return Err(wave_error(e)),
+                    Err(e) => return Err(e.into()),
                 }
             } else {
                 None
@@ -305,7 +305,7 @@ pub fn wave_rows(
                 transmission_normal: finite("wave transmission", t0)?,
                 acceptance_fwhm_deg: fwhm,
                 acceptance_fwhm_geometric_deg: finite("geometric acceptance", geo)?,
-                alpha_geometric_deg: finite("geometric α", 2.0 * (a / height).atan().to_degrees())?,
+                alpha_geometric_deg: finite("geometric α", alpha_flat_rad(height, a).to_degrees())?,
                 regime: wave::regime(nf),
                 source,
             })
@@ -317,26 +317,6 @@ pub fn wave_rows(
 /// it the wave row carries geometric values, labelled `geometric`, and `soller wave` gives
 /// the simulation.
 pub const SUMMARY_WORK: f64 = 1.0e6;
-
-fn wave_error(e: wave::WaveError) -> OpticsError {
-    match e {
-        wave::WaveError::Input {
-            field,
-            value,
-            limit,
-        }
-        | wave::WaveError::GridTooLarge {
-            field,
-            value,
-            limit,
-        } => OpticsError::InvalidInput {
-            field,
-            value,
-            limit,
-        },
-        wave::WaveError::NotFinite { what } => OpticsError::NotFinite { what },
-    }
-}
 
 /// The warnings of [`OpticsReport::wave_warnings`]: every row that is not geometric names its
 /// regime, the wave acceptance against α and the transmission at normal incidence; a

@@ -28,26 +28,6 @@ pub struct WaveFigure {
     pub caption: String,
 }
 
-fn wave_error(e: wave::WaveError) -> OpticsError {
-    match e {
-        wave::WaveError::Input {
-            field,
-            value,
-            limit,
-        }
-        | wave::WaveError::GridTooLarge {
-            field,
-            value,
-            limit,
-        } => OpticsError::InvalidInput {
-            field,
-            value,
-            limit,
-        },
-        wave::WaveError::NotFinite { what } => OpticsError::NotFinite { what },
-    }
-}
-
 /// The angles of the figure, degrees: 0 to θmax in [`FIGURE_ANGLES`] steps, θmax the larger
 /// of 3× the geometric FWHM and 40°, at most 85°.
 pub fn figure_angles_deg(hole: f64, height: f64) -> Vec<f64> {
@@ -62,12 +42,7 @@ pub fn figure_angles_deg(hole: f64, height: f64) -> Vec<f64> {
 pub fn geometric_note(design: &Design) -> Option<String> {
     let c = &design.collimator;
     let a = c.hole_width();
-    let nf_min = design
-        .optics
-        .wavelengths
-        .iter()
-        .map(|&l| wave::fresnel_number(a, c.height, l))
-        .fold(f64::INFINITY, f64::min);
+    let nf_min = wave::min_fresnel_number(a, c.height, &design.optics.wavelengths);
     (wave::regime(nf_min) == Regime::Geometric).then(|| {
         format!(
             "Wave optics: the Fresnel number a²/(λH) is at least {} at every wavelength (geometric regime from {}), so the scalar wave model agrees with Eq. 1–6 to a few per cent; no T(θ) figure is drawn.",
@@ -96,16 +71,16 @@ pub fn figure(design: &Design) -> Result<(Option<WaveFigure>, Vec<String>), Opti
         if regime == Regime::Geometric {
             continue;
         }
-        let hole = Hole::new(a, h, l, wall).map_err(wave_error)?;
+        let hole = Hole::new(a, h, l, wall)?;
         let grid = match wave::Grid::auto(&hole) {
             Ok(g) if ((g.points * g.steps) as f64) <= FIGURE_WORK => g,
             Ok(_) | Err(wave::WaveError::GridTooLarge { .. }) => {
                 skipped.push(format!("{} nm", round_sig(l * 1e6, 6)));
                 continue;
             }
-            Err(e) => return Err(wave_error(e)),
+            Err(e) => return Err(e.into()),
         };
-        let t = wave::transmission_curve_on(&hole, &grid, &rad).map_err(wave_error)?;
+        let t = wave::transmission_curve_on(&hole, &grid, &rad)?;
         series.push(Series {
             name: format!(
                 "wave, λ = {} nm ({}, N_F = {})",
