@@ -50,11 +50,27 @@
 //! | the same solid re-written by OpenCascade's own writer, with `PCURVE`s | 4240 | 2.12 s |
 //! | reader parameters `read.step.sequence`, `read.precision.*`, `read.surfacecurve.mode` | 4240 | no change |
 //!
+//! A second series (2026-12-20, the same 30 × 30 plate, all at load 8–10, so the CPU times
+//! are about twice the idle ones) tried **one face per hole wall** instead of four: a
+//! degree-1 `B_SPLINE_SURFACE_WITH_KNOTS` through the hole polygon at z = 0 and z = H, closed
+//! in u, with a vertical seam edge and `PCURVE`s for every edge on it:
+//!
+//! | variant | faces | import CPU | OpenCascade's volume (`BRepGProp`) |
+//! |---|---|---|---|
+//! | four planar faces per hole (this writer) | 4240 | 5.7 s | exact (3e-16) |
+//! | one tube face, bounded by one closed polyline edge at each end | 1540 | 4.1 s | 6.2 % too large |
+//! | one tube face, bounded by the hole's straight edges | 1540 | 8.5 s | 0.47 % too large |
+//!
+//! OpenCascade integrates a C0 B-spline face as if it were smooth, so a user's mass
+//! properties would be wrong, and the tube bounded by straight edges is slower anyway. The
+//! walls stay planar.
+//!
 //! So the grouping stays at 2 × 2 (larger groups add wires per face, and the per-wire checks
 //! grow faster than the face count shrinks), and `PCURVE`s are not written (they double the
 //! file and saved nothing in the measurement above). What remains is four planar
 //! wall faces per hole, which no choice of entities removes while each wall stays one planar
-//! face; the 100 × 100 plate misses the 15 s (see the README's table).
+//! face and the solid's volume stays exact in OpenCascade; the 100 × 100 plate misses the
+//! issue's 15 s (see the README's table).
 //!
 //! # Clipping without tolerance creep
 //!
