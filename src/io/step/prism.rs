@@ -57,7 +57,7 @@
 //!
 //! | variant | faces | import CPU | OpenCascade's volume (`BRepGProp`) |
 //! |---|---|---|---|
-//! | four planar faces per hole (this writer) | 4240 | 5.7 s | exact (3e-16) |
+//! | four planar faces per hole (this writer) | 4240 | 5.7 s | exact (1.6e-15) |
 //! | one tube face, bounded by one closed polyline edge at each end | 1540 | 4.1 s | 6.2 % too large |
 //! | one tube face, bounded by the hole's straight edges | 1540 | 8.5 s | 0.47 % too large |
 //!
