@@ -1,0 +1,310 @@
+//! The evaluation of the grid: one [`Row`] per computable point, the others skipped with the
+//! reason.
+//!
+//! # Design
+//!
+//! Points are enumerated in mixed radix, the last range fastest. Each point re-solves the
+//! solved dimension from its α, recomputes α by Eq. 1 and the closed-form optics, and checks
+//! every process; an undefined point becomes a [`Skipped`] instead of a row with NaN. The
+//! hole counts come afterwards, one layout per distinct (w, g) in parallel, then the wave
+//! column and the Pareto front (see the `explore` module doc).
+
+use std::collections::HashMap;
+
+use rayon::prelude::*;
+
+use crate::fab::{self, Dimensions, PRESETS};
+use crate::geometry::lattice::CellLattice;
+use crate::geometry::layout::Layout;
+use crate::geometry::outline::OutlinePolygon;
+use crate::model::{Collimator, Outline};
+use crate::optics;
+use crate::solve;
+use crate::units;
+
+use super::wave_column::fill_wave;
+use super::{
+    Blur, Dim, Exploration, ExploreError, FabCell, Range, Row, Skipped, Spec, Units, Varied,
+    check_spec, pareto_front,
+};
+
+fn output_value(dim: Dim, v: f64) -> f64 {
+    if dim == Dim::Wavelength { v * 1e6 } else { v }
+}
+
+/// The number of holes `soller build` places for these pitch and wall (no meshing).
+pub fn hole_count(c: &Collimator, pitch: f64, wall: f64, chord_tolerance: f64) -> u64 {
+    let outline = match c.outline {
+        Outline::Rectangle { width, depth } => OutlinePolygon::rectangle(width, depth, pitch),
+        Outline::Circle { diameter } => {
+            OutlinePolygon::circle(diameter, chord_tolerance.min(c.border / 2.0))
+        }
+    };
+    let lattice = CellLattice {
+        kind: c.lattice,
+        pitch,
+        hole: pitch - wall,
+        origin: [0.0, 0.0],
+    };
+    Layout::place(lattice, &outline, c.border).holes
+}
+
+struct Point {
+    height: f64,
+    pitch: f64,
+    wall: f64,
+    alpha_deg: f64,
+    bend_radius: Option<f64>,
+    wavelength: f64,
+}
+
+/// Explores the grid: one [`Row`] per computable point, the others in `skipped`.
+pub fn explore(spec: &Spec) -> Result<Exploration, ExploreError> {
+    check_spec(spec)?;
+    let c = &spec.collimator;
+    let values: Vec<Vec<f64>> = spec.vary.iter().map(Range::values).collect();
+    let n: usize = values.iter().map(Vec::len).product();
+    let presets: Vec<(fab::Preset, fab::Limits)> = match &spec.process {
+        Some(p) => vec![(p.preset, p.limits())],
+        None => PRESETS.iter().map(|&p| (p, p.limits())).collect(),
+    };
+    let base_wavelength = spec
+        .optics
+        .wavelengths
+        .iter()
+        .copied()
+        .fold(f64::NAN, f64::max);
+    let first_distance = spec.optics.distances.first().copied();
+    let width = c.outline.bend_width();
+    let mut rows = Vec::with_capacity(n);
+    let mut skipped = Vec::new();
+    let mut at = vec![0usize; values.len()];
+    for index in 0..n {
+        // Mixed-radix digits, last range fastest.
+        let mut rem = index;
+        for d in (0..values.len()).rev() {
+            at[d] = rem % values[d].len();
+            rem /= values[d].len();
+        }
+        let mut p = Point {
+            height: c.height,
+            pitch: c.pitch,
+            wall: c.wall,
+            alpha_deg: c.alpha_deg,
+            bend_radius: c.bend_radius,
+            wavelength: base_wavelength,
+        };
+        for (d, r) in spec.vary.iter().enumerate() {
+            let v = values[d][at[d]];
+            match r.dim {
+                Dim::Alpha => p.alpha_deg = v,
+                Dim::Height => p.height = v,
+                Dim::Pitch => p.pitch = v,
+                Dim::Wall => p.wall = v,
+                Dim::BendRadius => p.bend_radius = Some(v),
+                Dim::Wavelength => p.wavelength = v,
+            }
+        }
+        let point_values = || {
+            spec.vary
+                .iter()
+                .enumerate()
+                .map(|(d, r)| output_value(r.dim, values[d][at[d]]))
+                .collect()
+        };
+        match row(spec, &p, index, width, &presets) {
+            Ok(r) => rows.push(r),
+            Err(reason) => skipped.push(Skipped {
+                index,
+                values: point_values(),
+                reason,
+            }),
+        }
+    }
+    // Hole counts: one row-wise layout per distinct (w, g), in parallel.
+    let mut keys: Vec<(u64, u64)> = rows
+        .iter()
+        .map(|r| (r.pitch_mm.to_bits(), r.wall_mm.to_bits()))
+        .collect();
+    keys.sort_unstable();
+    keys.dedup();
+    let counts: HashMap<(u64, u64), u64> = keys
+        .par_iter()
+        .map(|&(w, g)| {
+            let n = hole_count(
+                c,
+                f64::from_bits(w),
+                f64::from_bits(g),
+                spec.chord_tolerance,
+            );
+            ((w, g), n)
+        })
+        .collect();
+    for r in &mut rows {
+        r.holes = counts
+            .get(&(r.pitch_mm.to_bits(), r.wall_mm.to_bits()))
+            .copied()
+            .unwrap_or(0);
+    }
+    fill_wave(&mut rows, spec)?;
+    let front = pareto_front(
+        &rows
+            .iter()
+            .map(|r| {
+                let b = r.blur.first().map_or(0.0, |b| b.diameter_mm);
+                (r.passes && r.holes > 0, r.light_gathering, b)
+            })
+            .collect::<Vec<_>>(),
+    );
+    for (r, f) in rows.iter_mut().zip(front) {
+        r.pareto = f;
+    }
+    Ok(Exploration {
+        varied: spec
+            .vary
+            .iter()
+            .zip(&values)
+            .map(|(r, v)| Varied {
+                name: r.dim.key(),
+                column: r.dim.column(),
+                unit: r.dim.unit(),
+                values: v.iter().map(|&x| output_value(r.dim, x)).collect(),
+                log: r.log,
+            })
+            .collect(),
+        solved: spec.solved.map(Dim::key),
+        processes: presets.iter().map(|(p, _)| p.key()).collect(),
+        pareto_distance_mm: first_distance.unwrap_or(0.0),
+        rows,
+        skipped,
+        units: Units {
+            length: "mm",
+            angle: "deg",
+            wavelength: "nm",
+        },
+    })
+}
+
+fn row(
+    spec: &Spec,
+    p: &Point,
+    index: usize,
+    width: f64,
+    presets: &[(fab::Preset, fab::Limits)],
+) -> Result<Row, String> {
+    let c = &spec.collimator;
+    let kappa = p.bend_radius.map_or(0.0, |r| 1.0 / r);
+    let (mut h, mut w, mut g) = (p.height, p.pitch, p.wall);
+    if let Some(s) = spec.solved {
+        let target = p.alpha_deg.to_radians();
+        match s {
+            Dim::Height => {
+                let a = optics::hole_width(w, g).map_err(|e| e.to_string())?;
+                h = solve::height_for_alpha(target, a, kappa).map_err(|e| e.to_string())?;
+            }
+            Dim::Pitch => {
+                let a = solve::hole_for_alpha(target, h, kappa).map_err(|e| e.to_string())?;
+                w = a + g;
+            }
+            Dim::Wall => {
+                let a = solve::hole_for_alpha(target, h, kappa).map_err(|e| e.to_string())?;
+                g = w - a;
+                if g <= 0.0 {
+                    return Err(format!(
+                        "the hole a = {} for α = {}° leaves no wall in the pitch {}",
+                        units::format_length(a),
+                        units::sig(p.alpha_deg, 6),
+                        units::format_length(w)
+                    ));
+                }
+            }
+            _ => {}
+        }
+    }
+    let a = optics::hole_width(w, g).map_err(|e| e.to_string())?;
+    let alpha = optics::alpha_rad(h, a, kappa).map_err(|e| e.to_string())?;
+    let beta = optics::beta_rad(width, kappa);
+    if beta.abs() >= 2.0 * std::f64::consts::PI {
+        return Err(format!(
+            "the width {} wraps more than a full turn at r = {}",
+            units::format_length(width),
+            units::format_length(1.0 / kappa)
+        ));
+    }
+    let na = optics::numerical_aperture(alpha);
+    let f = optics::transmission_1d(w, g);
+    let mut blur = Vec::with_capacity(spec.optics.distances.len());
+    for &d in &spec.optics.distances {
+        if d <= h {
+            return Err(format!(
+                "the distance {} does not exceed the height {}",
+                units::format_length(d),
+                units::format_length(h)
+            ));
+        }
+        blur.push(Blur {
+            distance_mm: d,
+            diameter_mm: optics::blur_diameter(alpha, d),
+            fwhm_mm: optics::blur_fwhm(alpha, d),
+        });
+    }
+    let shape = c.lattice.hole_shape();
+    let diffraction_ok = !p.wavelength.is_finite()
+        || (a > optics::paper_cutoff(p.wavelength) && a > optics::mode_cutoff(p.wavelength, shape));
+    // Filled in by `explore` from one layout per distinct (w, g), counted in parallel.
+    let holes = 0;
+    let dims = Dimensions {
+        height: h,
+        pitch: w,
+        wall: g,
+        outline: Some(c.outline),
+        bend_radius: p.bend_radius,
+    };
+    let fabrication: Vec<FabCell> = presets
+        .iter()
+        .map(|(preset, limits)| {
+            let pc = fab::check_dimensions(*preset, limits, &dims);
+            let margin = pc
+                .checks
+                .iter()
+                .find(|k| k.id == pc.binding)
+                .map_or(0.0, |k| k.margin);
+            FabCell {
+                process: preset.key(),
+                pass: pc.pass,
+                binding_limit: pc.binding,
+                margin,
+            }
+        })
+        .collect();
+    let passes = fabrication.iter().any(|f| f.pass);
+    let alpha_deg = alpha.to_degrees();
+    let l = optics::light_gathering(na, f);
+    if !(alpha_deg.is_finite() && l.is_finite() && blur.iter().all(|b| b.diameter_mm.is_finite())) {
+        return Err("a figure is not finite at this point".into());
+    }
+    Ok(Row {
+        index,
+        height_mm: h,
+        pitch_mm: w,
+        wall_mm: g,
+        hole_mm: a,
+        bend_radius_mm: p.bend_radius,
+        alpha_deg,
+        alpha_flat_deg: optics::alpha_flat_rad(h, a).to_degrees(),
+        fov_deg: optics::fov_rad(alpha, beta).to_degrees(),
+        light_gathering: l,
+        blur,
+        wavelength_nm: if p.wavelength.is_finite() {
+            p.wavelength * 1e6
+        } else {
+            0.0
+        },
+        diffraction_ok,
+        wave: None,
+        holes,
+        fabrication,
+        passes,
+        pareto: false,
+    })
+}

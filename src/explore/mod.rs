@@ -1,0 +1,84 @@
+//! Design exploration: the closed-form figures of a collimator over a grid of one to three
+//! varied dimensions, the fabrication verdict of every point, and the Pareto front of light
+//! gathering against blur.
+//!
+//! # Design
+//!
+//! A pure layer (units, model, optics, solve, fab, geometry): it takes the design's
+//! [`Collimator`], its optics settings and process, and a list of [`Range`]s, and returns an
+//! [`Exploration`] whose rows serialise to the `--json` `rows[]` and to the CSV
+//! ([`write_csv`], which takes `impl Write`). It writes no file; `soller explore` stages them.
+//!
+//! * Every row recomputes α by **Eq. 1** from its own H, a = w − g and κ = 1/r, whatever was
+//!   varied. When α itself is varied, one dimension is *solved* (the one the design leaves
+//!   out, or `--solve`): H by [`solve::height_for_alpha`], the wall g = w − a or the pitch
+//!   w = a + g from [`solve::hole_for_alpha`]. A solved dimension cannot also be varied.
+//!   The same holds when α is not varied but the design gives α and solves a dimension: that
+//!   dimension is re-solved at every point from the design's α.
+//! * L = NA²·f (Eq. 4–5), b = 2·tan(α/2)·d (Eq. 3), FOV = α + |W·κ| (Eq. 2), exactly the
+//!   functions `soller optics --json` uses.
+//! * The hole count comes from [`Layout::place`], the same row-wise placement `soller build`
+//!   meshes, with no meshing. It depends on the pitch and wall only (outline, border, lattice
+//!   and chord tolerance are fixed), so it is computed once per distinct (w, g) pair, the
+//!   pairs in parallel (rayon): a grid over height and pitch places one layout per pitch.
+//! * Fabrication: [`fab::check_dimensions`] for the design's process (with its overrides), or
+//!   for every preset when the design names none; a point *passes* when it passes the
+//!   design's process, or at least one preset. A point is **Pareto-optimal** when it passes,
+//!   has at least one hole, and no other such point has L ≥ and b ≤ (at the first distance)
+//!   with one of them strict ([`pareto_front`], O(n log n)).
+//! * Grid points where Eq. 1 or the geometry is undefined (g ≥ w, a bend tighter than the
+//!   hole allows, a distance not above the plate) are not rows: they are listed in
+//!   [`Exploration::skipped`] with the reason, so no NaN reaches an output.
+//! * The `wave` column ([`WaveCell`]) gives, at the row's wavelength, the Fresnel number
+//!   a²/(λH), the diffraction half-angle and the regime of [`crate::wave`] for every row, and
+//!   T(0) and the acceptance FWHM: simulated (`source: simulation`) once per distinct
+//!   (a, H, λ) where N_F < [`wave::NF_SIMULATE`] and the grid is at most [`WAVE_GRID_WORK`]
+//!   point-steps per propagation, within a total of [`WAVE_BUDGET`] simulations per
+//!   exploration (in row order, so the output is deterministic); otherwise the geometric
+//!   values (T(0) = 1, FWHM 2·atan(a/(2H))), labelled `geometric` where N_F ≥
+//!   [`wave::NF_SIMULATE`] (geometry holds there) and `not-simulated` where it does not (the
+//!   regime then says how far from geometric the point is; `soller wave` gives the curve).
+//!   Geometric designs such as the prototype run no simulation at all, so the 10⁴-point
+//!   speed goal holds.
+//!
+//! # Files
+//!
+//! * `grid`: the varied dimensions, `--vary` parsing and the checks of a [`Spec`].
+//! * `evaluate`: one row per grid point ([`explore`]) and the hole counts.
+//! * `wave_column`: the `wave` column of the rows ([`WaveCell`]).
+//! * `pareto`: the Pareto front of L against blur ([`pareto_front`]).
+//! * `rows`: the serialisable result ([`Exploration`], [`Row`]).
+//! * `csv`: the rows as CSV ([`write_csv`]).
+
+mod csv;
+mod evaluate;
+mod grid;
+mod pareto;
+mod rows;
+mod wave_column;
+
+use thiserror::Error;
+
+use crate::model::InputError;
+use crate::wave;
+
+pub use csv::write_csv;
+pub use evaluate::{explore, hole_count};
+pub use grid::{DIM_NAMES, Dim, MAX_POINTS, Range, Spec, VARY_FLAG, check_spec, parse_range};
+pub use pareto::pareto_front;
+pub use rows::{Blur, Exploration, FabCell, Row, Skipped, Units, Varied};
+pub use wave_column::{WAVE_BUDGET, WAVE_GRID_WORK, WaveCell};
+
+/// Errors of the exploration layer.
+#[derive(Debug, Error)]
+pub enum ExploreError {
+    /// A bad `--vary` or `--solve` value.
+    #[error(transparent)]
+    Input(#[from] InputError),
+    /// Writing the CSV failed.
+    #[error("writing the exploration CSV: {0}")]
+    Io(#[source] std::io::Error),
+    /// The wave model refused a point (a bug for validated dimensions).
+    #[error(transparent)]
+    Wave(#[from] wave::WaveError),
+}
