@@ -49,6 +49,12 @@
 //! * `pareto`: the Pareto front of L against blur ([`pareto_front`]).
 //! * `rows`: the serialisable result ([`Exploration`], [`Row`]).
 //! * `csv`: the rows as CSV ([`write_csv`]).
+//!
+//! [`Collimator`]: crate::model::Collimator
+//! [`solve::height_for_alpha`]: crate::solve::height_for_alpha
+//! [`solve::hole_for_alpha`]: crate::solve::hole_for_alpha
+//! [`Layout::place`]: crate::geometry::layout::Layout::place
+//! [`fab::check_dimensions`]: crate::fab::check_dimensions
 
 mod csv;
 mod evaluate;

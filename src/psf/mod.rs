@@ -66,6 +66,8 @@
 //! * `simulate`: the image, the profile and the figures of one PSF ([`simulate`]).
 //! * `stats`: the figures ([`PsfStats`]), serialised as `psf.json`.
 //! * `output`: the result ([`Psf`]) and its files (PNG, CSV, JSON), in memory.
+//!
+//! [`wave::NF_GEOMETRIC`]: crate::wave::NF_GEOMETRIC
 
 mod angular;
 mod output;
