@@ -1,220 +1,36 @@
 //! The report's context: every table, figure and statistic a template may show, computed
 //! from the design, the build's typed [`Summary`] and the LC outputs in memory.
+//!
+//! [`context`] computes every table and figure in one pass over the design's optics report,
+//! PSF simulation, fabrication report and (when given) the build's summary; everything a
+//! template sees is a string already formatted with its unit, so templates do no arithmetic.
+//!
+//! # Files
+//!
+//! * this file: [`context`], the tables and figures;
+//! * `rows`: the serialisable rows and sections a template reads;
+//! * `sections`: the mesh section (from the build's summary) and the LC section;
+//! * `notes`: the PSF caption's notes and the report's stated assumptions.
 
-use serde::Serialize;
-use serde_json::Value;
+mod notes;
+mod rows;
+mod sections;
 
-use crate::build::summary::LcCounts;
 use crate::build::{LcFigures, Summary};
 use crate::design::Design;
-use crate::fab::FabReport;
 use crate::model::{Lattice, Outline};
 use crate::units::{format_length, round_sig};
 
 use super::{ReportError, plots};
+pub use notes::assumptions;
+use notes::psf_caption_extra;
+pub use rows::{
+    DesignRow, DiffractionRow, FabCheckRow, FabRow, Figure, FileRow, LcSection, MeshStats,
+    OpticsRow, PsfRow, ReportContext,
+};
+use sections::{lc_section, mesh_stats};
 
-/// A row of the design table.
-#[derive(Debug, Clone, Serialize)]
-pub struct DesignRow {
-    /// Quantity.
-    pub quantity: String,
-    /// Symbol.
-    pub symbol: String,
-    /// Value with unit.
-    pub value: String,
-    /// Given or solved, and other remarks.
-    pub note: String,
-}
-
-/// A row of the optics table.
-#[derive(Debug, Clone, Serialize)]
-pub struct OpticsRow {
-    /// Quantity.
-    pub quantity: String,
-    /// Symbol.
-    pub symbol: String,
-    /// Value.
-    pub value: String,
-    /// Unit.
-    pub unit: String,
-    /// Equation number and form.
-    pub equation: String,
-}
-
-/// A row of the diffraction table.
-#[derive(Debug, Clone, Serialize)]
-pub struct DiffractionRow {
-    /// λ, nm.
-    pub wavelength_nm: String,
-    /// Hole a, µm.
-    pub hole_um: String,
-    /// Paper's cut-off 3.68λ/(2π), µm.
-    pub paper_cutoff_um: String,
-    /// Lowest-mode cut-off of the hole shape, µm.
-    pub mode_cutoff_um: String,
-    /// a / max(cut-offs).
-    pub margin: String,
-    /// PASS or FAIL.
-    pub verdict: &'static str,
-    /// True when passing.
-    pub pass: bool,
-}
-
-/// A row of the PSF table.
-#[derive(Debug, Clone, Serialize)]
-pub struct PsfRow {
-    /// Distance.
-    pub distance: String,
-    /// Eq. 3 b.
-    pub eq3_b: String,
-    /// Measured support along x (cell average).
-    pub support: String,
-    /// Pixel size.
-    pub pixel: String,
-    /// Transmitted fraction per axis, measured.
-    pub fraction: String,
-    /// Eq. 5 f.
-    pub eq5_f: String,
-    /// Light gathered vs an open plane.
-    pub vs_open_plane: String,
-    /// Light gathered vs an open support square.
-    pub vs_open_support: String,
-}
-
-/// A figure.
-#[derive(Debug, Clone, Serialize)]
-pub struct Figure {
-    /// Element id (`fig-…`).
-    pub id: String,
-    /// Figure number.
-    pub number: usize,
-    /// Title.
-    pub title: String,
-    /// Caption.
-    pub caption: String,
-    /// The SVG element.
-    pub svg: String,
-    /// File name under `figures/`.
-    pub file: String,
-}
-
-/// A row of the fabrication table.
-#[derive(Debug, Clone, Serialize)]
-pub struct FabRow {
-    /// Process title.
-    pub process: String,
-    /// True for the design's own process.
-    pub selected: bool,
-    /// PASS or FAIL.
-    pub verdict: &'static str,
-    /// True when passing.
-    pub pass: bool,
-    /// The binding check's field.
-    pub binding: String,
-    /// Summary sentence.
-    pub summary: String,
-    /// Check lines.
-    pub checks: Vec<FabCheckRow>,
-    /// Notes.
-    pub notes: Vec<String>,
-}
-
-/// One fabrication check.
-#[derive(Debug, Clone, Serialize)]
-pub struct FabCheckRow {
-    /// What.
-    pub what: String,
-    /// Value.
-    pub value: String,
-    /// Limit.
-    pub limit: String,
-    /// Source of the limit.
-    pub source: String,
-    /// PASS or FAIL.
-    pub verdict: &'static str,
-    /// True when passing.
-    pub pass: bool,
-    /// True for the binding check.
-    pub binding: bool,
-}
-
-/// Mesh and file statistics from a build summary.
-#[derive(Debug, Clone, Serialize)]
-pub struct MeshStats {
-    /// Rows: (quantity, value).
-    pub rows: Vec<(String, String)>,
-    /// Validation rows: (check, value).
-    pub validation: Vec<(String, String)>,
-    /// The layout explanation.
-    pub layout: String,
-    /// Files.
-    pub files: Vec<FileRow>,
-}
-
-/// A built file.
-#[derive(Debug, Clone, Serialize)]
-pub struct FileRow {
-    /// Path relative to the output folder.
-    pub path: String,
-    /// Size in bytes.
-    pub bytes: String,
-    /// SHA-256.
-    pub sha256: String,
-    /// Format.
-    pub format: String,
-    /// Unit.
-    pub unit: String,
-}
-
-/// Everything a report template can show.
-#[derive(Debug, Clone, Serialize)]
-pub struct ReportContext {
-    /// Design name.
-    pub name: String,
-    /// `soller x.y.z`.
-    pub generator: String,
-    /// One-line description of the collimator.
-    pub headline: String,
-    /// Design table.
-    pub design_rows: Vec<DesignRow>,
-    /// Optics table.
-    pub optics_rows: Vec<OpticsRow>,
-    /// Diffraction table.
-    pub diffraction_rows: Vec<DiffractionRow>,
-    /// True when every wavelength passes.
-    pub diffraction_pass: bool,
-    /// True when the wave model finds the design geometric at every wavelength.
-    pub wave_geometric: bool,
-    /// The wave-optics verdicts: one warning per non-geometric row, or one sentence saying
-    /// the wave model agrees with Eq. 1–6.
-    pub wave_verdicts: Vec<String>,
-    /// PSF table (cell average at each distance).
-    pub psf_rows: Vec<PsfRow>,
-    /// Fabrication table.
-    pub fab_rows: Vec<FabRow>,
-    /// Processes that can make the design.
-    pub fab_feasible: String,
-    /// Fabrication notes that apply to every process (said once).
-    pub fab_notes: Vec<String>,
-    /// The raw fabrication report.
-    pub fab: FabReport,
-    /// Figures.
-    pub figures: Vec<Figure>,
-    /// Mesh statistics, when a build summary was given.
-    pub mesh: Option<MeshStats>,
-    /// The LC section (layout drawing, Radon sampling), when the design has an LC and its
-    /// files are in the output folder.
-    pub lc: Option<LcSection>,
-    /// The Camera section, when the build ran the camera simulation (set by
-    /// [`super::render_files_with_camera`]).
-    pub camera: Option<super::camera::CameraSection>,
-    /// Assumptions and approximations.
-    pub assumptions: Vec<String>,
-    /// The resolved design file, pretty JSON.
-    pub design_json: String,
-}
-
-fn six_sig(v: f64) -> String {
+pub(super) fn six_sig(v: f64) -> String {
     crate::units::format_number(v)
 }
 
@@ -719,186 +535,7 @@ pub fn context(
     })
 }
 
-/// What the PSF caption adds: one scale per distance, the wave approximation, and where
-/// the single-emitter image is unresolved.
-fn psf_caption_extra(panels: &[plots::PsfPanel]) -> String {
-    let mut s = String::from(" Both images of one distance share one window and one scale bar.");
-    if let Some(a) = panels
-        .iter()
-        .find_map(|p| p.average.stats.approximation.clone())
-    {
-        s.push_str(&format!(
-            " Not geometric: the PSFs use the {a}. The dashed lines still mark Eq. 3's ±b/2."
-        ));
-    }
-    if let Some(n) = panels
-        .iter()
-        .flat_map(|p| p.average.stats.notes.iter())
-        .find(|n| n.contains("the geometric PSF is shown"))
-    {
-        s.push_str(&format!(" Not geometric, yet ray visibility: {n}."));
-    }
-    let unresolved: Vec<String> = panels
-        .iter()
-        .filter(|p| p.unresolved())
-        .map(|p| format_length(p.average.stats.distance_mm))
-        .collect();
-    if !unresolved.is_empty() {
-        s.push_str(&format!(
-            " At d = {} the pixel is larger than half the pitch, so the single-emitter image would be moiré: it is marked \"unresolved at this pixel size\" (averaged over a pixel it equals the cell average).",
-            unresolved.join(", ")
-        ));
-    }
-    s
-}
-
-fn scalar(v: &Value) -> String {
-    match v {
-        Value::Null => "—".into(),
-        Value::Bool(b) => if *b { "yes" } else { "no" }.into(),
-        Value::Number(n) => match n.as_f64() {
-            Some(x) if n.is_f64() => six_sig(x),
-            _ => n.to_string(),
-        },
-        Value::String(s) => s.clone(),
-        other => other.to_string(),
-    }
-}
-
-/// One row of the validator's table: a readable label, and areas, volumes and lengths in
-/// the unit their size calls for.
-fn validation_row(key: &str, v: &Value) -> (String, String) {
-    use crate::units::{format_area, format_length, format_volume};
-    let num = v.as_f64();
-    let (label, text) = match (key, num) {
-        ("area_mm2", Some(x)) => ("area".to_string(), format_area(x)),
-        ("volume_mm3", Some(x)) => ("volume".to_string(), format_volume(x)),
-        (k, Some(x)) if k.ends_with("_mm") => (
-            k.trim_end_matches("_mm").replace('_', " "),
-            format_length(x),
-        ),
-        (k, _) => (k.replace('_', " "), scalar(v)),
-    };
-    (label, text)
-}
-
-fn opt_int(v: Option<i64>) -> String {
-    v.map_or_else(|| "—".to_string(), |g| g.to_string())
-}
-
-/// The mesh section of a built design: its counts, the validator's figures and the files.
-fn mesh_stats(s: &Summary) -> Result<MeshStats, ReportError> {
-    let rows = vec![
-        ("holes".to_string(), s.holes.to_string()),
-        ("triangles".to_string(), s.triangles.to_string()),
-        ("vertices".to_string(), s.vertices.to_string()),
-        (
-            "genus (= holes for a valid plate)".to_string(),
-            opt_int(s.genus),
-        ),
-        (
-            "volume, from the mesh".to_string(),
-            s.volume_mm3
-                .map_or_else(|| "—".to_string(), crate::units::format_volume),
-        ),
-        (
-            "volume, analytic".to_string(),
-            crate::units::format_volume(s.analytic_volume_mm3),
-        ),
-        (
-            "relative volume error".to_string(),
-            s.volume_rel_error.map_or_else(|| "—".to_string(), six_sig),
-        ),
-        (
-            "bounding box".to_string(),
-            format!(
-                "{} to {}",
-                crate::units::format_lengths(&s.bbox_mm[0]),
-                crate::units::format_lengths(&s.bbox_mm[1])
-            ),
-        ),
-    ];
-    // The validator's scalar figures, by name (its report is a flat record).
-    let validation = match serde_json::to_value(&s.validation) {
-        Ok(Value::Object(m)) => m
-            .iter()
-            .filter(|(_, v)| !v.is_object() && !v.is_array())
-            .map(|(k, v)| validation_row(k, v))
-            .collect(),
-        Ok(_) => Vec::new(),
-        Err(e) => return Err(ReportError::Json(e.to_string())),
-    };
-    let files = s
-        .files
-        .iter()
-        .map(|f| FileRow {
-            path: f.path.clone(),
-            bytes: f.bytes.to_string(),
-            sha256: f.sha256.clone(),
-            format: f.format.to_string(),
-            unit: f.unit.to_string(),
-        })
-        .collect();
-    Ok(MeshStats {
-        rows,
-        validation,
-        layout: s.layout.explanation.clone(),
-        files,
-    })
-}
-
-/// The LC section: the cut layout and the Radon sampling plot, inlined so the report stays
-/// self-contained, with the film's counts.
-#[derive(Debug, Clone, Serialize)]
-pub struct LcSection {
-    /// Both figures as inline `<figure>` elements.
-    pub svg: String,
-    /// The film's counts.
-    pub counts: LcCounts,
-    /// The LC files, by name.
-    pub files: Vec<&'static str>,
-}
-
-fn lc_section(outputs: &LcFigures) -> LcSection {
-    let inline = |name: &str, text: &str| -> String {
-        // Drop the XML declaration; inside HTML the <svg> element stands on its own.
-        let start = text.find("<svg").unwrap_or(0);
-        format!(
-            "<figure class=\"figure lc\">{}<figcaption>{name}</figcaption></figure>",
-            text[start..].trim_end()
-        )
-    };
-    let cut = inline("lc_cut.svg", &outputs.cut_svg);
-    let radon = inline("radon_sampling.svg", &outputs.radon_svg);
-    LcSection {
-        svg: format!("{cut}\n{radon}"),
-        counts: outputs.counts.clone(),
-        files: crate::build::lc::FILES.to_vec(),
-    }
-}
-
-/// The assumptions and approximations a report states.
-pub fn assumptions(design: &Design) -> Vec<String> {
-    let mut v: Vec<String> = vec![
-        "Geometric optics: walls are opaque and absorbing (no reflections off the hole walls, no light through them); diffraction enters only through the waveguide cut-off check.".into(),
-        "b (Eq. 3) is the full base width of the PSF support, b = 2·tan(α/2)·d; the FWHM of the roughly triangular profile is about b/2.".into(),
-        "f (Eq. 5) is the one-dimensional, far-field transmitted fraction; close to the plate the exact ray count (Eq. 4) depends on where the emitter sits. The 2D open-area fraction (a/w)² is a different quantity.".into(),
-        "L = (NA·f)² (Eq. 6) is a figure of merit for comparing designs, not a radiometric throughput; NA = sin(α/2) in air (η = 1). The PSF table gives the simulated radiometric fraction.".into(),
-        "Emitters are isotropic points of unit intensity; a passing ray deposits cos θ / R² (cos³θ / d² on a flat LC).".into(),
-        "The PSF simulation treats the lattice as unbounded (the outline and border are ignored) and places the emitter's foot point over a hole centre.".into(),
-        "The diffraction check uses the paper's round-guide cut-off 3.68·λ/(2π) and the hole shape's lowest mode (square: λ/2); absorption and roughness tighten it further.".into(),
-        "Fabrication limits are indicative (vendor typical figures, the paper, the literature, or soller defaults, as each row says); docs/fabrication.md cites each. Confirm with the fab before ordering.".into(),
-    ];
-    if design.collimator.bend_radius.is_some() {
-        v.push("The bend is about the y axis: the LC side at radius r, the scene side at r + H, walls radial, the lattice laid out in arc length on the LC side; FOV = α + |β|.".into());
-    }
-    if design.collimator.lattice == Lattice::Hexagonal {
-        v.push("Hexagonal holes: a is the width across flats; α uses it, so rays along the corners see a slightly wider hole.".into());
-    }
-    v
-}
-
 /// The flat collimation angle α₀ = 2·atan(a/H), degrees.
-fn optics_flat_deg(c: &crate::model::Collimator) -> f64 {
+pub(super) fn optics_flat_deg(c: &crate::model::Collimator) -> f64 {
     crate::optics::alpha_flat_rad(c.height, c.hole_width()).to_degrees()
 }

@@ -1,0 +1,26 @@
+//! The report's figures, each an inline SVG: light gathering against α (the paper's Fig. 8),
+//! α against curvature (Fig. 9), blur against distance, simulated PSFs (Fig. 7) and a
+//! dimensioned cross-section of three cells.
+//!
+//! Each figure is a function of the design (or of the simulated PSF panels) returning the SVG
+//! text, drawn with the house chart of `report::svg`, so the report embeds it as is.
+//!
+//! # Files
+//!
+//! * `optics`: the analytic charts (Fig. 8 light gathering, Fig. 9 α against curvature, blur
+//!   against distance);
+//! * `psf`: the PSF simulation of the report's distances and the Fig. 7 panels;
+//! * `section`: the dimensioned cross-section of three cells.
+
+mod optics;
+mod psf;
+mod section;
+
+pub use optics::{FIG9_ANGLES_DEG, alpha_curvature, blur, light_gathering};
+pub use psf::{PsfPanel, psf_figure, simulate_panels};
+pub use section::cross_section;
+
+/// Pixels per side of the PSF images in the report (odd: a pixel sits on the foot point).
+pub const REPORT_PSF_PIXELS: usize = 101;
+/// Samples of the PSF line profiles in the report.
+pub const REPORT_PROFILE_SAMPLES: usize = 401;
