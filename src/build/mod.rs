@@ -27,48 +27,48 @@
 //! * [`litho`]: the GDSII mask and the two-photon job (no mesh needed);
 //! * [`assembly`]: the camera stack `assembly.glb`;
 //! * [`camera`]: the camera simulation's outputs `camera/` ([`build_with_camera`]).
+//! * `meshes` (private): the parallel streaming of the plate into the mesh writers and the
+//!   validator;
+//! * `plate_summary` (private): the typed [`Summary`] of a built plate and the build's
+//!   warnings.
 
 pub mod assembly;
 pub mod camera;
 pub mod format;
 pub mod lc;
 pub mod litho;
+mod meshes;
+mod plate_summary;
 pub mod preflight;
 pub mod progress;
 pub mod stage;
 pub mod summary;
 
-use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
 use crate::design::{Design, DesignError, LcDesign};
-use crate::geometry::{GeometryError, PartCounts, Plate, PlateSpec};
-use crate::io::glb::GlbWriter;
+use crate::geometry::{GeometryError, Plate, PlateSpec};
 use crate::io::step::StepError;
-use crate::io::stl::StlWriter;
 use crate::lc::LcError;
 use crate::mesh::MeshError;
 use crate::model::InputError;
 use crate::optics::OpticsError;
 use crate::psf::PsfError;
-use crate::validate::{Expect, MeshReport, StreamValidator, ValidationError};
+use crate::validate::{Expect, MeshReport, ValidationError};
 
 pub use format::{DEFAULT_FORMATS, Format};
 pub use lc::{LC_PIXELS, LcFigures, LcOutputs};
 pub use stage::{FileEntry, Kind, Stage, StageError};
 pub use summary::{LcSummary, Summary};
 
+use meshes::write_meshes;
+use plate_summary::{summary_of, warnings};
 pub use progress::Progress;
-use stage::{AtomicFile, HashingWriter};
-use summary::{BendSummary, Candidate, LayoutSummary, Units};
 
 /// Relative tolerance of the build-time volume check.
 pub const VOLUME_REL_TOL: f64 = 1e-9;
-
-/// Size of the write buffer of mesh files.
-const WRITE_BUFFER: usize = 1 << 20;
 
 /// Errors of a build: each lower layer's error, kept whole.
 #[derive(Debug, Error)]
@@ -423,243 +423,4 @@ pub fn write_files(
         stage.write_bytes(path, *kind, bytes)?;
     }
     stage.commit()
-}
-
-fn io_err(path: &Path) -> impl Fn(std::io::Error) -> MeshError + '_ {
-    move |source| MeshError::Io {
-        path: path.display().to_string(),
-        source,
-    }
-}
-
-/// Streams the plate into one sink per format and into the validator, each pass in its own
-/// thread (generation is cheap next to encoding and writing, so separate passes beat one
-/// shared pass on a multi-core machine); returns the validator's report and the staged
-/// (uncommitted) files with what each writer learned (size and SHA-256 when computed while
-/// writing; the STEP writer's account of its solid).
-type StagedMeshes = Vec<(AtomicFile, Written)>;
-
-fn write_meshes(
-    plate: &Plate,
-    stage: &Stage,
-    formats: &[Format],
-    progress: &Progress,
-) -> Result<(MeshReport, StagedMeshes), BuildError> {
-    let rows = plate.rows() as u64;
-    let mut staged = Vec::new();
-    for f in formats {
-        staged.push((*f, stage.open(f.file_name())?));
-    }
-    let (report, written) = std::thread::scope(|scope| {
-        let writers: Vec<_> = staged
-            .iter()
-            .map(|(format, file)| {
-                let line = match format {
-                    // The exact STEP solid is not written row by row.
-                    Format::Step if plate.bend().is_none() => {
-                        progress.stage(&format!("writing {} (exact B-rep)", format.file_name()))
-                    }
-                    _ => progress.rows(&format!("writing {}", format.file_name()), rows),
-                };
-                scope.spawn(move || write_one(plate, *format, file, &line))
-            })
-            .collect();
-        let mut validator = StreamValidator::new();
-        let line = progress.rows("validating the mesh", rows);
-        let validated = plate
-            .emit_with_progress(&mut validator, &mut |r| line.set(r as u64))
-            .map(|()| validator.into_report());
-        drop(line);
-        let written: Vec<Result<Written, BuildError>> = writers
-            .into_iter()
-            .map(|h| {
-                h.join().unwrap_or_else(|_| {
-                    Err(MeshError::Protocol("a mesh writer thread panicked".into()).into())
-                })
-            })
-            .collect();
-        (validated, written)
-    });
-    let digests = written.into_iter().collect::<Result<Vec<_>, _>>()?;
-    let report =
-        report?.ok_or_else(|| MeshError::Protocol("no validation report was produced".into()))?;
-    Ok((
-        report,
-        staged.into_iter().map(|(_, f)| f).zip(digests).collect(),
-    ))
-}
-
-/// What a writer reports about the file it wrote.
-#[derive(Debug, Default)]
-struct Written {
-    /// Size and SHA-256, when computed on the way out.
-    digest: Option<(u64, String)>,
-    /// The STEP writer's account of the solid.
-    step: Option<crate::io::step::StepInfo>,
-}
-
-fn write_one(
-    plate: &Plate,
-    format: Format,
-    file: &AtomicFile,
-    line: &progress::Line,
-) -> Result<Written, BuildError> {
-    let path = file.target();
-    let mut tick = |rows: usize| line.set(rows as u64);
-    match format {
-        Format::Stl => {
-            // STL is written front to back, so it is hashed on the way out.
-            let w = HashingWriter::new(BufWriter::with_capacity(WRITE_BUFFER, file.file()));
-            let mut stl = StlWriter::with_path(w, path.display().to_string());
-            plate.emit_with_progress(&mut stl, &mut tick)?;
-            let mut w = stl.into_inner();
-            w.flush().map_err(io_err(path))?;
-            let (_, bytes, sha) = w.finish();
-            Ok(Written {
-                digest: Some((bytes, sha)),
-                step: None,
-            })
-        }
-        Format::Glb => {
-            let a = BufWriter::with_capacity(WRITE_BUFFER, file.file());
-            let b = BufWriter::with_capacity(WRITE_BUFFER, file.reopen()?);
-            let mut glb = GlbWriter::new(a, b, "collimator").with_path(path.display().to_string());
-            plate.emit_with_progress(&mut glb, &mut tick)?;
-            let (mut a, mut b) = glb.into_inner();
-            a.flush().map_err(io_err(path))?;
-            b.flush().map_err(io_err(path))?;
-            Ok(Written::default())
-        }
-        Format::ThreeMf => {
-            let w = BufWriter::with_capacity(WRITE_BUFFER, file.file());
-            let mut tmf = crate::io::threemf::ThreeMfWriter::new(w, "collimator")
-                .with_path(path.display().to_string());
-            plate.emit_with_progress(&mut tmf, &mut tick)?;
-            tmf.into_inner()?.flush().map_err(io_err(path))?;
-            Ok(Written::default())
-        }
-        Format::Step => {
-            let w = BufWriter::with_capacity(WRITE_BUFFER, file.file());
-            let shown = path.display().to_string();
-            // Flat plates and bent square-lattice rectangles are exact B-reps (planes and
-            // cylinders); other bent plates are the faceted B-rep of their validated mesh
-            // (held in memory).
-            let (info, mut w) = if crate::io::step::has_exact_brep(plate) {
-                crate::io::step::write_step(plate, w, "collimator.step", &shown)?
-            } else {
-                let mut mesh = crate::mesh::IndexedMesh::default();
-                plate.emit_with_progress(&mut mesh, &mut tick)?;
-                crate::io::step::write_faceted_step(&mesh, w, "collimator.step", &shown)?
-            };
-            w.flush().map_err(io_err(path))?;
-            Ok(Written {
-                digest: None,
-                step: Some(info),
-            })
-        }
-        Format::Gds | Format::Gwl => Err(MeshError::Protocol(format!(
-            "{} is not a mesh format (written by build::litho)",
-            format.describe()
-        ))
-        .into()),
-    }
-}
-
-/// Things the user should know that do not stop the build.
-fn warnings(plate: &Plate) -> Vec<String> {
-    let mut w = Vec::new();
-    if let Some(b) = plate.bend() {
-        let deg = b.angle(header_width(plate)).abs().to_degrees();
-        if deg > 180.0 {
-            w.push(format!(
-                "collimator.bend_radius = {} mm folds the plate by {deg:.1}°, more than 180°: \
-                 the part wraps past a half cylinder and a printer cannot support it \
-                 without internal supports",
-                b.radius
-            ));
-        }
-    }
-    w
-}
-
-/// Width of the flat plate along x (the bend direction), mm.
-fn header_width(plate: &Plate) -> f64 {
-    let v = plate.outline.vertices();
-    let lo = v.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
-    let hi = v.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max);
-    hi - lo
-}
-
-fn summary_of(
-    design: &Design,
-    plate: &Plate,
-    report: Option<&MeshReport>,
-    files: Vec<FileEntry>,
-    optics: crate::optics::OpticsReport,
-) -> Summary {
-    let header = plate.header();
-    let parts: PartCounts = plate.part_counts();
-    let spec = plate.spec();
-    let layout = &plate.layout;
-    let bend = plate.bend().map(|b| BendSummary {
-        radius_mm: b.radius,
-        curvature_per_mm: 1.0 / b.radius,
-        angle_deg: b.angle(header_width(plate)).to_degrees(),
-        axis: "parallel to y, through (0, y, -r); LC side on radius r, scene side on r + H",
-        cuts: b.cuts.len(),
-        cut_spacing_mm: b.spacing,
-        tolerance_mm: spec.bend_tolerance,
-        max_sagitta_mm: b.sagitta,
-        flat_volume_mm3: plate.flat_volume(),
-        volume_error_bound_mm3: plate.volume_error_bound(),
-        note: "analytic volume = V_flat·(1 + H/(2r)); the mesh's facets are chords, so its volume may differ by at most volume_error_bound_mm3",
-    });
-    let fabrication = design.fab_report().with_wave(&optics);
-    Summary {
-        name: design.name.clone(),
-        generator: format!("soller {}", env!("CARGO_PKG_VERSION")),
-        units: Units {
-            length: "mm",
-            volume: "mm3",
-            area: "mm2",
-            angle: "deg",
-        },
-        holes: plate.holes(),
-        triangles: header.triangles,
-        vertices: header.vertices,
-        genus: report.and_then(|r| r.genus),
-        euler_characteristic: report.map(|r| r.euler_characteristic),
-        volume_mm3: report.map(|r| r.volume_mm3),
-        analytic_volume_mm3: plate.analytic_volume(),
-        volume_rel_error: report
-            .map(|r| (r.volume_mm3 - plate.analytic_volume()).abs() / plate.analytic_volume()),
-        bbox_mm: [header.bbox.min, header.bbox.max],
-        bend,
-        outline: summary::outline_summary(plate),
-        outline_area_mm2: plate.outline.area(),
-        hole_area_mm2: layout.lattice.hole_area(),
-        layout: LayoutSummary {
-            explanation: layout.explain(spec.border),
-            rows: layout.rows.len(),
-            origin_mm: layout.lattice.origin,
-            candidates: layout
-                .candidates
-                .iter()
-                .map(|&(origin_mm, holes)| Candidate { origin_mm, holes })
-                .collect(),
-            interior_cells: parts.interior_cells,
-            rim_holes: parts.rim_holes,
-            rim_triangles_per_face: parts.rim_triangles,
-        },
-        validation: report.cloned(),
-        files,
-        optics,
-        warnings: Vec::new(),
-        step: None,
-        fabrication,
-        lc: None,
-        litho: None,
-        two_photon: None,
-        camera: None,
-    }
 }

@@ -1,0 +1,110 @@
+//! The typed [`Summary`] of a built plate (counts, volumes, bend, layout, validation, files,
+//! optics and fabrication) and the warnings that do not stop the build (a bend past 180°).
+//!
+//! The parts a build adds later (STEP, LC, lithography, camera, warnings) start empty and are
+//! filled by the pipeline in `build_with`.
+
+use super::summary::{self, BendSummary, Candidate, LayoutSummary, Units};
+use super::{FileEntry, Summary};
+use crate::design::Design;
+use crate::geometry::{PartCounts, Plate};
+use crate::validate::MeshReport;
+
+/// Things the user should know that do not stop the build.
+pub(super) fn warnings(plate: &Plate) -> Vec<String> {
+    let mut w = Vec::new();
+    if let Some(b) = plate.bend() {
+        let deg = b.angle(header_width(plate)).abs().to_degrees();
+        if deg > 180.0 {
+            w.push(format!(
+                "collimator.bend_radius = {} mm folds the plate by {deg:.1}°, more than 180°: \
+                 the part wraps past a half cylinder and a printer cannot support it \
+                 without internal supports",
+                b.radius
+            ));
+        }
+    }
+    w
+}
+
+/// Width of the flat plate along x (the bend direction), mm.
+pub(super) fn header_width(plate: &Plate) -> f64 {
+    let v = plate.outline.vertices();
+    let lo = v.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
+    let hi = v.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max);
+    hi - lo
+}
+
+pub(super) fn summary_of(
+    design: &Design,
+    plate: &Plate,
+    report: Option<&MeshReport>,
+    files: Vec<FileEntry>,
+    optics: crate::optics::OpticsReport,
+) -> Summary {
+    let header = plate.header();
+    let parts: PartCounts = plate.part_counts();
+    let spec = plate.spec();
+    let layout = &plate.layout;
+    let bend = plate.bend().map(|b| BendSummary {
+        radius_mm: b.radius,
+        curvature_per_mm: 1.0 / b.radius,
+        angle_deg: b.angle(header_width(plate)).to_degrees(),
+        axis: "parallel to y, through (0, y, -r); LC side on radius r, scene side on r + H",
+        cuts: b.cuts.len(),
+        cut_spacing_mm: b.spacing,
+        tolerance_mm: spec.bend_tolerance,
+        max_sagitta_mm: b.sagitta,
+        flat_volume_mm3: plate.flat_volume(),
+        volume_error_bound_mm3: plate.volume_error_bound(),
+        note: "analytic volume = V_flat·(1 + H/(2r)); the mesh's facets are chords, so its volume may differ by at most volume_error_bound_mm3",
+    });
+    let fabrication = design.fab_report().with_wave(&optics);
+    Summary {
+        name: design.name.clone(),
+        generator: format!("soller {}", env!("CARGO_PKG_VERSION")),
+        units: Units {
+            length: "mm",
+            volume: "mm3",
+            area: "mm2",
+            angle: "deg",
+        },
+        holes: plate.holes(),
+        triangles: header.triangles,
+        vertices: header.vertices,
+        genus: report.and_then(|r| r.genus),
+        euler_characteristic: report.map(|r| r.euler_characteristic),
+        volume_mm3: report.map(|r| r.volume_mm3),
+        analytic_volume_mm3: plate.analytic_volume(),
+        volume_rel_error: report
+            .map(|r| (r.volume_mm3 - plate.analytic_volume()).abs() / plate.analytic_volume()),
+        bbox_mm: [header.bbox.min, header.bbox.max],
+        bend,
+        outline: summary::outline_summary(plate),
+        outline_area_mm2: plate.outline.area(),
+        hole_area_mm2: layout.lattice.hole_area(),
+        layout: LayoutSummary {
+            explanation: layout.explain(spec.border),
+            rows: layout.rows.len(),
+            origin_mm: layout.lattice.origin,
+            candidates: layout
+                .candidates
+                .iter()
+                .map(|&(origin_mm, holes)| Candidate { origin_mm, holes })
+                .collect(),
+            interior_cells: parts.interior_cells,
+            rim_holes: parts.rim_holes,
+            rim_triangles_per_face: parts.rim_triangles,
+        },
+        validation: report.cloned(),
+        files,
+        optics,
+        warnings: Vec::new(),
+        step: None,
+        fabrication,
+        lc: None,
+        litho: None,
+        two_photon: None,
+        camera: None,
+    }
+}
