@@ -20,7 +20,7 @@ use crate::validate::{MeshReport, StreamValidator};
 /// Size of the write buffer of mesh files.
 const WRITE_BUFFER: usize = 1 << 20;
 
-pub(super) fn io_err(path: &Path) -> impl Fn(std::io::Error) -> MeshError + '_ {
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> MeshError + '_ {
     move |source| MeshError::Io {
         path: path.display().to_string(),
         source,
@@ -93,7 +93,7 @@ pub(super) struct Written {
     pub(super) step: Option<crate::io::step::StepInfo>,
 }
 
-pub(super) fn write_one(
+fn write_one(
     plate: &Plate,
     format: Format,
     file: &AtomicFile,

@@ -28,7 +28,7 @@ pub(super) fn warnings(plate: &Plate) -> Vec<String> {
 }
 
 /// Width of the flat plate along x (the bend direction), mm.
-pub(super) fn header_width(plate: &Plate) -> f64 {
+fn header_width(plate: &Plate) -> f64 {
     let v = plate.outline.vertices();
     let lo = v.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
     let hi = v.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max);

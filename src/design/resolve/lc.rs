@@ -59,7 +59,7 @@ pub fn parse_attenuation(field: &str, s: &str) -> Result<f64, DesignError> {
     Ok(v)
 }
 
-pub(super) fn parse_colour(field: &str, s: &str) -> Result<[u8; 3], DesignError> {
+fn parse_colour(field: &str, s: &str) -> Result<[u8; 3], DesignError> {
     let bad = || out_of_range(field, format!("\"{s}\""), "must be a colour \"#rrggbb\"");
     let hex = s.trim().strip_prefix('#').ok_or_else(bad)?;
     if hex.len() != 6 || !hex.chars().all(|c| c.is_ascii_hexdigit()) {
@@ -69,7 +69,7 @@ pub(super) fn parse_colour(field: &str, s: &str) -> Result<[u8; 3], DesignError>
     Ok([byte(0)?, byte(2)?, byte(4)?])
 }
 
-pub(super) fn count(field: &str, v: Option<u32>, default: usize) -> Result<usize, DesignError> {
+fn count(field: &str, v: Option<u32>, default: usize) -> Result<usize, DesignError> {
     match v {
         None => Ok(default),
         Some(0) => Err(out_of_range(field, "0", "must be at least 1")),

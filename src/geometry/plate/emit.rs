@@ -213,7 +213,7 @@ impl Plate {
 /// A vertical quad over the segment `p[0] → p[1]`, facing to the right of that direction
 /// (outward for a counter-clockwise outer boundary). `bottom`/`top` are the ids at z = 0 and
 /// z = h.
-pub(super) fn wall_quad<S: MeshSink + ?Sized>(
+fn wall_quad<S: MeshSink + ?Sized>(
     sink: &mut S,
     bottom: [u32; 2],
     top: [u32; 2],

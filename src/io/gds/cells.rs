@@ -75,7 +75,7 @@ pub(super) fn round_pts(field: &str, pts: &[[f64; 2]]) -> Result<Vec<[i32; 2]>, 
 }
 
 /// Twice the signed area of an integer polygon.
-pub(super) fn area2(p: &[[i32; 2]]) -> i128 {
+fn area2(p: &[[i32; 2]]) -> i128 {
     (0..p.len())
         .map(|k| {
             let (a, b) = (p[k], p[(k + 1) % p.len()]);
@@ -236,7 +236,7 @@ impl GdsPlan {
     }
 }
 
-pub(super) fn outline_points(o: &OutlinePolygon) -> Vec<[f64; 2]> {
+fn outline_points(o: &OutlinePolygon) -> Vec<[f64; 2]> {
     match o {
         OutlinePolygon::Rectangle { width, depth, .. } => {
             let (x, y) = (width / 2.0, depth / 2.0);

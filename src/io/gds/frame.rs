@@ -15,7 +15,7 @@ use crate::geometry::outline::OutlinePolygon;
 use crate::model::{InputError, Lattice};
 
 /// Keeps the part of a convex polygon with `n·p ≤ c`.
-pub(super) fn clip(poly: &[[f64; 2]], n: [f64; 2], c: f64) -> Vec<[f64; 2]> {
+fn clip(poly: &[[f64; 2]], n: [f64; 2], c: f64) -> Vec<[f64; 2]> {
     let mut out = Vec::with_capacity(poly.len() + 2);
     let f = |p: &[f64; 2]| n[0] * p[0] + n[1] * p[1] - c;
     for k in 0..poly.len() {
@@ -34,14 +34,7 @@ pub(super) fn clip(poly: &[[f64; 2]], n: [f64; 2], c: f64) -> Vec<[f64; 2]> {
 
 /// Keeps the part of `poly` left (`left = true`) or right of the upward line through
 /// `(xb, y0)` and `(xt, y1)`.
-pub(super) fn clip_side(
-    poly: &[[f64; 2]],
-    xb: f64,
-    y0: f64,
-    xt: f64,
-    y1: f64,
-    left: bool,
-) -> Vec<[f64; 2]> {
+fn clip_side(poly: &[[f64; 2]], xb: f64, y0: f64, xt: f64, y1: f64, left: bool) -> Vec<[f64; 2]> {
     let (dx, dy) = (xt - xb, y1 - y0);
     let (n, c) = ([dy, -dx], dy * xb - dx * y0);
     if left {
@@ -51,19 +44,19 @@ pub(super) fn clip_side(
     }
 }
 
-pub(super) fn slab(poly: &[[f64; 2]], y0: f64, y1: f64) -> Vec<[f64; 2]> {
+fn slab(poly: &[[f64; 2]], y0: f64, y1: f64) -> Vec<[f64; 2]> {
     clip(&clip(poly, [0.0, -1.0], -y0), [0.0, 1.0], y1)
 }
 
 /// Frame content of one row unit: convex pieces and runs of open triangles (absolute, mm).
 #[derive(Debug, Default)]
-pub(super) struct Unit {
-    pub(super) pieces: Vec<Vec<[f64; 2]>>,
-    pub(super) gaps: Vec<Array>,
+struct Unit {
+    pieces: Vec<Vec<[f64; 2]>>,
+    gaps: Vec<Array>,
 }
 
 /// A row's holes as half-pitch indices of the first and last centre.
-pub(super) type Run = Option<(i64, i64)>;
+type Run = Option<(i64, i64)>;
 /// The frame (outline less the placed cells) as convex pieces and open triangles.
 pub(super) fn frame(
     lat: &CellLattice,
@@ -193,7 +186,7 @@ pub(super) fn frame(
 /// triangles of each row where the other has no cell, and the trapezoid between two
 /// disjoint runs.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn zigzag(
+fn zigzag(
     unit: &mut Unit,
     a: Run,
     b: Run,

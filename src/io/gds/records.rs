@@ -28,7 +28,7 @@ pub(super) fn timestamp(epoch: Option<i64>) -> [i16; 6] {
 }
 
 /// A string record's payload: ASCII, padded with NUL to an even length.
-pub(super) fn pad(s: &str) -> Vec<u8> {
+fn pad(s: &str) -> Vec<u8> {
     let mut v = s.as_bytes().to_vec();
     if v.len() % 2 == 1 {
         v.push(0);
@@ -68,7 +68,7 @@ pub fn real8_value(b: [u8; 8]) -> f64 {
     sign * u64::from_be_bytes(m) as f64 / 2f64.powi(56) * 16f64.powi(e)
 }
 
-pub(super) struct Records<W: Write> {
+struct Records<W: Write> {
     out: W,
     bytes: u64,
     buf: Vec<u8>,

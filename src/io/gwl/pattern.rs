@@ -72,12 +72,12 @@ pub(super) fn x_range(poly: &[[f64; 2]], y: f64) -> Option<(f64, f64)> {
     span(poly, y, 1, 0)
 }
 
-pub(super) fn y_range(poly: &[[f64; 2]], x: f64) -> Option<(f64, f64)> {
+fn y_range(poly: &[[f64; 2]], x: f64) -> Option<(f64, f64)> {
     span(poly, x, 0, 1)
 }
 
 /// Range of coordinate `out` of a convex polygon on the line `coord[along] = v`.
-pub(super) fn span(poly: &[[f64; 2]], v: f64, along: usize, out: usize) -> Option<(f64, f64)> {
+fn span(poly: &[[f64; 2]], v: f64, along: usize, out: usize) -> Option<(f64, f64)> {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for k in 0..poly.len() {
         let (p, q) = (poly[k], poly[(k + 1) % poly.len()]);
@@ -133,7 +133,7 @@ pub(super) fn clip_segment(p: [f64; 2], q: [f64; 2], r: [f64; 4]) -> Option<([f6
 }
 
 /// A closed polygon's boundary inside the rectangle, as chains.
-pub(super) fn clip_boundary(poly: &[[f64; 2]], r: [f64; 4], out: &mut Vec<Polyline>) {
+fn clip_boundary(poly: &[[f64; 2]], r: [f64; 4], out: &mut Vec<Polyline>) {
     let mut chains: Vec<Polyline> = Vec::new();
     for k in 0..poly.len() {
         let Some((a, b)) = clip_segment(poly[k], poly[(k + 1) % poly.len()], r) else {
@@ -166,7 +166,7 @@ pub(super) fn clip_boundary(poly: &[[f64; 2]], r: [f64; 4], out: &mut Vec<Polyli
 
 /// A wall segment on a hatch line, and whether each end stops at a hole (rather than at the
 /// outline or the block's edge).
-pub(super) type Span = (f64, f64, bool, bool);
+type Span = (f64, f64, bool, bool);
 
 /// The complement of the `holes` intervals within [lo, hi].
 pub(super) fn complement(lo: f64, hi: f64, holes: &mut [(f64, f64)], min_len: f64) -> Vec<Span> {

@@ -536,6 +536,6 @@ pub fn context(
 }
 
 /// The flat collimation angle α₀ = 2·atan(a/H), degrees.
-pub(super) fn optics_flat_deg(c: &crate::model::Collimator) -> f64 {
+fn optics_flat_deg(c: &crate::model::Collimator) -> f64 {
     crate::optics::alpha_flat_rad(c.height, c.hole_width()).to_degrees()
 }

@@ -24,7 +24,7 @@ pub(super) fn scalar(v: &Value) -> String {
 
 /// One row of the validator's table: a readable label, and areas, volumes and lengths in
 /// the unit their size calls for.
-pub(super) fn validation_row(key: &str, v: &Value) -> (String, String) {
+fn validation_row(key: &str, v: &Value) -> (String, String) {
     use crate::units::{format_area, format_length, format_volume};
     let num = v.as_f64();
     let (label, text) = match (key, num) {
@@ -39,7 +39,7 @@ pub(super) fn validation_row(key: &str, v: &Value) -> (String, String) {
     (label, text)
 }
 
-pub(super) fn opt_int(v: Option<i64>) -> String {
+fn opt_int(v: Option<i64>) -> String {
     v.map_or_else(|| "—".to_string(), |g| g.to_string())
 }
 
