@@ -21,16 +21,18 @@
 //!
 //! * [`stage`]: the one atomic staging transaction every file goes through;
 //! * [`summary`]: the typed `summary.json`;
-//! * [`format`]: the mesh formats `--format` names;
+//! * [`format`](mod@format): the mesh formats `--format` names;
 //! * [`preflight`]: counts and sizes before anything is written, and the output limit;
 //! * [`lc`]: the LC film's outputs;
 //! * [`litho`]: the GDSII mask and the two-photon job (no mesh needed);
 //! * [`assembly`]: the camera stack `assembly.glb`;
-//! * [`camera`]: the camera simulation's outputs `camera/` ([`build_with_camera`]).
+//! * [`camera`]: the camera simulation's outputs `camera/` ([`build_with_camera`]);
 //! * `meshes` (private): the parallel streaming of the plate into the mesh writers and the
 //!   validator;
 //! * `plate_summary` (private): the typed [`Summary`] of a built plate and the build's
 //!   warnings.
+//!
+//! [`StreamValidator`]: crate::validate::StreamValidator
 
 pub mod assembly;
 pub mod camera;

@@ -50,6 +50,9 @@
 //! * `frame`: the walls layer outside the cells (slabs, convex clipping, zigzag rows);
 //! * `marks`: the alignment marks and the TEXT label;
 //! * `records`: the record-level streaming writer (8-byte reals, AREF splitting).
+//!
+//! [`HoleArray`]: crate::geometry::runs::HoleArray
+//! [`HoleRuns`]: crate::geometry::runs::HoleRuns
 
 mod cells;
 mod frame;
