@@ -43,7 +43,9 @@
 
 pub mod bent;
 pub mod cells;
+mod faces;
 pub mod faceted;
+mod outline;
 pub mod part21;
 pub mod prism;
 
