@@ -10,7 +10,7 @@
 //! * an error renders as exactly one non-empty line (the CLI prints it as `error: …`);
 //! * what was accepted survives the next stage: a design resolves to finite dimensions and
 //!   round-trips through [`Design::resolved_json`](crate::design::Design::resolved_json)
-//!   to an identical [`Design`](crate::design::Design); a length or angle written back with
+//!   to an identical [`Design`]; a length or angle written back with
 //!   [`units::length_to_string`] parses to the identical `f64`; a mesh is accepted by the
 //!   full validator without a panic, and an STL or 3MF written from it reads back identical.
 //!
@@ -20,7 +20,7 @@
 //!
 //! The targets are deliberately the real entry points ([`crate::design::parse_str`],
 //! [`crate::io::stl::parse_stl`], [`crate::io::glb::read_glb_bytes`],
-//! [`crate::io::threemf::read_3mf_bytes`], the [`units`] parsers), so a crash found here is
+//! [`crate::io::threemf::read_3mf_bytes`], the [`units`](mod@crate::units) parsers), so a crash found here is
 //! a crash of `soller build`, `soller check` or a flag.
 
 use std::fmt;

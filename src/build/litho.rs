@@ -3,7 +3,7 @@
 //!
 //! [`plan`] resolves both before anything is written, so that bad input (a design that does
 //! not fit GDSII coordinates, a block smaller than one pitch, an overlap larger than the block,
-//! a field beyond the objective) exits with code 2 and leaves no file. [`write`] then streams
+//! a field beyond the objective) exits with code 2 and leaves no file. [`write`](fn@write) then streams
 //! every file into the build's [`Stage`], committed with the rest and returns the
 //! entries for `summary.json` and the figures for its `litho` and `two_photon` sections.
 

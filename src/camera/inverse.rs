@@ -16,8 +16,8 @@
 //! Y = (LᵀL + nσ²I)⁻¹LᵀP = (X Ĉ Xᵀ + σ²I)⁻¹ X Ĉ,   X⁻¹ = Ĉ Xᵀ (X Ĉ Xᵀ + σ²I)⁻¹,
 //! ```
 //!
-//! which is also what the paper's noisy regression converges to as n grows (E[LᵀL]/n =
-//! XĈXᵀ + σ²I, E[LᵀP]/n = XĈ): the noise is averaged analytically instead of sampled. By the
+//! which is also what the paper's noisy regression converges to as n grows (E\[LᵀL\]/n =
+//! XĈXᵀ + σ²I, E\[LᵀP\]/n = XĈ): the noise is averaged analytically instead of sampled. By the
 //! push-through identity X⁻¹ = (Ĉ·G + σ²I)⁻¹·Ĉ·Xᵀ with G = XᵀX, so the only dense system is
 //! m × m (the smaller space, m = 4096 < l = 6912), factored once per optics and distance by
 //! faer's partial-pivoting LU (Ĉ·G is not symmetric; Ĉ may be singular when n < m, the LU

@@ -2,8 +2,8 @@
 //! files, fibre layout, Radon sampling, light-transport matrix and camera stack.
 //!
 //! The design may be a full design with an `lc` section or a file with only `name` and `lc`
-//! (see [`crate::lc::load_lc_design`]). Writes the files listed in [`crate::lc::FILES`] and
-//! `lc_summary.json` into the output folder.
+//! (see [`crate::design::lc_only::load_lc_design`]). Writes the files listed in
+//! [`crate::build::lc::FILES`] and `lc_summary.json` into the output folder.
 
 use std::path::PathBuf;
 

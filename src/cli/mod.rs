@@ -1,6 +1,11 @@
 //! The command line. Each subcommand lives in its own file with its clap `Args` struct and a
 //! `run` function that calls the library; this file only dispatches and maps errors to exit
 //! codes (2 for bad input, 1 otherwise). Errors are printed as one line on stderr.
+//!
+//! The doc comments of the `Args` fields are clap's `--help` text, written in the usual usage
+//! notation (`[default: out/<design name>/]`, `START:STOP:COUNT[:log]`), which rustdoc would
+//! otherwise read as HTML tags and links.
+#![allow(rustdoc::invalid_html_tags, rustdoc::broken_intra_doc_links)]
 
 use std::process::ExitCode;
 

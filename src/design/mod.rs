@@ -6,7 +6,7 @@
 //! and the pure layers (optics, solve, fab, psf, lc, geometry) never see a file.
 //!
 //! * [`text`]: quantity strings with units (`"6 mm"`, `"15.19 deg"`), as written;
-//! * [`file`]: the file types, mirroring the JSON exactly (`deny_unknown_fields`, `JsonSchema`);
+//! * [`file`](mod@file): the file types, mirroring the JSON exactly (`deny_unknown_fields`, `JsonSchema`);
 //! * [`resolve`](mod@resolve): file types → a validated [`Design`], every rule checked once;
 //! * [`resolved`]: a [`Design`] → the file format again, every dimension filled in;
 //! * [`schema`](mod@schema): the JSON Schema `soller schema` prints;

@@ -132,7 +132,7 @@ fn ccw(mut poly: Vec<P2>) -> Vec<P2> {
 }
 
 impl Sheet {
-    /// Lays out the cut of a validated film ([`super::design::resolve`]).
+    /// Lays out the cut of a validated film (`design::resolve_lc` in the design layer).
     pub fn new(lc: &Lc) -> Sheet {
         let half = lc.sensing_side / 2.0;
         let h = lc.chamber_depth;

@@ -14,7 +14,7 @@
 //!   and no randomness. [`ray_count_1d_sampled`] is a brute-force cross-check.
 //! * The report never contains NaN or infinity: non-finite results are errors.
 //!
-//! The equations are here; [`report`] assembles them into the [`OpticsReport`] that
+//! The equations are here; [`report`](mod@report) assembles them into the [`OpticsReport`] that
 //! `soller optics --json` prints (with the wave-optics rows), [`table`] renders it as the
 //! readable table, and [`sweep`] tabulates α against curvature (Fig. 9).
 

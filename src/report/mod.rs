@@ -4,7 +4,7 @@
 //!
 //! # Design
 //!
-//! * [`context`] computes everything a template may show into one serialisable
+//! * [`context`](mod@context) computes everything a template may show into one serialisable
 //!   [`ReportContext`]: formatted tables (each optics row with its equation and unit), the
 //!   fabrication checks, the figures as SVG strings, mesh statistics when a build summary is
 //!   given, and the list of assumptions. Templates only lay it out.
