@@ -3,10 +3,12 @@
 //! # What is written
 //!
 //! * [`write_step`]: the flat plate as an **exact B-rep** ([`prism`], on the clipped cell
-//!   complex of [`cells`]): the outline swept along +z by H less one prism per placed hole
+//!   complex of [`cells`], whose plane geometry is in `outline.rs`; the entities are written
+//!   by `faces.rs`): the outline swept along +z by H less one prism per placed hole
 //!   (the hole polygons of [`crate::geometry::Plate::layout`], bit for bit), with the top and
 //!   bottom split along the lattice's cell edges so that no face holds more than
-//!   [`prism::GROUP`]² inner wires — which is what lets CAD kernels open it in seconds. A
+//!   [`prism::GROUP`]² inner wires, which keeps a CAD kernel's import from growing as N² (the
+//!   README gives OpenCascade's times, and [`prism`] what they are spent on). A
 //!   rectangle outline is its four exact sides; a **circle outline is a true circle**
 //!   (`CIRCLE` edges on one `CYLINDRICAL_SURFACE`), not the chord-tolerance polygon of the
 //!   mesh, so CAD tools see the design's cylinder and its volume is π·R²·H less the holes.
