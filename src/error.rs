@@ -62,6 +62,22 @@ pub enum Error {
     Build(BuildError),
 }
 
+impl From<crate::evaluate::EvaluateError> for Error {
+    /// Unwraps the evaluation's error into the layer it came from, so that exit codes follow
+    /// it (a dry run and a build refuse with the same code).
+    fn from(e: crate::evaluate::EvaluateError) -> Self {
+        use crate::evaluate::EvaluateError as E;
+        match e {
+            E::Input(e) => Error::Input(e),
+            E::Design(e) => Error::Design(e),
+            E::Optics(e) => Error::Optics(e),
+            E::Geometry(e) => Error::Geometry(e),
+            E::Camera(e) => Error::Camera(e),
+            other => Error::Build(BuildError::Evaluate(other)),
+        }
+    }
+}
+
 impl From<BuildError> for Error {
     /// Unwraps the build's error into the layer it came from, so that exit codes follow it.
     fn from(e: BuildError) -> Self {
@@ -77,6 +93,7 @@ impl From<BuildError> for Error {
             BuildError::Lc(e) => Error::Lc(e),
             BuildError::Psf(e) => Error::Psf(e),
             BuildError::Camera(e) => Error::Camera(e),
+            BuildError::Evaluate(e) => e.into(),
             BuildError::Attachment(b) => match b.downcast::<crate::report::ReportError>() {
                 Ok(r) => Error::Report(*r),
                 Err(b) => Error::Build(BuildError::Attachment(b)),
@@ -100,7 +117,6 @@ impl Error {
             Error::Psf(crate::psf::PsfError::OutOfRange { .. }) => 2,
             Error::Report(e) if e.is_input_error() => 2,
             Error::Wave(e) if e.is_input_error() => 2,
-            Error::Camera(e) if e.is_input_error() => 2,
             Error::Camera(e) if e.is_input_error() => 2,
             _ => 1,
         }

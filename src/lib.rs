@@ -16,8 +16,10 @@
 //!   → io                                           file formats: writers into impl Write,
 //!                                                   readers from bytes
 //!   → design                                       the design file: text, parse, resolve
-//!   → build                                        the only orchestrator: preflight,
-//!                                                   stage (atomic), typed summary
+//!   → evaluate                                     one evaluation per design: figures,
+//!                                                   verdicts, the output plan
+//!   → explore, build                               sweeps of evaluations; the only
+//!                                                   orchestrator: stage (atomic), summary
 //!   → report → error → cli
 //! ```
 //!
@@ -35,7 +37,9 @@
 //!   the LC's SVG and DXF); no format knows the design file, none creates files.
 //! * [`design`] is the design-file format: text quantities, file types, resolution (each
 //!   rule once), the resolved form and the JSON Schema.
-//! * [`build`] is the only orchestrator: preflight (counts and sizes before writing), the
+//! * [`evaluate`] gives one evaluation per design: every figure, every verdict and the output
+//!   plan; every command and front end reads it, none derives a verdict of its own.
+//! * [`build`] is the only orchestrator: the evaluation's plan (counts and sizes before writing), the
 //!   atomic stage every file goes through, the typed summary; [`report`] renders the design
 //!   report from that summary; [`error`] maps every layer's error to an exit code; [`cli`]
 //!   is the command line.
@@ -47,6 +51,7 @@ pub mod camera;
 pub mod cli;
 pub mod design;
 pub mod error;
+pub mod evaluate;
 pub mod explore;
 pub mod fab;
 pub mod fuzzing;

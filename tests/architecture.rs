@@ -24,15 +24,16 @@ const RANKS: &[(&str, u32)] = &[
     ("solve", 5),
     ("psf", 5),
     ("lc", 5),
-    ("explore", 6),
     ("camera", 6),
     ("io", 7),
     ("design", 8),
-    ("build", 9),
-    ("fuzzing", 9),
-    ("report", 10),
-    ("error", 11),
-    ("cli", 12),
+    ("evaluate", 9),
+    ("explore", 10),
+    ("build", 10),
+    ("fuzzing", 10),
+    ("report", 11),
+    ("error", 12),
+    ("cli", 13),
 ];
 
 /// The pure layers: queries on the model, no file I/O, no knowledge of the file format.

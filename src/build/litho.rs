@@ -1,9 +1,10 @@
 //! The micro-fabrication outputs of `soller build` (issue 10): `collimator.gds` and the
 //! two-photon job `gwl/`.
 //!
-//! [`plan`] resolves both before anything is written, so that bad input (a design that does
-//! not fit GDSII coordinates, a block smaller than one pitch, an overlap larger than the block,
-//! a field beyond the objective) exits with code 2 and leaves no file. [`write`](fn@write) then streams
+//! [`crate::evaluate::litho::plan`] resolves both before anything is written, so that bad
+//! input (a design that does not fit GDSII coordinates, a block smaller than one pitch, an
+//! overlap larger than the block, a field beyond the objective) exits with code 2 and leaves
+//! no file, in a build and in its dry run alike. [`write`](fn@write) then streams
 //! every file into the build's [`Stage`], committed with the rest and returns the
 //! entries for `summary.json` and the figures for its `litho` and `two_photon` sections.
 
@@ -12,27 +13,16 @@ use std::path::Path;
 use serde_json::{Value, json};
 
 use crate::design::Design;
-use crate::geometry::Plate;
-use crate::io::gds::{GdsError, GdsPlan, GdsStats};
-use crate::io::gwl::{GwlError, GwlInput, GwlJob};
-use crate::model::{InputError, Lattice, LithoSettings, TwoPhotonSettings};
+pub use crate::evaluate::litho::LithoPlan;
+use crate::geometry::outline::OutlinePolygon;
+use crate::io::gds::{GdsError, GdsStats};
+use crate::io::gwl::GwlError;
+use crate::model::Lattice;
 
 use super::BuildError;
 use super::stage::{FileEntry, Kind, Stage, StageError};
 
 type Error = BuildError;
-
-/// The planned outputs.
-pub struct LithoPlan {
-    gds: Option<GdsPlan>,
-    gwl: Option<GwlJob>,
-    settings: LithoSettings,
-    two_photon: TwoPhotonSettings,
-}
-
-fn input_err(e: InputError) -> Error {
-    BuildError::Input(e)
-}
 
 fn io_err(path: &Path, source: std::io::Error) -> Error {
     StageError::Io {
@@ -44,108 +34,16 @@ fn io_err(path: &Path, source: std::io::Error) -> Error {
 
 fn gds_err(path: &Path, e: GdsError) -> Error {
     match e {
-        GdsError::Input(i) => input_err(i),
+        GdsError::Input(i) => BuildError::Input(i),
         GdsError::Io(s) => io_err(path, s),
     }
 }
 
 fn gwl_err(path: &Path, e: GwlError) -> Error {
     match e {
-        GwlError::Input(i) => input_err(i),
+        GwlError::Input(i) => BuildError::Input(i),
         GwlError::Io(s) => io_err(path, s),
     }
-}
-
-/// `SOURCE_DATE_EPOCH`, when set to an integer.
-fn source_date_epoch() -> Option<i64> {
-    std::env::var("SOURCE_DATE_EPOCH")
-        .ok()
-        .and_then(|s| s.trim().parse().ok())
-}
-
-/// Plans the GDSII and/or GWL outputs of a flat plate; nothing is written.
-pub fn plan(design: &Design, plate: &Plate, gds: bool, gwl: bool) -> Result<LithoPlan, Error> {
-    let c = &design.collimator;
-    let settings = design.litho.unwrap_or_default();
-    let two_photon = design.two_photon.unwrap_or_default();
-    if (gds || gwl) && c.bend_radius.is_some() {
-        return Err(input_err(InputError::new(
-            "collimator.bend_radius",
-            crate::units::format_length(c.bend_radius.unwrap_or(0.0)),
-            "GDSII masks and two-photon jobs describe the flat plate: remove the bend for --format gds/gwl (bend the part after fabrication)",
-        )));
-    }
-    // The design's own process must be able to make the features the files ask for.
-    if let Some(choice) = &design.process {
-        let limits = choice.limits();
-        let a = c.hole_width();
-        let fmt = crate::units::format_length;
-        let mut need: Vec<(&str, f64, &crate::fab::Limit, &str)> = Vec::new();
-        if let (true, Some(m)) = (gds, &limits.mask) {
-            need.push(("collimator.pitch", a, &m.min_feature, "hole a"));
-            need.push(("collimator.wall", c.wall, &m.min_space, "wall g"));
-        }
-        if gwl && choice.preset == crate::fab::Preset::TwoPhoton {
-            need.push(("collimator.pitch", a, &limits.min_hole, "hole a"));
-            need.push(("collimator.wall", c.wall, &limits.min_wall, "wall g"));
-        }
-        for (field, v, lim, what) in need {
-            if v < lim.value * (1.0 - crate::fab::REL_TOL) {
-                return Err(input_err(InputError::new(
-                    field,
-                    fmt(if field == "collimator.wall" {
-                        c.wall
-                    } else {
-                        c.pitch
-                    }),
-                    format!(
-                        "{what} = {} is below the minimum feature {} of {} ({})",
-                        fmt(v),
-                        fmt(lim.value),
-                        choice.preset.title(),
-                        lim.source.label()
-                    ),
-                )));
-            }
-        }
-    }
-    let gds_plan = if gds {
-        let input = crate::io::gds::GdsInput {
-            name: &design.name,
-            layout: &plate.layout,
-            outline: &plate.outline,
-            border: c.border,
-            height: c.height,
-            wall: c.wall,
-            alpha_deg: c.alpha_deg,
-        };
-        Some(
-            GdsPlan::new(
-                &input,
-                &crate::io::gds::options(&settings, source_date_epoch()),
-            )
-            .map_err(|e| gds_err(Path::new("collimator.gds"), e))?,
-        )
-    } else {
-        None
-    };
-    let gwl_job = if gwl {
-        let input = GwlInput {
-            name: &design.name,
-            layout: &plate.layout,
-            outline: &plate.outline,
-            height: c.height,
-        };
-        Some(GwlJob::plan(&input, &two_photon).map_err(|e| gwl_err(Path::new("gwl"), e))?)
-    } else {
-        None
-    };
-    Ok(LithoPlan {
-        gds: gds_plan,
-        gwl: gwl_job,
-        settings,
-        two_photon,
-    })
 }
 
 /// What was written: the summary entries and sections.
@@ -162,7 +60,7 @@ pub struct LithoWritten {
 pub fn write(
     plan: &LithoPlan,
     design: &Design,
-    plate: &Plate,
+    outline: &OutlinePolygon,
     stage: &mut Stage,
 ) -> Result<LithoWritten, Error> {
     let mut files = Vec::new();
@@ -230,7 +128,7 @@ pub fn write(
         }
     }
     let c = &design.collimator;
-    let sagitta = match &plate.outline {
+    let sagitta = match outline {
         crate::geometry::outline::OutlinePolygon::Circle { sagitta, .. } => *sagitta,
         _ => 0.0,
     };

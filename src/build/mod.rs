@@ -36,12 +36,10 @@
 
 pub mod assembly;
 pub mod camera;
-pub mod format;
 pub mod lc;
 pub mod litho;
 mod meshes;
 mod plate_summary;
-pub mod preflight;
 pub mod progress;
 pub mod stage;
 pub mod summary;
@@ -51,7 +49,7 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 use crate::design::{Design, DesignError, LcDesign};
-use crate::geometry::{GeometryError, Plate, PlateSpec};
+use crate::geometry::GeometryError;
 use crate::io::step::StepError;
 use crate::lc::LcError;
 use crate::mesh::MeshError;
@@ -60,13 +58,17 @@ use crate::optics::OpticsError;
 use crate::psf::PsfError;
 use crate::validate::{Expect, MeshReport, ValidationError};
 
-pub use format::{DEFAULT_FORMATS, Format};
+/// The output formats live with the evaluation, which plans them.
+pub use crate::evaluate::format;
+/// The plan of a build (counts and sizes before writing) lives with the evaluation.
+pub use crate::evaluate::plan as preflight;
+pub use crate::evaluate::{DEFAULT_FORMATS, EvaluateError, Format, Request};
 pub use lc::{LC_PIXELS, LcFigures, LcOutputs};
 pub use stage::{FileEntry, Kind, Stage, StageError};
 pub use summary::{LcSummary, Summary};
 
 use meshes::write_meshes;
-use plate_summary::{summary_of, warnings};
+use plate_summary::summary_of;
 pub use progress::Progress;
 
 /// Relative tolerance of the build-time volume check.
@@ -117,6 +119,9 @@ pub enum BuildError {
         #[source]
         source: serde_json::Error,
     },
+    /// The evaluation refused the design (the same refusal `--dry-run` gives).
+    #[error(transparent)]
+    Evaluate(#[from] EvaluateError),
     /// An attachment (the design report) failed; its own error, boxed because the report
     /// sits above the build.
     #[error(transparent)]
@@ -233,63 +238,51 @@ pub fn build_with(
     camera_opts: Option<&crate::camera::CameraOptions>,
     progress: &Progress,
 ) -> Result<BuildOutcome, BuildError> {
-    let optics = design.optics_report()?;
-    let plate = Plate::new(PlateSpec::new(&design.collimator, &design.mesh))?;
     let camera_opts = camera_opts.filter(|_| design.lc.is_some());
-    let mut plan = preflight::plan(design, &plate, &opts.formats, attachment.is_some())?;
-    if let Some(o) = camera_opts {
-        camera::plan(&mut plan, design, o)?;
-    }
-    preflight::check_formats(&plan)?;
-    if let Some(limit) = opts.limit_bytes {
-        preflight::check_limit(&plan, limit)?;
-    }
+    let ev = crate::evaluate::evaluate(design, &opts.request(attachment.is_some(), camera_opts))?;
+    let optics = ev.figures.optics.clone();
     let mesh_formats: Vec<Format> = opts
         .formats
         .iter()
         .copied()
         .filter(|f| f.is_mesh())
         .collect();
-    let litho_plan = litho::plan(
-        design,
-        &plate,
-        opts.formats.contains(&Format::Gds),
-        opts.formats.contains(&Format::Gwl),
-    )?;
     let mut stage = Stage::new(&opts.out_dir)?;
 
     let mut files = Vec::new();
     let mut step = None;
     let mut sliver_warnings: Vec<String> = Vec::new();
     // GDSII and GWL instance the lattice: without a mesh format, no mesh is built.
-    let report = if mesh_formats.is_empty() {
-        None
-    } else {
-        let (report, meshes) = write_meshes(&plate, &stage, &mesh_formats, progress)?;
-        let expect = Expect {
-            genus: Some(plate.holes() as i64),
-            volume_mm3: Some(plate.analytic_volume()),
-            volume_rel_tol: VOLUME_REL_TOL + plate.volume_error_bound() / plate.analytic_volume(),
-            // Edges under 1e-3 of the wall are slivers (geometry/bend.rs keeps bent plates clear).
-            min_edge_mm: Some(1e-3 * plate.spec().wall),
-        };
-        report.verify(&expect)?;
-        sliver_warnings = report
-            .warnings(&expect)
-            .iter()
-            .map(ToString::to_string)
-            .collect();
-        for (format, (file, written)) in mesh_formats.iter().zip(meshes) {
-            if written.step.is_some() {
-                step = written.step;
+    let report = match (&ev.plate, mesh_formats.is_empty()) {
+        (None, _) | (_, true) => None,
+        (Some(plate), false) => {
+            let (report, meshes) = write_meshes(plate, &stage, &mesh_formats, progress)?;
+            let expect = Expect {
+                genus: Some(plate.holes() as i64),
+                volume_mm3: Some(plate.analytic_volume()),
+                volume_rel_tol: VOLUME_REL_TOL
+                    + plate.volume_error_bound() / plate.analytic_volume(),
+                // Edges under 1e-3 of the wall are slivers (geometry/bend.rs keeps bent plates clear).
+                min_edge_mm: Some(1e-3 * plate.spec().wall),
+            };
+            report.verify(&expect)?;
+            sliver_warnings = report
+                .warnings(&expect)
+                .iter()
+                .map(ToString::to_string)
+                .collect();
+            for (format, (file, written)) in mesh_formats.iter().zip(meshes) {
+                if written.step.is_some() {
+                    step = written.step;
+                }
+                files.push(stage.add(format.file_name(), file, written.digest, format.kind())?);
             }
-            files.push(stage.add(format.file_name(), file, written.digest, format.kind())?);
+            Some(report)
         }
-        Some(report)
     };
     let litho_written = if opts.formats.iter().any(|f| !f.is_mesh()) {
         let _line = progress.stage("writing the lithography files (GDSII, GWL)");
-        let w = litho::write(&litho_plan, design, &plate, &mut stage)?;
+        let w = litho::write(&ev.litho, design, &ev.placement.outline, &mut stage)?;
         files.extend(w.files.iter().cloned());
         Some(w)
     } else {
@@ -308,9 +301,8 @@ pub fn build_with(
         &json_bytes("design.json", &resolved)?,
     )?);
 
-    let mut warnings = warnings(&plate);
+    let mut warnings = ev.figures.warnings.clone();
     warnings.extend(sliver_warnings);
-    warnings.extend(design.fab_report().with_wave(&optics).wave_warnings);
     for w in &warnings {
         eprintln!("warning: {w}");
     }
@@ -325,7 +317,7 @@ pub fn build_with(
         (Some(film), Some(o)) => Some(camera::stage_camera(&mut stage, design, film, o, progress)?),
         _ => None,
     };
-    let mut summary = summary_of(design, &plate, report.as_ref(), files, optics);
+    let mut summary = summary_of(design, &ev, report.as_ref(), files, optics);
     if let Some(w) = litho_written {
         summary.litho = Some(w.litho);
         summary.two_photon = (!w.two_photon.is_null()).then_some(w.two_photon);
@@ -371,7 +363,8 @@ pub fn build_with(
     })
 }
 
-/// What [`build`] would write, without writing anything (`soller build --dry-run`).
+/// What [`build`] would write, without writing anything (`soller build --dry-run`): the same
+/// evaluation, so it refuses exactly what the build refuses.
 pub fn plan(
     design: &Design,
     opts: &BuildOptions,
@@ -388,12 +381,19 @@ pub fn plan_with_camera(
     report: bool,
     camera_opts: Option<&crate::camera::CameraOptions>,
 ) -> Result<preflight::Plan, BuildError> {
-    let plate = Plate::new(PlateSpec::new(&design.collimator, &design.mesh))?;
-    let mut plan = preflight::plan(design, &plate, &opts.formats, report)?;
-    if let Some(o) = camera_opts.filter(|_| design.lc.is_some()) {
-        camera::plan(&mut plan, design, o)?;
+    Ok(crate::evaluate::evaluate(design, &opts.request(report, camera_opts))?.plan)
+}
+
+impl BuildOptions {
+    /// The evaluation's request for these options.
+    pub fn request(&self, report: bool, camera: Option<&crate::camera::CameraOptions>) -> Request {
+        Request {
+            formats: self.formats.clone(),
+            report,
+            camera: camera.cloned(),
+            limit_bytes: self.limit_bytes,
+        }
     }
-    Ok(plan)
 }
 
 /// Stages the LC outputs of `d` and `lc_summary.json` into `out_dir` and commits them

@@ -7,25 +7,9 @@
 use super::summary::{self, BendSummary, Candidate, LayoutSummary, Units};
 use super::{FileEntry, Summary};
 use crate::design::Design;
+use crate::evaluate::Evaluation;
 use crate::geometry::{PartCounts, Plate};
 use crate::validate::MeshReport;
-
-/// Things the user should know that do not stop the build.
-pub(super) fn warnings(plate: &Plate) -> Vec<String> {
-    let mut w = Vec::new();
-    if let Some(b) = plate.bend() {
-        let deg = b.angle(header_width(plate)).abs().to_degrees();
-        if deg > 180.0 {
-            w.push(format!(
-                "collimator.bend_radius = {} mm folds the plate by {deg:.1}°, more than 180°: \
-                 the part wraps past a half cylinder and a printer cannot support it \
-                 without internal supports",
-                b.radius
-            ));
-        }
-    }
-    w
-}
 
 /// Width of the flat plate along x (the bend direction), mm.
 fn header_width(plate: &Plate) -> f64 {
@@ -37,16 +21,19 @@ fn header_width(plate: &Plate) -> f64 {
 
 pub(super) fn summary_of(
     design: &Design,
-    plate: &Plate,
+    ev: &Evaluation,
     report: Option<&MeshReport>,
     files: Vec<FileEntry>,
     optics: crate::optics::OpticsReport,
 ) -> Summary {
-    let header = plate.header();
-    let parts: PartCounts = plate.part_counts();
-    let spec = plate.spec();
-    let layout = &plate.layout;
-    let bend = plate.bend().map(|b| BendSummary {
+    let placement = &ev.placement;
+    let plate = ev.plate.as_ref();
+    let header = plate.map(Plate::header);
+    let parts: Option<PartCounts> = plate.map(Plate::part_counts);
+    let spec = &placement.spec;
+    let layout = &placement.layout;
+    let analytic = plate.map_or_else(|| placement.flat_volume(), Plate::analytic_volume);
+    let bend = plate.and_then(|p| p.bend().map(|b| (p, b))).map(|(plate, b)| BendSummary {
         radius_mm: b.radius,
         curvature_per_mm: 1.0 / b.radius,
         angle_deg: b.angle(header_width(plate)).to_degrees(),
@@ -59,7 +46,7 @@ pub(super) fn summary_of(
         volume_error_bound_mm3: plate.volume_error_bound(),
         note: "analytic volume = V_flat·(1 + H/(2r)); the mesh's facets are chords, so its volume may differ by at most volume_error_bound_mm3",
     });
-    let fabrication = design.fab_report().with_wave(&optics);
+    let fabrication = ev.figures.assessment.fabrication.clone();
     Summary {
         name: design.name.clone(),
         generator: format!("soller {}", env!("CARGO_PKG_VERSION")),
@@ -69,19 +56,18 @@ pub(super) fn summary_of(
             area: "mm2",
             angle: "deg",
         },
-        holes: plate.holes(),
-        triangles: header.triangles,
-        vertices: header.vertices,
+        holes: layout.holes,
+        triangles: header.map(|h| h.triangles),
+        vertices: header.map(|h| h.vertices),
         genus: report.and_then(|r| r.genus),
         euler_characteristic: report.map(|r| r.euler_characteristic),
         volume_mm3: report.map(|r| r.volume_mm3),
-        analytic_volume_mm3: plate.analytic_volume(),
-        volume_rel_error: report
-            .map(|r| (r.volume_mm3 - plate.analytic_volume()).abs() / plate.analytic_volume()),
-        bbox_mm: [header.bbox.min, header.bbox.max],
+        analytic_volume_mm3: analytic,
+        volume_rel_error: report.map(|r| (r.volume_mm3 - analytic).abs() / analytic),
+        bbox_mm: header.map_or_else(|| placement.flat_bbox(), |h| [h.bbox.min, h.bbox.max]),
         bend,
-        outline: summary::outline_summary(plate),
-        outline_area_mm2: plate.outline.area(),
+        outline: summary::outline_summary(placement),
+        outline_area_mm2: placement.outline.area(),
         hole_area_mm2: layout.lattice.hole_area(),
         layout: LayoutSummary {
             explanation: layout.explain(spec.border),
@@ -92,9 +78,9 @@ pub(super) fn summary_of(
                 .iter()
                 .map(|&(origin_mm, holes)| Candidate { origin_mm, holes })
                 .collect(),
-            interior_cells: parts.interior_cells,
-            rim_holes: parts.rim_holes,
-            rim_triangles_per_face: parts.rim_triangles,
+            interior_cells: layout.interior_count(),
+            rim_holes: layout.holes - layout.interior_count(),
+            rim_triangles_per_face: parts.map(|p| p.rim_triangles),
         },
         validation: report.cloned(),
         files,
@@ -102,6 +88,7 @@ pub(super) fn summary_of(
         warnings: Vec::new(),
         step: None,
         fabrication,
+        verdicts: ev.figures.assessment.verdicts(),
         lc: None,
         litho: None,
         two_photon: None,

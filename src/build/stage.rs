@@ -273,14 +273,7 @@ pub struct FileEntry {
     pub unit: &'static str,
 }
 
-/// What a file is: its format and the unit of its lengths, as listed in the summary.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Kind {
-    /// File format, e.g. "binary STL".
-    pub format: &'static str,
-    /// Unit of lengths and axes, e.g. "mm, Z up".
-    pub unit: &'static str,
-}
+pub use crate::evaluate::format::Kind;
 
 /// A transaction on an output folder: files are staged (written to temporary files and
 /// hashed), then renamed into place together by [`Stage::commit`].

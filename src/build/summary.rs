@@ -11,7 +11,6 @@
 use serde::Serialize;
 
 use crate::fab::FabReport;
-use crate::geometry::Plate;
 use crate::io::step::StepInfo;
 use crate::model::Outline;
 use crate::optics::OpticsReport;
@@ -82,8 +81,8 @@ pub struct LayoutSummary {
     pub interior_cells: u64,
     /// Holes inside the rim triangulation.
     pub rim_holes: u64,
-    /// Triangles of the rim on one face.
-    pub rim_triangles_per_face: u64,
+    /// Triangles of the rim on one face (`null` when no mesh was built).
+    pub rim_triangles_per_face: Option<u64>,
 }
 
 /// The bend of a bent plate.
@@ -125,10 +124,10 @@ pub struct Summary {
     pub units: Units,
     /// Holes placed (= genus).
     pub holes: u64,
-    /// Triangles of the mesh.
-    pub triangles: u64,
-    /// Vertices of the mesh.
-    pub vertices: u64,
+    /// Triangles of the mesh (`null` when no mesh was built: GDSII/GWL only).
+    pub triangles: Option<u64>,
+    /// Vertices of the mesh (`null` when no mesh was built).
+    pub vertices: Option<u64>,
     /// Genus measured by the validator (`null` when no mesh was built: GDSII/GWL only).
     pub genus: Option<i64>,
     /// Euler characteristic measured by the validator.
@@ -139,7 +138,7 @@ pub struct Summary {
     pub analytic_volume_mm3: f64,
     /// |measured − analytic| / analytic.
     pub volume_rel_error: Option<f64>,
-    /// Bounding box of the mesh, mm.
+    /// Bounding box of the mesh (of the flat plate when no mesh was built), mm.
     pub bbox_mm: [[f64; 3]; 2],
     /// The bend, when bent.
     pub bend: Option<BendSummary>,
@@ -164,6 +163,9 @@ pub struct Summary {
     pub step: Option<StepInfo>,
     /// The design checked against every fabrication preset.
     pub fabrication: FabReport,
+    /// The evaluation's verdicts (fabrication per process, collimation, effective light
+    /// gathering): the same as `build --dry-run --json`, `solve --json` and `explore` give.
+    pub verdicts: crate::evaluate::Verdicts,
     /// The LC outputs, when the design has an `lc` section.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lc: Option<LcSummary>,
@@ -334,8 +336,8 @@ pub fn to_json_bytes<T: Serialize>(value: &T) -> Result<Vec<u8>, serde_json::Err
 }
 
 /// The outline summary of a plate.
-pub fn outline_summary(plate: &Plate) -> OutlineSummary {
-    let spec = plate.spec();
+pub fn outline_summary(plate: &crate::geometry::Placement) -> OutlineSummary {
+    let spec = &plate.spec;
     let polygon_vertices = plate.outline.vertices().len();
     match spec.outline {
         Outline::Rectangle { width, depth } => OutlineSummary::Rectangle {

@@ -225,8 +225,13 @@ fn dry_run(
     }
     let mut out = format!("design     {} (dry run: nothing written)\n", plan.name);
     out += &format!("holes      {}\n", plan.holes);
-    out += &format!("triangles  {}\n", plan.triangles);
-    out += &format!("vertices   {}\n", plan.vertices);
+    match (plan.triangles, plan.vertices) {
+        (Some(t), Some(v)) => {
+            out += &format!("triangles  {t}\n");
+            out += &format!("vertices   {v}\n");
+        }
+        _ => out += "mesh       none (no mesh format requested: no mesh built)\n",
+    }
     for f in &plan.files {
         out += &format!(
             "would write {} ({}{}){}\n",

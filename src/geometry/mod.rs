@@ -17,7 +17,7 @@ pub mod outline;
 pub mod plate;
 pub mod runs;
 
-pub use plate::{PartCounts, Plate, PlateSpec};
+pub use plate::{PartCounts, Placement, Plate, PlateSpec};
 
 use thiserror::Error;
 

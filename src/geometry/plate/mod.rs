@@ -231,9 +231,24 @@ fn check_size(spec: &PlateSpec, chord_tolerance: f64) -> Result<(), GeometryErro
     Ok(())
 }
 
-impl Plate {
-    /// Places the holes and triangulates the rim.
-    pub fn new(spec: PlateSpec) -> Result<Plate, GeometryError> {
+/// The holes of a plate placed in its outline, without the mesh: what the lithography
+/// formats (GDSII, GWL), which instance the lattice, and the preflight need. [`Plate::new`]
+/// starts from it; building it costs one pass over the rows, not over the holes.
+#[derive(Debug, Clone)]
+pub struct Placement {
+    /// The spec placed.
+    pub spec: PlateSpec,
+    /// The outline polygon.
+    pub outline: OutlinePolygon,
+    /// The placed holes.
+    pub layout: Layout,
+    /// The chord tolerance actually used (the design's, capped at half the border).
+    pub chord_tolerance: f64,
+}
+
+impl Placement {
+    /// Validates the spec and places the holes (no vertex numbering, no rim triangulation).
+    pub fn new(spec: PlateSpec) -> Result<Placement, GeometryError> {
         let PlateSpec {
             pitch: w,
             wall: g,
@@ -307,6 +322,49 @@ impl Plate {
                 explanation: layout.explain(b),
             });
         }
+        Ok(Placement {
+            spec,
+            outline,
+            layout,
+            chord_tolerance,
+        })
+    }
+
+    /// Flat volume: (outline polygon area − holes × hole area) × H, mm³ (the same as
+    /// [`Plate::flat_volume`]).
+    pub fn flat_volume(&self) -> f64 {
+        (self.outline.area() - self.layout.holes as f64 * self.layout.lattice.hole_area())
+            * self.spec.height
+    }
+
+    /// The flat plate's bounding box, mm: the outline polygon from z = 0 to z = H.
+    pub fn flat_bbox(&self) -> [[f64; 3]; 2] {
+        let v = self.outline.vertices();
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in v {
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        [[lo[0], lo[1], 0.0], [hi[0], hi[1], self.spec.height]]
+    }
+}
+
+impl Plate {
+    /// Places the holes and triangulates the rim.
+    pub fn new(spec: PlateSpec) -> Result<Plate, GeometryError> {
+        Plate::from_placement(Placement::new(spec)?)
+    }
+
+    /// Numbers the vertices and triangulates the rim of placed holes.
+    pub fn from_placement(p: Placement) -> Result<Plate, GeometryError> {
+        let Placement {
+            spec,
+            outline,
+            layout,
+            chord_tolerance,
+        } = p;
         let mut plate = Plate {
             spec,
             outline,

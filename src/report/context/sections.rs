@@ -47,8 +47,16 @@ fn opt_int(v: Option<i64>) -> String {
 pub(super) fn mesh_stats(s: &Summary) -> Result<MeshStats, ReportError> {
     let rows = vec![
         ("holes".to_string(), s.holes.to_string()),
-        ("triangles".to_string(), s.triangles.to_string()),
-        ("vertices".to_string(), s.vertices.to_string()),
+        (
+            "triangles".to_string(),
+            s.triangles
+                .map_or_else(|| "no mesh built".to_string(), |t| t.to_string()),
+        ),
+        (
+            "vertices".to_string(),
+            s.vertices
+                .map_or_else(|| "no mesh built".to_string(), |v| v.to_string()),
+        ),
         (
             "genus (= holes for a valid plate)".to_string(),
             opt_int(s.genus),

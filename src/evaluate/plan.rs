@@ -23,13 +23,13 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::design::Design;
-use crate::geometry::Plate;
+use crate::geometry::{Placement, Plate};
 use crate::io::glb::GlbWriter;
 use crate::mesh::{MeshError, MeshSink};
 use crate::model::InputError;
 use crate::units::format_bytes;
 
-use super::{BuildError, Format};
+use super::{EvaluateError, Format};
 
 /// The default output limit, bytes (20 GB).
 pub const DEFAULT_LIMIT_BYTES: u64 = 20_000_000_000;
@@ -56,10 +56,10 @@ pub struct Plan {
     pub name: String,
     /// Holes placed.
     pub holes: u64,
-    /// Triangles of the mesh.
-    pub triangles: u64,
-    /// Vertices of the mesh.
-    pub vertices: u64,
+    /// Triangles of the mesh (`null` when no mesh format is asked: no mesh is built).
+    pub triangles: Option<u64>,
+    /// Vertices of the mesh (`null` when no mesh is built).
+    pub vertices: Option<u64>,
     /// Every file, in the order written.
     pub files: Vec<PlannedFile>,
     /// Sum of the files' sizes, bytes.
@@ -102,16 +102,36 @@ fn step_estimate(plate: &Plate, triangles: u64) -> u64 {
     }
 }
 
-/// What `design` will write with `formats` (and the report when `report`).
+/// What `design` will write with `formats` (and the report when `report`): `placement` is the
+/// placed lattice, `plate` the mesh (needed, and given, only when a mesh format is asked).
 pub fn plan(
     design: &Design,
-    plate: &Plate,
+    placement: &Placement,
+    plate: Option<&Plate>,
     formats: &[Format],
     report: bool,
-) -> Result<Plan, BuildError> {
-    let h = plate.header();
+) -> Result<Plan, EvaluateError> {
     let mut files = Vec::new();
     for f in formats {
+        // GDSII and GWL instance the lattice; their size does not grow with the holes the
+        // way a mesh does (measured: a few hundred kB for 25 M holes; GWL blocks shared).
+        let lithography = match f {
+            Format::Gds => Some(1_000_000),
+            Format::Gwl => Some(50_000_000),
+            _ => None,
+        };
+        let (Some(plate), None) = (plate, lithography) else {
+            files.push(PlannedFile {
+                path: f.file_name().to_string(),
+                bytes: lithography.unwrap_or(0),
+                exact: false,
+                refused: (lithography.is_none()).then(|| {
+                    "no mesh was planned for this mesh format (a bug in soller)".to_string()
+                }),
+            });
+            continue;
+        };
+        let h = plate.header();
         let mut refused = None;
         // A format that cannot hold the mesh is recorded, not raised: the plan still shows
         // the size, and `check_formats` refuses the build.
@@ -134,11 +154,7 @@ pub fn plan(
                 (limited(size, 1000 + 12 * (h.vertices + h.triangles)), true)
             }
             Format::ThreeMf => (threemf_bound(h.vertices, h.triangles), false),
-            Format::Step => (step_estimate(plate, h.triangles), false),
-            // Both instance the lattice; their size does not grow with the holes the way a
-            // mesh does (measured: a few hundred kB for 25 M holes; GWL blocks shared).
-            Format::Gds => (1_000_000, false),
-            Format::Gwl => (50_000_000, false),
+            Format::Step | Format::Gds | Format::Gwl => (step_estimate(plate, h.triangles), false),
         };
         files.push(PlannedFile {
             path: f.file_name().to_string(),
@@ -185,9 +201,9 @@ pub fn plan(
     let total_bytes = files.iter().map(|f| f.bytes).sum();
     Ok(Plan {
         name: design.name.clone(),
-        holes: plate.holes(),
-        triangles: h.triangles,
-        vertices: h.vertices,
+        holes: placement.layout.holes,
+        triangles: plate.map(|p| p.header().triangles),
+        vertices: plate.map(|p| p.header().vertices),
         files,
         total_bytes,
     })
@@ -209,6 +225,11 @@ pub fn output_limit(dir: &Path) -> u64 {
     DEFAULT_LIMIT_BYTES
 }
 
+/// A count for a message: the number, or "no" when nothing is built.
+fn count(n: Option<u64>) -> String {
+    n.map_or_else(|| "no".to_string(), |n| n.to_string())
+}
+
 /// Refuses a plan with a file its format cannot hold (more triangles than binary STL counts,
 /// vertex ids past glTF's u32), naming the file and the limit.
 pub fn check_formats(plan: &Plan) -> Result<(), InputError> {
@@ -220,8 +241,8 @@ pub fn check_formats(plan: &Plan) -> Result<(), InputError> {
                 "{} ({} holes, {} triangles, {} vertices); choose other formats with --format",
                 f.refused.clone().unwrap_or_default(),
                 plan.holes,
-                plan.triangles,
-                plan.vertices
+                count(plan.triangles),
+                count(plan.vertices)
             ),
         )),
         None => Ok(()),
@@ -247,7 +268,7 @@ pub fn check_limit(plan: &Plan, limit: u64) -> Result<(), InputError> {
             "exceeds the output limit of {} (the smallest of 20 GB, the free space of the target file system and --max-output): {} holes, {} triangles{largest}. Check the dimensions (a pitch in um where mm was meant?), or pass --allow-large to write it anyway",
             format_bytes(limit),
             plan.holes,
-            plan.triangles
+            count(plan.triangles)
         ),
     ))
 }

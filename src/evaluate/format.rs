@@ -2,7 +2,14 @@
 
 use crate::model::InputError;
 
-use super::stage::Kind;
+/// What a file is: its format and the unit of its lengths, as listed in the summary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Kind {
+    /// File format, e.g. "binary STL".
+    pub format: &'static str,
+    /// Unit of lengths and axes, e.g. "mm, Z up".
+    pub unit: &'static str,
+}
 
 /// The formats `soller build` writes unless `--format` says otherwise: STEP is written only
 /// when asked (`--format step`, or `+step` on top of these), because a large plate's STEP
