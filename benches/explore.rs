@@ -39,6 +39,7 @@ fn main() {
             collimator: c,
             optics: d.optics.clone(),
             process: None,
+            two_photon: d.two_photon.unwrap_or_default(),
             chord_tolerance: d.mesh.chord_tolerance,
             solved: None,
             vary: vary

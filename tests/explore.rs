@@ -152,16 +152,19 @@ fn pareto_set_is_the_brute_force_one() {
         let eligible =
             |r: &Value| r["passes"].as_bool().unwrap() && r["holes"].as_u64().unwrap() > 0;
         let b = |r: &Value| f(&r["blur"][0]["diameter_mm"]);
-        let l = |r: &Value| f(&r["light_gathering"]);
+        let l = |r: &Value| r["light_gathering_effective"].as_f64().unwrap_or(0.0);
         let mut n = 0;
         for p in rows {
-            // "passes" is the OR over the processes checked.
+            // "fabricable" is the OR over the processes checked; "passes" adds that it
+            // collimates (geometric, or by the wave model).
             let any = p["fabrication"]
                 .as_array()
                 .unwrap()
                 .iter()
                 .any(|c| c["pass"].as_bool().unwrap());
-            assert_eq!(p["passes"].as_bool().unwrap(), any);
+            assert_eq!(p["fabricable"].as_bool().unwrap(), any);
+            let collimates = matches!(p["collimation"].as_str(), Some("geometric" | "wave"));
+            assert_eq!(p["passes"].as_bool().unwrap(), any && collimates);
             let dominated = rows.iter().any(|q| {
                 eligible(q) && l(q) >= l(p) && b(q) <= b(p) && (l(q) > l(p) || b(q) < b(p))
             });
@@ -389,6 +392,7 @@ fn impossible_points_are_skipped_not_nan() {
         collimator: d.collimator.clone(),
         optics: d.optics.clone(),
         process: None,
+        two_photon: d.two_photon.unwrap_or_default(),
         chord_tolerance: d.mesh.chord_tolerance,
         solved: None,
         vary: vec![explore::parse_range("pitch=0.5 mm:1.5 mm:11").unwrap()],

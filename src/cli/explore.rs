@@ -44,6 +44,7 @@ fn to_error(e: ExploreError) -> crate::Error {
     match e {
         ExploreError::Input(i) => crate::Error::Input(i),
         ExploreError::Wave(w) => crate::Error::Wave(w),
+        ExploreError::Optics(o) => crate::Error::Optics(*o),
         ExploreError::Io(source) => crate::build::StageError::Io {
             path: "explore.csv".into(),
             source,
@@ -94,6 +95,7 @@ pub fn run(args: &ExploreArgs) -> Result<u8, crate::Error> {
         collimator: design.collimator.clone(),
         optics: design.optics.clone(),
         process: design.process.clone(),
+        two_photon: design.two_photon.unwrap_or_default(),
         chord_tolerance: design.mesh.chord_tolerance,
         solved,
         vary,

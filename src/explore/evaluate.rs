@@ -4,16 +4,16 @@
 //! # Design
 //!
 //! Points are enumerated in mixed radix, the last range fastest. Each point re-solves the
-//! solved dimension from its α, recomputes α by Eq. 1 and the closed-form optics, and checks
-//! every process; an undefined point becomes a [`Skipped`] instead of a row with NaN. The
-//! hole counts come afterwards, one layout per distinct (w, g) in parallel, then the wave
-//! column and the Pareto front (see the `explore` module doc).
+//! solved dimension from its α and recomputes α by Eq. 1 and the closed-form optics; an
+//! undefined point becomes a [`Skipped`] instead of a row with NaN. The hole counts come
+//! afterwards, one layout per distinct (w, g) in parallel, then the wave column, then each
+//! point's verdicts from [`crate::evaluate::assess`] on its own collimator (the one verdict
+//! every command reads), then the Pareto front (see the `explore` module doc).
 
 use std::collections::HashMap;
 
 use rayon::prelude::*;
 
-use crate::fab::{self, Dimensions, PRESETS};
 use crate::geometry::lattice::CellLattice;
 use crate::geometry::layout::Layout;
 use crate::geometry::outline::OutlinePolygon;
@@ -64,9 +64,9 @@ pub fn explore(spec: &Spec) -> Result<Exploration, ExploreError> {
     let c = &spec.collimator;
     let values: Vec<Vec<f64>> = spec.vary.iter().map(Range::values).collect();
     let n: usize = values.iter().map(Vec::len).product();
-    let presets: Vec<(fab::Preset, fab::Limits)> = match &spec.process {
-        Some(p) => vec![(p.preset, p.limits())],
-        None => PRESETS.iter().map(|&p| (p, p.limits())).collect(),
+    let presets: Vec<&'static str> = match &spec.process {
+        Some(p) => vec![p.preset.key()],
+        None => crate::fab::PRESETS.iter().map(|p| p.key()).collect(),
     };
     let base_wavelength = spec
         .optics
@@ -112,7 +112,7 @@ pub fn explore(spec: &Spec) -> Result<Exploration, ExploreError> {
                 .map(|(d, r)| output_value(r.dim, values[d][at[d]]))
                 .collect()
         };
-        match row(spec, &p, index, width, &presets) {
+        match row(spec, &p, index, width) {
             Ok(r) => rows.push(r),
             Err(reason) => skipped.push(Skipped {
                 index,
@@ -146,13 +146,46 @@ pub fn explore(spec: &Spec) -> Result<Exploration, ExploreError> {
             .copied()
             .unwrap_or(0);
     }
-    fill_wave(&mut rows, spec)?;
+    let samples = fill_wave(&mut rows, spec)?;
+    rows.par_iter_mut().zip(samples).for_each(|(r, wave)| {
+        let point = Collimator {
+            height: r.height_mm,
+            pitch: r.pitch_mm,
+            wall: r.wall_mm,
+            alpha_deg: r.alpha_deg,
+            bend_radius: r.bend_radius_mm,
+            ..c.clone()
+        };
+        let a = crate::evaluate::assess(
+            &point,
+            spec.process.as_ref(),
+            &spec.two_photon,
+            r.light_gathering,
+            &wave,
+        );
+        r.fabrication = a
+            .processes
+            .iter()
+            .filter(|v| presets.contains(&v.process))
+            .map(|v| FabCell {
+                process: v.process,
+                pass: v.pass,
+                binding_limit: v.binding,
+                margin: v.margin,
+            })
+            .collect();
+        r.fabricable = a.fabricable;
+        r.collimation = a.collimation;
+        r.light_gathering_effective = a.light_gathering_effective;
+        r.passes = a.passes;
+    });
     let front = pareto_front(
         &rows
             .iter()
             .map(|r| {
                 let b = r.blur.first().map_or(0.0, |b| b.diameter_mm);
-                (r.passes && r.holes > 0, r.light_gathering, b)
+                let l = r.light_gathering_effective.unwrap_or(0.0);
+                (r.passes && r.holes > 0, l, b)
             })
             .collect::<Vec<_>>(),
     );
@@ -173,7 +206,7 @@ pub fn explore(spec: &Spec) -> Result<Exploration, ExploreError> {
             })
             .collect(),
         solved: spec.solved.map(Dim::key),
-        processes: presets.iter().map(|(p, _)| p.key()).collect(),
+        processes: presets,
         pareto_distance_mm: first_distance.unwrap_or(0.0),
         rows,
         skipped,
@@ -185,13 +218,7 @@ pub fn explore(spec: &Spec) -> Result<Exploration, ExploreError> {
     })
 }
 
-fn row(
-    spec: &Spec,
-    p: &Point,
-    index: usize,
-    width: f64,
-    presets: &[(fab::Preset, fab::Limits)],
-) -> Result<Row, String> {
+fn row(spec: &Spec, p: &Point, index: usize, width: f64) -> Result<Row, String> {
     let c = &spec.collimator;
     let kappa = p.bend_radius.map_or(0.0, |r| 1.0 / r);
     let (mut h, mut w, mut g) = (p.height, p.pitch, p.wall);
@@ -253,31 +280,6 @@ fn row(
         || (a > optics::paper_cutoff(p.wavelength) && a > optics::mode_cutoff(p.wavelength, shape));
     // Filled in by `explore` from one layout per distinct (w, g), counted in parallel.
     let holes = 0;
-    let dims = Dimensions {
-        height: h,
-        pitch: w,
-        wall: g,
-        outline: Some(c.outline),
-        bend_radius: p.bend_radius,
-    };
-    let fabrication: Vec<FabCell> = presets
-        .iter()
-        .map(|(preset, limits)| {
-            let pc = fab::check_dimensions(*preset, limits, &dims);
-            let margin = pc
-                .checks
-                .iter()
-                .find(|k| k.id == pc.binding)
-                .map_or(0.0, |k| k.margin);
-            FabCell {
-                process: preset.key(),
-                pass: pc.pass,
-                binding_limit: pc.binding,
-                margin,
-            }
-        })
-        .collect();
-    let passes = fabrication.iter().any(|f| f.pass);
     let alpha_deg = alpha.to_degrees();
     let l = optics::light_gathering(na, f);
     if !(alpha_deg.is_finite() && l.is_finite() && blur.iter().all(|b| b.diameter_mm.is_finite())) {
@@ -303,8 +305,12 @@ fn row(
         diffraction_ok,
         wave: None,
         holes,
-        fabrication,
-        passes,
+        // Filled in by `explore` from the point's assessment.
+        fabrication: Vec::new(),
+        fabricable: false,
+        collimation: crate::evaluate::Collimation::Unverified,
+        light_gathering_effective: None,
+        passes: false,
         pareto: false,
     })
 }

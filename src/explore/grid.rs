@@ -210,6 +210,8 @@ pub struct Spec {
     pub optics: OpticsSettings,
     /// The design's process, if it names one.
     pub process: Option<ProcessChoice>,
+    /// The design's two-photon job settings (the write-time check).
+    pub two_photon: crate::model::TwoPhotonSettings,
     /// The mesh chord tolerance (circle outlines are placed on the same polygon as `build`).
     pub chord_tolerance: f64,
     /// The dimension solved from α at every point, if any (height, pitch or wall).

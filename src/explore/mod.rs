@@ -21,30 +21,31 @@
 //!   meshes, with no meshing. It depends on the pitch and wall only (outline, border, lattice
 //!   and chord tolerance are fixed), so it is computed once per distinct (w, g) pair, the
 //!   pairs in parallel (rayon): a grid over height and pitch places one layout per pitch.
-//! * Fabrication: [`fab::check_dimensions`] for the design's process (with its overrides), or
-//!   for every preset when the design names none; a point *passes* when it passes the
-//!   design's process, or at least one preset. A point is **Pareto-optimal** when it passes,
-//!   has at least one hole, and no other such point has L ≥ and b ≤ (at the first distance)
-//!   with one of them strict ([`pareto_front`], O(n log n)).
+//! * Verdicts: every point is judged by [`crate::evaluate::assess`], the one verdict the build,
+//!   its dry run, `optics` and `solve` read: [`crate::fab::check`] on the point's collimator
+//!   (every preset, the design's own process with its overrides, including the two-photon
+//!   write time and wall collapse), and whether it collimates from its wave samples. A point
+//!   *passes* when it is fabricable (the design's process, or at least one preset when it names
+//!   none) and collimates (`geometric`, or `wave` where the wave model shows it). The
+//!   `fabrication` cells list the design's process, or every preset when it names none. A point
+//!   is **Pareto-optimal** when it passes, has at least one hole, and no other such point has an
+//!   effective L ≥ and b ≤ (at the first distance) with one of them strict beyond a relative
+//!   tolerance ([`pareto_front`], O(n log n)).
 //! * Grid points where Eq. 1 or the geometry is undefined (g ≥ w, a bend tighter than the
 //!   hole allows, a distance not above the plate) are not rows: they are listed in
 //!   [`Exploration::skipped`] with the reason, so no NaN reaches an output.
-//! * The `wave` column ([`WaveCell`]) gives, at the row's wavelength, the Fresnel number
-//!   a²/(λH), the diffraction half-angle and the regime of [`crate::wave`] for every row, and
-//!   T(0) and the acceptance FWHM: simulated (`source: simulation`) once per distinct
-//!   (a, H, λ) where N_F < [`wave::NF_SIMULATE`] and the grid is at most [`WAVE_GRID_WORK`]
-//!   point-steps per propagation, within a total of [`WAVE_BUDGET`] simulations per
-//!   exploration (in row order, so the output is deterministic); otherwise the geometric
-//!   values (T(0) = 1, FWHM 2·atan(a/(2H))), labelled `geometric` where N_F ≥
-//!   [`wave::NF_SIMULATE`] (geometry holds there) and `not-simulated` where it does not (the
-//!   regime then says how far from geometric the point is; `soller wave` gives the curve).
-//!   Geometric designs such as the prototype run no simulation at all, so the 10⁴-point
-//!   speed goal holds.
+//! * The `wave` column ([`WaveCell`]) and the wave samples come from
+//!   [`crate::optics::wave_rows`], the optics report's own function, once per distinct (a, H)
+//!   over the point's wavelengths, simulated within a budget of [`WAVE_BUDGET`] per
+//!   exploration (in row order, so the output is deterministic); past the budget, or where the
+//!   grid is too large, the figures are geometric stand-ins labelled `not-simulated` and the
+//!   point's collimation is `unverified`. Geometric designs such as the prototype run no
+//!   simulation at all, so the 10⁴-point speed goal holds.
 //!
 //! # Files
 //!
 //! * `grid`: the varied dimensions, `--vary` parsing and the checks of a [`Spec`].
-//! * `evaluate`: one row per grid point ([`explore`]) and the hole counts.
+//! * `evaluate`: one row per grid point ([`explore`]), the hole counts and the verdicts.
 //! * `wave_column`: the `wave` column of the rows ([`WaveCell`]).
 //! * `pareto`: the Pareto front of L against blur ([`pareto_front`]).
 //! * `rows`: the serialisable result ([`Exploration`], [`Row`]).
@@ -54,7 +55,6 @@
 //! [`solve::height_for_alpha`]: crate::solve::height_for_alpha
 //! [`solve::hole_for_alpha`]: crate::solve::hole_for_alpha
 //! [`Layout::place`]: crate::geometry::layout::Layout::place
-//! [`fab::check_dimensions`]: crate::fab::check_dimensions
 
 mod csv;
 mod evaluate;
@@ -73,7 +73,7 @@ pub use evaluate::{explore, hole_count};
 pub use grid::{DIM_NAMES, Dim, MAX_POINTS, Range, Spec, VARY_FLAG, check_spec, parse_range};
 pub use pareto::pareto_front;
 pub use rows::{Blur, Exploration, FabCell, Row, Skipped, Units, Varied};
-pub use wave_column::{WAVE_BUDGET, WAVE_GRID_WORK, WaveCell};
+pub use wave_column::{WAVE_BUDGET, WaveCell};
 
 /// Errors of the exploration layer.
 #[derive(Debug, Error)]
@@ -87,4 +87,7 @@ pub enum ExploreError {
     /// The wave model refused a point (a bug for validated dimensions).
     #[error(transparent)]
     Wave(#[from] wave::WaveError),
+    /// The wave rows of a point could not be computed (a bug for validated dimensions).
+    #[error(transparent)]
+    Optics(Box<crate::optics::OpticsError>),
 }

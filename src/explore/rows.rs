@@ -68,11 +68,20 @@ pub struct Row {
     pub wave: Option<WaveCell>,
     /// Holes placed in the outline (as `soller build` places them).
     pub holes: u64,
-    /// Fabrication per process.
+    /// Fabrication per process (the design's, or every preset when it names none).
     pub fabrication: Vec<FabCell>,
     /// Passes the design's process (or at least one preset when it names none).
+    pub fabricable: bool,
+    /// Whether the point collimates, and by which model (`geometric`, `wave`, `fails`,
+    /// `unverified`).
+    pub collimation: crate::evaluate::Collimation,
+    /// L times the smallest simulated T(0) where the regime is not geometric; `null` when
+    /// unverified.
+    pub light_gathering_effective: Option<f64>,
+    /// Fabricable and collimating: the evaluation's `passes`.
     pub passes: bool,
-    /// Pareto-optimal in (max L, min blur at the first distance) among passing points.
+    /// Pareto-optimal in (max effective L, min blur at the first distance) among passing
+    /// points.
     pub pareto: bool,
 }
 

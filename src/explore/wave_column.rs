@@ -1,26 +1,30 @@
-//! The `wave` column of the rows: Fresnel number, regime, T(0) and the acceptance FWHM at
-//! each row's wavelength.
+//! The `wave` column of the rows and the wave samples their verdicts are judged by.
 //!
 //! # Design
 //!
-//! One computation per distinct (a, H, λ), in row order so that the choice of what to
-//! simulate is deterministic: a point is simulated when N_F < [`wave::NF_SIMULATE`], its
-//! grid is at most [`WAVE_GRID_WORK`] point-steps (a cheap lower bound rules most mm-scale
-//! points out before a grid is built) and the budget of [`WAVE_BUDGET`] simulations is not
-//! spent; the others get the geometric values, labelled. The acceptances run in parallel.
+//! The wave figures of a point come from [`crate::optics::wave_rows`], the very function the
+//! optics report (and so `soller build`, its dry run and `soller optics`) uses: one call per
+//! distinct (a, H) over the point's wavelengths (the design's, or the varied one), in row
+//! order so that the choice of what to simulate is deterministic. Points whose every
+//! wavelength has N_F ≥ [`wave::NF_SIMULATE`] run no simulation (geometric values, so the
+//! 10⁴-point speed goal holds for mm-scale designs); the others are simulated while the budget
+//! of [`WAVE_BUDGET`] distinct (a, H) lasts, then given geometric stand-ins labelled
+//! `not-simulated`, whose verdict is `unverified` rather than a PASS. The calls run in
+//! parallel.
+
+use std::collections::BTreeMap;
 
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::evaluate::WaveSample;
+use crate::optics::{HoleShape, WaveRow};
 use crate::wave::{self, Regime};
 
 use super::{ExploreError, Row, Spec};
 
-/// Largest grid (transverse points × steps) per propagation `explore` simulates.
-pub const WAVE_GRID_WORK: f64 = 2.0e5;
-
-/// Most distinct (a, H, λ) simulated per exploration (each an acceptance search of about 20–30
-/// propagations).
+/// Most distinct (a, H) whose wave figures are simulated per exploration (each a few
+/// acceptance searches of about 20–30 propagations).
 pub const WAVE_BUDGET: usize = 32;
 
 /// The wave-optics figures of one row (see the module doc).
@@ -45,85 +49,91 @@ pub struct WaveCell {
     pub source: &'static str,
 }
 
-/// One distinct (a, H, λ) and, when it is simulated, its hole and grid.
-type WavePlan = (f64, f64, f64, Option<(wave::Hole, wave::Grid)>);
+/// The wavelengths a row is judged at: the varied one, or the design's.
+fn wavelengths_of(r: &Row, spec: &Spec) -> Vec<f64> {
+    if spec.vary.iter().any(|v| v.dim == super::Dim::Wavelength) {
+        vec![r.wavelength_nm * 1e-6]
+    } else {
+        spec.optics.wavelengths.clone()
+    }
+}
 
-/// Fills every row's [`WaveCell`]: one computation per distinct (a, H, λ).
-pub(super) fn fill_wave(rows: &mut [Row], spec: &Spec) -> Result<(), ExploreError> {
-    use std::collections::BTreeMap;
+/// Fills every row's [`WaveCell`] and returns each row's wave samples (in row order), from
+/// one [`crate::optics::wave_rows`] call per distinct (a, H, wavelengths).
+pub(super) fn fill_wave(rows: &mut [Row], spec: &Spec) -> Result<Vec<Vec<WaveSample>>, ExploreError> {
     let wall = spec.optics.wall_index;
-    let key = |r: &Row| {
+    let shape: HoleShape = spec.collimator.lattice.hole_shape();
+    type Key = (u64, u64, Vec<u64>);
+    let key = |r: &Row| -> Key {
         (
             r.hole_mm.to_bits(),
             r.height_mm.to_bits(),
-            (r.wavelength_nm * 1e-6).to_bits(),
+            wavelengths_of(r, spec).iter().map(|l| l.to_bits()).collect(),
         )
     };
     // Distinct keys in row order; decide which to simulate.
-    let mut order: Vec<(u64, u64, u64)> = Vec::new();
-    let mut seen: BTreeMap<(u64, u64, u64), usize> = BTreeMap::new();
-    for r in rows.iter().filter(|r| r.wavelength_nm > 0.0) {
+    let mut order: Vec<Key> = Vec::new();
+    let mut seen: BTreeMap<Key, usize> = BTreeMap::new();
+    for r in rows.iter() {
         let k = key(r);
-        if let std::collections::btree_map::Entry::Vacant(e) = seen.entry(k) {
-            e.insert(order.len());
+        if !seen.contains_key(&k) {
+            seen.insert(k.clone(), order.len());
             order.push(k);
         }
     }
     let mut budget = WAVE_BUDGET;
-    let plan: Vec<WavePlan> = order
+    let plan: Vec<(f64, f64, Vec<f64>, bool)> = order
         .iter()
-        .map(|&(a, h, l)| {
-            let (a, h, l) = (f64::from_bits(a), f64::from_bits(h), f64::from_bits(l));
-            let mut sim = None;
-            // A lower bound of the grid's point-steps (hole cells × steps, module doc of
-            // wave): most mm-scale points are ruled out without building a grid.
-            let contrast = (4.0 * (wall.n - 1.0).abs()).max(4.0 * wall.kappa).max(1.0);
-            let lower = (a / (l / 4.0).min(a / 16.0)) * (h * 4.0 * contrast / l);
-            if wave::fresnel_number(a, h, l) < wave::NF_SIMULATE
-                && budget > 0
-                && lower <= WAVE_GRID_WORK
-            {
-                let hole = wave::Hole::new(a, h, l, wall)?;
-                match wave::Grid::auto(&hole) {
-                    Ok(g) if ((g.points * g.steps) as f64) <= WAVE_GRID_WORK => {
-                        budget -= 1;
-                        sim = Some((hole, g));
-                    }
-                    Ok(_) | Err(wave::WaveError::GridTooLarge { .. }) => {}
-                    Err(e) => return Err(e),
-                }
-            }
-            Ok((a, h, l, sim))
-        })
-        .collect::<Result<_, wave::WaveError>>()?;
-    let cells: Vec<WaveCell> = plan
-        .par_iter()
-        .map(|(a, h, l, sim)| {
-            let (a, h, l) = (*a, *h, *l);
-            let nf = wave::fresnel_number(a, h, l);
-            let geo = wave::geometric_fwhm_rad(a, h).to_degrees();
-            let (t0, fwhm, source) = match sim {
-                Some((hole, g)) => {
-                    let acc = wave::acceptance_on(hole, g)?;
-                    (acc.transmission_normal, acc.fwhm_deg, "simulation")
-                }
-                None if nf >= wave::NF_SIMULATE => (1.0, Some(geo), "geometric"),
-                None => (1.0, Some(geo), "not-simulated"),
+        .map(|(a, h, ls)| {
+            let (a, h) = (f64::from_bits(*a), f64::from_bits(*h));
+            let ls: Vec<f64> = ls.iter().map(|l| f64::from_bits(*l)).collect();
+            let widest = match shape {
+                HoleShape::Hexagon => wave::hexagon_widths(a).0.min(wave::hexagon_widths(a).1),
+                _ => a,
             };
-            Ok(WaveCell {
-                hole_mm: a,
-                fresnel_number: nf,
-                diffraction_half_angle_deg: wave::diffraction_half_angle_rad(a, l).to_degrees(),
-                regime: wave::regime(nf),
-                transmission_normal: t0,
-                acceptance_fwhm_deg: fwhm,
-                acceptance_fwhm_geometric_deg: geo,
-                source,
-            })
+            let needs = ls
+                .iter()
+                .any(|&l| wave::fresnel_number(widest, h, l) < wave::NF_SIMULATE);
+            let simulate = needs && budget > 0;
+            if simulate {
+                budget -= 1;
+            }
+            (a, h, ls, simulate)
         })
-        .collect::<Result<_, wave::WaveError>>()?;
-    for r in rows.iter_mut().filter(|r| r.wavelength_nm > 0.0) {
-        r.wave = seen.get(&key(r)).map(|&i| cells[i].clone());
+        .collect();
+    let computed: Vec<Vec<WaveRow>> = plan
+        .par_iter()
+        .map(|(a, h, ls, simulate)| {
+            if ls.is_empty() {
+                return Ok(Vec::new());
+            }
+            crate::optics::wave_rows_with(*h, *a, shape, ls, wall, *simulate)
+        })
+        .collect::<Result<_, crate::optics::OpticsError>>()
+        .map_err(|e| ExploreError::Optics(Box::new(e)))?;
+    let mut samples = Vec::with_capacity(rows.len());
+    for r in rows.iter_mut() {
+        let Some(&i) = seen.get(&key(r)) else {
+            samples.push(Vec::new());
+            continue;
+        };
+        let wr = &computed[i];
+        samples.push(wr.iter().map(WaveSample::of_row).collect());
+        let l_nm = r.wavelength_nm;
+        r.wave = wr
+            .iter()
+            .filter(|w| w.direction != Some("across corners"))
+            .find(|w| (w.wavelength_nm - l_nm).abs() <= 1e-9 * l_nm.max(1.0))
+            .map(|w| WaveCell {
+                hole_mm: w.hole_um * 1e-3,
+                fresnel_number: w.fresnel_number,
+                diffraction_half_angle_deg: w.diffraction_half_angle_deg,
+                regime: w.regime,
+                transmission_normal: w.transmission_normal,
+                acceptance_fwhm_deg: w.acceptance_fwhm_deg,
+                acceptance_fwhm_geometric_deg: w.acceptance_fwhm_geometric_deg,
+                source: w.source,
+            });
     }
-    Ok(())
+    Ok(samples)
 }

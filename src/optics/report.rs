@@ -136,7 +136,9 @@ pub struct WaveRow {
     pub alpha_geometric_deg: f64,
     /// `geometric`, `transitional` or `diffraction-limited` (by Fresnel number).
     pub regime: Regime,
-    /// `simulation` (the wave model ran) or `geometric` (N_F ≥ 50: geometric values).
+    /// `simulation` (the wave model ran), `geometric` (N_F ≥ 50: geometric values, and
+    /// geometry holds) or `not-simulated` (N_F < 50 but the grid is too large for the
+    /// summary: geometric stand-ins, not wave figures; `soller wave` gives the simulation).
     pub source: &'static str,
 }
 
@@ -259,6 +261,20 @@ pub fn wave_rows(
     wavelengths: &[f64],
     wall: WallIndex,
 ) -> Result<Vec<WaveRow>, OpticsError> {
+    wave_rows_with(height, hole, shape, wavelengths, wall, true)
+}
+
+/// [`wave_rows`], simulating only when `simulate` (else every row below
+/// [`wave::NF_SIMULATE`] carries geometric stand-ins labelled `not-simulated`): `explore` uses
+/// it once its simulation budget is spent.
+pub fn wave_rows_with(
+    height: f64,
+    hole: f64,
+    shape: HoleShape,
+    wavelengths: &[f64],
+    wall: WallIndex,
+    simulate: bool,
+) -> Result<Vec<WaveRow>, OpticsError> {
     use rayon::prelude::*;
     let widths: Vec<(Option<&'static str>, f64)> = match shape {
         HoleShape::Hexagon => {
@@ -277,7 +293,7 @@ pub fn wave_rows(
             positive("wavelength", l)?;
             let nf = wave::fresnel_number(a, height, l);
             let geo = wave::geometric_fwhm_rad(a, height).to_degrees();
-            let simulated = if nf < wave::NF_SIMULATE {
+            let simulated = if simulate && nf < wave::NF_SIMULATE {
                 let h = wave::Hole::new(a, height, l, wall)?;
                 match wave::Grid::auto(&h) {
                     Ok(g) if (g.points * g.steps) as f64 <= SUMMARY_WORK => {
@@ -291,7 +307,8 @@ pub fn wave_rows(
             };
             let (t0, fwhm, source) = match simulated {
                 Some(acc) => (acc.transmission_normal, acc.fwhm_deg, "simulation"),
-                None => (1.0, Some(geo), "geometric"),
+                None if nf >= wave::NF_SIMULATE => (1.0, Some(geo), "geometric"),
+                None => (1.0, Some(geo), "not-simulated"),
             };
             Ok(WaveRow {
                 wavelength_nm: l * 1e6,
@@ -318,11 +335,31 @@ pub fn wave_rows(
 /// the simulation.
 pub const SUMMARY_WORK: f64 = 1.0e6;
 
+/// The `soller wave` command that simulates one wave row, runnable as pasted: every value
+/// with its unit, no placeholder.
+pub fn wave_command(w: &WaveRow, height: f64, wall: WallIndex) -> String {
+    format!(
+        "soller wave --hole {}um --height {}um --wavelength {}nm --wall-index {}",
+        round_sig(w.hole_um, 6),
+        round_sig(height * 1e3, 6),
+        round_sig(w.wavelength_nm, 6),
+        wall
+    )
+}
+
 /// The warnings of [`OpticsReport::wave_warnings`]: every row that is not geometric names its
-/// regime, the wave acceptance against α and the transmission at normal incidence; a
+/// regime and, where the wave model ran, the wave acceptance against α and the transmission
+/// at normal incidence; where it did not run (grid too large for the summary), it says so and
+/// quotes the `soller wave` command that gives the curve, with no number labelled "wave". A
 /// geometric row whose simulated FWHM departs from the geometric one by more than 10 % (wall
-/// reflections at grazing incidence) is named too.
-pub fn wave_warnings(rows: &[WaveRow], alpha_deg: f64) -> Vec<String> {
+/// reflections at grazing incidence) is named too. `height` (mm) and `wall` complete the
+/// quoted command.
+pub fn wave_warnings(
+    rows: &[WaveRow],
+    alpha_deg: f64,
+    height: f64,
+    wall: WallIndex,
+) -> Vec<String> {
     let mut out = Vec::new();
     for w in rows {
         let dir = w.direction.map_or(String::new(), |d| format!(" ({d})"));
@@ -335,29 +372,33 @@ pub fn wave_warnings(rows: &[WaveRow], alpha_deg: f64) -> Vec<String> {
         let fwhm = w.acceptance_fwhm_deg.map_or("above 178°".to_string(), |f| {
             format!("{}°", round_sig(f, 3))
         });
+        let simulated = w.source == "simulation";
         let departs = w
             .acceptance_fwhm_deg
             .is_none_or(|f| (f / w.acceptance_fwhm_geometric_deg - 1.0).abs() > 0.10);
         if w.regime != Regime::Geometric {
+            let figures = if simulated {
+                format!(
+                    "wave acceptance FWHM {fwhm} against α = {}° (geometric FWHM {}°), wave transmission at normal incidence {} (simulation)",
+                    round_sig(alpha_deg, 4),
+                    round_sig(w.acceptance_fwhm_geometric_deg, 3),
+                    round_sig(w.transmission_normal, 3),
+                )
+            } else {
+                format!(
+                    "the wave model was not run here (its grid is too large for the summary), so no wave acceptance or transmission is given: geometric α = {}°, geometric FWHM {}°; `{}` simulates it",
+                    round_sig(alpha_deg, 4),
+                    round_sig(w.acceptance_fwhm_geometric_deg, 3),
+                    wave_command(w, height, wall)
+                )
+            };
             out.push(format!(
-                "λ = {} nm{dir}: {} (Fresnel number a²/(λH) = {}): wave acceptance FWHM {fwhm} against α = {}° (geometric FWHM {}°), transmission at normal incidence {} ({}); Eq. 1–6 and the paper's cut-off check do not describe this design{}",
+                "λ = {} nm{dir}: {} (Fresnel number a²/(λH) = {}): {figures}; Eq. 1–6 and the paper's cut-off check do not describe this design",
                 round_sig(w.wavelength_nm, 6),
                 w.regime.as_str(),
                 round_sig(w.fresnel_number, 3),
-                round_sig(alpha_deg, 4),
-                round_sig(w.acceptance_fwhm_geometric_deg, 3),
-                round_sig(w.transmission_normal, 3),
-                w.source,
-                if w.source == "geometric" {
-                    format!(
-                        " (geometric values: run `soller wave --hole {}um --height H` for the simulation)",
-                        round_sig(w.hole_um, 6)
-                    )
-                } else {
-                    String::new()
-                }
             ));
-        } else if w.source == "simulation" && departs {
+        } else if simulated && departs {
             out.push(format!(
                 "λ = {} nm{dir}: geometric by Fresnel number ({}), but the walls reflect at grazing incidence: wave acceptance FWHM {fwhm} against the geometric {}° (α = {}°)",
                 round_sig(w.wavelength_nm, 6),
@@ -468,7 +509,7 @@ pub fn report_with_wall(
         }
     }
     let wave = wave_rows(height, a, input.hole, &input.wavelengths, wall_index)?;
-    let wave_warnings = wave_warnings(&wave, alpha.to_degrees());
+    let wave_warnings = wave_warnings(&wave, alpha.to_degrees(), height, wall_index);
     Ok(OpticsReport {
         inputs: ReportInputs {
             height_mm: height,

@@ -145,19 +145,32 @@ pub fn render_table(r: &OpticsReport) -> String {
         let fwhm = w
             .acceptance_fwhm_deg
             .map_or("> 178".to_string(), |f| format!("{}", round_sig(f, 4)));
+        let figures = match w.source {
+            "simulation" => format!(
+                "wave T(0) = {}, wave FWHM {}° vs geometric {}° (simulation, walls {})",
+                round_sig(w.transmission_normal, 4),
+                fwhm,
+                round_sig(w.acceptance_fwhm_geometric_deg, 4),
+                r.wall_index
+            ),
+            "geometric" => format!(
+                "geometry holds: FWHM {}° (geometric)",
+                round_sig(w.acceptance_fwhm_geometric_deg, 4)
+            ),
+            _ => format!(
+                "wave model not run here (grid too large for the summary): geometric FWHM {}°; `{}`",
+                round_sig(w.acceptance_fwhm_geometric_deg, 4),
+                crate::optics::wave_command(w, r.inputs.height_mm, r.wall_index)
+            ),
+        };
         let _ = writeln!(
             s,
-            "{:<34} {:>14}  {:<5} N_F = a²/(λH) = {}, λ/a = {}°, T(0) = {}, FWHM {}° vs geometric {}° ({}, walls {})",
+            "{:<34} {:>14}  {:<5} N_F = a²/(λH) = {}, λ/a = {}°, {figures}",
             format!("wave at λ = {} nm{dir}", round_sig(w.wavelength_nm, 6)),
             w.regime.as_str(),
             "",
             round_sig(w.fresnel_number, 4),
             round_sig(w.diffraction_half_angle_deg, 4),
-            round_sig(w.transmission_normal, 4),
-            fwhm,
-            round_sig(w.acceptance_fwhm_geometric_deg, 4),
-            w.source,
-            r.wall_index
         );
     }
     for w in &r.wave_warnings {
