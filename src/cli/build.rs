@@ -137,6 +137,7 @@ pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
         return Ok(0);
     }
     let mut out = format!("design     {}\n", design.name);
+    out += &verdict_line(&s.verdicts);
     match &outcome.report {
         Some(r) => {
             out += &format!(
@@ -208,6 +209,38 @@ pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
     Ok(0)
 }
 
+/// The evaluation's verdict in one line, as the build and its dry run print it.
+fn verdict_line(v: &crate::evaluate::Verdicts) -> String {
+    let passing: Vec<&str> = v
+        .processes
+        .iter()
+        .filter(|p| p.pass)
+        .map(|p| p.process)
+        .collect();
+    let own = v.processes.iter().find(|p| p.selected);
+    let fab = match own {
+        Some(p) if p.pass => format!("fabricable by its process {}", p.process),
+        Some(p) => format!(
+            "not fabricable by its process {} (binding: {}, {})",
+            p.process, p.binding, p.binding_field
+        ),
+        None if passing.is_empty() => "fabricable by no process preset".to_string(),
+        None => format!("fabricable by {}", passing.join(", ")),
+    };
+    let col = match v.collimation {
+        crate::evaluate::Collimation::Geometric => "collimates (geometric optics holds)",
+        crate::evaluate::Collimation::Wave => "collimates (by the wave model)",
+        crate::evaluate::Collimation::Fails => "does not collimate (wave model)",
+        crate::evaluate::Collimation::Unverified => {
+            "collimation unverified (not geometric, wave model not run: see the optics warnings)"
+        }
+    };
+    format!(
+        "verdict    {}: {fab}; {col}\n",
+        if v.passes { "PASS" } else { "NO PASS" }
+    )
+}
+
 /// `--dry-run`: the plan, as a table or as JSON (summary.json's keys, without digests).
 fn dry_run(
     design: &crate::design::Design,
@@ -217,13 +250,31 @@ fn dry_run(
     json: bool,
 ) -> Result<u8, crate::Error> {
     use crate::units::format_bytes;
-    let plan = crate::build::plan_with_camera(design, opts, report, camera)?;
+    let ev = crate::evaluate::evaluate(design, &opts.request(report, camera))?;
+    let plan = &ev.plan;
     if json {
-        let text = crate::build::json_bytes("the plan", &plan)?;
+        /// The dry run's JSON: the plan (summary.json's keys, without digests), the verdicts
+        /// and the warnings, as the build's summary.json carries them.
+        #[derive(serde::Serialize)]
+        struct DryRun<'a> {
+            #[serde(flatten)]
+            plan: &'a crate::evaluate::Plan,
+            verdicts: crate::evaluate::Verdicts,
+            warnings: &'a [String],
+        }
+        let text = crate::build::json_bytes(
+            "the plan",
+            &DryRun {
+                plan,
+                verdicts: ev.figures.assessment.verdicts(),
+                warnings: &ev.figures.warnings,
+            },
+        )?;
         super::print_bytes(&text)?;
         return Ok(0);
     }
     let mut out = format!("design     {} (dry run: nothing written)\n", plan.name);
+    out += &verdict_line(&ev.figures.assessment.verdicts());
     out += &format!("holes      {}\n", plan.holes);
     match (plan.triangles, plan.vertices) {
         (Some(t), Some(v)) => {

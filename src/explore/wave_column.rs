@@ -60,7 +60,10 @@ fn wavelengths_of(r: &Row, spec: &Spec) -> Vec<f64> {
 
 /// Fills every row's [`WaveCell`] and returns each row's wave samples (in row order), from
 /// one [`crate::optics::wave_rows`] call per distinct (a, H, wavelengths).
-pub(super) fn fill_wave(rows: &mut [Row], spec: &Spec) -> Result<Vec<Vec<WaveSample>>, ExploreError> {
+pub(super) fn fill_wave(
+    rows: &mut [Row],
+    spec: &Spec,
+) -> Result<Vec<Vec<WaveSample>>, ExploreError> {
     let wall = spec.optics.wall_index;
     let shape: HoleShape = spec.collimator.lattice.hole_shape();
     type Key = (u64, u64, Vec<u64>);
@@ -68,7 +71,10 @@ pub(super) fn fill_wave(rows: &mut [Row], spec: &Spec) -> Result<Vec<Vec<WaveSam
         (
             r.hole_mm.to_bits(),
             r.height_mm.to_bits(),
-            wavelengths_of(r, spec).iter().map(|l| l.to_bits()).collect(),
+            wavelengths_of(r, spec)
+                .iter()
+                .map(|l| l.to_bits())
+                .collect(),
         )
     };
     // Distinct keys in row order; decide which to simulate.

@@ -294,13 +294,21 @@ pub fn wave_rows_with(
             let nf = wave::fresnel_number(a, height, l);
             let geo = wave::geometric_fwhm_rad(a, height).to_degrees();
             let simulated = if simulate && nf < wave::NF_SIMULATE {
-                let h = wave::Hole::new(a, height, l, wall)?;
-                match wave::Grid::auto(&h) {
-                    Ok(g) if (g.points * g.steps) as f64 <= SUMMARY_WORK => {
-                        Some(wave::acceptance_on(&h, &g)?)
+                let key = [a, height, l, wall.n, wall.kappa].map(f64::to_bits);
+                match acceptance_cache::get(&key) {
+                    Some(hit) => hit,
+                    None => {
+                        let h = wave::Hole::new(a, height, l, wall)?;
+                        let acc = match wave::Grid::auto(&h) {
+                            Ok(g) if (g.points * g.steps) as f64 <= SUMMARY_WORK => {
+                                Some(wave::acceptance_on(&h, &g)?)
+                            }
+                            Ok(_) | Err(wave::WaveError::GridTooLarge { .. }) => None,
+                            Err(e) => return Err(e.into()),
+                        };
+                        acceptance_cache::put(key, acc.clone());
+                        acc
                     }
-                    Ok(_) | Err(wave::WaveError::GridTooLarge { .. }) => None,
-                    Err(e) => return Err(e.into()),
                 }
             } else {
                 None
@@ -328,6 +336,43 @@ pub fn wave_rows_with(
             })
         })
         .collect()
+}
+
+/// A bounded memo of the summary's acceptance searches, keyed by the exact inputs (hole,
+/// height, wavelength, wall index as bit patterns): the same design evaluated again (the
+/// build after its dry run, an explore point at the design's own dimensions, the studio
+/// re-evaluating as the user types) reuses the search instead of repeating it. The result is
+/// the same either way (the search is deterministic), so outputs do not depend on the cache.
+mod acceptance_cache {
+    use std::collections::HashMap;
+    use std::sync::{Mutex, OnceLock};
+
+    use crate::wave::Acceptance;
+
+    /// Entries kept before the memo is cleared (each is a few hundred bytes).
+    const MAX_ENTRIES: usize = 4096;
+
+    type Key = [u64; 5];
+
+    fn memo() -> &'static Mutex<HashMap<Key, Option<Acceptance>>> {
+        static MEMO: OnceLock<Mutex<HashMap<Key, Option<Acceptance>>>> = OnceLock::new();
+        MEMO.get_or_init(|| Mutex::new(HashMap::new()))
+    }
+
+    /// The memoised search, when there is one (`Some(None)`: the grid was too large).
+    pub(super) fn get(key: &Key) -> Option<Option<Acceptance>> {
+        memo().lock().ok()?.get(key).cloned()
+    }
+
+    /// Remembers a search; clears the memo when it is full.
+    pub(super) fn put(key: Key, value: Option<Acceptance>) {
+        if let Ok(mut m) = memo().lock() {
+            if m.len() >= MAX_ENTRIES {
+                m.clear();
+            }
+            m.insert(key, value);
+        }
+    }
 }
 
 /// Largest simulation (grid points × steps per propagation) the optics summary runs; beyond
