@@ -357,10 +357,45 @@ impl Default for Expect {
     }
 }
 
-/// Problems found so far: texts of the first few, the first of each kind, a total count.
+impl ValidationError {
+    /// The same problem with every vertex id it cites moved by `first` (`id + first`,
+    /// saturating): what a file that numbers its vertices from `first` calls them. Triangle
+    /// indices and counts are unchanged.
+    fn vertices_numbered_from(self, first: u32) -> Self {
+        use ValidationError::*;
+        let v = |id: u32| id.saturating_add(first);
+        match self {
+            IndexOutOfRange {
+                triangle,
+                vertex,
+                vertices,
+            } => IndexOutOfRange {
+                triangle,
+                vertex: v(vertex),
+                vertices,
+            },
+            NonFinitePosition { vertex } => NonFinitePosition { vertex: v(vertex) },
+            OpenEdge { a, b } => OpenEdge { a: v(a), b: v(b) },
+            NonManifoldEdge { a, b, count } => NonManifoldEdge {
+                a: v(a),
+                b: v(b),
+                count,
+            },
+            InconsistentOrientation { a, b } => InconsistentOrientation { a: v(a), b: v(b) },
+            NonManifoldVertex { vertex, fans } => NonManifoldVertex {
+                vertex: v(vertex),
+                fans,
+            },
+            UnreferencedVertex { vertex } => UnreferencedVertex { vertex: v(vertex) },
+            other => other,
+        }
+    }
+}
+
+/// Problems found so far: the first few, the first of each kind, a total count.
 #[derive(Debug, Default)]
 struct Findings {
-    texts: Vec<String>,
+    shown: Vec<ValidationError>,
     count: u64,
     first_of_kind: Vec<ValidationError>,
 }
@@ -368,8 +403,8 @@ struct Findings {
 impl Findings {
     fn add(&mut self, e: ValidationError) {
         self.count += 1;
-        if self.texts.len() < MAX_PROBLEMS {
-            self.texts.push(e.to_string());
+        if self.shown.len() < MAX_PROBLEMS {
+            self.shown.push(e.clone());
         }
         let d = std::mem::discriminant(&e);
         if !self

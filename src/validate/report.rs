@@ -77,6 +77,9 @@ pub struct MeshReport {
     /// The first problem of each kind, for [`MeshReport::verify`].
     #[serde(skip)]
     first_of_kind: Vec<ValidationError>,
+    /// The problems behind `problems`, for [`MeshReport::number_vertices_from`].
+    #[serde(skip)]
+    shown: Vec<ValidationError>,
 }
 
 impl MeshReport {
@@ -90,13 +93,7 @@ impl MeshReport {
         if let Some(f) = self.first_of_kind.iter().min_by_key(|f| f.rank()) {
             return Err(f.clone());
         }
-        if let Some(expected) = e.genus {
-            genus::check(expected, self.genus)?;
-        }
-        if let Some(expected) = e.volume_mm3 {
-            volume::check(expected, self.volume_mm3, e.volume_rel_tol)?;
-        }
-        Ok(())
+        e.check_figures(self.genus, self.volume_mm3)
     }
 
     /// The warnings under `e`: a [`ValidationWarning::Sliver`] when the shortest edge is
@@ -110,9 +107,43 @@ impl MeshReport {
         self.first_of_kind.is_empty()
     }
 
+    /// Renumbers every vertex id the report cites (its problems, the failure
+    /// [`MeshReport::verify`] returns, the shortest edge) as `id + first`: pass 1 for a
+    /// format that numbers vertices from 1, as OBJ does, so that messages name the vertices
+    /// as the file does. Counts and triangle indices are unchanged.
+    pub fn number_vertices_from(&mut self, first: u32) {
+        for e in self.shown.iter_mut().chain(self.first_of_kind.iter_mut()) {
+            *e = e.clone().vertices_numbered_from(first);
+        }
+        self.problems = self.shown.iter().map(ToString::to_string).collect();
+        if let Some(s) = self.shortest_edge.as_mut() {
+            s.a = s.a.saturating_add(first);
+            s.b = s.b.saturating_add(first);
+        }
+    }
+
     /// The first problem of each kind found (at most one per [`ValidationError`] variant).
     pub fn first_problems(&self) -> &[ValidationError] {
         &self.first_of_kind
+    }
+}
+
+impl Expect {
+    /// Compares a genus (`None`: undefined) and a volume in mm³ with the expected ones, as
+    /// [`MeshReport::verify`] does after the invariants; also for totals over several
+    /// meshes (the parts of a scene), whose genera and volumes add up.
+    pub fn check_figures(
+        &self,
+        genus: Option<i64>,
+        volume_mm3: f64,
+    ) -> Result<(), ValidationError> {
+        if let Some(expected) = self.genus {
+            genus::check(expected, genus)?;
+        }
+        if let Some(expected) = self.volume_mm3 {
+            volume::check(expected, volume_mm3, self.volume_rel_tol)?;
+        }
+        Ok(())
     }
 }
 
@@ -174,8 +205,9 @@ pub(super) fn assemble(s: Summary, mut f: Findings) -> MeshReport {
         bbox_mm: bbox_array(&s.bbox),
         peak_open_edges: s.peak_open,
         shortest_edge: s.geometry.shortest.get(),
-        problems: f.texts,
+        problems: f.shown.iter().map(ToString::to_string).collect(),
         problem_count: f.count,
         first_of_kind: f.first_of_kind,
+        shown: f.shown,
     }
 }

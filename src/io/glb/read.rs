@@ -24,6 +24,13 @@
 //! world matrix (in f64), converted back to millimetres z-up with [`from_gltf`], and
 //! concatenated; a mirroring transform (negative determinant) has its triangles flipped to
 //! keep them outward. Vertices are not welded.
+//!
+//! [`read_glb_parts`] keeps the scene's parts apart instead: one [`GlbPart`] per node that
+//! shows a mesh (all of that mesh's triangle primitives, under the node's world matrix),
+//! named after the node (or its mesh), in the order the scene graph is walked (depth
+//! first). A multi-part scene such as soller's `assembly.glb` (collimator and LC layers,
+//! which touch) is then checked part by part, since the touching parts would otherwise
+//! share faces and read as one non-manifold surface.
 
 use std::path::Path;
 
@@ -34,6 +41,15 @@ use gltf::scene::Transform;
 
 use super::{GLB_MAGIC, GLB_VERSION, from_gltf};
 use crate::mesh::{IndexedMesh, MeshError};
+
+/// One part of a glTF scene: the triangles of one node's mesh, in millimetres z-up.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GlbPart {
+    /// The node's name, else its mesh's name, else `node <i>` (`mesh <i>` without nodes).
+    pub name: String,
+    /// Its triangles, node transforms applied, vertices not welded.
+    pub mesh: IndexedMesh,
+}
 
 /// Row-major affine 4×4 matrix.
 type Mat = [[f64; 4]; 4];
@@ -375,7 +391,7 @@ impl Doc {
         node: gltf::Node,
         parent: &Mat,
         visited: &mut [bool],
-        out: &mut IndexedMesh,
+        out: &mut Vec<GlbPart>,
     ) -> Result<(), String> {
         let i = node.index();
         let seen = visited
@@ -389,7 +405,13 @@ impl Doc {
         *seen = true;
         let m = mat_mul(parent, &local_matrix(node.transform()));
         if let Some(mesh) = node.mesh() {
-            self.add_mesh(mesh, &m, out)?;
+            let name = node
+                .name()
+                .or(mesh.name())
+                .map_or_else(|| format!("node {i}"), str::to_string);
+            let mut part = IndexedMesh::default();
+            self.add_mesh(mesh, &m, &mut part)?;
+            out.push(GlbPart { name, mesh: part });
         }
         for c in node.children() {
             self.walk(c, &m, visited, out)?;
@@ -398,7 +420,7 @@ impl Doc {
     }
 }
 
-fn parse_glb(bytes: &[u8]) -> Result<IndexedMesh, String> {
+fn parse_glb(bytes: &[u8]) -> Result<Vec<GlbPart>, String> {
     check_header(bytes)?;
     let gltf = gltf::Gltf::from_slice_without_validation(bytes).map_err(describe)?;
     let root = gltf.document.as_json();
@@ -433,12 +455,17 @@ fn parse_glb(bytes: &[u8]) -> Result<IndexedMesh, String> {
         document: gltf.document,
         buffers,
     };
-    let mut out = IndexedMesh::default();
+    let mut out = Vec::new();
     let d = &doc.document;
     let node_count = d.nodes().len();
     if node_count == 0 {
         for mesh in d.meshes() {
-            doc.add_mesh(mesh, &IDENTITY, &mut out)?;
+            let name = mesh
+                .name()
+                .map_or_else(|| format!("mesh {}", mesh.index()), str::to_string);
+            let mut part = IndexedMesh::default();
+            doc.add_mesh(mesh, &IDENTITY, &mut part)?;
+            out.push(GlbPart { name, mesh: part });
         }
         return Ok(out);
     }
@@ -477,6 +504,37 @@ pub fn read_glb(path: &Path) -> Result<IndexedMesh, MeshError> {
 
 /// As [`read_glb`], from bytes in memory; `name` stands for the file in messages.
 pub fn read_glb_bytes(bytes: &[u8], name: &str) -> Result<IndexedMesh, MeshError> {
+    let parts = read_glb_parts_bytes(bytes, name)?;
+    let mut out = IndexedMesh::default();
+    for p in parts {
+        let base = u32::try_from(out.positions.len())
+            .ok()
+            .filter(|b| u64::from(*b) + p.mesh.positions.len() as u64 <= u64::from(u32::MAX))
+            .ok_or_else(|| MeshError::Parse {
+                path: name.to_string(),
+                format: "GLB",
+                reason: "more than 2^32 vertices in total".into(),
+            })?;
+        out.positions.extend(p.mesh.positions);
+        out.triangles
+            .extend(p.mesh.triangles.into_iter().map(|t| t.map(|i| i + base)));
+    }
+    Ok(out)
+}
+
+/// Reads a GLB file part by part: one [`GlbPart`] per node showing a mesh (see the module
+/// docs), node transforms applied, in millimetres z-up, vertices not welded. Parts without
+/// triangles (points, lines) are kept, empty. Errors as [`read_glb`].
+pub fn read_glb_parts(path: &Path) -> Result<Vec<GlbPart>, MeshError> {
+    let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
+    read_glb_parts_bytes(&bytes, &path.display().to_string())
+}
+
+/// As [`read_glb_parts`], from bytes in memory; `name` stands for the file in messages.
+pub fn read_glb_parts_bytes(bytes: &[u8], name: &str) -> Result<Vec<GlbPart>, MeshError> {
     parse_glb(bytes).map_err(|reason| MeshError::Parse {
         path: name.to_string(),
         format: "GLB",
