@@ -2,6 +2,13 @@
 //! run the full invariant check ([`crate::validate::check_mesh`]) and print a table or
 //! one JSON object.
 //!
+//! A GLB scene of several parts (nodes showing a mesh, [`glb::read::read_glb_parts`]), such
+//! as soller's own `assembly.glb`, is checked part by part: each part must be watertight,
+//! oriented and manifold on its own, the table has one block per part and a line for all of
+//! them, the JSON a `parts` array; `--expect-genus` and `--expect-volume` then apply to the
+//! totals (genera and volumes add up), and the result fails when any part fails. A file of
+//! one part is reported as before.
+//!
 //! The file's kind is told from its content ([`crate::io::kind::identify`]) before any
 //! parser runs; the name's extension only decides that signature-less binary data named
 //! `.stl` is read as a (broken) binary STL, so that its reader says what is wrong with it.
@@ -11,6 +18,11 @@
 //! duplicate vertices along normal/UV seams and between primitives, which would otherwise
 //! show up as open edges. 3MF, OBJ and PLY index shared vertices and are checked as stored. 3MF
 //! is converted from its unit to millimetres; OBJ has no unit and is read as millimetres.
+//! OBJ numbers its vertices from 1, and so do the problems `check` reports for an OBJ file.
+//!
+//! When the result fails, the problems list says why: the failed expectation (e.g. a wrong
+//! genus) is listed with the invariant problems, never "none" above a FAIL. The whole
+//! output is written at once, so `soller check FILE | head -1` exits 0.
 //!
 //! Exit codes: 0 when every check passes, 1 when an invariant fails (the report is still
 //! printed), 2 when the file cannot be read or parsed, is not a mesh format `check` reads,
@@ -20,15 +32,18 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+use std::fmt::Write as _;
+
 use crate::io::kind::{FileKind, identify};
 use crate::io::{glb, obj, ply, stl, threemf};
 use crate::mesh::{IndexedMesh, MeshError};
-use crate::validate::{Expect, MeshReport, check_mesh};
+use crate::validate::{Expect, MeshReport, ValidationError, check_mesh};
 
 /// Arguments of `soller check`.
 #[derive(Debug, clap::Args)]
 pub struct CheckArgs {
-    /// The mesh file: STL (binary or ASCII), GLB, 3MF or OBJ, told apart by content.
+    /// The mesh file: STL (binary or ASCII), GLB (each part of a scene checked on its own),
+    /// 3MF, OBJ or PLY, told apart by content.
     pub file: PathBuf,
     /// Print one JSON object instead of a table.
     #[arg(long)]
@@ -95,6 +110,13 @@ struct Units {
     volume: &'static str,
 }
 
+const UNITS: Units = Units {
+    length: "mm",
+    area: "mm2",
+    volume: "mm3",
+};
+
+/// The JSON of a file of one part (the report's fields at the top level).
 #[derive(Serialize)]
 struct JsonOut<'a> {
     file: String,
@@ -109,12 +131,49 @@ struct JsonOut<'a> {
     report: &'a MeshReport,
 }
 
-/// A loaded mesh and what the file said about it.
-struct Loaded {
-    mesh: IndexedMesh,
+/// One part of a multi-part scene in the JSON.
+#[derive(Serialize)]
+struct JsonPart<'a> {
+    name: &'a str,
+    welded_vertices: usize,
+    passed: bool,
+    failure: Option<String>,
+    #[serde(flatten)]
+    report: &'a MeshReport,
+}
+
+/// The JSON of a multi-part scene: the verdict, the totals and every part.
+#[derive(Serialize)]
+struct JsonScene<'a> {
+    file: String,
     format: &'static str,
+    units: Units,
+    passed: bool,
+    failure: Option<String>,
+    /// Sum of the parts' triangles.
+    triangles: u64,
+    /// Sum of the parts' genera (`null` when one is undefined).
+    genus: Option<i64>,
+    /// Sum of the parts' volumes, mm³.
+    volume_mm3: f64,
+    parts: Vec<JsonPart<'a>>,
+}
+
+/// One mesh to check: a whole file, or one part of a GLB scene.
+struct Part {
+    /// The scene part's name (`None` for a file of one mesh).
+    name: Option<String>,
+    mesh: IndexedMesh,
     welded: usize,
+}
+
+/// A loaded file and what it said about its meshes.
+struct Loaded {
+    parts: Vec<Part>,
+    format: &'static str,
     source_unit: Option<String>,
+    /// The number the file gives its first vertex (1 for OBJ, else 0).
+    first_vertex: u32,
 }
 
 /// Why a file was not checked.
@@ -131,32 +190,64 @@ impl From<MeshError> for LoadError {
     }
 }
 
+fn one(mesh: IndexedMesh, format: &'static str) -> Loaded {
+    Loaded {
+        parts: vec![Part {
+            name: None,
+            mesh,
+            welded: 0,
+        }],
+        format,
+        source_unit: None,
+        first_vertex: 0,
+    }
+}
+
 fn load(path: &Path, no_weld: bool) -> Result<Loaded, LoadError> {
     let kind = identify(path).map_err(|source| MeshError::Io {
         path: path.display().to_string(),
         source,
     })?;
-    let plain = |mesh, format| Loaded {
-        mesh,
-        format,
-        welded: 0,
-        source_unit: None,
-    };
     let named_stl = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("stl"));
     match kind {
         FileKind::Glb => {
-            let m = glb::read_glb(path)?;
-            if no_weld {
-                Ok(plain(m, "glb"))
-            } else {
-                let (w, merged) = m.weld_by_position();
-                Ok(Loaded {
-                    welded: merged,
-                    ..plain(w, "glb")
-                })
+            let mut parts = glb::read::read_glb_parts(path)?;
+            // Nodes of points or lines have no surface; a scene of nothing else stays one
+            // empty part, which fails as an empty mesh.
+            if parts.iter().any(|p| !p.mesh.triangles.is_empty()) {
+                parts.retain(|p| !p.mesh.triangles.is_empty());
             }
+            let named = parts.len() > 1;
+            let mut parts: Vec<Part> = parts
+                .into_iter()
+                .map(|p| {
+                    let (mesh, welded) = if no_weld {
+                        (p.mesh, 0)
+                    } else {
+                        p.mesh.weld_by_position()
+                    };
+                    Part {
+                        name: named.then_some(p.name),
+                        mesh,
+                        welded,
+                    }
+                })
+                .collect();
+            if parts.is_empty() {
+                parts.push(Part {
+                    name: None,
+                    mesh: IndexedMesh::default(),
+                    welded: 0,
+                });
+            }
+            Ok(Loaded {
+                parts,
+                format: "glb",
+                source_unit: None,
+                first_vertex: 0,
+            })
         }
         FileKind::StlBinary | FileKind::StlAscii => read_stl(path),
         FileKind::Unknown { .. } if named_stl => read_stl(path),
@@ -164,11 +255,14 @@ fn load(path: &Path, no_weld: bool) -> Result<Loaded, LoadError> {
             let (m, info) = threemf::read_3mf(path)?;
             Ok(Loaded {
                 source_unit: Some(info.unit),
-                ..plain(m, "3mf")
+                ..one(m, "3mf")
             })
         }
-        FileKind::Obj => Ok(plain(obj::read_obj(path)?, "obj")),
-        FileKind::Ply { .. } => Ok(plain(ply::read_ply(path)?, "ply")),
+        FileKind::Obj => Ok(Loaded {
+            first_vertex: 1,
+            ..one(obj::read_obj(path)?, "obj")
+        }),
+        FileKind::Ply { .. } => Ok(one(ply::read_ply(path)?, "ply")),
         other => Err(LoadError::NotAMesh(other)),
     }
 }
@@ -179,22 +273,66 @@ fn read_stl(path: &Path) -> Result<Loaded, LoadError> {
         stl::StlFlavor::Binary => "stl-binary",
         stl::StlFlavor::Ascii => "stl-ascii",
     };
-    Ok(Loaded {
-        mesh: m,
-        format,
-        welded: 0,
-        source_unit: None,
-    })
+    Ok(one(m, format))
 }
 
 fn yes_no(b: bool) -> &'static str {
     if b { "yes" } else { "no" }
 }
 
-fn print_table(file: &Path, loaded: &Loaded, r: &MeshReport, failure: Option<&str>) {
-    let row = |k: &str, v: String| println!("  {k:<22} {v}");
-    let welded = loaded.welded;
-    println!("{} ({})", file.display(), loaded.format);
+/// One checked mesh: its report (problems include a failed expectation) and its verdict.
+struct Checked {
+    report: MeshReport,
+    failure: Option<ValidationError>,
+}
+
+/// Checks `mesh` under `expect`. A failed expectation (genus, volume), which is no
+/// invariant problem, is added to the report's problems, so that they say why it fails.
+fn check_part(mesh: &IndexedMesh, first_vertex: u32, expect: &Expect) -> Checked {
+    let mut report = check_mesh(mesh);
+    if first_vertex != 0 {
+        report.number_vertices_from(first_vertex);
+    }
+    let failure = report.verify(expect).err();
+    if let Some(f) = &failure
+        && report.is_valid()
+    {
+        add_problem(&mut report, f);
+    }
+    Checked { report, failure }
+}
+
+fn add_problem(report: &mut MeshReport, e: &ValidationError) {
+    report.problem_count += 1;
+    if report.problems.len() < crate::validate::MAX_PROBLEMS {
+        report.problems.push(e.to_string());
+    }
+}
+
+/// Appends one line `  key   value` (indented by `indent` more).
+fn row(out: &mut String, indent: usize, k: &str, v: &str) {
+    let pad = 2 + indent;
+    let _ = writeln!(out, "{:pad$}{k:<22} {v}", "");
+}
+
+fn problems(out: &mut String, indent: usize, r: &MeshReport) {
+    if r.problem_count == 0 {
+        row(out, indent, "problems", "none");
+        return;
+    }
+    let shown = if r.problem_count > r.problems.len() as u64 {
+        format!("{} (first {} shown)", r.problem_count, r.problems.len())
+    } else {
+        r.problem_count.to_string()
+    };
+    row(out, indent, "problems", &shown);
+    for p in &r.problems {
+        let _ = writeln!(out, "{:w$}- {p}", "", w = 4 + indent);
+    }
+}
+
+fn report_rows(out: &mut String, indent: usize, loaded: &Loaded, part: &Part, r: &MeshReport) {
+    let mut row = |k: &str, v: String| row(out, indent, k, &v);
     match (&loaded.source_unit, loaded.format) {
         (Some(u), _) => row("file unit", format!("{u} (shown in mm)")),
         (None, "obj") => row("file unit", "none in OBJ (read as mm)".into()),
@@ -203,8 +341,8 @@ fn print_table(file: &Path, loaded: &Loaded, r: &MeshReport, failure: Option<&st
     }
     row("triangles", r.triangles.to_string());
     row("vertices", r.vertices.to_string());
-    if welded > 0 {
-        row("welded vertices", welded.to_string());
+    if part.welded > 0 {
+        row("welded vertices", part.welded.to_string());
     }
     row("edges", r.edges.to_string());
     row("components", r.components.to_string());
@@ -255,20 +393,50 @@ fn print_table(file: &Path, loaded: &Loaded, r: &MeshReport, failure: Option<&st
     row("bbox max", crate::units::format_lengths(&hi));
     let size = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
     row("size", crate::units::format_size(&size));
-    if r.problem_count == 0 {
-        row("problems", "none".into());
-    } else {
-        row(
-            "problems",
-            format!("{} (first {} shown)", r.problem_count, r.problems.len()),
-        );
-        for p in &r.problems {
-            println!("    - {p}");
-        }
-    }
+}
+
+fn verdict(failure: Option<&str>) -> String {
     match failure {
-        None => println!("result: PASS"),
-        Some(f) => println!("result: FAIL: {f}"),
+        None => "PASS".into(),
+        Some(f) => format!("FAIL: {f}"),
+    }
+}
+
+/// The verdict on a scene: the first failed part, else the totals against `expect`.
+struct Scene {
+    /// Sum of the parts' genera, when every one is defined.
+    genus: Option<i64>,
+    volume_mm3: f64,
+    triangles: u64,
+    /// Why the scene fails: a part's failure (named) or a failed expectation on the totals.
+    problems: Vec<String>,
+    failure: Option<String>,
+}
+
+fn scene(parts: &[Part], checked: &[Checked], expect: &Expect) -> Scene {
+    let genus = checked.iter().map(|c| c.report.genus).sum::<Option<i64>>();
+    let volume_mm3 = checked.iter().map(|c| c.report.volume_mm3).sum();
+    let triangles = checked.iter().map(|c| c.report.triangles).sum();
+    let mut problems: Vec<String> = parts
+        .iter()
+        .zip(checked)
+        .filter_map(|(p, c)| {
+            let name = p.name.as_deref().unwrap_or("");
+            c.failure.as_ref().map(|f| format!("part `{name}`: {f}"))
+        })
+        .collect();
+    if problems.is_empty()
+        && let Err(e) = expect.check_figures(genus, volume_mm3)
+    {
+        problems.push(format!("all parts: {e}"));
+    }
+    let failure = problems.first().cloned();
+    Scene {
+        genus,
+        volume_mm3,
+        triangles,
+        problems,
+        failure,
     }
 }
 
@@ -292,38 +460,138 @@ pub fn run(args: &CheckArgs) -> Result<u8, crate::Error> {
         }
         Err(LoadError::Mesh(e)) => return Err(e.into()),
     };
-    let report = check_mesh(&loaded.mesh);
     let expect = Expect {
         genus: args.expect_genus,
         volume_mm3: args.expect_volume,
         volume_rel_tol: args.volume_tol,
         min_edge_mm: None,
     };
-    let failure = report.verify(&expect).err().map(|e| e.to_string());
-    if args.json {
-        let out = JsonOut {
-            file: args.file.display().to_string(),
-            format: loaded.format,
-            units: Units {
-                length: "mm",
-                area: "mm2",
-                volume: "mm3",
-            },
-            welded_vertices: loaded.welded,
-            source_unit: loaded.source_unit.clone(),
-            passed: failure.is_none(),
-            failure: failure.clone(),
-            report: &report,
-        };
-        match serde_json::to_string_pretty(&out) {
-            Ok(s) => println!("{s}"),
-            Err(e) => {
-                eprintln!("error: cannot encode the report as JSON: {e}");
-                return Ok(1);
-            }
+    let file = args.file.display().to_string();
+    let (text, passed) = match loaded.parts.as_slice() {
+        [part] => {
+            let c = check_part(&part.mesh, loaded.first_vertex, &expect);
+            let failure = c.failure.as_ref().map(ToString::to_string);
+            let text = if args.json {
+                json_text(&JsonOut {
+                    file,
+                    format: loaded.format,
+                    units: UNITS,
+                    welded_vertices: part.welded,
+                    source_unit: loaded.source_unit.clone(),
+                    passed: failure.is_none(),
+                    failure: failure.clone(),
+                    report: &c.report,
+                })
+            } else {
+                let mut out = format!("{file} ({})\n", loaded.format);
+                report_rows(&mut out, 0, &loaded, part, &c.report);
+                problems(&mut out, 0, &c.report);
+                let _ = writeln!(out, "result: {}", verdict(failure.as_deref()));
+                Some(out)
+            };
+            (text, failure.is_none())
         }
-    } else {
-        print_table(&args.file, &loaded, &report, failure.as_deref());
+        parts => {
+            // Each part on its own: the expectations are on the totals.
+            let own = Expect {
+                genus: None,
+                volume_mm3: None,
+                ..expect
+            };
+            let checked: Vec<Checked> = parts
+                .iter()
+                .map(|p| check_part(&p.mesh, loaded.first_vertex, &own))
+                .collect();
+            let sc = scene(parts, &checked, &expect);
+            let text = if args.json {
+                json_text(&JsonScene {
+                    file,
+                    format: loaded.format,
+                    units: UNITS,
+                    passed: sc.failure.is_none(),
+                    failure: sc.failure.clone(),
+                    triangles: sc.triangles,
+                    genus: sc.genus,
+                    volume_mm3: sc.volume_mm3,
+                    parts: parts
+                        .iter()
+                        .zip(&checked)
+                        .map(|(p, c)| JsonPart {
+                            name: p.name.as_deref().unwrap_or(""),
+                            welded_vertices: p.welded,
+                            passed: c.failure.is_none(),
+                            failure: c.failure.as_ref().map(ToString::to_string),
+                            report: &c.report,
+                        })
+                        .collect(),
+                })
+            } else {
+                Some(scene_table(&file, &loaded, &checked, &sc))
+            };
+            (text, sc.failure.is_none())
+        }
+    };
+    let Some(text) = text else {
+        return Ok(1);
+    };
+    super::print_bytes(text.as_bytes())?;
+    Ok(if passed { 0 } else { 1 })
+}
+
+/// The table of a multi-part scene: a block per part, then the totals and the verdict.
+fn scene_table(file: &str, loaded: &Loaded, checked: &[Checked], sc: &Scene) -> String {
+    let n = loaded.parts.len();
+    let mut out = format!(
+        "{file} ({}, {n} parts, each checked on its own)\n",
+        loaded.format
+    );
+    for (i, (p, c)) in loaded.parts.iter().zip(checked).enumerate() {
+        let name = p.name.as_deref().unwrap_or("");
+        let _ = writeln!(out, "  part {} of {n}: {name}", i + 1);
+        report_rows(&mut out, 2, loaded, p, &c.report);
+        problems(&mut out, 2, &c.report);
+        let f = c.failure.as_ref().map(ToString::to_string);
+        row(&mut out, 2, "part result", &verdict(f.as_deref()));
     }
-    Ok(if failure.is_none() { 0 } else { 1 })
+    let _ = writeln!(out, "  all {n} parts");
+    row(&mut out, 2, "triangles", &sc.triangles.to_string());
+    row(
+        &mut out,
+        2,
+        "genus (sum)",
+        &sc.genus
+            .map_or_else(|| "undefined".to_string(), |g| g.to_string()),
+    );
+    row(
+        &mut out,
+        2,
+        "volume (sum)",
+        &crate::units::format_volume(sc.volume_mm3),
+    );
+    if sc.problems.is_empty() {
+        row(&mut out, 2, "problems", "none");
+    } else {
+        row(&mut out, 2, "problems", &sc.problems.len().to_string());
+        for p in &sc.problems {
+            let _ = writeln!(out, "      - {p}");
+        }
+    }
+    let passed = checked.iter().filter(|c| c.failure.is_none()).count();
+    let _ = writeln!(
+        out,
+        "result: {} ({passed} of {n} parts pass)",
+        verdict(sc.failure.as_deref())
+    );
+    out
+}
+
+/// Pretty JSON with a final newline; `None` (after saying why) if it cannot be encoded.
+fn json_text<T: Serialize>(v: &T) -> Option<String> {
+    match serde_json::to_string_pretty(v) {
+        Ok(s) => Some(s + "\n"),
+        Err(e) => {
+            eprintln!("error: cannot encode the report as JSON: {e}");
+            None
+        }
+    }
 }

@@ -60,12 +60,13 @@ pub enum Command {
     Camera(camera::CameraArgs),
 }
 
-/// Writes `bytes` to standard output. A closed pipe (`soller … | head`) is not an error: the
-/// reader has what it wanted.
+/// Writes `bytes` to standard output in one go. A closed pipe (`soller … | head`) is not an
+/// error: the reader has what it wanted, and the command exits as it would have (0 for a
+/// success), not killed by SIGPIPE, even when the reader closed before anything was written.
 pub(crate) fn print_bytes(bytes: &[u8]) -> Result<(), crate::Error> {
     use std::io::Write;
     let mut out = std::io::stdout().lock();
-    match out.write_all(bytes).and_then(|()| out.flush()) {
+    match without_sigpipe(|| out.write_all(bytes).and_then(|()| out.flush())) {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(crate::build::StageError::Io {
             path: "<stdout>".into(),
             source: e,
@@ -73,6 +74,25 @@ pub(crate) fn print_bytes(bytes: &[u8]) -> Result<(), crate::Error> {
         .into()),
         _ => Ok(()),
     }
+}
+
+/// Runs `f` with SIGPIPE ignored, so that a write to a closed pipe fails with
+/// `BrokenPipe` instead of ending the process ([`main`] restores SIGPIPE's default action for
+/// every other write), then restores the default.
+fn without_sigpipe<T>(f: impl FnOnce() -> T) -> T {
+    #[cfg(unix)]
+    // SAFETY: `signal` only changes SIGPIPE's disposition (process-wide); it is called where
+    // the command's work is done and no other soller thread writes to a pipe.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_IGN);
+    }
+    let r = f();
+    #[cfg(unix)]
+    // SAFETY: as above, back to the default action `main` set.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+    r
 }
 
 /// The output folder: `--out`, or `out/<design name>/`. An `--out` that names an existing
