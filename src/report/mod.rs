@@ -174,12 +174,21 @@ fn render_one(
     source: &str,
     ctx: &minijinja::Value,
 ) -> Result<String, ReportError> {
-    let err = |e: minijinja::Error| ReportError::Template {
-        template: shown.to_string(),
-        message: match e.line() {
-            Some(l) => format!("line {l}: {e}"),
-            None => e.to_string(),
-        },
+    // The message names the line and, for an undefined variable (strict mode), the
+    // variable: "line 2: undefined value: `x` is undefined". minijinja's own Display would
+    // add "(in report.md.j2:2)", the internal name, where the user's file is already named.
+    let err = |e: minijinja::Error| {
+        let what = match e.detail() {
+            Some(d) => format!("{}: {d}", e.kind()),
+            None => e.kind().to_string(),
+        };
+        ReportError::Template {
+            template: shown.to_string(),
+            message: match e.line() {
+                Some(l) => format!("line {l}: {what}"),
+                None => what,
+            },
+        }
     };
     env.add_template_owned(name.to_string(), source.to_string())
         .map_err(err)?;
