@@ -15,7 +15,8 @@ pub struct BuildArgs {
     /// Output folder [default: out/<design name>/].
     #[arg(long, short)]
     pub out: Option<PathBuf>,
-    /// Formats to write, comma-separated: stl, glb, 3mf, step; `+step` adds STEP to the
+    /// Formats to write, comma-separated: stl, glb, 3mf, step, gds (GDSII mask layout), gwl
+    /// (two-photon write job); `+step` adds STEP (any `+name` adds a format) to the
     /// defaults.
     #[arg(long, default_value = crate::build::DEFAULT_FORMATS)]
     pub format: String,

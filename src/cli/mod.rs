@@ -23,9 +23,19 @@ pub mod schema;
 pub mod solve;
 pub mod wave;
 
+/// What every command's exit code means, shown at the end of `soller --help` (and in the
+/// README).
+pub const EXIT_CODES_HELP: &str = "\
+Exit codes:
+  0    success (for check: every check passed)
+  1    a check failed (check, a build's own verification) or an I/O error
+  2    bad input: a flag, a design file or an input file; one line names the field, the
+       value and the limit
+  130  interrupted (Ctrl-C), 143 terminated (SIGTERM); temporary files are removed";
+
 /// CAD for optical Söller collimators: optics, inverse design, printable meshes.
 #[derive(Debug, Parser)]
-#[command(name = "soller", version, about, long_about = None)]
+#[command(name = "soller", version, about, long_about = None, after_help = EXIT_CODES_HELP)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
@@ -41,9 +51,10 @@ pub enum Command {
     Solve(solve::SolveArgs),
     /// Print the JSON Schema of the design-file format.
     Schema(schema::SchemaArgs),
-    /// Build meshes (STL, GLB), the resolved design and a summary from a design file.
+    /// Build from a design file: meshes and fabrication files (STL, GLB, 3MF, STEP, GDSII,
+    /// GWL), the resolved design, a summary and the report.
     Build(build::BuildArgs),
-    /// Check a mesh file (STL or GLB): watertight, oriented, genus, volume.
+    /// Check a mesh file (STL, GLB, 3MF, OBJ or PLY): watertight, oriented, genus, volume.
     Check(check::CheckArgs),
     /// Explore a grid of designs: figures, fabrication and the Pareto front of L against blur.
     Explore(explore::ExploreArgs),

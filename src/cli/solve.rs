@@ -59,7 +59,7 @@ pub struct SolveArgs {
     #[arg(long = "distance", value_name = "LENGTH", allow_hyphen_values = true)]
     pub distances: Vec<String>,
     /// Fabrication process whose limits constrain the solution (fdm, sla, polyjet,
-    /// two-photon, deep-xray) [default: the design file's process section, if any]. Its
+    /// two-photon, deep-xray, uv-mask) [default: the design file's process section, if any]. Its
     /// minimum wall becomes --min-wall; with --alpha alone, H becomes the tallest plate the
     /// process allows; the result must pass every check of the process.
     #[arg(long, value_name = "NAME")]
