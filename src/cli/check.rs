@@ -12,9 +12,9 @@
 //! The file's kind is told from its content ([`crate::io::kind::identify`]) before any
 //! parser runs; the name's extension only decides that signature-less binary data named
 //! `.stl` is read as a (broken) binary STL, so that its reader says what is wrong with it.
-//! STEP, PLY, HTML, SVG, JSON and anything else are refused with one line naming what was
+//! STEP, HTML, SVG, glTF JSON and anything else are refused with one line naming what was
 //! found, exit code 2. STL is welded by position on reading (it has no shared vertices); GLB
-//! vertices are welded by exact position too (unless `--no-weld`), because other tools
+//! vertices are welded by exact position too, part by part (unless `--no-weld`), because other tools
 //! duplicate vertices along normal/UV seams and between primitives, which would otherwise
 //! show up as open edges. 3MF, OBJ and PLY index shared vertices and are checked as stored. 3MF
 //! is converted from its unit to millimetres; OBJ has no unit and is read as millimetres.
@@ -28,11 +28,10 @@
 //! printed), 2 when the file cannot be read or parsed, is not a mesh format `check` reads,
 //! or a flag is bad.
 
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
-
-use std::fmt::Write as _;
 
 use crate::io::kind::{FileKind, identify};
 use crate::io::{glb, obj, ply, stl, threemf};
