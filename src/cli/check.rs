@@ -14,9 +14,9 @@
 //! `.stl` is read as a (broken) binary STL, so that its reader says what is wrong with it.
 //! STEP, HTML, SVG, glTF JSON and anything else are refused with one line naming what was
 //! found, exit code 2. STL is welded by position on reading (it has no shared vertices); GLB
-//! vertices are welded by exact position too, part by part (unless `--no-weld`), because other tools
-//! duplicate vertices along normal/UV seams and between primitives, which would otherwise
-//! show up as open edges. 3MF, OBJ and PLY index shared vertices and are checked as stored. 3MF
+//! vertices are welded by exact position too, part by part (unless `--no-weld`), because
+//! other tools duplicate vertices along normal/UV seams and between primitives, which would
+//! otherwise show up as open edges. 3MF, OBJ and PLY index shared vertices and are checked as stored. 3MF
 //! is converted from its unit to millimetres; OBJ has no unit and is read as millimetres.
 //! OBJ numbers its vertices from 1, and so do the problems `check` reports for an OBJ file.
 //!
