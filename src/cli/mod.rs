@@ -23,9 +23,19 @@ pub mod schema;
 pub mod solve;
 pub mod wave;
 
+/// What every command's exit code means, shown at the end of `soller --help` (and in the
+/// README).
+pub const EXIT_CODES_HELP: &str = "\
+Exit codes:
+  0    success (for check: every check passed)
+  1    a check failed (check, a build's own verification) or an I/O error
+  2    bad input: a flag, a design file or an input file; one line names the field, the
+       value and the limit
+  130  interrupted (Ctrl-C), 143 terminated (SIGTERM); temporary files are removed";
+
 /// CAD for optical Söller collimators: optics, inverse design, printable meshes.
 #[derive(Debug, Parser)]
-#[command(name = "soller", version, about, long_about = None)]
+#[command(name = "soller", version, about, long_about = None, after_help = EXIT_CODES_HELP)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
@@ -41,9 +51,10 @@ pub enum Command {
     Solve(solve::SolveArgs),
     /// Print the JSON Schema of the design-file format.
     Schema(schema::SchemaArgs),
-    /// Build meshes (STL, GLB), the resolved design and a summary from a design file.
+    /// Build from a design file: meshes and fabrication files (STL, GLB, 3MF, STEP, GDSII,
+    /// GWL), the resolved design, a summary and the report.
     Build(build::BuildArgs),
-    /// Check a mesh file (STL or GLB): watertight, oriented, genus, volume.
+    /// Check a mesh file (STL, GLB, 3MF, OBJ or PLY): watertight, oriented, genus, volume.
     Check(check::CheckArgs),
     /// Explore a grid of designs: figures, fabrication and the Pareto front of L against blur.
     Explore(explore::ExploreArgs),
@@ -60,12 +71,13 @@ pub enum Command {
     Camera(camera::CameraArgs),
 }
 
-/// Writes `bytes` to standard output. A closed pipe (`soller … | head`) is not an error: the
-/// reader has what it wanted.
+/// Writes `bytes` to standard output in one go. A closed pipe (`soller … | head`) is not an
+/// error: the reader has what it wanted, and the command exits as it would have (0 for a
+/// success), not killed by SIGPIPE, even when the reader closed before anything was written.
 pub(crate) fn print_bytes(bytes: &[u8]) -> Result<(), crate::Error> {
     use std::io::Write;
     let mut out = std::io::stdout().lock();
-    match out.write_all(bytes).and_then(|()| out.flush()) {
+    match without_sigpipe(|| out.write_all(bytes).and_then(|()| out.flush())) {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(crate::build::StageError::Io {
             path: "<stdout>".into(),
             source: e,
@@ -73,6 +85,25 @@ pub(crate) fn print_bytes(bytes: &[u8]) -> Result<(), crate::Error> {
         .into()),
         _ => Ok(()),
     }
+}
+
+/// Runs `f` with SIGPIPE ignored, so that a write to a closed pipe fails with
+/// `BrokenPipe` instead of ending the process ([`main`] restores SIGPIPE's default action for
+/// every other write), then restores the default.
+fn without_sigpipe<T>(f: impl FnOnce() -> T) -> T {
+    #[cfg(unix)]
+    // SAFETY: `signal` only changes SIGPIPE's disposition (process-wide); it is called where
+    // the command's work is done and no other soller thread writes to a pipe.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_IGN);
+    }
+    let r = f();
+    #[cfg(unix)]
+    // SAFETY: as above, back to the default action `main` set.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+    r
 }
 
 /// The output folder: `--out`, or `out/<design name>/`. An `--out` that names an existing
