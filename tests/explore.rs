@@ -162,8 +162,16 @@ fn pareto_set_is_the_brute_force_one() {
                 .iter()
                 .any(|c| c["pass"].as_bool().unwrap());
             assert_eq!(p["passes"].as_bool().unwrap(), any);
+            // Issue 19: L and b compare with a relative tolerance of 1e-9 (b = 5.999999999999998
+            // ties with b = 6), as the front's docs say.
+            let tol = |x: f64, y: f64| 1e-9 * x.abs().max(y.abs());
+            let le = |x: f64, y: f64| x <= y + tol(x, y);
+            let lt = |x: f64, y: f64| x + tol(x, y) < y;
             let dominated = rows.iter().any(|q| {
-                eligible(q) && l(q) >= l(p) && b(q) <= b(p) && (l(q) > l(p) || b(q) < b(p))
+                eligible(q)
+                    && le(l(p), l(q))
+                    && le(b(q), b(p))
+                    && (lt(l(p), l(q)) || lt(b(q), b(p)))
             });
             let want = eligible(p) && !dominated;
             assert_eq!(p["pareto"].as_bool().unwrap(), want, "{design}: {p}");
