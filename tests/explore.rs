@@ -475,3 +475,143 @@ fn wave_column_is_filled() {
         assert!((f(&w["acceptance_fwhm_deg"]) - geo).abs() < 1e-12);
     }
 }
+
+/// The text between the first `<svg … id="{id}"` and its `</svg>`.
+fn svg_by_id<'a>(html: &'a str, id: &str) -> &'a str {
+    let start = html.find(&format!("id=\"{id}\"")).unwrap();
+    let end = start + html[start..].find("</svg>").unwrap();
+    &html[start..end]
+}
+
+fn html_unescape(s: &str) -> String {
+    s.replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&quot;", "\"")
+        .replace("&#39;", "'")
+        .replace("&amp;", "&")
+}
+
+/// The explore page of the prototype over pitch × height (9 heights, failing and skipped
+/// points, passing points off the front), written to a folder whose name has a space.
+fn spaced_page() -> (PathBuf, String) {
+    let dir = tempfile::tempdir().unwrap().keep();
+    let out = dir.join("with space").join("it's here");
+    let design = example("prototype.json");
+    let (code, _, stderr) = run(&[
+        "explore",
+        design.to_str().unwrap(),
+        "--vary",
+        "pitch=0.5 mm:3 mm:11",
+        "--vary",
+        "height=2 mm:10 mm:9",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let html = std::fs::read_to_string(out.join("explore.html")).unwrap();
+    (out, html)
+}
+
+/// Issue 19: every command the page quotes runs as pasted into a POSIX shell, even with
+/// spaces (and a quote) in the output path: sh parses it into `soller build <one file>`.
+#[test]
+fn explore_page_commands_run_as_pasted_with_spaces_in_the_path() {
+    let (out, html) = spaced_page();
+    let re = regex::Regex::new(r"<code>(soller [^<]*)</code>").unwrap();
+    let commands: Vec<String> = re
+        .captures_iter(&html)
+        .map(|c| html_unescape(&c[1]))
+        .collect();
+    assert!(!commands.is_empty());
+    for cmd in &commands {
+        // A stand-in `soller` that prints its arguments one a line.
+        let script =
+            format!("soller() {{ for a in \"$@\"; do printf '%s\\n' \"$a\"; done; }}\n{cmd}\n");
+        let o = Command::new("sh").arg("-c").arg(&script).output().unwrap();
+        assert!(
+            o.status.success(),
+            "{cmd}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let stdout = String::from_utf8(o.stdout).unwrap();
+        let args: Vec<&str> = stdout.lines().collect();
+        assert_eq!(args.len(), 2, "{cmd} → {args:?}");
+        assert_eq!(args[0], "build");
+        let file = Path::new(args[1]);
+        assert!(file.starts_with(&out) && file.is_file(), "{cmd} → {args:?}");
+    }
+}
+
+/// Issue 19: the heat map labels evenly spaced grid values on both axes (9 heights: 2, 4,
+/// …, 10 mm, not 2, 3, 5, 6, 8, 10), each with a tick mark, starting at the first value.
+#[test]
+fn explore_heat_map_ticks_are_evenly_spaced() {
+    let (_, html) = spaced_page();
+    let svg = svg_by_id(&html, "explore-alpha");
+    for (anchor, first, step) in [("middle", 0.5, 0.5), ("end", 2.0, 2.0)] {
+        let re = regex::Regex::new(&format!(
+            r#"<text class="tick-label"[^>]*text-anchor="{anchor}">([^<]*)</text>"#
+        ))
+        .unwrap();
+        let labels: Vec<f64> = re
+            .captures_iter(svg)
+            .map(|c| c[1].parse().unwrap())
+            .collect();
+        assert!(labels.len() >= 4, "{anchor}: {labels:?}");
+        for (k, v) in labels.iter().enumerate() {
+            assert!(
+                (v - (first + step * k as f64)).abs() < 1e-9,
+                "{anchor}: {labels:?}"
+            );
+        }
+        let marks = svg.matches(r#"<line class="tick""#).count();
+        assert!(marks >= labels.len());
+    }
+    // pitch 0.5 … 3 mm in 11 values: 6 labels; height 2 … 10 mm in 9: 5 labels; one mark each.
+    assert_eq!(svg.matches(r#"<line class="tick""#).count(), 11);
+}
+
+/// Issue 19: the trade-off plot has a legend with one marker per kind of point, in the
+/// points' own colours, and the caption names each colour the points are drawn in (the
+/// dominated passing points are light blue, not grey).
+#[test]
+fn explore_tradeoff_legend_and_caption_match_the_point_colours() {
+    let (_, html) = spaced_page();
+    let svg = svg_by_id(&html, "explore-tradeoff");
+    let names = [
+        ("#D55E00", "Orange"),
+        ("#56B4E9", "Light blue"),
+        ("#c8c8c8", "Grey"),
+    ];
+    let cap_start = html.find("</svg><figcaption>").unwrap();
+    let caption = &html[cap_start..cap_start + html[cap_start..].find("</figcaption>").unwrap()];
+    let point = regex::Regex::new(r#"<circle class="point ([a-z]+)"[^>]*fill="([^"]*)""#).unwrap();
+    let marker = regex::Regex::new(
+        r#"<circle class="legend-marker" data-kind="([a-z]+)"[^>]*fill="([^"]*)""#,
+    )
+    .unwrap();
+    let legend: std::collections::HashMap<String, String> = marker
+        .captures_iter(svg)
+        .map(|c| (c[1].to_string(), c[2].to_string()))
+        .collect();
+    let mut kinds = std::collections::HashSet::new();
+    for c in point.captures_iter(svg) {
+        let (kind, fill) = (&c[1], &c[2]);
+        kinds.insert(kind.to_string());
+        assert_eq!(
+            legend.get(kind),
+            Some(&fill.to_string()),
+            "legend for {kind}"
+        );
+        let name = names.iter().find(|n| n.0 == fill).unwrap().1;
+        assert!(
+            caption.contains(&format!("{name}:")) || caption.contains(&format!("{name},")),
+            "caption names {name}: {caption}"
+        );
+    }
+    // The grid has all three kinds, so each check above ran.
+    assert_eq!(kinds.len(), 3, "{kinds:?}");
+    // And the caption calls nothing grey that is drawn in another colour.
+    let grey = caption.find("Grey:").unwrap();
+    assert!(caption[grey..].contains("fails fabrication"));
+}

@@ -1,9 +1,11 @@
 //! `explore.html`: the exploration as one self-contained page in the report's style.
 //!
-//! Three parts: light gathering L against blur at the first distance (every point; failing
-//! points grey, the Pareto front as a line through its points), α as a heat map over the
-//! first two varied dimensions (the first varied value of any third), and a table of the
-//! Pareto points, each with the command that builds it.
+//! Three parts: light gathering L against blur at the first distance (every point: the
+//! Pareto front orange, joined by a line, passing points off it light blue, failing points
+//! grey, with a legend), α as a heat map over the first two varied dimensions (the first
+//! varied value of any third; evenly spaced ticks, a colour bar), and a table of the Pareto
+//! points, each with the command that builds it, its path quoted for a POSIX shell
+//! ([`shell_quote`]) so that it runs as pasted.
 //!
 //! Written as SVG text directly, like [`super::svg`] (whose axes and tick rules it uses):
 //! every drawn point carries its data (`data-l`, `data-b`, `data-index`), and each plot
@@ -21,10 +23,35 @@ use crate::units;
 pub struct Recipe {
     /// Row index (the `index` column).
     pub index: usize,
-    /// Path of the design file, as the user should type it.
+    /// Path of the design file, unquoted.
     pub design: String,
-    /// The `soller build …` command.
+    /// The `soller build …` command, with the design path unquoted; the page quotes it
+    /// ([`Recipe::shell_command`]).
     pub command: String,
+}
+
+impl Recipe {
+    /// The command as a POSIX shell runs it when pasted: `command` with its trailing design
+    /// path [`shell_quote`]d (a path with spaces stays one argument). A command that does not
+    /// end with the design path is returned unchanged.
+    pub fn shell_command(&self) -> String {
+        match self.command.strip_suffix(&self.design) {
+            Some(head) if !self.design.is_empty() => format!("{head}{}", shell_quote(&self.design)),
+            _ => self.command.clone(),
+        }
+    }
+}
+
+/// One word for a POSIX shell: `s` itself when it holds only characters no shell treats
+/// specially (letters, digits and `_ @ % + = : , . / -`), else `s` in single quotes, each
+/// `'` written `'\''`. The empty string is `''`.
+pub fn shell_quote(s: &str) -> String {
+    let plain = |c: char| c.is_ascii_alphanumeric() || "_@%+=:,./-".contains(c);
+    if !s.is_empty() && s.chars().all(plain) {
+        s.to_string()
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
+    }
 }
 
 const STYLE: &str = ":root { --ink: #1a1a1a; --muted: #5a5a5a; --rule: #d0d0d0; --pass: #1b7a3a; --fail: #b3261e; --accent: #0072B2; }
@@ -177,9 +204,9 @@ pub fn tradeoff_svg(e: &Exploration) -> String {
     front.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
     for p in pts.iter().filter(|p| !p.3) {
         let (fill, class) = if p.2 {
-            ("#56B4E9", "pass")
+            (PASS_COLOUR, "pass")
         } else {
-            ("#c8c8c8", "fail")
+            (FAIL_COLOUR, "fail")
         };
         let _ = write!(
             s,
@@ -204,14 +231,14 @@ pub fn tradeoff_svg(e: &Exploration) -> String {
             .collect();
         let _ = write!(
             s,
-            r##"<polyline class="pareto-front" points="{}" fill="none" stroke="#D55E00" stroke-width="1.5"/>"##,
+            r#"<polyline class="pareto-front" points="{}" fill="none" stroke="{PARETO_COLOUR}" stroke-width="1.5"/>"#,
             line.join(" ")
         );
     }
     for p in &front {
         let _ = write!(
             s,
-            r##"<circle class="point pareto" cx="{}" cy="{}" r="4" fill="#D55E00" data-index="{}" data-b="{}" data-l="{}"/>"##,
+            r#"<circle class="point pareto" cx="{}" cy="{}" r="4" fill="{PARETO_COLOUR}" data-index="{}" data-b="{}" data-l="{}"/>"#,
             px(map(p.0, &x, ML, W - MR)),
             px(map(p.1, &y, H - MB, MT)),
             p.4,
@@ -219,8 +246,62 @@ pub fn tradeoff_svg(e: &Exploration) -> String {
             num(p.1)
         );
     }
+    legend(&mut s);
     s.push_str("</g></svg>");
     s
+}
+
+/// The colours of the trade-off plot's points: the Pareto front, passing points off it, and
+/// failing points (or points that place no hole), with the words the legend and the caption
+/// use for them.
+const POINT_KINDS: [(&str, &str, &str); 3] = [
+    ("pareto", PARETO_COLOUR, "Pareto front"),
+    ("pass", PASS_COLOUR, "passes fabrication, dominated"),
+    ("fail", FAIL_COLOUR, "fails fabrication or places no hole"),
+];
+/// Orange: the Pareto front.
+const PARETO_COLOUR: &str = "#D55E00";
+/// Light blue: passing points off the front.
+const PASS_COLOUR: &str = "#56B4E9";
+/// Grey: failing points.
+const FAIL_COLOUR: &str = "#c8c8c8";
+
+/// The trade-off plot's legend, in the top left corner of the plot (high L at low blur,
+/// where no design lies).
+fn legend(s: &mut String) {
+    let (lx, ly) = (ML + 12.0, MT + 12.0);
+    let _ = write!(
+        s,
+        r##"<g class="legend"><rect x="{}" y="{}" width="236" height="{}" fill="#ffffff" fill-opacity="0.9" stroke="#d0d0d0"/>"##,
+        px(lx - 6.0),
+        px(ly - 8.0),
+        px(16.0 * POINT_KINDS.len() as f64 + 2.0)
+    );
+    for (k, (class, colour, label)) in POINT_KINDS.iter().enumerate() {
+        let y = ly + 16.0 * k as f64;
+        let _ = write!(
+            s,
+            r#"<circle class="legend-marker" data-kind="{class}" cx="{}" cy="{}" r="{}" fill="{colour}"/><text x="{}" y="{}" font-size="11">{}</text>"#,
+            px(lx + 4.0),
+            px(y + 2.0),
+            if *class == "pareto" { 4 } else { 3 },
+            px(lx + 14.0),
+            px(y + 6.0),
+            esc(label)
+        );
+    }
+    s.push_str("</g>");
+}
+
+/// The grid indices a heat-map axis of `n` values labels: 0, k, 2k, … with the smallest
+/// stride k that needs at most six labels, so the labels are evenly spaced and none of the
+/// values between two labels is skipped unevenly (9 values: every second one, 1, 3, 5, 7, 9).
+fn grid_ticks(n: usize) -> Vec<usize> {
+    if n == 0 {
+        return Vec::new();
+    }
+    let step = (n - 1).div_ceil(5).max(1);
+    (0..n).step_by(step).collect()
 }
 
 /// Viridis-like ramp, t in [0, 1].
@@ -304,27 +385,40 @@ pub fn alpha_heatmap_svg(e: &Exploration) -> String {
             );
         }
     }
-    // Tick labels: a few grid values.
-    let show = |n: usize| -> Vec<usize> {
-        let k = n.min(6);
-        (0..k).map(|t| t * (n - 1) / (k - 1).max(1)).collect()
-    };
-    for i in show(n0) {
+    let _ = write!(
+        s,
+        r##"<rect class="heatmap-frame" x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#888"/>"##,
+        px(x0),
+        px(y1),
+        px(x1 - x0),
+        px(y0 - y1)
+    );
+    // Ticks: a mark and a label at every `step`-th grid value (at most six).
+    for i in grid_ticks(n0) {
+        let xx = x0 + (i as f64 + 0.5) * cw;
         let _ = write!(
             s,
-            r#"<text x="{}" y="{}" font-size="11" text-anchor="middle">{}</text>"#,
-            px(x0 + (i as f64 + 0.5) * cw),
+            r##"<line class="tick" x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="#888"/><text class="tick-label" data-value="{3}" x="{0}" y="{4}" font-size="11" text-anchor="middle">{5}</text>"##,
+            px(xx),
+            px(y0),
+            px(y0 + 4.0),
+            num(v0.values[i]),
             px(y0 + 16.0),
             units::sig(v0.values[i], 4)
         );
     }
     if let Some(v1) = v1 {
-        for j in show(n1) {
+        for j in grid_ticks(n1) {
+            let yy = y0 - (j as f64 + 0.5) * ch;
             let _ = write!(
                 s,
-                r#"<text x="{}" y="{}" font-size="11" text-anchor="end">{}</text>"#,
+                r##"<line class="tick" x1="{0}" y1="{1}" x2="{2}" y2="{1}" stroke="#888"/><text class="tick-label" data-value="{3}" x="{4}" y="{5}" font-size="11" text-anchor="end">{6}</text>"##,
+                px(x0 - 4.0),
+                px(yy),
+                px(x0),
+                num(v1.values[j]),
                 px(x0 - 6.0),
-                px(y0 - (j as f64 + 0.5) * ch + 4.0),
+                px(yy + 4.0),
                 units::sig(v1.values[j], 4)
             );
         }
@@ -411,7 +505,7 @@ pub fn explore_html(e: &Exploration, name: &str, recipes: &[Recipe], generator: 
     );
     let _ = write!(
         s,
-        "<h2>Light gathering against blur</h2>\n<figure>{}<figcaption>Every computable point: light gathering L (Eq. 6) against the blur b at {} (Eq. 3). Grey: fails fabrication ({}) or places no hole. Orange: the Pareto front (no passing point has both L ≥ and b ≤, one strictly).</figcaption></figure>\n",
+        "<h2>Light gathering against blur</h2>\n<figure>{}<figcaption>Every computable point: light gathering L (Eq. 6) against the blur b at {} (Eq. 3). Orange, joined by a line: the Pareto front (no passing point has both L ≥ and b ≤, one strictly; values within 1e-9 relative count as equal). Light blue: passes fabrication (at least one of {}) but is dominated. Grey: fails fabrication or places no hole.</figcaption></figure>\n",
         tradeoff_svg(e),
         esc(&units::format_length(e.pareto_distance_mm)),
         esc(&e.processes.join(", "))
@@ -467,7 +561,7 @@ pub fn explore_html(e: &Exploration, name: &str, recipes: &[Recipe], generator: 
             esc(&binding.join("; ")),
             recipe.map_or_else(
                 || "<span class=\"note\">(not written: see the note below)</span>".to_string(),
-                |c| format!("<code>{}</code>", esc(&c.command))
+                |c| format!("<code>{}</code>", esc(&c.shell_command()))
             )
         );
     }
