@@ -179,7 +179,8 @@ pub struct Chart {
 }
 
 const ML: f64 = 72.0;
-const MR: f64 = 18.0;
+/// Right margin: room for half of the last x tick label (7 characters).
+const MR: f64 = 26.0;
 const MT: f64 = 16.0;
 const MB: f64 = 46.0;
 

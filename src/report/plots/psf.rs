@@ -114,7 +114,8 @@ fn png_uri(p: &Psf) -> Result<String, PsfError> {
 /// single-emitter image (each with a scale bar) and both line profiles.
 pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
     let img = 180.0;
-    let row_h = img + 58.0;
+    // Below the images: their labels; below the profiles: the axis label on two lines.
+    let row_h = img + 66.0;
     let w = 2.0 * img + 40.0 + 330.0;
     let h = row_h * panels.len() as f64 + 8.0;
     let mut s = String::new();
@@ -307,10 +308,13 @@ pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
         if p.single_profile.is_none() {
             let _ = write!(
                 s,
-                r#"<text class="profile-unresolved" x="{}" y="{}" font-size="10">single-emitter profile unresolved at this sampling (pitch {})</text>"#,
+                r##"<rect x="{4}" y="{5}" width="176" height="28" fill="#ffffff" fill-opacity="0.85"/><text class="profile-unresolved" x="{0}" y="{1}" font-size="10">single-emitter profile unresolved</text><text class="profile-unresolved" x="{0}" y="{2}" font-size="10">at this sampling (pitch {3})</text>"##,
                 px(gx + 4.0),
                 px(y0 + 12.0),
-                esc(&format_length(p.pitch))
+                px(y0 + 24.0),
+                esc(&format_length(p.pitch)),
+                px(gx + 1.0),
+                px(y0 + 1.0)
             );
         }
         // Eq. 3 support edges.
@@ -325,11 +329,14 @@ pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
                 px(y0 + gh)
             );
         }
+        // The axis label, centred under the profiles on two lines so that it fits the
+        // figure's width whatever the length of ±b/2.
         let _ = write!(
             s,
-            r#"<text x="{}" y="{}">profiles along x (mm); dashed: ±b/2 = ±{} (Eq. 3)</text></g>"#,
-            px(gx),
+            r#"<text class="axis-label" x="{0}" y="{1}" font-size="11" text-anchor="middle">profiles along x (mm)</text><text class="axis-label" x="{0}" y="{2}" font-size="11" text-anchor="middle">dashed: ±b/2 = ±{3} (Eq. 3)</text></g>"#,
+            px(gx + gw / 2.0),
             px(y0 + gh + 28.0),
+            px(y0 + gh + 42.0),
             esc(&format_length(b / 2.0))
         );
     }

@@ -15,8 +15,10 @@ pub fn cross_section(design: &Design) -> String {
     let c = &design.collimator;
     let (hh, w, g) = (c.height, c.pitch, c.wall);
     let a = w - g;
-    let (vw, vh) = (640.0, 410.0);
-    let (bx, by, bw, bh) = (110.0, 66.0, 420.0, 260.0);
+    // The drawing box starts below the three subtitle lines and the pitch dimension above
+    // the walls (at most 18 px over the box), so neither runs into the other.
+    let vh = 420.0;
+    let (bx, by, bw, bh) = (110.0, 80.0, 420.0, 260.0);
     // Three cells: walls centred at 0, w, 2w, 3w, half walls at the ends.
     let span = 3.0 * w;
     let scale = (bw / span).min(bh / hh);
@@ -24,6 +26,28 @@ pub fn cross_section(design: &Design) -> String {
     let oy = by + (bh + hh * scale) / 2.0; // bottom (LC side)
     let x = |v: f64| ox + v * scale;
     let y = |v: f64| oy - v * scale;
+    // The angle labels right of the drawing, and the width they need: the figure is at
+    // least 640 px wide and wide enough for its longest label (12 px Helvetica, under
+    // 0.62 em a character), so a wide drawing cannot push them past the edge.
+    let alpha0 = optics::alpha_flat_rad(hh, a).to_degrees();
+    let corners = match c.lattice {
+        Lattice::Hexagonal => optics::alpha_rad(hh, 2.0 * a / 3f64.sqrt(), c.curvature()).ok(),
+        Lattice::Square => None,
+    };
+    let labels = [
+        format!("α₀ = {}° (flat)", round_sig(alpha0, 5)),
+        "α₀/2 = atan(a/H)".to_string(),
+        format!("bent: α = {}° (Eq. 1)", round_sig(c.alpha_deg, 5)),
+        corners.map_or(String::new(), |ac| {
+            format!("across corners: α_c = {}°", round_sig(ac.to_degrees(), 5))
+        }),
+    ];
+    let label_x = x(span) + 16.0;
+    let label_w = labels
+        .iter()
+        .map(|l| l.chars().count() as f64 * 12.0 * 0.62)
+        .fold(0.0, f64::max);
+    let vw = (label_x + label_w + 10.0).max(640.0).ceil();
     let mut s = String::new();
     let _ = write!(
         s,
@@ -104,37 +128,36 @@ pub fn cross_section(design: &Design) -> String {
     );
     // The rays are the flat section's: label them with the flat α₀, and state the bent α
     // separately, so no label contradicts the caption.
-    let alpha0 = optics::alpha_flat_rad(hh, a).to_degrees();
+    let mid = (y(0.0) + y(hh)) / 2.0;
     let _ = write!(
         s,
-        r##"<text class="alpha-label" data-alpha-deg="{}" x="{}" y="{}" fill="#D55E00">α₀ = {}° (flat)</text><text x="{}" y="{}" fill="#D55E00">α₀/2 = atan(a/H)</text>"##,
+        r##"<text class="alpha-label" data-alpha-deg="{}" x="{}" y="{}" fill="#D55E00">{}</text><text x="{}" y="{}" fill="#D55E00">{}</text>"##,
         num(alpha0),
-        px(x(span) + 16.0),
-        px((y(0.0) + y(hh)) / 2.0),
-        round_sig(alpha0, 5),
-        px(x(span) + 16.0),
-        px((y(0.0) + y(hh)) / 2.0 + 16.0)
+        px(label_x),
+        px(mid),
+        esc(&labels[0]),
+        px(label_x),
+        px(mid + 16.0),
+        esc(&labels[1])
     );
-    if c.lattice == Lattice::Hexagonal
-        && let Ok(ac) = optics::alpha_rad(hh, 2.0 * a / 3f64.sqrt(), c.curvature())
-    {
+    if let Some(ac) = corners {
         let _ = write!(
             s,
-            r##"<text class="alpha-corners-label" data-alpha-deg="{}" x="{}" y="{}" fill="#333333">across corners: α_c = {}°</text>"##,
+            r##"<text class="alpha-corners-label" data-alpha-deg="{}" x="{}" y="{}" fill="#333333">{}</text>"##,
             num(ac.to_degrees()),
-            px(x(span) + 16.0),
-            px((y(0.0) + y(hh)) / 2.0 + 48.0),
-            round_sig(ac.to_degrees(), 5)
+            px(label_x),
+            px(mid + 48.0),
+            esc(&labels[3])
         );
     }
     if c.bend_radius.is_some() {
         let _ = write!(
             s,
-            r##"<text class="alpha-label" data-alpha-deg="{}" x="{}" y="{}" fill="#333333">bent: α = {}° (Eq. 1)</text>"##,
+            r##"<text class="alpha-label" data-alpha-deg="{}" x="{}" y="{}" fill="#333333">{}</text>"##,
             num(c.alpha_deg),
-            px(x(span) + 16.0),
-            px((y(0.0) + y(hh)) / 2.0 + 32.0),
-            round_sig(c.alpha_deg, 5)
+            px(label_x),
+            px(mid + 32.0),
+            esc(&labels[2])
         );
     }
     // Dimension lines.
