@@ -476,13 +476,48 @@ pub fn context(
         ),
         preview,
     );
+    // The LC film's cut, shown in the LC section (the last section with a numbered figure,
+    // so numbering it last keeps the numbers in document order).
+    if let (Some(film), Some(_)) = (&design.lc, lc) {
+        let side = film.sensing_side + 2.0 * film.chamber_depth;
+        fig(
+            "fig-lc-cut",
+            "LC film cut layout",
+            format!(
+                "The film as `lc_cut.svg` and `lc_cut.dxf` cut it, seen from the collimator (x right, y up; axes in mm). The film is {} × {} (blue outline) around the {} × {} sensing area (dashed). Its {} apertures, {} per edge at a pitch of {}, are chambers {} deep between closed slits (red, cut through), each opening onto the sensing area through a neck {} wide (black, right); the slits stop {} short of the film edge, and one slit at each corner joins the last chamber of one edge to the first of the next ({} slits). Left: the whole film; right: its bottom-left corner (the dashed square on the left) enlarged.",
+                format_length(side),
+                format_length(side),
+                format_length(film.sensing_side),
+                format_length(film.sensing_side),
+                4 * film.apertures_per_edge,
+                film.apertures_per_edge,
+                format_length(film.pitch()),
+                format_length(film.chamber_depth),
+                format_length(film.neck_width),
+                format_length(film.bridge_width),
+                4 * film.apertures_per_edge
+            ),
+            plots::lc_cut(film),
+        );
+    }
 
     let mesh = build.map(mesh_stats).transpose()?;
     let mut assumptions = assumptions(design);
     if !r.is_geometric() {
         // Not geometric: the first assumption (geometric optics throughout) no longer holds
         // for the PSF; say what does.
-        assumptions[0] = "Eq. 1–6, the section, Fig. 2–4 and the fabrication checks use geometric optics (opaque, absorbing walls). This design is not in the geometric regime (the wave-optics notes below): its PSFs (Fig. 5) and the camera's H use the scalar wave model's angular response of one hole instead, and the geometric figures overstate how well it collimates.".into();
+        let number = |id: &str| {
+            figures
+                .iter()
+                .find(|f| f.id == id)
+                .map_or(String::from("?"), |f| f.number.to_string())
+        };
+        assumptions[0] = format!(
+            "Eq. 1–6, the section, Fig. {}–{} and the fabrication checks use geometric optics (opaque, absorbing walls). This design is not in the geometric regime (the wave-optics notes below): its PSFs (Fig. {}) and the camera's H use the scalar wave model's angular response of one hole instead, and the geometric figures overstate how well it collimates.",
+            number("fig-light-gathering"),
+            number("fig-blur"),
+            number("fig-psf")
+        );
     }
     assumptions.extend(psf_skipped);
     assumptions.extend(wave_notes);
@@ -507,8 +542,10 @@ pub fn context(
                 r.wave
                     .iter()
                     .map(|w| format!(
-                        "λ = {} nm: {}, N_F = {}",
+                        "λ = {} nm{}: {}, N_F = {}",
                         six_sig(w.wavelength_nm),
+                        // Hexagonal holes: one row across flats, one across corners.
+                        w.direction.map_or(String::new(), |d| format!(" ({d})")),
                         w.regime.as_str(),
                         round_sig(w.fresnel_number, 3)
                     ))

@@ -207,11 +207,11 @@ pub struct ReportContext {
     pub design_json: String,
 }
 
-/// The LC section: the cut layout and the Radon sampling plot, inlined so the report stays
-/// self-contained, with the film's counts.
+/// The LC section: the Radon sampling plot, inlined so the report stays self-contained,
+/// with the film's counts (the cut layout is the figure `fig-lc-cut`).
 #[derive(Debug, Clone, Serialize)]
 pub struct LcSection {
-    /// Both figures as inline `<figure>` elements.
+    /// The Radon sampling plot as an inline `<figure>` element.
     pub svg: String,
     /// The film's counts.
     pub counts: LcCounts,

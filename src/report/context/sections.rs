@@ -1,6 +1,7 @@
 //! The sections read from the build's outputs: the mesh section from the typed [`Summary`]
 //! (counts, the validator's scalar figures with their units, the files) and the LC section
-//! (the cut layout and Radon sampling SVGs inlined with the film's counts).
+//! (the Radon sampling SVG inlined with the film's counts; the cut layout is the numbered
+//! figure `fig-lc-cut`).
 
 use serde_json::Value;
 
@@ -121,10 +122,11 @@ pub(super) fn lc_section(outputs: &LcFigures) -> LcSection {
             text[start..].trim_end()
         )
     };
-    let cut = inline("lc_cut.svg", &outputs.cut_svg);
+    // The cut is a numbered figure of its own (`fig-lc-cut`, drawn at page scale): the
+    // cutter's file, 1 unit = 1 mm with hairline strokes, reads as an empty square there.
     let radon = inline("radon_sampling.svg", &outputs.radon_svg);
     LcSection {
-        svg: format!("{cut}\n{radon}"),
+        svg: radon,
         counts: outputs.counts.clone(),
         files: crate::build::lc::FILES.to_vec(),
     }

@@ -1,6 +1,7 @@
 //! The report's figures, each an inline SVG: light gathering against α (the paper's Fig. 8),
 //! α against curvature (Fig. 9), blur against distance, simulated PSFs (Fig. 7) and a
-//! dimensioned cross-section of three cells.
+//! dimensioned cross-section of three cells; and, for a design with an LC film, its cut at
+//! page scale.
 //!
 //! Each figure is a function of the design (or of the simulated PSF panels) returning the SVG
 //! text, drawn with the house chart of `report::svg`, so the report embeds it as is.
@@ -10,12 +11,15 @@
 //! * `optics`: the analytic charts (Fig. 8 light gathering, Fig. 9 α against curvature, blur
 //!   against distance);
 //! * `psf`: the PSF simulation of the report's distances and the Fig. 7 panels;
-//! * `section`: the dimensioned cross-section of three cells.
+//! * `section`: the dimensioned cross-section of three cells;
+//! * `lc`: the LC film's cut, whole and one corner enlarged, with mm axes.
 
+mod lc;
 mod optics;
 mod psf;
 mod section;
 
+pub use lc::lc_cut;
 pub use optics::{FIG9_ANGLES_DEG, alpha_curvature, blur, light_gathering};
 pub use psf::{PsfPanel, psf_figure, simulate_panels};
 pub use section::cross_section;
