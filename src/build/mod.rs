@@ -2,7 +2,9 @@
 //!
 //! # Pipeline
 //!
-//! 1. Resolve the plate ([`Plate::new`]): placement and rim triangulation, exact counts.
+//! 1. Evaluate the design ([`crate::evaluate::evaluate`]): the figures and verdicts, the
+//!    placement, the mesh's exact counts (only when a mesh format is asked), the plan of every
+//!    file and every refusal, exactly as `--dry-run` does.
 //! 2. Stream the mesh once per requested format and once into the bounded-memory
 //!    [`StreamValidator`], the passes running in parallel threads (the plate is shared
 //!    read-only; generating it again costs far less than encoding or writing it).
@@ -22,7 +24,8 @@
 //! * [`stage`]: the one atomic staging transaction every file goes through;
 //! * [`summary`]: the typed `summary.json`;
 //! * [`format`](mod@format): the mesh formats `--format` names;
-//! * [`preflight`]: counts and sizes before anything is written, and the output limit;
+//! * [`preflight`] (the evaluation's plan): counts and sizes before anything is written, and
+//!   the output limit;
 //! * [`lc`]: the LC film's outputs;
 //! * [`litho`]: the GDSII mask and the two-photon job (no mesh needed);
 //! * [`assembly`]: the camera stack `assembly.glb`;
