@@ -11,10 +11,13 @@ use super::optics::{
     HoleArg, bend_context, opt_positive, opt_radius, parse_list, parse_wall_index, print_report,
     ranged_length,
 };
+use crate::evaluate::{Assessment, Collimation, Verdicts};
+use crate::fab::{Preset, ProcessChoice};
+use crate::model::{Collimator, Lattice, Outline, TwoPhotonSettings, default_border};
 use crate::optics::{self, HoleShape, OpticsInput};
-use crate::solve::{self, Problem, SolveReport};
+use crate::solve::{self, Candidate, Judged, Problem, SolveReport, Verdict, WaveVerdict};
 use crate::units;
-use crate::wave::WallIndex;
+use crate::wave::{Regime, WallIndex};
 
 /// Arguments of `soller solve`.
 #[derive(Debug, clap::Args)]
@@ -59,9 +62,12 @@ pub struct SolveArgs {
     #[arg(long = "distance", value_name = "LENGTH", allow_hyphen_values = true)]
     pub distances: Vec<String>,
     /// Fabrication process whose limits constrain the solution (fdm, sla, polyjet,
-    /// two-photon, deep-xray) [default: the design file's process section, if any]. Its
-    /// minimum wall becomes --min-wall; with --alpha alone, H becomes the tallest plate the
-    /// process allows; the result must pass every check of the process.
+    /// two-photon, deep-xray, uv-mask) [default: the design file's process section, if any].
+    /// Every dimension not given is searched within the process's limits and each candidate
+    /// judged by the full verdict (fabrication, collimation by the wave model where geometry
+    /// fails): the passing design with the most effective light wins, or the error names the
+    /// limits that conflict. Without --design's outline the footprint and write time are
+    /// checked for one cell only (said in the output).
     #[arg(long, value_name = "NAME")]
     pub process: Option<String>,
     /// Complex refractive index of the walls for the wave model, n+κi [default: the design's
@@ -160,15 +166,135 @@ fn choose_solved(args: &SolveArgs, p: &mut Problem) -> Result<Option<String>, cr
     )))
 }
 
+/// What the candidates of a solve are judged with: everything of the design but H, w, g.
+struct Judge<'a> {
+    args: &'a SolveArgs,
+    bend_radius: Option<f64>,
+    width: Option<f64>,
+    hole: HoleShape,
+    lattice: Lattice,
+    wavelengths: Vec<f64>,
+    distances: Vec<f64>,
+    wall_index: WallIndex,
+    /// The design's outline and border; `None`: no outline known.
+    outline: Option<(Outline, f64)>,
+    two_photon: TwoPhotonSettings,
+    process: Option<ProcessChoice>,
+}
+
+/// A candidate's optics and its assessment.
+type Evaluated = (optics::OpticsReport, Assessment);
+
+impl Judge<'_> {
+    /// The candidate as a collimator: the design's outline, or (none known) a nominal outline
+    /// of one cell, w × w without border, which the output labels.
+    fn collimator(&self, c: &Candidate, alpha_deg: f64) -> Collimator {
+        let (outline, border) = self.outline.unwrap_or((
+            Outline::Rectangle {
+                width: c.pitch,
+                depth: c.pitch,
+            },
+            0.0,
+        ));
+        Collimator {
+            height: c.height,
+            pitch: c.pitch,
+            wall: c.wall,
+            alpha_deg,
+            lattice: self.lattice,
+            outline,
+            border,
+            bend_radius: self.bend_radius,
+        }
+    }
+
+    /// The optics report and the one verdict ([`crate::evaluate::assess`]) of a candidate.
+    fn evaluate(&self, c: &Candidate) -> Result<Evaluated, crate::Error> {
+        let input = OpticsInput {
+            height: c.height,
+            pitch: c.pitch,
+            wall: c.wall,
+            bend_radius: self.bend_radius,
+            width: self.width,
+            hole: self.hole,
+            wavelengths: self.wavelengths.clone(),
+            distances: self.distances.clone(),
+        };
+        let report = optics::report_with_wall(&input, self.wall_index)
+            .map_err(|e| bend_context(e, "--bend-radius", &self.args.bend_radius))?;
+        let assessment = crate::evaluate::assess(
+            &self.collimator(c, report.alpha_deg),
+            self.process.as_ref(),
+            &self.two_photon,
+            report.light_gathering,
+            &crate::evaluate::wave_samples(&report),
+        );
+        Ok((report, assessment))
+    }
+
+    /// The search's view of a candidate's assessment (read, not recomputed).
+    fn judge(&self, c: &Candidate, preset: Preset) -> Result<Judged<Evaluated>, crate::Error> {
+        let (report, a) = self.evaluate(c)?;
+        let fabrication = a.fabrication.get(preset).cloned().ok_or_else(|| {
+            solve::SolveError::NoSolution(format!(
+                "internal: the verdict has no check of {}",
+                preset.key()
+            ))
+        })?;
+        let collimation = match a.collimation {
+            Collimation::Geometric => WaveVerdict::Geometric,
+            Collimation::Wave => WaveVerdict::Wave,
+            Collimation::Fails => WaveVerdict::Fails,
+            Collimation::Unverified => WaveVerdict::Unverified,
+        };
+        Ok(Judged {
+            verdict: Verdict {
+                passes: a.passes,
+                fabricable: a.fabricable,
+                collimation,
+                light_effective: a.light_gathering_effective,
+                fabrication,
+                wave_note: wave_note(&report),
+            },
+            extra: (report, a),
+        })
+    }
+}
+
+/// The wave figures of the rows that are not geometric, one phrase each; empty when all are.
+fn wave_note(r: &optics::OpticsReport) -> String {
+    r.wave
+        .iter()
+        .filter(|w| w.regime != Regime::Geometric)
+        .map(|w| {
+            format!(
+                "λ = {} nm{}: {}, N_F = {}, T(0) = {} ({})",
+                units::round_sig(w.wavelength_nm, 6),
+                w.direction.map_or(String::new(), |d| format!(" {d}")),
+                w.regime.as_str(),
+                units::round_sig(w.fresnel_number, 3),
+                units::round_sig(w.transmission_normal, 3),
+                w.source
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The note when no outline is known.
+const NOMINAL_OUTLINE: &str = "no outline known (give --design with one): the verdicts were computed on a nominal outline of one cell (w × w, no border), so the footprint, the mask field and the two-photon write time were checked for a single cell only, a bound every real part must meet, not the part";
+
 /// Solves the problem the flags (and design file) describe and builds the report.
-pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
+pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport<Verdicts>, crate::Error> {
     let mut p = Problem::new();
     let mut width = None;
     let mut hole = HoleShape::Square;
+    let mut lattice = None;
     let mut wavelengths = optics::DEFAULT_WAVELENGTHS.to_vec();
     let mut distances = optics::DEFAULT_DISTANCES.to_vec();
     let mut process = None;
     let mut outline = None;
+    let mut two_photon = TwoPhotonSettings::default();
     let mut wall_index = WallIndex::BLACK_RESIN;
     if let Some(path) = &args.design {
         let f = crate::design::load_file(path)?;
@@ -180,11 +306,21 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
         p.wall = inp.wall;
         p.bend_radius = inp.bend_radius;
         width = inp.outline.map(|o| o.bend_width());
-        outline = inp.outline;
+        if let Some(o) = inp.outline {
+            let border = match &f.collimator.border {
+                Some(t) => units::parse_positive_length("collimator.border", &t.0)?,
+                None => default_border(&o),
+            };
+            outline = Some((o, border));
+        }
         if let Some(pf) = &f.process {
             process = Some(crate::design::resolve_process(pf)?);
+            if let Some(t) = &pf.two_photon {
+                two_photon = crate::design::litho::resolve_two_photon(t)?;
+            }
         }
         hole = inp.lattice.hole_shape();
+        lattice = Some(inp.lattice);
         if let Some(o) = &f.optics {
             if let Some(ws) = &o.wavelengths {
                 wavelengths = ws
@@ -256,31 +392,72 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
         .into());
     }
     if let Some(name) = &args.process {
-        process = Some(crate::fab::ProcessChoice::preset(
-            crate::fab::Preset::parse("--process", name)?,
-        ));
+        process = Some(ProcessChoice::preset(crate::fab::Preset::parse(
+            "--process",
+            name,
+        )?));
     }
-    let limits = process.as_ref().map(|c| c.limits());
-    let notes = match &limits {
-        Some(l) => crate::solve::constrain(&mut p, l),
-        None => Vec::new(),
-    };
-    let sol = solve::solve(&p).map_err(|e| match e {
-        solve::SolveError::Optics(oe) => bend_context(oe, "--bend-radius", &args.bend_radius),
-        other => other.into(),
-    })?;
-    let input = OpticsInput {
-        height: sol.height,
-        pitch: sol.pitch,
-        wall: sol.wall,
+    let judge = Judge {
+        args,
         bend_radius: p.bend_radius,
         width,
         hole,
+        lattice: lattice.unwrap_or(match hole {
+            HoleShape::Hexagon => Lattice::Hexagonal,
+            HoleShape::Square | HoleShape::Circle => Lattice::Square,
+        }),
         wavelengths,
         distances,
+        wall_index,
+        outline,
+        two_photon,
+        process: process.clone(),
     };
-    let report = optics::report_with_wall(&input, wall_index)
-        .map_err(|e| bend_context(e, "--bend-radius", &args.bend_radius))?;
+    let optics_context = |e: crate::Error| match e {
+        crate::Error::Solve(solve::SolveError::Optics(oe)) => {
+            bend_context(oe, "--bend-radius", &args.bend_radius)
+        }
+        other => other,
+    };
+    let (sol, report, assessment, mut notes, fabrication) = match &process {
+        Some(choice) => {
+            let preset = choice.preset;
+            // The optics need every emitter above the plate.
+            let nearest = judge
+                .distances
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
+            let why = format!(
+                "the nearest emitter distance {} (--distance) must exceed the plate height",
+                units::format_length(nearest)
+            );
+            let cap = nearest.is_finite().then_some((nearest, why.as_str()));
+            let found = solve::search(
+                &p,
+                &choice.limits(),
+                preset.title(),
+                cap,
+                |c: &Candidate| judge.judge(c, preset),
+            )
+            .map_err(optics_context)?;
+            let (report, assessment) = found.judged.extra;
+            let check = found.judged.verdict.fabrication;
+            (found.solution, report, assessment, found.notes, Some(check))
+        }
+        None => {
+            let sol = solve::solve(&p).map_err(|e| optics_context(e.into()))?;
+            let (report, assessment) = judge.evaluate(&Candidate {
+                height: sol.height,
+                pitch: sol.pitch,
+                wall: sol.wall,
+            })?;
+            (sol, report, assessment, Vec::new(), None)
+        }
+    };
+    if judge.outline.is_none() {
+        notes.push(NOMINAL_OUTLINE.to_string());
+    }
     if args.require_geometric && !report.is_geometric() {
         let first = report
             .wave_warnings
@@ -304,31 +481,19 @@ pub fn report_for_args(args: &SolveArgs) -> Result<SolveReport, crate::Error> {
         out.method.push_str("; ");
         out.method.push_str(&n);
     }
-    if let (Some(choice), Some(limits)) = (&process, &limits) {
-        let dims = crate::fab::Dimensions {
-            height: sol.height,
-            pitch: sol.pitch,
-            wall: sol.wall,
-            outline,
-            bend_radius: p.bend_radius,
-        };
-        let check = crate::fab::check_dimensions(choice.preset, limits, &dims);
-        if !check.pass {
-            return Err(crate::solve::infeasible(&check).into());
-        }
-        for n in notes {
-            out.method.push_str("; ");
-            out.method.push_str(&n);
-        }
+    if let Some(check) = fabrication {
         out.method.push_str("; ");
         out.method.push_str(&check.summary);
         out.fabrication = Some(check);
     }
+    out.outline_checked = judge.outline.is_some();
+    out.verdicts = Some(assessment.verdicts());
+    out.notes = notes;
     Ok(out)
 }
 
 /// Renders the solve table: the solved dimensions, then the optics table.
-pub fn render_table(r: &SolveReport) -> String {
+pub fn render_table(r: &SolveReport<Verdicts>) -> String {
     let mark = |name: &str| {
         if r.solved.contains(&name) {
             "  (solved)"
@@ -336,8 +501,31 @@ pub fn render_table(r: &SolveReport) -> String {
             ""
         }
     };
+    let verdict = r.verdicts.as_ref().map_or(String::new(), |v| {
+        let selected = v
+            .processes
+            .iter()
+            .find(|p| p.selected)
+            .map_or(String::new(), |p| {
+                format!(
+                    "{} {} (binding: {}, margin ×{}); ",
+                    p.process,
+                    if p.pass { "passes" } else { "fails" },
+                    p.binding,
+                    units::format_sig(p.margin, 3)
+                )
+            });
+        format!(
+            "verdict: {selected}collimation {}; effective L = {}; {}\n",
+            v.collimation.as_str(),
+            v.light_gathering_effective
+                .map_or("unverified".to_string(), |l| units::format_sig(l, 6)),
+            if v.passes { "PASS" } else { "no pass" }
+        )
+    });
+    let notes: String = r.notes.iter().map(|n| format!("note: {n}\n")).collect();
     format!(
-        "height H = {}{}\npitch  w = {}{}\nwall   g = {}{}\nmethod: {}\n\n{}",
+        "height H = {}{}\npitch  w = {}{}\nwall   g = {}{}\nmethod: {}\n{verdict}{notes}\n{}",
         units::format_length(r.height_mm),
         mark("height"),
         units::format_length(r.pitch_mm),

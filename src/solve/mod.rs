@@ -18,19 +18,26 @@
 //!   thinnest allowed wall: g = min-wall, w = a + min-wall.
 //! * All four of α, H, w, g given: accepted when Eq. 1 reproduces α within
 //!   [`ALPHA_TOLERANCE_DEG`]; the geometry then wins (α is recomputed from H, w, g).
+//! * Within a fabrication process ([`search`](fn@search)): every free dimension is searched
+//!   within the process's limits and each candidate is judged by a verdict the caller passes
+//!   in (this layer sits below the evaluation and cannot judge); the passing design with the
+//!   most effective light wins, or the error names the limits that conflict.
 //!
 //! # Files
 //!
 //! * `inverse`: the inverses of Eq. 1, 5 and 6 ([`hole_for_alpha`], [`height_for_alpha`], …).
 //! * `problem`: the problem and its solution ([`Problem`], [`Solution`], [`Labels`]).
 //! * `solver`: which combination of given quantities is solved how ([`solve`]).
-//! * `process`: inverse design within a fabrication process ([`constrain`], [`infeasible`]).
+//! * `search`: inverse design within a fabrication process: every free dimension searched,
+//!   each candidate judged by the caller's verdict ([`search`](fn@search), [`Verdict`]).
+//! * `process`: the error of a design that breaks a process's limits ([`infeasible`]).
 //! * `report`: what `soller solve --json` prints ([`SolveReport`]).
 
 mod inverse;
 mod problem;
 mod process;
 mod report;
+mod search;
 mod solver;
 
 use thiserror::Error;
@@ -41,8 +48,11 @@ pub use inverse::{
     height_for_alpha, hole_for_alpha, hole_for_transmission, transmission_for_light_gathering,
 };
 pub use problem::{Labels, Problem, Solution};
-pub use process::{constrain, infeasible};
+pub use process::infeasible;
 pub use report::SolveReport;
+pub use search::{
+    Candidate, Found, Judged, PER_DECADE, TIE_REL, Verdict, WaveVerdict, search, thinnest_wall,
+};
 pub use solver::solve;
 
 /// Tolerance on α when α, H, w and g are all given: 0.01°, enough for the paper's printed

@@ -63,8 +63,9 @@ fn check_len(label: &str, v: Option<f64>) -> Result<(), SolveError> {
     }
 }
 
-/// Solves `p`; see the module docs for the supported combinations and the rules.
-pub fn solve(p: &Problem) -> Result<Solution, SolveError> {
+/// The checks of the given lengths, bend radius and α that every solve runs first (the
+/// process search too): each a one-line error naming the quantity and the rule.
+pub(super) fn validate(p: &Problem) -> Result<(), SolveError> {
     let l = p.labels;
     check_len(l.height, p.height)?;
     check_len(l.pitch, p.pitch)?;
@@ -78,6 +79,21 @@ pub fn solve(p: &Problem) -> Result<Solution, SolveError> {
             l.bend_radius
         )));
     }
+    if let Some(alpha_deg) = p.alpha_deg
+        && !(alpha_deg.is_finite() && alpha_deg > 0.0 && alpha_deg < 180.0)
+    {
+        return Err(SolveError::NoSolution(format!(
+            "{} = {alpha_deg}°: a collimation angle must lie strictly between 0° and 180°",
+            l.alpha
+        )));
+    }
+    Ok(())
+}
+
+/// Solves `p`; see the module docs for the supported combinations and the rules.
+pub fn solve(p: &Problem) -> Result<Solution, SolveError> {
+    let l = p.labels;
+    validate(p)?;
     let k = curvature(p.bend_radius);
     let names = given(p);
     let over = |extra: &str| {
@@ -120,12 +136,6 @@ pub fn solve(p: &Problem) -> Result<Solution, SolveError> {
         };
     };
     let alpha = alpha_deg.to_radians();
-    if !(alpha_deg.is_finite() && alpha_deg > 0.0 && alpha_deg < 180.0) {
-        return Err(SolveError::NoSolution(format!(
-            "{} = {alpha_deg}°: a collimation angle must lie strictly between 0° and 180°",
-            l.alpha
-        )));
-    }
 
     let finish = |h: f64, w: f64, g: f64, solved: Vec<&'static str>, method: String| {
         let a = optics::hole_width(w, g)?;
