@@ -2,8 +2,9 @@
 //!
 //! # Design
 //!
-//! The search within a process lives in `search` ([`super::search`]); [`infeasible`] turns
-//! the failing checks of one process, as the verdict gives them, into one line.
+//! The search within a process lives in `search` ([`search`](fn@super::search));
+//! [`infeasible`] turns the failing checks of one process, as the verdict gives them, into
+//! one line.
 
 use crate::fab::ProcessCheck;
 

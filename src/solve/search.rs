@@ -498,7 +498,7 @@ fn height_range(alpha: f64, k: f64, p: &Problem, limits: &Limits, cap: Option<f6
 
 /// Looks between neighbouring heights that both fail, for different reasons (say, the
 /// collimation unverified below and the write time too long above): a window where both are
-/// met may lie between them. Bisection keeps the side whose reasons the midpoint shares.
+/// met may lie between them. Bisection keeps each side whose ends still fail differently.
 fn windows<T, E, F>(run: &mut Run<'_, T, F>) -> Result<(), E>
 where
     F: FnMut(&Candidate) -> Result<Judged<T>, E>,
@@ -523,23 +523,33 @@ where
                 continue;
             }
         }
-        let (mut lo, mut hi) = (run.points[i].height, run.points[j].height);
-        for _ in 0..BISECT_STEPS {
-            if (hi / lo).ln() < BISECT_REL {
+        // Split while the ends fail for different reasons; a midpoint that fails for a third
+        // reason leaves two such brackets. Stops at the first candidate that counts.
+        let mut stack = vec![(i, j)];
+        let mut budget = 2 * BISECT_STEPS;
+        while let Some((a, b)) = stack.pop() {
+            let (ha, hb) = (run.points[a].height, run.points[b].height);
+            if budget == 0 || (hb / ha).ln() < BISECT_REL {
+                continue;
+            }
+            budget -= 1;
+            let m = run.eval((ha * hb).sqrt())?;
+            if run.light(m).is_some() {
                 break;
             }
-            let mid = (lo * hi).sqrt();
-            let m = run.eval(mid)?;
-            if run.light(m).is_some() || run.points[m].pruned || run.points[m].judged.is_none() {
-                break;
+            if run.points[m].pruned || run.points[m].judged.is_none() {
+                continue;
             }
-            let km = reasons(&run.points[m]).0;
-            if km == ki {
-                lo = mid;
-            } else if km == kj {
-                hi = mid;
-            } else {
-                break;
+            let (ka, kb, km) = (
+                reasons(&run.points[a]).0,
+                reasons(&run.points[b]).0,
+                reasons(&run.points[m]).0,
+            );
+            if km != kb {
+                stack.push((m, b));
+            }
+            if km != ka {
+                stack.push((a, m));
             }
         }
     }
