@@ -945,6 +945,25 @@ mod tests {
     }
 
     #[test]
+    fn a_given_pitch_finds_the_window_between_two_limits() {
+        // FDM, w = 4 mm: the hole needs H ≥ 2 mm / tan(α/2) = 15 mm, H/g ≤ 10 with
+        // g = w − H·tan(α/2) needs H ≤ 4 mm / (tan(α/2) + 0.1) = 17.14 mm; f = a/(2w) grows
+        // with H, so the tallest plate in the window wins. No grid point falls inside it.
+        let p = Problem {
+            alpha_deg: Some(15.19),
+            pitch: Some(4.0),
+            ..Problem::new()
+        };
+        let t = (15.19f64.to_radians() / 2.0).tan();
+        let limits = Preset::Fdm.limits();
+        let found = search(&p, &limits, "FDM", None, toy(Preset::Fdm, 0.0, 1.0, 0.0)).unwrap();
+        let s = &found.solution;
+        assert!((s.height / (4.0 / (t + 0.1)) - 1.0).abs() < 1e-5, "{s:?}");
+        assert_eq!(s.pitch, 4.0);
+        assert_eq!(s.solved, vec!["height", "wall"]);
+    }
+
+    #[test]
     fn no_design_names_the_conflicting_limits() {
         let p = alpha_only(5.0);
         let limits = Preset::Fdm.limits();
