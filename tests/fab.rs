@@ -147,8 +147,12 @@ fn solve_with_process() {
     let v: Value = serde_json::from_str(&out).unwrap();
     assert!((v["wall_mm"].as_f64().unwrap() - 0.8).abs() < 1e-12);
     assert_eq!(v["fabrication"]["pass"], true);
-    // α alone with deep X-ray lithography: H = min(100 × 1 µm, 3 mm) = 100 µm, g = 1 µm,
-    // a = 100 µm · tan(7.595°).
+    // α alone with deep X-ray lithography: along the H/g = 100 limit the light gathering is
+    // the same for every height from 100 µm (g = 1 µm) to 3 mm, f = t/(2(t + 0.01)) with
+    // t = tan(α/2); the thinnest such plate that is geometric at the longest wavelength
+    // (N_F = a²/(λH) = H·t²/λ ≥ 25 at 650 nm) collimates as Eq. 1 says and wins: H =
+    // 25 · 650 nm / t² ≈ 914 µm, g = H/100. Thinner plates are transitional, where the wave
+    // model transmits less.
     let (code, out, err) = soller(&[
         "solve",
         "--alpha",
@@ -159,16 +163,15 @@ fn solve_with_process() {
     ]);
     assert_eq!(code, Some(0), "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
-    assert!(
-        (v["height_mm"].as_f64().unwrap() - 0.1).abs() < 1e-12,
-        "{v}"
-    );
-    assert!((v["wall_mm"].as_f64().unwrap() - 0.001).abs() < 1e-15);
-    let a = v["pitch_mm"].as_f64().unwrap() - 0.001;
-    assert!(
-        (a - 0.1 * (15.19f64.to_radians() / 2.0).tan()).abs() < 1e-9,
-        "{a}"
-    );
+    let t = (15.19f64.to_radians() / 2.0).tan();
+    let h_geometric = 25.0 * 650e-6 / (t * t);
+    let h = v["height_mm"].as_f64().unwrap();
+    assert!((h / h_geometric - 1.0).abs() < 1e-3, "{h} vs {h_geometric}: {v}");
+    let g = v["wall_mm"].as_f64().unwrap();
+    assert!((h / g - 100.0).abs() < 1e-6 * 100.0, "H/g = {}", h / g);
+    let a = v["pitch_mm"].as_f64().unwrap() - g;
+    assert!((a - h * t).abs() < 1e-9, "{a}");
+    assert_eq!(v["verdicts"]["collimation"], "geometric", "{v}");
     // A 6 mm plate is too tall for deep X-ray lithography: exit 2, naming the limit.
     let (code, _, err) = soller(&[
         "solve",
