@@ -107,13 +107,25 @@ fn a_design_ten_thousand_times_too_fine_is_refused_before_writing() {
     assert!(err.contains("--allow-large") && err.contains("GB"), "{err}");
     assert!(parts(&out).is_empty() && !out.join("collimator.stl").exists());
     eprintln!("refused in {secs:.2} s");
-    // The dry run answers with the counts: (100 − 2·1 mm border) / 10 µm = 9800 per side.
+    // The dry run answers with the counts: (100 − 2·1 mm border) / 10 µm = 9800 per side, and
+    // exits as the build does (code 2, the same one-line refusal) after printing its plan.
     let o = soller()
         .args(["build", d.to_str().unwrap(), "--out", out.to_str().unwrap()])
-        .args(["--dry-run", "--json"])
+        .args(["--format", "stl", "--dry-run", "--json"])
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(o.status.code(), Some(2));
+    let dry_err = String::from_utf8_lossy(&o.stderr);
+    // The free space (part of the limit) may move between the two runs; the rest is the same.
+    let cut = |s: &str| s.split(" (the smallest").nth(1).map(str::to_string);
+    assert_eq!(cut(&dry_err), cut(&err), "{dry_err}");
+    assert!(dry_err.starts_with("error: output size = 115 GB: exceeds the output limit"));
+    let o = soller()
+        .args(["build", d.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .args(["--dry-run", "--json", "--allow-large"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "GLB cannot hold it, with or without the limit");
     let plan: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(plan["holes"], 9800 * 9800);
     // GLB cannot hold it: the plan says so, and a build asking for GLB is refused.

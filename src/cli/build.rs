@@ -251,7 +251,11 @@ fn dry_run(
     json: bool,
 ) -> Result<u8, crate::Error> {
     use crate::units::format_bytes;
-    let ev = crate::evaluate::evaluate(design, &opts.request(report, camera))?;
+    // The same evaluation the build runs: the plan is printed, then its refusals (a format
+    // that cannot hold the mesh, the output limit) exit as the build would, with code 2.
+    let request = opts.request(report, camera);
+    let ev = crate::evaluate::prepare(design, &request)?;
+    let refusal = ev.check(&request);
     let plan = &ev.plan;
     if json {
         /// The dry run's JSON: the plan (summary.json's keys, without digests), the verdicts
@@ -272,6 +276,7 @@ fn dry_run(
             },
         )?;
         super::print_bytes(&text)?;
+        refusal?;
         return Ok(0);
     }
     let mut out = format!("design     {} (dry run: nothing written)\n", plan.name);
@@ -307,5 +312,6 @@ fn dry_run(
         None => out += "\n",
     }
     super::print_bytes(out.as_bytes())?;
+    refusal?;
     Ok(0)
 }

@@ -178,6 +178,17 @@ pub fn figures(design: &Design) -> Result<Figures, EvaluateError> {
 /// Evaluates `design` for `request`: the figures, then the plan, and every check a build
 /// runs before writing. An `Err` is exactly what `soller build` would refuse with.
 pub fn evaluate(design: &Design, request: &Request) -> Result<Evaluation, EvaluateError> {
+    let ev = prepare(design, request)?;
+    ev.check(request)?;
+    Ok(ev)
+}
+
+/// The first half of [`evaluate`]: the figures, the placement, the mesh counts, the plan and
+/// the lithography plans, refusing what cannot be planned at all (no hole fits, a lattice too
+/// large to lay out, a write field smaller than one period) but not yet the plan's limits.
+/// `build --dry-run` prints this plan and then runs [`Evaluation::check`], so a refused
+/// build's dry run still shows its sizes, and exits as the build does.
+pub fn prepare(design: &Design, request: &Request) -> Result<Evaluation, EvaluateError> {
     let figures = figures(design)?;
     let spec = PlateSpec::new(&design.collimator, &design.mesh);
     let placement = Placement::new(spec)?;
@@ -198,7 +209,6 @@ pub fn evaluate(design: &Design, request: &Request) -> Result<Evaluation, Evalua
     if let Some(o) = camera {
         camera::plan(&mut plan, design, o)?;
     }
-    plan::check_formats(&plan)?;
     let litho = litho::plan(
         design,
         &placement.layout,
@@ -206,9 +216,6 @@ pub fn evaluate(design: &Design, request: &Request) -> Result<Evaluation, Evalua
         request.formats.contains(&Format::Gds),
         request.formats.contains(&Format::Gwl),
     )?;
-    if let Some(limit) = request.limit_bytes {
-        plan::check_limit(&plan, limit)?;
-    }
     Ok(Evaluation {
         figures,
         plan,
@@ -216,4 +223,16 @@ pub fn evaluate(design: &Design, request: &Request) -> Result<Evaluation, Evalua
         plate,
         litho,
     })
+}
+
+impl Evaluation {
+    /// The plan's refusals: a file its format cannot hold, a total over the request's output
+    /// limit. [`evaluate`] runs them; so does `build --dry-run` after printing the plan.
+    pub fn check(&self, request: &Request) -> Result<(), EvaluateError> {
+        plan::check_formats(&self.plan)?;
+        if let Some(limit) = request.limit_bytes {
+            plan::check_limit(&self.plan, limit)?;
+        }
+        Ok(())
+    }
 }
