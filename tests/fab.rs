@@ -166,7 +166,10 @@ fn solve_with_process() {
     let t = (15.19f64.to_radians() / 2.0).tan();
     let h_geometric = 25.0 * 650e-6 / (t * t);
     let h = v["height_mm"].as_f64().unwrap();
-    assert!((h / h_geometric - 1.0).abs() < 1e-3, "{h} vs {h_geometric}: {v}");
+    assert!(
+        (h / h_geometric - 1.0).abs() < 1e-3,
+        "{h} vs {h_geometric}: {v}"
+    );
     let g = v["wall_mm"].as_f64().unwrap();
     assert!((h / g - 100.0).abs() < 1e-6 * 100.0, "H/g = {}", h / g);
     let a = v["pitch_mm"].as_f64().unwrap() - g;

@@ -129,6 +129,37 @@ fn explore_row(d: &soller::design::Design) -> Value {
     serde_json::to_value(row).unwrap()
 }
 
+/// Equal JSON, numbers to 1e-12 relative: solve re-derives the pitch as a + g, which may move
+/// a margin by an ulp.
+fn assert_same(a: &Value, b: &Value, at: &str) {
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            assert!(
+                (x - y).abs() <= 1e-12 * x.abs().max(y.abs()),
+                "{at}: {x} vs {y}"
+            );
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{at}");
+            for (p, q) in x.iter().zip(y) {
+                assert_same(p, q, at);
+            }
+        }
+        (Value::Object(x), Value::Object(y)) => {
+            assert_eq!(
+                x.keys().collect::<Vec<_>>(),
+                y.keys().collect::<Vec<_>>(),
+                "{at}"
+            );
+            for (k, p) in x {
+                assert_same(p, &y[k], at);
+            }
+        }
+        _ => assert_eq!(a, b, "{at}"),
+    }
+}
+
 fn check(case: &Case) {
     let Ok(design) = soller::design::parse_str(&case.json) else {
         // A design the file format refuses is refused by every command alike (one parser).
@@ -175,6 +206,41 @@ fn check(case: &Case) {
             serde_json::to_value(&fig.assessment.fabrication).unwrap()
         );
     }
+    // The report: its verdict sentence, from the build's summary and from the design alone.
+    let sentence = fig.assessment.verdicts().sentence();
+    let alone = soller::report::context::context(&design, None, None).unwrap();
+    assert_eq!(alone.verdict, sentence, "{}", case.json);
+    if let Some(outcome) = &built {
+        let ctx = soller::report::context::context(&design, Some(&outcome.summary), None).unwrap();
+        assert_eq!(ctx.verdict, sentence, "{}", case.json);
+    }
+
+    // Solve, judging the design's own dimensions (`solve --design F`): it accepts exactly
+    // what the evaluation finds fabricable by the design's process and not failing to
+    // collimate, and its verdicts are the evaluation's.
+    let file = tmp.path().join("design.json");
+    std::fs::write(&file, &case.json).unwrap();
+    let solved = std::process::Command::new(env!("CARGO_BIN_EXE_soller"))
+        .args(["solve", "--json", "--design"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    let a = &fig.assessment;
+    if design.process.is_some() {
+        let expect_ok = a.fabricable && a.collimation != soller::evaluate::Collimation::Fails;
+        assert_eq!(
+            solved.status.success(),
+            expect_ok,
+            "{}: {}",
+            case.json,
+            String::from_utf8_lossy(&solved.stderr)
+        );
+    }
+    if solved.status.success() {
+        let v: Value = serde_json::from_slice(&solved.stdout).unwrap();
+        assert_same(&v["verdicts"], &verdicts, &case.json);
+    }
+
     let row = explore_row(&design);
     for key in [
         "passes",
@@ -288,4 +354,63 @@ fn unsimulated_wave_designs_are_unverified_not_passing() {
     );
     assert!(!fig.assessment.passes);
     assert_eq!(fig.assessment.light_gathering_effective, None);
+}
+
+/// Defect 7 of issue 19: the wave warnings quoted `soller wave --hole 40um --height H`, with
+/// a literal H, and labelled the geometric FWHM as the "wave acceptance". Every command quoted
+/// in the optics output of the shipped non-geometric designs runs as pasted (through `sh`, with
+/// the binary for `soller`), and a number labelled "wave" is never the geometric one.
+#[test]
+fn quoted_wave_commands_run_as_pasted() {
+    let bin = env!("CARGO_BIN_EXE_soller");
+    let ex = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/thin-300um.json");
+    let o = std::process::Command::new(bin)
+        .args(["optics", "--design"])
+        .arg(&ex)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let warnings: Vec<&str> = v["wave_warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap())
+        .collect();
+    assert_eq!(warnings.len(), 3, "{warnings:?}");
+    let mut commands = Vec::new();
+    for w in &warnings {
+        assert!(
+            !w.contains("wave acceptance FWHM"),
+            "not simulated, yet: {w}"
+        );
+        assert!(w.contains("not run"), "{w}");
+        commands.extend(w.split('`').skip(1).step_by(2).map(str::to_string));
+    }
+    // One command per wavelength, the same but for λ; each a full simulation of a 40 µm ×
+    // 300 µm hole (about a minute in a debug build), so the longest wavelength's (the smallest
+    // grid) is run as pasted and the others are checked to differ from it only in λ.
+    assert_eq!(commands.len(), 3, "{commands:?}");
+    let last = commands.last().unwrap();
+    for (c, nm) in commands.iter().zip(["450nm", "550nm", "650nm"]) {
+        assert_eq!(c.replace(nm, "650nm"), *last);
+    }
+    let rest = last.strip_prefix("soller ").expect(last);
+    let out = std::process::Command::new("sh")
+        .arg("-c")
+        .arg(format!("\"$0\" {rest} --json"))
+        .arg(bin)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{last}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let wave: Value = serde_json::from_slice(&out.stdout).unwrap();
+    // The simulation the warning points to is wider than geometry (≈ 19.5° against 7.63°).
+    let fwhm = wave["acceptance_fwhm_deg"].as_f64().unwrap();
+    let geo = wave["acceptance_fwhm_geometric_deg"].as_f64().unwrap();
+    assert!(fwhm > 1.5 * geo, "{last}: {fwhm} vs {geo}");
 }

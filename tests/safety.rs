@@ -125,7 +125,11 @@ fn a_design_ten_thousand_times_too_fine_is_refused_before_writing() {
         .args(["--dry-run", "--json", "--allow-large"])
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2), "GLB cannot hold it, with or without the limit");
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "GLB cannot hold it, with or without the limit"
+    );
     let plan: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(plan["holes"], 9800 * 9800);
     // GLB cannot hold it: the plan says so, and a build asking for GLB is refused.

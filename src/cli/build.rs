@@ -212,34 +212,7 @@ pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
 
 /// The evaluation's verdict in one line, as the build and its dry run print it.
 fn verdict_line(v: &crate::evaluate::Verdicts) -> String {
-    let passing: Vec<&str> = v
-        .processes
-        .iter()
-        .filter(|p| p.pass)
-        .map(|p| p.process)
-        .collect();
-    let own = v.processes.iter().find(|p| p.selected);
-    let fab = match own {
-        Some(p) if p.pass => format!("fabricable by its process {}", p.process),
-        Some(p) => format!(
-            "not fabricable by its process {} (binding: {}, {})",
-            p.process, p.binding, p.binding_field
-        ),
-        None if passing.is_empty() => "fabricable by no process preset".to_string(),
-        None => format!("fabricable by {}", passing.join(", ")),
-    };
-    let col = match v.collimation {
-        crate::evaluate::Collimation::Geometric => "collimates (geometric optics holds)",
-        crate::evaluate::Collimation::Wave => "collimates (by the wave model)",
-        crate::evaluate::Collimation::Fails => "does not collimate (wave model)",
-        crate::evaluate::Collimation::Unverified => {
-            "collimation unverified (not geometric, wave model not run: see the optics warnings)"
-        }
-    };
-    format!(
-        "verdict    {}: {fab}; {col}\n",
-        if v.passes { "PASS" } else { "NO PASS" }
-    )
+    format!("verdict    {}\n", v.sentence())
 }
 
 /// `--dry-run`: the plan, as a table or as JSON (summary.json's keys, without digests).

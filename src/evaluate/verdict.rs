@@ -193,6 +193,40 @@ pub struct Verdicts {
     pub passes: bool,
 }
 
+impl Verdicts {
+    /// The verdict as one sentence, as `build`, its dry run and the report print it: PASS or
+    /// NO PASS, which processes can make it (or why its own cannot), and how it collimates.
+    pub fn sentence(&self) -> String {
+        let passing: Vec<&str> = self
+            .processes
+            .iter()
+            .filter(|p| p.pass)
+            .map(|p| p.process)
+            .collect();
+        let fab = match self.processes.iter().find(|p| p.selected) {
+            Some(p) if p.pass => format!("fabricable by its process {}", p.process),
+            Some(p) => format!(
+                "not fabricable by its process {} (binding: {}, {})",
+                p.process, p.binding, p.binding_field
+            ),
+            None if passing.is_empty() => "fabricable by no process preset".to_string(),
+            None => format!("fabricable by {}", passing.join(", ")),
+        };
+        let col = match self.collimation {
+            Collimation::Geometric => "collimates (geometric optics holds)",
+            Collimation::Wave => "collimates (by the wave model)",
+            Collimation::Fails => "does not collimate (wave model)",
+            Collimation::Unverified => {
+                "collimation unverified (not geometric, wave model not run: see the optics warnings)"
+            }
+        };
+        format!(
+            "{}: {fab}; {col}",
+            if self.passes { "PASS" } else { "NO PASS" }
+        )
+    }
+}
+
 impl Assessment {
     /// The verdicts alone.
     pub fn verdicts(&self) -> Verdicts {

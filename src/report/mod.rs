@@ -67,6 +67,9 @@ pub enum ReportError {
     /// The design's optics are undefined.
     #[error(transparent)]
     Optics(#[from] OpticsError),
+    /// The design could not be evaluated.
+    #[error(transparent)]
+    Evaluate(Box<crate::evaluate::EvaluateError>),
     /// A PSF of the report could not be simulated or encoded.
     #[error(transparent)]
     Psf(#[from] PsfError),
@@ -89,6 +92,12 @@ impl ReportError {
             ReportError::Template { .. }
             | ReportError::TemplatePath { .. }
             | ReportError::Optics(_) => true,
+            ReportError::Evaluate(e) => matches!(
+                **e,
+                crate::evaluate::EvaluateError::Input(_)
+                    | crate::evaluate::EvaluateError::Optics(_)
+                    | crate::evaluate::EvaluateError::Design(_)
+            ),
             ReportError::Psf(e) => matches!(e, PsfError::OutOfRange { .. }),
             ReportError::Preview(preview::PreviewError::Geometry(e)) => e.is_input_error(),
             ReportError::Json(_) | ReportError::Stage(_) | ReportError::Preview(_) => false,
@@ -98,6 +107,14 @@ impl ReportError {
     /// The process exit code: 2 for input the user must change, 1 otherwise.
     pub fn exit_code(&self) -> u8 {
         if self.is_input_error() { 2 } else { 1 }
+    }
+
+    /// The evaluation's error, its optics error kept as such.
+    pub fn evaluate(e: crate::evaluate::EvaluateError) -> Self {
+        match e {
+            crate::evaluate::EvaluateError::Optics(o) => ReportError::Optics(o),
+            other => ReportError::Evaluate(Box::new(other)),
+        }
     }
 }
 

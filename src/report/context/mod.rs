@@ -41,7 +41,16 @@ pub fn context(
     lc: Option<&LcFigures>,
 ) -> Result<ReportContext, ReportError> {
     let c = &design.collimator;
-    let r = design.optics_report()?;
+    // The one evaluation: the build's (its summary carries it) or, for `soller report`
+    // alone, the design's figures; the report derives no verdict of its own.
+    let (r, fab, verdicts) = match build {
+        Some(s) => (s.optics.clone(), s.fabrication.clone(), s.verdicts.clone()),
+        None => {
+            let f = crate::evaluate::figures(design).map_err(ReportError::evaluate)?;
+            let v = f.assessment.verdicts();
+            (f.optics, f.assessment.fabrication, v)
+        }
+    };
     let a = c.hole_width();
     let shape = match c.lattice {
         Lattice::Square => "square holes on a square lattice",
@@ -293,8 +302,7 @@ pub fn context(
         .collect();
     let diffraction_pass = diffraction_rows.iter().all(|d| d.pass);
 
-    // Fabrication.
-    let fab = design.fab_report().with_wave(&r);
+    // Fabrication (the evaluation's checks).
     // A note every process carries (the bent design's) is said once, under the table, after
     // the wave-optics warnings.
     let mut fab_notes: Vec<String> = fab.wave_warnings.clone();
@@ -535,6 +543,8 @@ pub fn context(
         optics_rows,
         diffraction_rows,
         diffraction_pass,
+        verdict: verdicts.sentence(),
+        verdict_pass: verdicts.passes,
         wave_geometric: r.is_geometric(),
         wave_verdicts: if r.wave_warnings.is_empty() {
             vec![format!(

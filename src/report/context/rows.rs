@@ -176,6 +176,10 @@ pub struct ReportContext {
     pub diffraction_rows: Vec<DiffractionRow>,
     /// True when every wavelength passes.
     pub diffraction_pass: bool,
+    /// The evaluation's verdict in one sentence (the same `soller build` prints).
+    pub verdict: String,
+    /// The evaluation's `passes`.
+    pub verdict_pass: bool,
     /// True when the wave model finds the design geometric at every wavelength.
     pub wave_geometric: bool,
     /// The wave-optics verdicts: one warning per non-geometric row, or one sentence saying
