@@ -7,7 +7,7 @@
 //! through [`BendSink`] on its way to the sink.
 
 use super::{Plate, RowIds, VRef};
-use crate::geometry::bend::BendSink;
+use crate::geometry::bend::{Bend, BendSink};
 use crate::geometry::layout::Row;
 use crate::mesh::{MeshError, MeshSink, Point3, VertexId};
 
@@ -38,11 +38,58 @@ impl Plate {
         sink: &mut S,
         progress: &mut dyn FnMut(usize),
     ) -> Result<(), MeshError> {
+        sink.begin(&self.header)?;
+        self.emit_rim(sink)?;
+        // Rows.
+        for (ri, row) in self.layout.rows.iter().enumerate() {
+            if let Some(ids) = self.row_ids.get(ri) {
+                self.emit_row(sink, row, ids)?;
+            }
+            progress(ri + 1);
+        }
+        sink.finish()
+    }
+
+    /// Streams a sample of the mesh, for size estimates of formats whose bytes per element
+    /// vary (compressed 3MF): the whole rim block (outline and rim-hole vertices, rim faces,
+    /// outline and rim-hole walls) into `rim`, then whole rows from the middle of the plate
+    /// into `rows` until at least `min_triangles` triangles were sent or the rows run out.
+    /// Ids and positions are the real ones (a bent plate's positions bent), but the sample is
+    /// not a mesh: no `begin` or `finish`, rows refer to corners they do not send, and a bent
+    /// plate's cut vertices and split triangles are missing. Costs the rim plus the sample,
+    /// not the holes.
+    pub fn emit_sample<S: MeshSink + ?Sized>(
+        &self,
+        rim: &mut S,
+        rows: &mut S,
+        min_triangles: u64,
+    ) -> Result<(), MeshError> {
+        let bend = self.bend.as_ref().map(|(b, _)| b);
+        self.emit_rim(&mut Mapped { bend, sink: rim })?;
+        let mut out = Mapped { bend, sink: rows };
+        let n = self.layout.rows.len();
+        let s = self.sides() as u64;
+        let mut sent = 0u64;
+        for ri in (n / 2..n).chain(0..n / 2) {
+            if sent >= min_triangles {
+                break;
+            }
+            let (Some(row), Some(ids)) = (self.layout.rows.get(ri), self.row_ids.get(ri)) else {
+                continue;
+            };
+            self.emit_row(&mut out, row, ids)?;
+            sent += 6 * s * row.interior_count();
+        }
+        Ok(())
+    }
+
+    /// The rim block: its vertices (outline top, outline bottom, rim holes top then bottom
+    /// each), the rim faces top and bottom, the outline wall and the rim holes' walls.
+    fn emit_rim<S: MeshSink + ?Sized>(&self, sink: &mut S) -> Result<(), MeshError> {
         let h = self.spec.height;
         let s = self.sides();
         let lat = &self.layout.lattice;
         let at = |p: [f64; 2], z: f64| [p[0], p[1], z];
-        sink.begin(&self.header)?;
 
         // Rim block vertices: outline top, outline bottom, rim holes (top then bottom each).
         let ov = self.outline.vertices();
@@ -111,14 +158,7 @@ impl Plate {
             }
         }
 
-        // Rows.
-        for (ri, row) in self.layout.rows.iter().enumerate() {
-            if let Some(ids) = self.row_ids.get(ri) {
-                self.emit_row(sink, row, ids)?;
-            }
-            progress(ri + 1);
-        }
-        sink.finish()
+        Ok(())
     }
 
     fn emit_row<S: MeshSink + ?Sized>(
@@ -226,4 +266,27 @@ fn wall_quad<S: MeshSink + ?Sized>(
     let t1: Point3 = [p[1][0], p[1][1], h];
     sink.triangle([bottom[0], bottom[1], top[1]], [b0, b1, t1])?;
     sink.triangle([bottom[0], top[1], top[0]], [b0, t1, t0])
+}
+
+/// Passes a sample on with its positions bent (or unchanged when flat).
+struct Mapped<'a, S: ?Sized> {
+    bend: Option<&'a Bend>,
+    sink: &'a mut S,
+}
+
+impl<S: MeshSink + ?Sized> MeshSink for Mapped<'_, S> {
+    fn begin(&mut self, header: &crate::mesh::MeshHeader) -> Result<(), MeshError> {
+        self.sink.begin(header)
+    }
+    fn vertex(&mut self, id: u32, p: Point3) -> Result<(), MeshError> {
+        let p = self.bend.map_or(p, |b| b.map(p));
+        self.sink.vertex(id, p)
+    }
+    fn triangle(&mut self, ids: [u32; 3], p: [Point3; 3]) -> Result<(), MeshError> {
+        let p = self.bend.map_or(p, |b| p.map(|q| b.map(q)));
+        self.sink.triangle(ids, p)
+    }
+    fn finish(&mut self) -> Result<(), MeshError> {
+        self.sink.finish()
+    }
 }

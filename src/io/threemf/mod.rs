@@ -112,6 +112,94 @@ fn number(buf: &mut Vec<u8>, v: f64) {
     };
 }
 
+/// Appends the `<vertex …/>` line of `p` to `buf`, exactly as the writer writes it.
+fn vertex_line(buf: &mut Vec<u8>, p: Point3) {
+    buf.extend_from_slice(b"     <vertex x=\"");
+    number(buf, p[0]);
+    buf.extend_from_slice(b"\" y=\"");
+    number(buf, p[1]);
+    buf.extend_from_slice(b"\" z=\"");
+    number(buf, p[2]);
+    buf.extend_from_slice(b"\"/>\n");
+}
+
+/// Appends the `<triangle …/>` line of `ids` to `buf`, exactly as the writer writes it.
+fn triangle_line(buf: &mut Vec<u8>, ids: [u32; 3]) {
+    let [a, b, c] = ids;
+    // Writing into a Vec cannot fail.
+    let _ = writeln!(buf, "     <triangle v1=\"{a}\" v2=\"{b}\" v3=\"{c}\"/>");
+}
+
+/// The model text of a sample of a mesh, for size estimates: every vertex and triangle
+/// streamed into it becomes the line the writer would write, in two separate texts. Unlike
+/// [`ThreeMfWriter`] it accepts any ids in any order (a sample of a mesh is not a mesh), and
+/// `begin`/`finish` do nothing.
+#[derive(Debug, Clone, Default)]
+pub struct SampleText {
+    /// The `<vertex …/>` lines.
+    pub vertices: Vec<u8>,
+    /// Vertices received.
+    pub vertex_count: u64,
+    /// The `<triangle …/>` lines.
+    pub triangles: Vec<u8>,
+    /// Triangles received.
+    pub triangle_count: u64,
+}
+
+impl MeshSink for SampleText {
+    fn begin(&mut self, _header: &MeshHeader) -> Result<(), MeshError> {
+        Ok(())
+    }
+    fn vertex(&mut self, _id: u32, p: Point3) -> Result<(), MeshError> {
+        vertex_line(&mut self.vertices, p);
+        self.vertex_count += 1;
+        Ok(())
+    }
+    fn triangle(&mut self, ids: [u32; 3], _p: [Point3; 3]) -> Result<(), MeshError> {
+        triangle_line(&mut self.triangles, ids);
+        self.triangle_count += 1;
+        Ok(())
+    }
+    fn finish(&mut self) -> Result<(), MeshError> {
+        Ok(())
+    }
+}
+
+/// A ZIP archive of one entry holding `text`, deflated as the writer deflates the model.
+fn zipped(text: &[u8]) -> Result<u64, MeshError> {
+    let err = |e: zip::result::ZipError| MeshError::Io {
+        path: "<3mf size sample>".into(),
+        source: std::io::Error::other(e),
+    };
+    let mut z = ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    z.start_file(MODEL_PATH, options(false)).map_err(err)?;
+    z.write_all(text).map_err(|source| MeshError::Io {
+        path: "<3mf size sample>".into(),
+        source,
+    })?;
+    Ok(z.finish().map_err(err)?.into_inner().len() as u64)
+}
+
+/// Bytes `text` takes once deflated at [`DEFLATE_LEVEL`], as the model entry stores it (the
+/// entry's own headers excluded): what a sample of model text costs in the file.
+pub fn deflated_len(text: &[u8]) -> Result<u64, MeshError> {
+    Ok(zipped(text)?.saturating_sub(zipped(&[])?))
+}
+
+/// Bytes of the 3MF package of an empty mesh named `name`: the container, the content types,
+/// the relationships and the model's fixed XML, what a file costs besides its vertex and
+/// triangle lines.
+pub fn package_len(name: &str) -> Result<u64, MeshError> {
+    let mut w = ThreeMfWriter::new(std::io::Cursor::new(Vec::new()), name);
+    w.begin(&MeshHeader {
+        vertices: 0,
+        triangles: 0,
+        bbox: crate::mesh::Aabb::empty(),
+    })?;
+    w.finish()?;
+    Ok(w.into_inner()?.into_inner().len() as u64)
+}
+
 impl<W: Write + Seek> ThreeMfWriter<W> {
     /// A writer into `inner`, naming the object `name`; I/O errors name the file `<3mf output>`.
     pub fn new(inner: W, name: &str) -> Self {
@@ -240,13 +328,7 @@ impl<W: Write + Seek> MeshSink for ThreeMfWriter<W> {
             return Err(MeshError::Protocol(format!("vertex {id} is {p:?}")));
         }
         self.vertices += 1;
-        self.buf.extend_from_slice(b"     <vertex x=\"");
-        number(&mut self.buf, p[0]);
-        self.buf.extend_from_slice(b"\" y=\"");
-        number(&mut self.buf, p[1]);
-        self.buf.extend_from_slice(b"\" z=\"");
-        number(&mut self.buf, p[2]);
-        self.buf.extend_from_slice(b"\"/>\n");
+        vertex_line(&mut self.buf, p);
         self.maybe_flush()
     }
 
@@ -308,12 +390,7 @@ impl<W: Write + Seek> MeshSink for ThreeMfWriter<W> {
             let id = |k: usize| {
                 u32::from_le_bytes([rec[4 * k], rec[4 * k + 1], rec[4 * k + 2], rec[4 * k + 3]])
             };
-            let (a, b, c) = (id(0), id(1), id(2));
-            writeln!(
-                self.buf,
-                "     <triangle v1=\"{a}\" v2=\"{b}\" v3=\"{c}\"/>"
-            )
-            .map_err(self.io())?;
+            triangle_line(&mut self.buf, [id(0), id(1), id(2)]);
             self.maybe_flush()?;
         }
         self.buf.extend_from_slice(
