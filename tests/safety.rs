@@ -429,3 +429,62 @@ fn schema_and_report_take_json() {
         assert!(Path::new(f.as_str().unwrap()).is_file(), "{f}");
     }
 }
+
+/// Issue 19: "1.6 um" where 1.6 mm was meant, on a 60 mm plate (35000² = 1.225·10⁹ holes), is
+/// refused in one line naming the hole count and hinting at the unit, by the closed-form
+/// bound on the vertices (2·S per hole), before any per-hole work; the dry run refuses alike.
+/// It used to name only "vertex count (u32 indices) = 12250440002".
+#[test]
+fn a_pitch_in_um_is_refused_naming_the_holes_and_the_unit() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = write(
+        dir.path(),
+        "um.json",
+        r#"{"name": "um", "collimator": {"height": "6 mm", "pitch": "1.6 um", "wall": "0.8 um",
+        "outline": {"rectangle": {"width": "60 mm", "depth": "60 mm"}}, "border": "2 mm"}}"#,
+    );
+    let out = dir.path().join("o");
+    for dry in [false, true] {
+        let mut c = soller();
+        c.args(["build", d.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        if dry {
+            c.arg("--dry-run");
+        }
+        let o = c.output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "dry {dry}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains("1225000000 holes"), "{err}");
+        assert!(err.contains("a pitch in um where mm was meant?"), "{err}");
+        assert!(err.contains("4294967295"), "{err}");
+        assert!(!out.exists() || parts(&out).is_empty());
+        assert!(!out.join("collimator.stl").exists());
+    }
+}
+
+/// Issue 19: a 1 m plate at 50 µm (3.97·10⁸ holes, whose vertices still fit u32) is refused
+/// by the formats' limits naming the holes; the rim's constraints and rim holes are collected
+/// from the rows' boundary cells only, so the refusal costs the rim, not the holes (measured
+/// by hand: 8.8 s before, 3.0 s after on the loaded 2-core machine; no timing is asserted).
+#[test]
+fn a_one_metre_plate_at_fifty_micrometres_is_refused_naming_the_holes() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = write(
+        dir.path(),
+        "m.json",
+        r#"{"name": "m", "collimator": {"height": "6 mm", "pitch": "50 um", "wall": "20 um",
+        "outline": {"rectangle": {"width": "1000 mm", "depth": "1000 mm"}}, "border": "2 mm"}}"#,
+    );
+    let out = dir.path().join("o");
+    let o = soller()
+        .args(["build", d.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .args(["--dry-run", "--format", "stl"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    // (1000 − 4 − 0.03) / 0.05 + 1 = 19920 per side.
+    assert!(err.contains("396806400 holes"), "{err}");
+    assert!(err.contains("triangle count (u32)"), "{err}");
+}

@@ -110,12 +110,16 @@ impl Layout {
         self.rows.iter().map(Row::interior_count).sum()
     }
 
-    /// Rim holes (placed, not interior), row by row, left to right.
+    /// Rim holes (placed, not interior), row by row, left to right: per row the columns
+    /// left and right of the interior run, so O(rim holes + rows), not O(holes).
     pub fn rim_holes(&self) -> impl Iterator<Item = (i64, i64)> + '_ {
         self.rows.iter().flat_map(|r| {
-            (r.holes.0..=r.holes.1)
-                .filter(move |&i| !r.is_interior(i))
-                .map(move |i| (i, r.j))
+            let (h0, h1) = r.holes;
+            let (left, right) = match r.interior {
+                Some((a, b)) => (h0..a, b + 1..h1 + 1),
+                None => (h0..h1 + 1, 0..0),
+            };
+            left.chain(right).map(move |i| (i, r.j))
         })
     }
 
@@ -289,6 +293,39 @@ mod tests {
             let last_row = l.rows[l.rows.len() - 1];
             let last = l.lattice.centre(last_row.holes.1, last_row.j);
             assert!((first[0] + last[0]).abs() < 1e-9 && (first[1] + last[1]).abs() < 1e-9);
+        }
+    }
+
+    /// The rim holes, listed from the rows' ends, are exactly the placed holes that are not
+    /// interior, in row order.
+    #[test]
+    fn rim_holes_are_the_placed_holes_not_interior() {
+        for kind in [Lattice::Square, Lattice::Hexagonal] {
+            let lat = CellLattice {
+                kind,
+                pitch: 1.0,
+                hole: 0.8,
+                origin: [0.0, 0.0],
+            };
+            for outline in [
+                OutlinePolygon::circle(23.0, 0.001),
+                OutlinePolygon::rectangle(17.0, 9.5, 1.0),
+                OutlinePolygon::rectangle(2.4, 2.4, 1.0),
+            ] {
+                let l = Layout::place(lat, &outline, 0.5);
+                let slow: Vec<(i64, i64)> = l
+                    .rows
+                    .iter()
+                    .flat_map(|r| {
+                        (r.holes.0..=r.holes.1)
+                            .filter(move |&i| !r.is_interior(i))
+                            .map(move |i| (i, r.j))
+                    })
+                    .collect();
+                let fast: Vec<(i64, i64)> = l.rim_holes().collect();
+                assert_eq!(fast, slow, "{kind:?} {outline:?}");
+                assert_eq!(fast.len() as u64, l.holes - l.interior_count());
+            }
         }
     }
 

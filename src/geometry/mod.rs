@@ -41,7 +41,9 @@ pub enum GeometryError {
         explanation: String,
     },
     /// The mesh would exceed a hard limit of the mesher or of every output format.
-    #[error("the mesh would need {what} = {value}, more than the limit of {limit}")]
+    #[error(
+        "the mesh would need {what} = {value} ({holes} holes), more than the limit of {limit}: check the dimensions (a pitch in um where mm was meant?)"
+    )]
     TooLarge {
         /// The quantity.
         what: &'static str,
@@ -49,6 +51,9 @@ pub enum GeometryError {
         value: u64,
         /// Allowed.
         limit: u64,
+        /// The holes placed (before placement: the lattice cells in the outline, which
+        /// bound them).
+        holes: u64,
     },
     /// The rim triangulation failed (a bug: the constraints are disjoint by construction).
     #[error("rim triangulation failed: {0}")]

@@ -206,15 +206,17 @@ fn check_size(spec: &PlateSpec, chord_tolerance: f64) -> Result<(), GeometryErro
         }
     };
     let cells = area / cell_area;
+    let cells_u64 = if cells.is_finite() {
+        cells as u64
+    } else {
+        u64::MAX
+    };
     if cells.is_nan() || cells > MAX_CELLS {
         return Err(GeometryError::TooLarge {
             what: "lattice cells (outline area / cell area)",
-            value: if cells.is_finite() {
-                cells as u64
-            } else {
-                u64::MAX
-            },
+            value: cells_u64,
             limit: MAX_CELLS as u64,
+            holes: cells_u64,
         });
     }
     if polygon.is_nan() || polygon > MAX_OUTLINE_VERTICES {
@@ -226,6 +228,7 @@ fn check_size(spec: &PlateSpec, chord_tolerance: f64) -> Result<(), GeometryErro
                 u64::MAX
             },
             limit: MAX_OUTLINE_VERTICES as u64,
+            holes: cells_u64,
         });
     }
     Ok(())
@@ -382,6 +385,7 @@ impl Plate {
             },
             bend: None,
         };
+        plate.check_vertex_bound()?;
         plate.rim_holes = plate.layout.rim_holes().collect();
         plate.number_vertices()?;
         plate.triangulate_rim()?;
@@ -390,6 +394,28 @@ impl Plate {
             plate.bend = Some(plate.prepare_bend(r)?);
         }
         Ok(plate)
+    }
+
+    /// Refuses, in closed form from the row counts (O(rows), before any per-hole work), a
+    /// plate whose vertices cannot have u32 ids: every hole has 2·S vertices of its own and
+    /// the outline 2 per polygon vertex, a lower bound of the exact count (which adds the
+    /// shared cell corners, and for a bent plate the cut vertices).
+    fn check_vertex_bound(&self) -> Result<(), GeometryError> {
+        let s = self.sides() as u64;
+        let bound = self
+            .layout
+            .holes
+            .saturating_mul(2 * s)
+            .saturating_add(2 * self.outline.vertices().len() as u64);
+        if bound > u64::from(u32::MAX) {
+            return Err(GeometryError::TooLarge {
+                what: "vertex count (u32 indices), at least",
+                value: bound,
+                limit: u64::from(u32::MAX),
+                holes: self.layout.holes,
+            });
+        }
+        Ok(())
     }
 
     /// Checks the bend and runs the counting pass of [`BendSink`](super::bend::BendSink).
@@ -438,6 +464,7 @@ impl Plate {
                     what: "vertex count (u32 indices)",
                     value: hd.vertices,
                     limit: u64::from(u32::MAX),
+                    holes: self.layout.holes,
                 });
             }
             self.header = hd;

@@ -77,6 +77,7 @@ impl Plate {
                 what: "vertex count (u32 indices)",
                 value: next_id,
                 limit: u64::from(u32::MAX),
+                holes: self.layout.holes,
             });
         }
         Ok(())
@@ -150,6 +151,7 @@ impl Plate {
                 what: "vertex count (u32 indices)",
                 value: vertices,
                 limit: u64::from(u32::MAX),
+                holes: self.layout.holes,
             });
         }
         Ok(MeshHeader {

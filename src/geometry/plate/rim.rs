@@ -1,6 +1,6 @@
 //! The rim: the region between the outline polygon, the boundary of the union of interior
 //! cells, and the rim holes, triangulated once by a constrained Delaunay triangulation
-//! (spade).
+//! (spade). Collecting the constraints visits the rows' boundary cells only, O(perimeter).
 //!
 //! The constraint edges are exactly those boundaries, so the triangulation conforms to the
 //! cells' corner vertices; faces are classified inside or outside by flood fill, flipping side
@@ -35,7 +35,23 @@ impl Plate {
             let Some((c0, c1)) = row.interior else {
                 continue;
             };
-            for i in c0..=c1 {
+            // Only cells with a side on the boundary of the interior union push edges: across
+            // side k the neighbours of the run are a shifted run of the neighbouring row, so
+            // those cells are a prefix `c0..=pre` and a suffix `suf..=c1` of the run. Visiting
+            // just them (in the same order) costs O(perimeter), not O(holes).
+            let (mut pre, mut suf) = (c0 - 1, c1 + 1);
+            for k in 0..s {
+                let (ni, nj) = lat.neighbour(c0, row.j, k);
+                let di = ni - c0;
+                match self.layout.row(nj).and_then(|r| r.interior) {
+                    Some((a, b)) => {
+                        pre = pre.max((a - di - 1).min(c1));
+                        suf = suf.min((b - di + 1).max(c0));
+                    }
+                    None => pre = c1,
+                }
+            }
+            for i in (c0..=pre).chain((pre + 1).max(suf)..=c1) {
                 for k in 0..s {
                     let (ni, nj) = lat.neighbour(i, row.j, k);
                     if !self.layout.is_interior(ni, nj) {
