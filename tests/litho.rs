@@ -422,3 +422,48 @@ fn fabrication_checks_name_the_binding_mask_limit_and_the_write_time() {
     let t = tp.checks.iter().find(|c| c.id == "write_time").unwrap();
     assert!(t.value < 1.0, "{t:?}");
 }
+
+/// Issue 19: a 100 mm wafer at 4 µm pitch (4.7·10⁸ holes) is a GDSII build (placement is
+/// row-wise, the mask one array per row; measured by hand: 0.36 s in release, no timing
+/// asserted here). Its dry run plans the file's exact size (it planned 1 MB for any GDSII
+/// file), and KLayout and gdstk count summary.json's holes through the arrays.
+#[test]
+fn a_100_mm_wafer_at_4_um_pitch_is_written_and_its_holes_counted_by_klayout() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = r#"{"name": "wafer", "collimator": {"height": "5 um", "pitch": "4 um",
+        "wall": "1 um", "lattice": "square", "outline": {"circle": {"diameter": "100 mm"}},
+        "border": "1 mm"}, "mesh": {"chord_tolerance": "1 um"}}"#;
+    let (code, err, out) = build(dir.path(), "wafer", json, "gds");
+    assert_eq!(code, Some(0), "{err}");
+    let s = summary(&out);
+    let holes = s["holes"].as_u64().unwrap();
+    assert!(holes > 450_000_000, "{holes}");
+    let o = Command::new(env!("CARGO_BIN_EXE_soller"))
+        .arg("build")
+        .arg(dir.path().join("wafer.json"))
+        .arg("--out")
+        .arg(&out)
+        .args(["--format", "gds", "--no-report", "--dry-run", "--json"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0));
+    let plan: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(plan["holes"].as_u64(), Some(holes));
+    let gds = std::fs::metadata(out.join("collimator.gds")).unwrap().len();
+    let planned = plan["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["path"] == "collimator.gds")
+        .unwrap();
+    assert_eq!(planned["bytes"].as_u64(), Some(gds), "{planned}");
+    let written: u64 = ["collimator.gds", "design.json", "summary.json"]
+        .iter()
+        .map(|f| std::fs::metadata(out.join(f)).unwrap().len())
+        .sum();
+    let ratio = plan["total_bytes"].as_f64().unwrap() / written as f64;
+    assert!((0.9..=1.1).contains(&ratio), "total {ratio}");
+    let r = check("gds", &out, &["--flat-limit", "100000"]);
+    assert_eq!(r["holes_klayout"].as_u64(), Some(holes));
+    assert_eq!(r["holes_gdstk"].as_u64(), Some(holes));
+}
