@@ -206,13 +206,18 @@ fn check(case: &Case) {
             serde_json::to_value(&fig.assessment.fabrication).unwrap()
         );
     }
-    // The report: its verdict sentence, from the build's summary and from the design alone.
+    // The report: what it shows of the evaluation (its verdict sentence, the fabrication
+    // table's checks), from the build's summary and from the design alone. The full context
+    // (with its PSF simulations) is compared on the shipped examples below.
     let sentence = fig.assessment.verdicts().sentence();
-    let alone = soller::report::context::context(&design, None, None).unwrap();
-    assert_eq!(alone.verdict, sentence, "{}", case.json);
+    let (_, alone_fab, alone) = soller::report::context::evaluation_of(&design, None).unwrap();
+    assert_eq!(alone.sentence(), sentence, "{}", case.json);
+    assert_eq!(alone_fab, fig.assessment.fabrication);
     if let Some(outcome) = &built {
-        let ctx = soller::report::context::context(&design, Some(&outcome.summary), None).unwrap();
-        assert_eq!(ctx.verdict, sentence, "{}", case.json);
+        let (_, fab, v) =
+            soller::report::context::evaluation_of(&design, Some(&outcome.summary)).unwrap();
+        assert_eq!(v.sentence(), sentence, "{}", case.json);
+        assert_eq!(fab, fig.assessment.fabrication);
     }
 
     // Solve, judging the design's own dimensions (`solve --design F`): it accepts exactly
@@ -413,4 +418,26 @@ fn quoted_wave_commands_run_as_pasted() {
     let fwhm = wave["acceptance_fwhm_deg"].as_f64().unwrap();
     let geo = wave["acceptance_fwhm_geometric_deg"].as_f64().unwrap();
     assert!(fwhm > 1.5 * geo, "{last}: {fwhm} vs {geo}");
+}
+
+/// The report's verdict sentence, rendered in report.md, is the build's for every shipped
+/// example (the full context, PSFs included).
+#[test]
+fn the_report_prints_the_builds_verdict() {
+    for name in [
+        "prototype.json",
+        "thin-300um.json",
+        "lithography-7p5um.json",
+    ] {
+        let design = soller::design::load(
+            &Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("examples")
+                .join(name),
+        )
+        .unwrap();
+        let fig = soller::evaluate::figures(&design).unwrap();
+        let ctx = soller::report::context::context(&design, None, None).unwrap();
+        assert_eq!(ctx.verdict, fig.assessment.verdicts().sentence(), "{name}");
+        assert_eq!(ctx.verdict_pass, fig.assessment.passes, "{name}");
+    }
 }

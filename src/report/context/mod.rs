@@ -35,22 +35,37 @@ pub(super) fn six_sig(v: f64) -> String {
 }
 
 /// Builds the context of a report.
-pub fn context(
+/// What the report shows of the one evaluation: the build's (its summary carries it) or, for
+/// `soller report` alone, the design's figures; the report derives no verdict of its own.
+pub fn evaluation_of(
     design: &Design,
     build: Option<&Summary>,
-    lc: Option<&LcFigures>,
-) -> Result<ReportContext, ReportError> {
-    let c = &design.collimator;
-    // The one evaluation: the build's (its summary carries it) or, for `soller report`
-    // alone, the design's figures; the report derives no verdict of its own.
-    let (r, fab, verdicts) = match build {
+) -> Result<
+    (
+        crate::optics::OpticsReport,
+        crate::fab::FabReport,
+        crate::evaluate::Verdicts,
+    ),
+    ReportError,
+> {
+    Ok(match build {
         Some(s) => (s.optics.clone(), s.fabrication.clone(), s.verdicts.clone()),
         None => {
             let f = crate::evaluate::figures(design).map_err(ReportError::evaluate)?;
             let v = f.assessment.verdicts();
             (f.optics, f.assessment.fabrication, v)
         }
-    };
+    })
+}
+
+/// The report's rows, figures and sentences for `design` (and its build's summary).
+pub fn context(
+    design: &Design,
+    build: Option<&Summary>,
+    lc: Option<&LcFigures>,
+) -> Result<ReportContext, ReportError> {
+    let c = &design.collimator;
+    let (r, fab, verdicts) = evaluation_of(design, build)?;
     let a = c.hole_width();
     let shape = match c.lattice {
         Lattice::Square => "square holes on a square lattice",
