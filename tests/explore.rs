@@ -544,6 +544,28 @@ fn explore_page_commands_run_as_pasted_with_spaces_in_the_path() {
         let file = Path::new(args[1]);
         assert!(file.starts_with(&out) && file.is_file(), "{cmd} → {args:?}");
     }
+    // And the first one runs for real, as pasted, with the binary for `soller`, from an
+    // empty folder: it builds the Pareto point it names.
+    let cwd = tempfile::tempdir().unwrap();
+    let script = format!("soller() {{ \"$0\" \"$@\"; }}\n{}\n", commands[0]);
+    let o = Command::new("sh")
+        .arg("-c")
+        .arg(&script)
+        .arg(env!("CARGO_BIN_EXE_soller"))
+        .current_dir(cwd.path())
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{}: {}",
+        commands[0],
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let built: Vec<_> = std::fs::read_dir(cwd.path().join("out"))
+        .unwrap()
+        .map(|e| e.unwrap().path().join("collimator.stl"))
+        .collect();
+    assert!(built.len() == 1 && built[0].is_file(), "{built:?}");
 }
 
 /// Issue 19: the heat map labels evenly spaced grid values on both axes (9 heights: 2, 4,
