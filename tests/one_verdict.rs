@@ -230,7 +230,7 @@ fn check(case: &Case) {
         .arg(&file)
         .output()
         .unwrap();
-    let a = &fig.assessment;
+    let a = &fig.assessment.verdicts;
     if design.process.is_some() {
         let expect_ok = a.fabricable && a.collimation != soller::evaluate::Collimation::Fails;
         assert_eq!(
@@ -354,11 +354,11 @@ fn unsimulated_wave_designs_are_unverified_not_passing() {
     let fig = soller::evaluate::figures(&design).unwrap();
     assert!(fig.optics.wave.iter().any(|w| w.source == "not-simulated"));
     assert_eq!(
-        fig.assessment.collimation,
+        fig.assessment.verdicts.collimation,
         soller::evaluate::Collimation::Unverified
     );
-    assert!(!fig.assessment.passes);
-    assert_eq!(fig.assessment.light_gathering_effective, None);
+    assert!(!fig.assessment.verdicts.passes);
+    assert_eq!(fig.assessment.verdicts.light_gathering_effective, None);
 }
 
 /// Defect 7 of issue 19: the wave warnings quoted `soller wave --hole 40um --height H`, with
@@ -438,6 +438,6 @@ fn the_report_prints_the_builds_verdict() {
         let fig = soller::evaluate::figures(&design).unwrap();
         let ctx = soller::report::context::context(&design, None, None).unwrap();
         assert_eq!(ctx.verdict, fig.assessment.verdicts().sentence(), "{name}");
-        assert_eq!(ctx.verdict_pass, fig.assessment.passes, "{name}");
+        assert_eq!(ctx.verdict_pass, fig.assessment.verdicts.passes, "{name}");
     }
 }

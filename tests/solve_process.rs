@@ -248,7 +248,7 @@ fn every_process_passes_or_names_the_conflict() {
                 report.light_gathering,
                 &wave_samples(&report),
             );
-            assert!(a.passes, "{key}: {a:?}");
+            assert!(a.verdicts.passes, "{key}: {a:?}");
             assert_close(
                 &serde_json::to_value(a.verdicts()).unwrap(),
                 &v["verdicts"],

@@ -241,7 +241,7 @@ impl Judge<'_> {
                 preset.key()
             ))
         })?;
-        let collimation = match a.collimation {
+        let collimation = match a.verdicts.collimation {
             Collimation::Geometric => WaveVerdict::Geometric,
             Collimation::Wave => WaveVerdict::Wave,
             Collimation::Fails => WaveVerdict::Fails,
@@ -249,10 +249,10 @@ impl Judge<'_> {
         };
         Ok(Judged {
             verdict: Verdict {
-                passes: a.passes,
-                fabricable: a.fabricable,
+                passes: a.verdicts.passes,
+                fabricable: a.verdicts.fabricable,
                 collimation,
-                light_effective: a.light_gathering_effective,
+                light_effective: a.verdicts.light_gathering_effective,
                 fabrication,
                 wave_note: wave_note(&report),
             },

@@ -154,27 +154,7 @@ impl ProcessVerdict {
     }
 }
 
-/// Everything one collimator is judged by.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Assessment {
-    /// Every process's checks ([`crate::fab::check`]).
-    pub fabrication: FabReport,
-    /// Each process's verdict, in preset order.
-    pub processes: Vec<ProcessVerdict>,
-    /// Passes the design's own process, or (naming none) at least one preset.
-    pub fabricable: bool,
-    /// Whether it collimates, and by which model.
-    pub collimation: Collimation,
-    /// Eq. 6: L = (NA·f)².
-    pub light_gathering: f64,
-    /// L times the smallest simulated T(0) where the regime is not geometric (L itself when
-    /// geometric); `None` when unverified.
-    pub light_gathering_effective: Option<f64>,
-    /// Fabricable and collimating.
-    pub passes: bool,
-}
-
-/// The verdicts alone (an [`Assessment`] without the checks' details), as `summary.json`,
+/// The verdicts of a design (an [`Assessment`] without the checks' details), as `summary.json`,
 /// `build --dry-run --json`, `solve --json` and every `explore` row carry them.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Verdicts {
@@ -191,6 +171,15 @@ pub struct Verdicts {
     pub light_gathering_effective: Option<f64>,
     /// Fabricable and collimating.
     pub passes: bool,
+}
+
+/// Everything one collimator is judged by: the checks in full and the verdicts.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Assessment {
+    /// Every process's checks ([`crate::fab::check`]).
+    pub fabrication: FabReport,
+    /// The verdicts read from them and from the wave samples.
+    pub verdicts: Verdicts,
 }
 
 impl Verdicts {
@@ -230,25 +219,12 @@ impl Verdicts {
 impl Assessment {
     /// The verdicts alone.
     pub fn verdicts(&self) -> Verdicts {
-        Verdicts {
-            processes: self.processes.clone(),
-            fabricable: self.fabricable,
-            collimation: self.collimation,
-            light_gathering: self.light_gathering,
-            light_gathering_effective: self.light_gathering_effective,
-            passes: self.passes,
-        }
+        self.verdicts.clone()
     }
 
     /// The verdict of one process, by key.
     pub fn process(&self, key: &str) -> Option<&ProcessVerdict> {
-        self.processes.iter().find(|p| p.process == key)
-    }
-
-    /// The light-gathering figure an optimiser or a Pareto front should rank by: the
-    /// effective L where known, nothing when unverified.
-    pub fn ranking_light(&self) -> Option<f64> {
-        self.light_gathering_effective
+        self.verdicts.processes.iter().find(|p| p.process == key)
     }
 }
 
@@ -276,12 +252,14 @@ pub fn assess(
     let (collimation, factor) = collimation(wave);
     Assessment {
         fabrication,
-        processes,
-        fabricable,
-        collimation,
-        light_gathering,
-        light_gathering_effective: factor.map(|f| light_gathering * f),
-        passes: fabricable && collimation.collimates(),
+        verdicts: Verdicts {
+            processes,
+            fabricable,
+            collimation,
+            light_gathering,
+            light_gathering_effective: factor.map(|f| light_gathering * f),
+            passes: fabricable && collimation.collimates(),
+        },
     }
 }
 

@@ -163,6 +163,7 @@ pub fn explore(spec: &Spec) -> Result<Exploration, ExploreError> {
             r.light_gathering,
             &wave,
         );
+        let a = a.verdicts;
         r.fabrication = a
             .processes
             .iter()
