@@ -502,25 +502,11 @@ pub fn render_table(r: &SolveReport<Verdicts>) -> String {
         }
     };
     let verdict = r.verdicts.as_ref().map_or(String::new(), |v| {
-        let selected = v
-            .processes
-            .iter()
-            .find(|p| p.selected)
-            .map_or(String::new(), |p| {
-                format!(
-                    "{} {} (binding: {}, margin ×{}); ",
-                    p.process,
-                    if p.pass { "passes" } else { "fails" },
-                    p.binding,
-                    units::format_sig(p.margin, 3)
-                )
-            });
         format!(
-            "verdict: {selected}collimation {}; effective L = {}; {}\n",
-            v.collimation.as_str(),
+            "verdict: {}; effective L = {}\n",
+            v.sentence(),
             v.light_gathering_effective
                 .map_or("unverified".to_string(), |l| units::format_sig(l, 6)),
-            if v.passes { "PASS" } else { "no pass" }
         )
     });
     let notes: String = r.notes.iter().map(|n| format!("note: {n}\n")).collect();
