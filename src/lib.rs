@@ -12,13 +12,15 @@
 //! ```text
 //! units → model                                    quantities; what a collimator is
 //!   → wave, mesh → optics, validate, geometry      pure queries and the mesh protocol
-//!   → fab → solve, psf, lc → camera, explore       pure queries on the model, no I/O
+//!   → fab → verdict, solve, psf, lc → camera, explore
+//!                                                   pure queries on the model, no I/O;
+//!                                                   verdict: the one pass/fail
 //!   → io                                           file formats: writers into impl Write,
 //!                                                   readers from bytes
 //!   → design                                       the design file: text, parse, resolve
 //!   → evaluate                                     one evaluation per design: figures,
 //!                                                   verdicts, the output plan
-//!   → explore, build                               sweeps of evaluations; the only
+//!   → build                                        the only
 //!                                                   orchestrator: stage (atomic), summary
 //!   → report → error → cli
 //! ```
@@ -66,6 +68,7 @@ pub mod report;
 pub mod solve;
 pub mod units;
 pub mod validate;
+pub mod verdict;
 pub mod wave;
 
 pub use error::Error;

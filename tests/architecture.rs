@@ -21,14 +21,15 @@ const RANKS: &[(&str, u32)] = &[
     ("validate", 3),
     ("geometry", 3),
     ("fab", 4),
+    ("verdict", 5),
     ("solve", 5),
     ("psf", 5),
     ("lc", 5),
+    ("explore", 6),
     ("camera", 6),
     ("io", 7),
     ("design", 8),
     ("evaluate", 9),
-    ("explore", 10),
     ("build", 10),
     ("fuzzing", 10),
     ("report", 11),
@@ -39,11 +40,13 @@ const RANKS: &[(&str, u32)] = &[
 /// The pure layers: queries on the model, no file I/O, no knowledge of the file format.
 const PURE: &[&str] = &[
     "units", "model", "optics", "solve", "fab", "psf", "wave", "lc", "camera", "geometry", "mesh",
-    "validate",
+    "validate", "verdict", "explore",
 ];
 
 /// What the pure layers must never import.
-const FORBIDDEN_FOR_PURE: &[&str] = &["design", "build", "report", "cli", "error", "io"];
+const FORBIDDEN_FOR_PURE: &[&str] = &[
+    "design", "evaluate", "build", "report", "cli", "error", "io",
+];
 
 fn src() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("src")

@@ -10,7 +10,7 @@
 //! * [`figures`] gives a design's [`Figures`]: the optics (Eq. 1–6, the wave regime and the
 //!   wave figures per wavelength, [`crate::optics::OpticsReport`]), the [`Assessment`] (every
 //!   fabrication check of every process with its binding limit and margin, whether the design
-//!   collimates, the effective light gathering; [`verdict`]) and every warning. `soller
+//!   collimates, the effective light gathering; [`crate::verdict`]) and every warning. `soller
 //!   optics --design`, the report, `explore`'s points and `solve`'s candidates read it.
 //! * [`evaluate`] adds the output plan of a [`Request`] (the files with their exact or
 //!   estimated sizes and the counts, [`plan`]) and runs **every** check the build runs before
@@ -24,7 +24,8 @@
 //!
 //! # Files
 //!
-//! * `verdict`: the one pass/fail ([`assess`], [`Assessment`], [`Collimation`]).
+//! * [`crate::verdict`] (a pure layer below, so that `explore` can judge its points too): the
+//!   one pass/fail ([`assess`], [`Assessment`], [`Collimation`]), re-exported here.
 //! * `format`: the output formats `--format` names ([`Format`], [`Kind`]).
 //! * `plan`: the files and sizes before writing, the format and output limits.
 //! * `litho`: the GDSII and two-photon plans ([`litho::LithoPlan`]).
@@ -34,7 +35,6 @@ pub mod camera;
 pub mod format;
 pub mod litho;
 pub mod plan;
-pub mod verdict;
 
 use serde::Serialize;
 use thiserror::Error;
@@ -45,12 +45,12 @@ use crate::geometry::{GeometryError, Placement, Plate, PlateSpec};
 use crate::model::InputError;
 use crate::optics::{OpticsError, OpticsReport};
 
-pub use format::{DEFAULT_FORMATS, Format, Kind};
-pub use plan::{Plan, PlannedFile};
-pub use verdict::{
+pub use crate::verdict::{
     Assessment, Collimation, MIN_WAVE_TRANSMISSION, ProcessVerdict, Verdicts, WaveSample, assess,
     collimation,
 };
+pub use format::{DEFAULT_FORMATS, Format, Kind};
+pub use plan::{Plan, PlannedFile};
 
 /// Errors of an evaluation: the reasons a design cannot be built, each lower layer's error
 /// kept whole (exit code 2 for input, as the build's).

@@ -7,7 +7,7 @@
 //! solved dimension from its α and recomputes α by Eq. 1 and the closed-form optics; an
 //! undefined point becomes a [`Skipped`] instead of a row with NaN. The hole counts come
 //! afterwards, one layout per distinct (w, g) in parallel, then the wave column, then each
-//! point's verdicts from [`crate::evaluate::assess`] on its own collimator (the one verdict
+//! point's verdicts from [`crate::verdict::assess`] on its own collimator (the one verdict
 //! every command reads), then the Pareto front (see the `explore` module doc).
 
 use std::collections::HashMap;
@@ -156,7 +156,7 @@ pub fn explore(spec: &Spec) -> Result<Exploration, ExploreError> {
             bend_radius: r.bend_radius_mm,
             ..c.clone()
         };
-        let a = crate::evaluate::assess(
+        let a = crate::verdict::assess(
             &point,
             spec.process.as_ref(),
             &spec.two_photon,
@@ -309,7 +309,7 @@ fn row(spec: &Spec, p: &Point, index: usize, width: f64) -> Result<Row, String> 
         // Filled in by `explore` from the point's assessment.
         fabrication: Vec::new(),
         fabricable: false,
-        collimation: crate::evaluate::Collimation::Unverified,
+        collimation: crate::verdict::Collimation::Unverified,
         light_gathering_effective: None,
         passes: false,
         pareto: false,

@@ -21,7 +21,7 @@
 //!   meshes, with no meshing. It depends on the pitch and wall only (outline, border, lattice
 //!   and chord tolerance are fixed), so it is computed once per distinct (w, g) pair, the
 //!   pairs in parallel (rayon): a grid over height and pitch places one layout per pitch.
-//! * Verdicts: every point is judged by [`crate::evaluate::assess`], the one verdict the build,
+//! * Verdicts: every point is judged by [`crate::verdict::assess`], the one verdict the build,
 //!   its dry run, `optics` and `solve` read: [`crate::fab::check`] on the point's collimator
 //!   (every preset, the design's own process with its overrides, including the two-photon
 //!   write time and wall collapse), and whether it collimates from its wave samples. A point

@@ -74,7 +74,7 @@ pub struct Row {
     pub fabricable: bool,
     /// Whether the point collimates, and by which model (`geometric`, `wave`, `fails`,
     /// `unverified`).
-    pub collimation: crate::evaluate::Collimation,
+    pub collimation: crate::verdict::Collimation,
     /// L times the smallest simulated T(0) where the regime is not geometric; `null` when
     /// unverified.
     pub light_gathering_effective: Option<f64>,

@@ -17,8 +17,8 @@ use std::collections::BTreeMap;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::evaluate::WaveSample;
 use crate::optics::{HoleShape, WaveRow};
+use crate::verdict::WaveSample;
 use crate::wave::{self, Regime};
 
 use super::{ExploreError, Row, Spec};

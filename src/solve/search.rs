@@ -5,7 +5,7 @@
 //!
 //! `solve` sits below the evaluation layer, so it never judges a design itself: [`search`]
 //! takes the verdict as a closure (`soller solve` passes one that builds the candidate's
-//! collimator and optics and calls `crate::evaluate::assess`) and only ranks what it is told.
+//! collimator and optics and calls `crate::verdict::assess`) and only ranks what it is told.
 //!
 //! * α fixes the hole at every height: a = H·tan(α/2) flat, the inverse of Eq. 1 when bent.
 //!   A given pitch fixes the wall g = w − a, a given wall fixes g; otherwise g is free.
