@@ -34,19 +34,9 @@ pub const VOLUME_REL_TOL: f64 = 1e-9;
 /// `--pixels`); the paper's reconstructions are 64 × 64.
 pub const LC_PIXELS: usize = 64;
 
-/// File names of the LC outputs, in the order they are staged.
-pub const FILES: [&str; 10] = [
-    "lc_cut.svg",
-    "lc_cut.dxf",
-    "lc.stl",
-    "lc.glb",
-    "fibres.csv",
-    "fibres.json",
-    "transport.mtx",
-    "transport.json",
-    "radon_sampling.svg",
-    "assembly.glb",
-];
+/// File names of the LC outputs, in the order they are staged (the evaluation's plan lists
+/// the same names).
+pub use crate::evaluate::plan::LC_FILES as FILES;
 
 /// What the report shows of the LC: its two drawings and its counts.
 #[derive(Debug, Clone)]

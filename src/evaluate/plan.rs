@@ -411,8 +411,9 @@ fn summary_estimate(design: &Design, placement: &Placement, files: &[PlannedFile
     3_200 + big + 235 * listed + bend + lc + litho + gwl + candidates
 }
 
-/// The LC files, which summary.json describes in its `lc` section instead of listing them.
-const LC_FILES: [&str; 10] = [
+/// The LC outputs' file names, in the order `build::lc` stages them; summary.json describes
+/// them in its `lc` section instead of listing them.
+pub const LC_FILES: [&str; 10] = [
     "lc_cut.svg",
     "lc_cut.dxf",
     "lc.stl",
