@@ -59,7 +59,7 @@ impl WaveSample {
 }
 
 /// Whether a design collimates, and by which model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Collimation {
     /// Geometric at every wavelength: Eq. 1–6 hold.

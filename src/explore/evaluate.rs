@@ -22,7 +22,7 @@ use crate::optics;
 use crate::solve;
 use crate::units;
 
-use super::wave_column::fill_wave;
+use super::wave_column::{WavePlan, fill_wave};
 use super::{
     Blur, Dim, Exploration, ExploreError, FabCell, Range, Row, Skipped, Spec, Units, Varied,
     check_spec, pareto_front,
@@ -58,8 +58,37 @@ struct Point {
     wavelength: f64,
 }
 
-/// Explores the grid: one [`Row`] per computable point, the others in `skipped`.
+/// Explores the grid: one [`Row`] per computable point, the others in `skipped`. The same as
+/// [`plan`], then [`finish_rows`] over every row, then [`assemble`] (which a distributed
+/// sweep runs with the rows finished in parts elsewhere).
 pub fn explore(spec: &Spec) -> Result<Exploration, ExploreError> {
+    let planned = plan(spec)?;
+    let rows = finish_rows(spec, &planned, 0..planned.rows.len())?;
+    assemble(spec, planned, rows)
+}
+
+/// The grid laid out by [`plan`]: each point's closed-form row, not yet finished (no hole
+/// count, wave column or verdicts), or the reason it is skipped, and the grid-wide wave plan.
+#[derive(Debug, Clone)]
+pub struct Planned {
+    values: Vec<Vec<f64>>,
+    presets: Vec<&'static str>,
+    first_distance: Option<f64>,
+    rows: Vec<Row>,
+    skipped: Vec<Skipped>,
+    wave: WavePlan,
+}
+
+impl Planned {
+    /// The number of rows (computable points) to finish.
+    pub fn rows(&self) -> usize {
+        self.rows.len()
+    }
+}
+
+/// Lays out the grid: cheap (closed-form figures only) and deterministic, so that every
+/// worker of a distributed sweep plans the same grid and finishes its own part of it.
+pub fn plan(spec: &Spec) -> Result<Planned, ExploreError> {
     check_spec(spec)?;
     let c = &spec.collimator;
     let values: Vec<Vec<f64>> = spec.vary.iter().map(Range::values).collect();
@@ -121,7 +150,36 @@ pub fn explore(spec: &Spec) -> Result<Exploration, ExploreError> {
             }),
         }
     }
-    // Hole counts: one row-wise layout per distinct (w, g), in parallel.
+    let wave = WavePlan::new(&rows, spec);
+    Ok(Planned {
+        values,
+        presets,
+        first_distance,
+        rows,
+        skipped,
+        wave,
+    })
+}
+
+/// Finishes the rows `range` (indices into the planned rows, not grid indices): their hole
+/// counts (one row-wise layout per distinct (w, g), in parallel), the wave column as the
+/// grid-wide plan decides, and each point's verdicts from [`crate::verdict::assess`]. The
+/// result does not depend on how the rows are split.
+pub fn finish_rows(
+    spec: &Spec,
+    planned: &Planned,
+    range: std::ops::Range<usize>,
+) -> Result<Vec<Row>, ExploreError> {
+    let c = &spec.collimator;
+    let presets = &planned.presets;
+    let Some(part) = planned.rows.get(range.clone()) else {
+        return Err(ExploreError::Input(crate::model::InputError::new(
+            "rows",
+            format!("{}..{}", range.start, range.end),
+            format!("must lie within the {} planned rows", planned.rows.len()),
+        )));
+    };
+    let mut rows = part.to_vec();
     let mut keys: Vec<(u64, u64)> = rows
         .iter()
         .map(|r| (r.pitch_mm.to_bits(), r.wall_mm.to_bits()))
@@ -146,7 +204,7 @@ pub fn explore(spec: &Spec) -> Result<Exploration, ExploreError> {
             .copied()
             .unwrap_or(0);
     }
-    let samples = fill_wave(&mut rows, spec)?;
+    let samples = fill_wave(&mut rows, spec, &planned.wave)?;
     rows.par_iter_mut().zip(samples).for_each(|(r, wave)| {
         let point = Collimator {
             height: r.height_mm,
@@ -169,9 +227,9 @@ pub fn explore(spec: &Spec) -> Result<Exploration, ExploreError> {
             .iter()
             .filter(|v| presets.contains(&v.process))
             .map(|v| FabCell {
-                process: v.process,
+                process: v.process.to_string(),
                 pass: v.pass,
-                binding_limit: v.binding,
+                binding_limit: v.binding.to_string(),
                 margin: v.margin,
             })
             .collect();
@@ -180,6 +238,37 @@ pub fn explore(spec: &Spec) -> Result<Exploration, ExploreError> {
         r.light_gathering_effective = a.light_gathering_effective;
         r.passes = a.passes;
     });
+    Ok(rows)
+}
+
+/// Puts the finished rows of every part (in any order) together with the plan: the Pareto
+/// front over all of them, and the exploration as `explore.json` holds it. Refuses rows that
+/// are not exactly the planned ones.
+pub fn assemble(
+    spec: &Spec,
+    planned: Planned,
+    mut rows: Vec<Row>,
+) -> Result<Exploration, ExploreError> {
+    rows.sort_by_key(|r| r.index);
+    let same = rows.len() == planned.rows.len()
+        && rows
+            .iter()
+            .zip(&planned.rows)
+            .all(|(a, b)| a.index == b.index);
+    if !same {
+        return Err(ExploreError::Input(crate::model::InputError::new(
+            "rows",
+            format!("{} rows", rows.len()),
+            format!("must be the {} planned rows, each once", planned.rows.len()),
+        )));
+    }
+    let Planned {
+        values,
+        presets,
+        first_distance,
+        skipped,
+        ..
+    } = planned;
     let front = pareto_front(
         &rows
             .iter()

@@ -69,11 +69,11 @@ use crate::model::InputError;
 use crate::wave;
 
 pub use csv::write_csv;
-pub use evaluate::{explore, hole_count};
+pub use evaluate::{Planned, assemble, explore, finish_rows, hole_count, plan};
 pub use grid::{DIM_NAMES, Dim, MAX_POINTS, Range, Spec, VARY_FLAG, check_spec, parse_range};
 pub use pareto::pareto_front;
 pub use rows::{Blur, Exploration, FabCell, Row, Skipped, Units, Varied};
-pub use wave_column::{WAVE_BUDGET, WaveCell};
+pub use wave_column::{WAVE_BUDGET, WaveCell, WavePlan};
 
 /// Errors of the exploration layer.
 #[derive(Debug, Error)]

@@ -6,25 +6,25 @@
 //! Plain records in output units (mm, degrees, nm), serialised unchanged to the `--json`
 //! `rows[]` and read by the CSV writer; `evaluate` fills them.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::WaveCell;
 
 /// The fabrication verdict of one point for one process.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FabCell {
     /// Process key, e.g. `polyjet`.
-    pub process: &'static str,
+    pub process: String,
     /// All checks pass.
     pub pass: bool,
     /// The check with the smallest margin (e.g. `aspect_wall`).
-    pub binding_limit: &'static str,
+    pub binding_limit: String,
     /// Its margin (value/limit for minima, limit/value for maxima; ≥ 1 passes).
     pub margin: f64,
 }
 
 /// Blur at one distance (Eq. 3), as in `optics --json`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Blur {
     /// Emitter distance d, mm.
     pub distance_mm: f64,
@@ -35,7 +35,7 @@ pub struct Blur {
 }
 
 /// One grid point.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Row {
     /// Index in the grid (last varied dimension fastest).
     pub index: usize,

@@ -15,7 +15,7 @@
 use std::collections::BTreeMap;
 
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::optics::{HoleShape, WaveRow};
 use crate::verdict::WaveSample;
@@ -28,7 +28,7 @@ use super::{ExploreError, Row, Spec};
 pub const WAVE_BUDGET: usize = 32;
 
 /// The wave-optics figures of one row (see the module doc).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WaveCell {
     /// The hole width the 1D model uses (across flats for a hexagon), mm.
     pub hole_mm: f64,
@@ -46,7 +46,7 @@ pub struct WaveCell {
     pub acceptance_fwhm_geometric_deg: f64,
     /// `simulation`, `geometric` (N_F ≥ the simulation threshold) or `not-simulated` (grid
     /// or budget exceeded: geometric values although the regime is not geometric).
-    pub source: &'static str,
+    pub source: String,
 }
 
 /// The wavelengths a row is judged at: the varied one, or the design's.
@@ -58,26 +58,70 @@ fn wavelengths_of(r: &Row, spec: &Spec) -> Vec<f64> {
     }
 }
 
+/// A row's wave key: (a, H, wavelengths) as bits.
+type Key = (u64, u64, Vec<u64>);
+
+fn key_of(r: &Row, spec: &Spec) -> Key {
+    (
+        r.hole_mm.to_bits(),
+        r.height_mm.to_bits(),
+        wavelengths_of(r, spec)
+            .iter()
+            .map(|l| l.to_bits())
+            .collect(),
+    )
+}
+
+/// Which distinct (a, H, wavelengths) of the whole grid are simulated: decided once, over
+/// every row in row order, so that a part of the grid finished on its own (a worker of a
+/// distributed sweep) simulates exactly what the whole sweep would.
+#[derive(Debug, Clone, Default)]
+pub struct WavePlan {
+    simulate: BTreeMap<Key, bool>,
+}
+
+impl WavePlan {
+    /// The plan for `rows` (the whole grid): keys needing a simulation (N_F below
+    /// [`wave::NF_SIMULATE`] at some wavelength) are simulated while [`WAVE_BUDGET`] lasts.
+    pub fn new(rows: &[Row], spec: &Spec) -> Self {
+        let shape: HoleShape = spec.collimator.lattice.hole_shape();
+        let mut simulate = BTreeMap::new();
+        let mut budget = WAVE_BUDGET;
+        for r in rows {
+            let k = key_of(r, spec);
+            if simulate.contains_key(&k) {
+                continue;
+            }
+            let (a, h) = (r.hole_mm, r.height_mm);
+            let widest = match shape {
+                HoleShape::Hexagon => wave::hexagon_widths(a).0.min(wave::hexagon_widths(a).1),
+                _ => a,
+            };
+            let needs = wavelengths_of(r, spec)
+                .iter()
+                .any(|&l| wave::fresnel_number(widest, h, l) < wave::NF_SIMULATE);
+            let sim = needs && budget > 0;
+            if sim {
+                budget -= 1;
+            }
+            simulate.insert(k, sim);
+        }
+        WavePlan { simulate }
+    }
+}
+
 /// Fills every row's [`WaveCell`] and returns each row's wave samples (in row order), from
-/// one [`crate::optics::wave_rows`] call per distinct (a, H, wavelengths).
+/// one [`crate::optics::wave_rows`] call per distinct (a, H, wavelengths) among `rows`,
+/// simulated as `plan` (made from the whole grid) decides.
 pub(super) fn fill_wave(
     rows: &mut [Row],
     spec: &Spec,
+    wave_plan: &WavePlan,
 ) -> Result<Vec<Vec<WaveSample>>, ExploreError> {
     let wall = spec.optics.wall_index;
     let shape: HoleShape = spec.collimator.lattice.hole_shape();
-    type Key = (u64, u64, Vec<u64>);
-    let key = |r: &Row| -> Key {
-        (
-            r.hole_mm.to_bits(),
-            r.height_mm.to_bits(),
-            wavelengths_of(r, spec)
-                .iter()
-                .map(|l| l.to_bits())
-                .collect(),
-        )
-    };
-    // Distinct keys in row order; decide which to simulate.
+    let key = |r: &Row| key_of(r, spec);
+    // Distinct keys in row order.
     let mut order: Vec<Key> = Vec::new();
     let mut seen: BTreeMap<Key, usize> = BTreeMap::new();
     for r in rows.iter() {
@@ -87,24 +131,13 @@ pub(super) fn fill_wave(
             order.push(k);
         }
     }
-    let mut budget = WAVE_BUDGET;
     let plan: Vec<(f64, f64, Vec<f64>, bool)> = order
         .iter()
-        .map(|(a, h, ls)| {
-            let (a, h) = (f64::from_bits(*a), f64::from_bits(*h));
+        .map(|k| {
+            let (a, h, ls) = k;
             let ls: Vec<f64> = ls.iter().map(|l| f64::from_bits(*l)).collect();
-            let widest = match shape {
-                HoleShape::Hexagon => wave::hexagon_widths(a).0.min(wave::hexagon_widths(a).1),
-                _ => a,
-            };
-            let needs = ls
-                .iter()
-                .any(|&l| wave::fresnel_number(widest, h, l) < wave::NF_SIMULATE);
-            let simulate = needs && budget > 0;
-            if simulate {
-                budget -= 1;
-            }
-            (a, h, ls, simulate)
+            let simulate = wave_plan.simulate.get(k).copied().unwrap_or(false);
+            (f64::from_bits(*a), f64::from_bits(*h), ls, simulate)
         })
         .collect();
     let computed: Vec<Vec<WaveRow>> = plan
@@ -138,7 +171,7 @@ pub(super) fn fill_wave(
                 transmission_normal: w.transmission_normal,
                 acceptance_fwhm_deg: w.acceptance_fwhm_deg,
                 acceptance_fwhm_geometric_deg: w.acceptance_fwhm_geometric_deg,
-                source: w.source,
+                source: w.source.to_string(),
             });
     }
     Ok(samples)

@@ -51,7 +51,7 @@ pub fn caveats(wall: WallIndex) -> Vec<String> {
 }
 
 /// Validity regime of the geometric model (Eq. 1–6) for one hole and wavelength.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Regime {
     /// N_F ≥ [`NF_GEOMETRIC`]: Eq. 1–6 hold to a few per cent.
