@@ -192,6 +192,10 @@ pub struct CameraRun {
     pub files: Vec<(String, Vec<u8>)>,
     /// The scored rows.
     pub rows: Vec<Row>,
+    /// Every image the PNGs hold, unquantised (row-major, row 0 at the top, in the truth's
+    /// units): (the PNG's name, as [`Row`] names it, the image). For front ends that want
+    /// arrays (the Python package).
+    pub images: Vec<(String, Image)>,
     /// Warnings (low Radon coverage).
     pub warnings: Vec<String>,
     /// Radon coverage of the film.
@@ -433,8 +437,10 @@ pub fn run(
 
     let delta = lc.sensing_side / n as f64;
     let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    let mut arrays: Vec<(String, Image)> = Vec::new();
     for (iname, img) in &images {
         files.push((format!("truth-{iname}.png"), metrics::png16(img)?));
+        arrays.push((format!("truth-{iname}.png"), img.clone()));
     }
     let mut rows = Vec::new();
     let mut configs = Vec::new();
@@ -477,6 +483,8 @@ pub fn run(
                 let sensor_name = format!("sensor-{iname}-{tag}.png");
                 files.push((rec_name.clone(), metrics::png16(&rec)?));
                 files.push((sensor_name.clone(), metrics::png16(&sensor)?));
+                arrays.push((rec_name.clone(), rec.clone()));
+                arrays.push((sensor_name.clone(), sensor.clone()));
                 rows.push(Row {
                     image: iname.clone(),
                     distance_mm: d,
@@ -592,6 +600,7 @@ pub fn run(
         measurements: sparse.t.rows,
         files,
         rows,
+        images: arrays,
         warnings,
         radon_coverage: coverage,
     })

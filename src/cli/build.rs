@@ -57,7 +57,7 @@ pub struct BuildArgs {
 
 /// The camera simulation `soller build` runs: at the design's distances, unless `--no-camera`
 /// or the design has no `lc` section.
-fn camera_options(args: &BuildArgs, design: &crate::design::Design) -> Option<CameraOptions> {
+pub fn camera_options(args: &BuildArgs, design: &crate::design::Design) -> Option<CameraOptions> {
     (!args.no_camera && design.lc.is_some()).then(|| CameraOptions {
         training: args.camera_train,
         pixels: args.camera_pixels,
@@ -96,8 +96,29 @@ pub fn parse_size(s: &str) -> Result<u64, crate::model::InputError> {
 
 /// Runs `soller build`.
 pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
-    let formats = Format::parse_list(&args.format)?;
     let design = crate::design::load(&args.design)?;
+    let opts = options(&design, args)?;
+    if args.dry_run {
+        let camera = camera_options(args, &design);
+        return dry_run(&design, &opts, !args.no_report, camera.as_ref(), args.json);
+    }
+    let start = std::time::Instant::now();
+    let outcome = build_design(&design, args, &opts)?;
+    let s = &outcome.summary;
+    if args.json {
+        let text = crate::build::json_bytes("summary.json", s)?;
+        super::print_bytes(&text)?;
+        return Ok(0);
+    }
+    print_summary(&design, &outcome, start)
+}
+
+/// The build options of `args` for `design`: formats, output folder and output limit.
+pub fn options(
+    design: &crate::design::Design,
+    args: &BuildArgs,
+) -> Result<BuildOptions, crate::Error> {
+    let formats = Format::parse_list(&args.format)?;
     let max_output = args.max_output.as_deref().map(parse_size).transpose()?;
     let out_dir = super::out_dir(args.out.as_ref(), &design.name)?;
     let opts = BuildOptions {
@@ -109,10 +130,17 @@ pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
         formats,
         progress: !args.quiet && std::io::stderr().is_terminal(),
     };
-    if args.dry_run {
-        let camera = camera_options(args, &design);
-        return dry_run(&design, &opts, !args.no_report, camera.as_ref(), args.json);
-    }
+    Ok(opts)
+}
+
+/// Builds `design` as `soller build` does with the flags of `args` (its `design` path is not
+/// read; `--dry-run` is not looked at): every file staged and renamed atomically. The Python
+/// package's `Design.build` calls this.
+pub fn build_design(
+    design: &crate::design::Design,
+    args: &BuildArgs,
+    opts: &BuildOptions,
+) -> Result<crate::build::BuildOutcome, crate::Error> {
     let report = if args.no_report {
         None
     } else {
@@ -123,20 +151,22 @@ pub fn run(args: &BuildArgs) -> Result<u8, crate::Error> {
             },
         })
     };
-    let start = std::time::Instant::now();
-    let camera = camera_options(args, &design);
-    let outcome = crate::build::build_with_camera(
-        &design,
-        &opts,
+    let camera = camera_options(args, design);
+    Ok(crate::build::build_with_camera(
+        design,
+        opts,
         report.as_ref().map(|r| r as &dyn crate::build::Attachment),
         camera.as_ref(),
-    )?;
+    )?)
+}
+
+/// The readable summary of a finished build.
+fn print_summary(
+    design: &crate::design::Design,
+    outcome: &crate::build::BuildOutcome,
+    start: std::time::Instant,
+) -> Result<u8, crate::Error> {
     let s = &outcome.summary;
-    if args.json {
-        let text = crate::build::json_bytes("summary.json", s)?;
-        super::print_bytes(&text)?;
-        return Ok(0);
-    }
     let mut out = format!("design     {}\n", design.name);
     out += &verdict_line(&s.verdicts);
     match &outcome.report {
@@ -215,6 +245,21 @@ fn verdict_line(v: &crate::evaluate::Verdicts) -> String {
     format!("verdict    {}\n", v.sentence())
 }
 
+/// The evaluation a build of `design` with `opts` runs before writing, and its refusal (a
+/// format that cannot hold the mesh, the output limit), which the build and its dry run exit
+/// with. The Python package's `Design.evaluate` calls this.
+pub fn evaluation(
+    design: &crate::design::Design,
+    opts: &BuildOptions,
+    report: bool,
+    camera: Option<&CameraOptions>,
+) -> Result<(crate::evaluate::Evaluation, Result<(), crate::Error>), crate::Error> {
+    let request = opts.request(report, camera);
+    let ev = crate::evaluate::prepare(design, &request)?;
+    let refusal = ev.check(&request).map_err(crate::Error::from);
+    Ok((ev, refusal))
+}
+
 /// `--dry-run`: the plan, as a table or as JSON (summary.json's keys, without digests).
 fn dry_run(
     design: &crate::design::Design,
@@ -226,28 +271,10 @@ fn dry_run(
     use crate::units::format_bytes;
     // The same evaluation the build runs: the plan is printed, then its refusals (a format
     // that cannot hold the mesh, the output limit) exit as the build would, with code 2.
-    let request = opts.request(report, camera);
-    let ev = crate::evaluate::prepare(design, &request)?;
-    let refusal = ev.check(&request);
+    let (ev, refusal) = evaluation(design, opts, report, camera)?;
     let plan = &ev.plan;
     if json {
-        /// The dry run's JSON: the plan (summary.json's keys, without digests), the verdicts
-        /// and the warnings, as the build's summary.json carries them.
-        #[derive(serde::Serialize)]
-        struct DryRun<'a> {
-            #[serde(flatten)]
-            plan: &'a crate::evaluate::Plan,
-            verdicts: crate::evaluate::Verdicts,
-            warnings: &'a [String],
-        }
-        let text = crate::build::json_bytes(
-            "the plan",
-            &DryRun {
-                plan,
-                verdicts: ev.figures.assessment.verdicts(),
-                warnings: &ev.figures.warnings,
-            },
-        )?;
+        let text = crate::build::json_bytes("the plan", &ev.statement())?;
         super::print_bytes(&text)?;
         refusal?;
         return Ok(0);

@@ -56,6 +56,38 @@ pub struct CameraArgs {
 /// Runs `soller camera`.
 pub fn run(args: &CameraArgs) -> Result<u8, crate::Error> {
     let design = crate::design::load(&args.design)?;
+    let run = simulate(&design, args)?;
+    let out_dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(&design.name))
+        .join("camera");
+    for w in &run.warnings {
+        eprintln!("warning: {w}");
+    }
+    let files: Vec<(String, Vec<u8>, crate::build::Kind)> = run
+        .files
+        .iter()
+        .map(|(rel, bytes)| (rel.clone(), bytes.clone(), crate::build::camera::kind(rel)))
+        .collect();
+    crate::build::write_files(&out_dir, &files)?;
+    if args.json {
+        print!(
+            "{}",
+            String::from_utf8_lossy(&run.files.first().map(|f| f.1.clone()).unwrap_or_default())
+        );
+        return Ok(0);
+    }
+    print_table(&design, args, &run, &out_dir);
+    Ok(0)
+}
+
+/// The camera simulation `soller camera` runs for `design` with the flags of `args` (its
+/// `design` path is not read). The Python package's `Design.camera` calls this.
+pub fn simulate(
+    design: &crate::design::Design,
+    args: &CameraArgs,
+) -> Result<camera::CameraRun, crate::Error> {
     let lc = design.lc.clone().ok_or_else(|| {
         crate::model::InputError::new(
             "lc",
@@ -94,32 +126,18 @@ pub fn run(args: &CameraArgs) -> Result<u8, crate::Error> {
         timings: args.timings,
         angular: crate::psf::angular_response(&design.collimator, &design.optics)?,
     };
-    let out_dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join(&design.name))
-        .join("camera");
-    let run = {
-        let progress = crate::build::Progress::on_terminal();
-        let _line = progress.stage("camera simulation");
-        camera::run(&design.name, &design.collimator, &lc, &opts)?
-    };
-    for w in &run.warnings {
-        eprintln!("warning: {w}");
-    }
-    let files: Vec<(String, Vec<u8>, crate::build::Kind)> = run
-        .files
-        .iter()
-        .map(|(rel, bytes)| (rel.clone(), bytes.clone(), crate::build::camera::kind(rel)))
-        .collect();
-    crate::build::write_files(&out_dir, &files)?;
-    if args.json {
-        print!(
-            "{}",
-            String::from_utf8_lossy(&run.files.first().map(|f| f.1.clone()).unwrap_or_default())
-        );
-        return Ok(0);
-    }
+    let progress = crate::build::Progress::on_terminal();
+    let _line = progress.stage("camera simulation");
+    Ok(camera::run(&design.name, &design.collimator, &lc, &opts)?)
+}
+
+/// The readable table of a camera run.
+fn print_table(
+    design: &crate::design::Design,
+    args: &CameraArgs,
+    run: &camera::CameraRun,
+    out_dir: &std::path::Path,
+) {
     println!("design          {}", design.name);
     println!(
         "radon coverage  {:.2} % of θ ∈ [0°, 180°)",
@@ -127,7 +145,7 @@ pub fn run(args: &CameraArgs) -> Result<u8, crate::Error> {
     );
     println!(
         "training        {} dead-leaves images, SNR {} dB, seed {}",
-        opts.training, opts.snr_db, opts.seed
+        args.train, args.snr, args.seed
     );
     println!("image              distance  collimator  SSIM    PSNR/dB");
     for r in &run.rows {
@@ -146,5 +164,4 @@ pub fn run(args: &CameraArgs) -> Result<u8, crate::Error> {
         out_dir.display()
     );
     println!("time            {:.2} s", run.timings.total_s);
-    Ok(0)
 }

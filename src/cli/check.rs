@@ -439,23 +439,56 @@ fn scene(parts: &[Part], checked: &[Checked], expect: &Expect) -> Scene {
     }
 }
 
+/// What `soller check` found: the report it prints, or the one-line refusal of an input that
+/// is not a readable mesh.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Outcome {
+    /// The report (`None` when it could not be encoded as JSON, said on stderr) and whether
+    /// every check passed.
+    Report {
+        /// The table or the JSON text, as printed.
+        text: Option<String>,
+        /// Every check passed.
+        passed: bool,
+    },
+    /// The input is not a mesh soller reads, or cannot be read (exit code 2): the message.
+    Refused(String),
+}
+
 /// Runs `soller check`; returns the exit code on success (0 pass, 1 invariant failed,
 /// 2 unreadable input).
 pub fn run(args: &CheckArgs) -> Result<u8, crate::Error> {
+    match output(args)? {
+        Outcome::Refused(message) => {
+            eprintln!("error: {message}");
+            Ok(2)
+        }
+        Outcome::Report { text: None, .. } => Ok(1),
+        Outcome::Report {
+            text: Some(text),
+            passed,
+        } => {
+            super::print_bytes(text.as_bytes())?;
+            Ok(if passed { 0 } else { 1 })
+        }
+    }
+}
+
+/// Checks the file of `args` and returns what `soller check` prints (the Python package's
+/// `soller.check` reads the same text).
+pub fn output(args: &CheckArgs) -> Result<Outcome, crate::Error> {
     let loaded = match load(&args.file, args.no_weld) {
         Ok(x) => x,
         Err(LoadError::NotAMesh(kind)) => {
-            eprintln!(
-                "error: file = {}: {}: soller check reads STL, GLB, 3MF, OBJ and PLY meshes",
+            return Ok(Outcome::Refused(format!(
+                "file = {}: {}: soller check reads STL, GLB, 3MF, OBJ and PLY meshes",
                 args.file.display(),
                 kind.describe()
-            );
-            return Ok(2);
+            )));
         }
         // An unreadable input file is the user's to fix: exit 2, like a parse error.
         Err(LoadError::Mesh(e @ MeshError::Io { .. })) => {
-            eprintln!("error: {e}");
-            return Ok(2);
+            return Ok(Outcome::Refused(e.to_string()));
         }
         Err(LoadError::Mesh(e)) => return Err(e.into()),
     };
@@ -530,11 +563,7 @@ pub fn run(args: &CheckArgs) -> Result<u8, crate::Error> {
             (text, sc.failure.is_none())
         }
     };
-    let Some(text) = text else {
-        return Ok(1);
-    };
-    super::print_bytes(text.as_bytes())?;
-    Ok(if passed { 0 } else { 1 })
+    Ok(Outcome::Report { text, passed })
 }
 
 /// The table of a multi-part scene: a block per part, then the totals and the verdict.

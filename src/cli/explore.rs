@@ -67,39 +67,7 @@ fn json_bytes(path: &str, v: &impl serde::Serialize) -> Result<Vec<u8>, crate::E
 pub fn run(args: &ExploreArgs) -> Result<u8, crate::Error> {
     let file = crate::design::load_file(&args.design)?;
     let design = crate::design::resolve(&file)?;
-    let vary = args
-        .vary
-        .iter()
-        .map(|s| explore::parse_range(s))
-        .collect::<Result<Vec<_>, _>>()?;
-    let c = &file.collimator;
-    let solved = match &args.solve {
-        Some(s) => {
-            let d = Dim::parse("--solve", s, s)?;
-            Some(d)
-        }
-        None if c.alpha.is_some() => {
-            if c.height.is_none() {
-                Some(Dim::Height)
-            } else if c.pitch.is_none() {
-                Some(Dim::Pitch)
-            } else if c.wall.is_none() {
-                Some(Dim::Wall)
-            } else {
-                None
-            }
-        }
-        None => None,
-    };
-    let spec = Spec {
-        collimator: design.collimator.clone(),
-        optics: design.optics.clone(),
-        process: design.process.clone(),
-        two_photon: design.two_photon.unwrap_or_default(),
-        chord_tolerance: design.mesh.chord_tolerance,
-        solved,
-        vary,
-    };
+    let spec = spec(&file, &design, args)?;
     let e = explore::explore(&spec).map_err(to_error)?;
     let out_dir = args
         .out
@@ -202,4 +170,53 @@ pub fn run(args: &ExploreArgs) -> Result<u8, crate::Error> {
         }
     }
     Ok(0)
+}
+
+/// The grid `soller explore` sweeps for the design `file` (as written) resolved to
+/// `design`, with the flags of `args` (its `design` path is not read). The Python package's
+/// `Design.explore` calls this, then [`explore::explore`] or its distributed parts.
+pub fn spec(
+    file: &crate::design::DesignFile,
+    design: &crate::design::Design,
+    args: &ExploreArgs,
+) -> Result<Spec, crate::Error> {
+    let vary = args
+        .vary
+        .iter()
+        .map(|s| explore::parse_range(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let c = &file.collimator;
+    let solved = match &args.solve {
+        Some(s) => {
+            let d = Dim::parse("--solve", s, s)?;
+            Some(d)
+        }
+        None if c.alpha.is_some() => {
+            if c.height.is_none() {
+                Some(Dim::Height)
+            } else if c.pitch.is_none() {
+                Some(Dim::Pitch)
+            } else if c.wall.is_none() {
+                Some(Dim::Wall)
+            } else {
+                None
+            }
+        }
+        None => None,
+    };
+    let spec = Spec {
+        collimator: design.collimator.clone(),
+        optics: design.optics.clone(),
+        process: design.process.clone(),
+        two_photon: design.two_photon.unwrap_or_default(),
+        chord_tolerance: design.mesh.chord_tolerance,
+        solved,
+        vary,
+    };
+    Ok(spec)
+}
+
+/// An exploration error as the command line reports it.
+pub fn error(e: ExploreError) -> crate::Error {
+    to_error(e)
 }

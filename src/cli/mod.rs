@@ -126,11 +126,22 @@ pub(crate) fn out_dir(
 
 /// Entry point of the binary.
 pub fn main() -> ExitCode {
+    ExitCode::from(main_with(std::env::args_os()))
+}
+
+/// Runs the command line `args` (program name first) as the binary does, and returns its exit
+/// code. The `soller` command installed by the Python wheel calls this, so that it prints the
+/// same bytes as the cargo-built binary.
+pub fn main_with<I, T>(args: I) -> u8
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
     // A closed stdout (`soller … | head`) ends the program quietly, as for any Unix filter,
     // instead of a panic in `println!`: restore SIGPIPE's default action, which Rust's
-    // runtime sets to "ignore".
+    // runtime (and Python's) sets to "ignore".
     #[cfg(unix)]
-    // SAFETY: setting a signal's disposition to SIG_DFL before any thread is started.
+    // SAFETY: setting a signal's disposition to SIG_DFL before any soller thread is started.
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
@@ -138,16 +149,32 @@ pub fn main() -> ExitCode {
     if let Err(e) = crate::build::stage::install_interrupt_handler() {
         eprintln!("warning: {e}: an interrupt may leave temporary files behind");
     }
-    let cli = match Cli::try_parse() {
+    let cli = match Cli::try_parse_from(args) {
         Ok(c) => c,
         Err(e) => {
             // clap prints help/version to stdout (exit 0) and usage errors to stderr (exit 2).
             let code = if e.use_stderr() { 2 } else { 0 };
             let _ = e.print();
-            return ExitCode::from(code);
+            return code;
         }
     };
-    let result = match &cli.command {
+    let result = run_command(&cli.command);
+    let code = match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            e.exit_code()
+        }
+    };
+    // Rust's stdout is line-buffered: a table that ends without a newline is written now, as
+    // the binary's exit would (a host process such as Python does not flush it for us).
+    let _ = std::io::Write::flush(&mut std::io::stdout());
+    code
+}
+
+/// Runs one parsed command; returns its exit code on success.
+pub fn run_command(command: &Command) -> Result<u8, crate::Error> {
+    match command {
         Command::Optics(a) => optics::run(a),
         Command::Solve(a) => solve::run(a),
         Command::Schema(a) => schema::run(a),
@@ -159,12 +186,39 @@ pub fn main() -> ExitCode {
         Command::Lc(a) => lc::run(a),
         Command::Wave(a) => wave::run(a),
         Command::Camera(a) => camera::run(a),
-    };
-    match result {
-        Ok(code) => ExitCode::from(code),
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(e.exit_code())
-        }
     }
+}
+
+/// Parses `args` (without the program name) as one soller command line, for a front end that
+/// takes keyword arguments (the Python package) and so shares every flag, default, unit
+/// parser and message with the command line. A usage error is one line, as the CLI's first.
+pub fn parse_command<I, T>(args: I) -> Result<Command, crate::model::InputError>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let argv =
+        std::iter::once(std::ffi::OsString::from("soller")).chain(args.into_iter().map(Into::into));
+    Cli::try_parse_from(argv).map(|c| c.command).map_err(|e| {
+        use clap::error::{ContextKind, ContextValue};
+        let text = e.to_string();
+        let first = text
+            .lines()
+            .next()
+            .unwrap_or("invalid arguments")
+            .trim_start_matches("error: ")
+            .to_string();
+        let context = |kind| match e.get(kind) {
+            Some(ContextValue::String(s)) => Some(s.clone()),
+            Some(ContextValue::Strings(v)) => Some(v.join(", ")),
+            _ => None,
+        };
+        let arg = context(ContextKind::InvalidArg);
+        let (field, value) = match (arg, context(ContextKind::InvalidValue)) {
+            (Some(a), Some(v)) => (a, v),
+            (Some(a), None) => ("arguments".to_string(), a),
+            (None, _) => ("arguments".to_string(), String::new()),
+        };
+        crate::model::InputError::new(field, value, first)
+    })
 }

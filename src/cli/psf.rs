@@ -47,49 +47,7 @@ pub struct PsfArgs {
 /// Runs `soller psf`.
 pub fn run(args: &PsfArgs) -> Result<u8, crate::Error> {
     let design = crate::design::load(&args.design)?;
-    let distance = match &args.distance {
-        Some(s) => units::parse_positive_length("--distance", s)?,
-        None => design.optics.distances.first().copied().unwrap_or(30.0),
-    };
-    let mut o = PsfOptions::new(distance);
-    o.pixels = args.pixels;
-    o.profile_samples = args.profile_samples;
-    o.window = args
-        .window
-        .as_ref()
-        .map(|s| units::parse_positive_length("--window", s))
-        .transpose()?;
-    let off = |flag: &str, v: &Option<String>| -> Result<f64, crate::Error> {
-        Ok(v.as_ref()
-            .map(|s| units::parse_length(flag, s))
-            .transpose()?
-            .unwrap_or(0.0))
-    };
-    o.offset = [
-        off("--offset-x", &args.offset_x)?,
-        off("--offset-y", &args.offset_y)?,
-    ];
-    o.mode = if args.single {
-        Mode::Single
-    } else {
-        Mode::CellAverage {
-            phases: args.phases,
-        }
-    };
-    // The wave angular response when the design is not geometric (module doc of psf).
-    o.angular = psf::angular_response(&design.collimator, &design.optics)?;
-    let p = design.psf(&o).map_err(|e| match e {
-        psf::PsfError::OutOfRange {
-            field,
-            value,
-            limit,
-        } if !field.starts_with("--") => psf::PsfError::OutOfRange {
-            field: format!("--{}", field.replace(' ', "-")),
-            value,
-            limit,
-        },
-        other => other,
-    })?;
+    let (p, distance) = simulate(&design, args)?;
     let out = args.out.clone().unwrap_or_else(|| {
         PathBuf::from("out").join(&design.name).join(format!(
             "psf-{}",
@@ -176,4 +134,56 @@ pub fn run(args: &PsfArgs) -> Result<u8, crate::Error> {
         }
     }
     Ok(0)
+}
+
+/// The PSF `soller psf` draws for `design` with the flags of `args` (its `design` path is not
+/// read), and the emitter distance, mm. The Python package's `Design.psf` calls this.
+pub fn simulate(
+    design: &crate::design::Design,
+    args: &PsfArgs,
+) -> Result<(psf::Psf, f64), crate::Error> {
+    let distance = match &args.distance {
+        Some(s) => units::parse_positive_length("--distance", s)?,
+        None => design.optics.distances.first().copied().unwrap_or(30.0),
+    };
+    let mut o = PsfOptions::new(distance);
+    o.pixels = args.pixels;
+    o.profile_samples = args.profile_samples;
+    o.window = args
+        .window
+        .as_ref()
+        .map(|s| units::parse_positive_length("--window", s))
+        .transpose()?;
+    let off = |flag: &str, v: &Option<String>| -> Result<f64, crate::Error> {
+        Ok(v.as_ref()
+            .map(|s| units::parse_length(flag, s))
+            .transpose()?
+            .unwrap_or(0.0))
+    };
+    o.offset = [
+        off("--offset-x", &args.offset_x)?,
+        off("--offset-y", &args.offset_y)?,
+    ];
+    o.mode = if args.single {
+        Mode::Single
+    } else {
+        Mode::CellAverage {
+            phases: args.phases,
+        }
+    };
+    // The wave angular response when the design is not geometric (module doc of psf).
+    o.angular = psf::angular_response(&design.collimator, &design.optics)?;
+    let p = design.psf(&o).map_err(|e| match e {
+        psf::PsfError::OutOfRange {
+            field,
+            value,
+            limit,
+        } if !field.starts_with("--") => psf::PsfError::OutOfRange {
+            field: format!("--{}", field.replace(' ', "-")),
+            value,
+            limit,
+        },
+        other => other,
+    })?;
+    Ok((p, distance))
 }

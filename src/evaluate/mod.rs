@@ -175,6 +175,31 @@ pub fn figures(design: &Design) -> Result<Figures, EvaluateError> {
     })
 }
 
+/// What an evaluation states, as `soller build --dry-run --json` prints it: the plan
+/// (summary.json's keys, without digests), the verdicts and the warnings, as the build's
+/// summary.json carries them. The Python package's `Design.evaluate()["plan"]` is this.
+#[derive(Debug, Clone, Serialize)]
+pub struct Statement<'a> {
+    /// The plan.
+    #[serde(flatten)]
+    pub plan: &'a Plan,
+    /// The one verdict.
+    pub verdicts: Verdicts,
+    /// The warnings.
+    pub warnings: &'a [String],
+}
+
+impl Evaluation {
+    /// The evaluation as `build --dry-run --json` prints it.
+    pub fn statement(&self) -> Statement<'_> {
+        Statement {
+            plan: &self.plan,
+            verdicts: self.figures.assessment.verdicts(),
+            warnings: &self.figures.warnings,
+        }
+    }
+}
+
 /// Evaluates `design` for `request`: the figures, then the plan, and every check a build
 /// runs before writing. An `Err` is exactly what `soller build` would refuse with.
 pub fn evaluate(design: &Design, request: &Request) -> Result<Evaluation, EvaluateError> {

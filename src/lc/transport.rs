@@ -270,6 +270,13 @@ pub fn transport(lc: &Lc, ms: &[Measurement], pixels: usize) -> Transport {
     }
 }
 
+/// T of the film `lc` itself (its cut sheet and fibre measurements), as `soller lc` writes
+/// `transport.mtx`.
+pub fn film_transport(lc: &Lc, pixels: usize) -> Transport {
+    let sheet = super::cut::Sheet::new(lc);
+    transport(lc, &super::fibres::measurements(lc, &sheet), pixels)
+}
+
 /// Writes T as Matrix Market (coordinate, real, general; 1-based indices, entries in row
 /// order, values as shortest round-trip decimals in exponent form).
 pub fn write_mtx<W: Write>(t: &Transport, lc: &Lc, out: &mut W) -> std::io::Result<()> {
