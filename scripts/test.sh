@@ -23,5 +23,8 @@ echo "==> validator selftest (tests/py/selftest.py: good meshes pass, broken one
 echo "==> cargo test --all-targets"
 cargo test --all-targets "$@"
 
+echo "==> Python package (scripts/test-python.sh: fresh venv, pip install ., pytest, mypy)"
+bash scripts/test-python.sh
+
 echo "==> cargo test --doc (documentation examples)"
 cargo test --doc "$@"
