@@ -28,6 +28,18 @@ pub struct WaveArgs {
     /// [default: 0:20:2].
     #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
     pub angles: Option<String>,
+    /// Lattice pitch Λ (centre-to-centre), with unit; needed by the RCWA methods.
+    #[arg(long, value_name = "LENGTH", allow_hyphen_values = true)]
+    pub pitch: Option<String>,
+    /// Solver: `rcwa-1d` (lamellar slit lattice, needs --pitch), `bpm` (scalar single hole)
+    /// or `auto` (rcwa-1d when a pitch is given, else bpm) [default: auto]. The 2-D `rcwa`
+    /// is not implemented yet and is refused.
+    #[arg(long, value_name = "METHOD")]
+    pub method: Option<String>,
+    /// Fourier orders N (odd, ≥ 3) for RCWA; the estimate is refined at about 1.5 N
+    /// [default: 2·(2Λ/λ + 10) + 1].
+    #[arg(long, value_name = "N")]
+    pub orders: Option<usize>,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -46,13 +58,37 @@ pub struct WaveReport {
     pub wall_index: WallIndex,
     /// Incidence angles, degrees.
     pub angles_deg: Vec<f64>,
-    /// T(θ) from the simulation.
-    pub transmission: Vec<f64>,
-    /// T_geo(θ) = max(0, 1 − H·tanθ/a).
+    /// The solver used: `rcwa-1d` or `bpm`.
+    pub method: &'static str,
+    /// Why this solver (`auto` states its choice) and what it models.
+    pub method_note: String,
+    /// Lattice pitch Λ, µm (null: none given).
+    pub pitch_um: Option<f64>,
+    /// Open fraction a/Λ of the lattice (1-D: a slit per period); null without a pitch.
+    pub open_fraction: Option<f64>,
+    /// T(θ): power transmitted per unit cell over the power incident on it (RCWA, includes
+    /// the open fraction; unpolarised = mean of s and p), or the single hole's T (BPM, no
+    /// pitch); null where the RCWA result has not converged (see `convergence`).
+    pub transmission: Vec<Option<f64>>,
+    /// T / open fraction (the per-hole figure); BPM without a pitch: equal to `transmission`.
+    pub transmission_hole: Vec<Option<f64>>,
+    /// s-polarised T(θ) (RCWA only; null if not converged).
+    pub transmission_s: Option<Vec<Option<f64>>>,
+    /// p-polarised T(θ) (RCWA only; null if not converged).
+    pub transmission_p: Option<Vec<Option<f64>>>,
+    /// Unpolarised 0th-order T(θ) (RCWA only; null if not converged).
+    pub transmission_0th: Option<Vec<Option<f64>>>,
+    /// Fourier orders of the reported RCWA values (null for BPM).
+    pub orders: Option<usize>,
+    /// The RCWA convergence estimate (null for BPM).
+    pub convergence: Option<ConvergenceReport>,
+    /// T_geo(θ) = max(0, 1 − H·tanθ/a), times the open fraction when a pitch is given.
     pub transmission_geometric: Vec<f64>,
-    /// T at normal incidence.
-    pub transmission_normal: f64,
-    /// FWHM of the simulated T(θ), degrees (null: T stays above half up to 89°).
+    /// T at normal incidence (same convention as `transmission`; null if RCWA did not
+    /// converge there).
+    pub transmission_normal: Option<f64>,
+    /// FWHM of the simulated T(θ), degrees (BPM: scanned to 89°, null if T stays above half;
+    /// RCWA: from the requested angles, null unless they cross half of T(0)).
     pub acceptance_fwhm_deg: Option<f64>,
     /// Geometric FWHM 2·atan(a/(2H)), degrees.
     pub acceptance_fwhm_geometric_deg: f64,
@@ -64,10 +100,30 @@ pub struct WaveReport {
     pub diffraction_half_angle_deg: f64,
     /// Regime by Fresnel number.
     pub regime: Regime,
-    /// The simulation grid.
-    pub grid: GridReport,
+    /// The BPM grid (null for RCWA).
+    pub grid: Option<GridReport>,
     /// Units of the unsuffixed keys.
     pub units: Units,
+}
+
+/// The RCWA convergence estimate: one refinement of the orders.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ConvergenceReport {
+    /// The coarse order count N.
+    pub orders_coarse: usize,
+    /// The refined count (≈ 1.5 N) the reported values come from.
+    pub orders: usize,
+    /// Per angle, the largest change of T, T_s, T_p, T_0th between the two counts.
+    pub delta: Vec<f64>,
+    /// Per angle, whether every change is within the rule.
+    pub converged_at: Vec<bool>,
+    /// True when every angle converged.
+    pub converged: bool,
+    /// The rule.
+    pub rule: String,
+    /// The refined values at angles that did not converge (T, unpolarised), for inspection
+    /// only; null where converged.
+    pub unconverged_estimate: Vec<Option<f64>>,
 }
 
 /// The grid as reported.
@@ -99,6 +155,8 @@ fn flag_of(field: &str) -> String {
         "wavelength" => "--wavelength",
         "wall_index" => "--wall-index",
         "angle" => "--angles",
+        "pitch" => "--pitch",
+        "orders" => "--orders",
         other => other,
     }
     .to_string()
@@ -153,6 +211,56 @@ pub fn parse_angles(flag: &str, s: &str) -> Result<Vec<f64>, WaveError> {
     Ok(v)
 }
 
+/// The solver `soller wave` runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Method {
+    Rcwa1d,
+    Bpm,
+}
+
+fn parse_method(s: Option<&str>, pitch: Option<f64>) -> Result<(Method, String), WaveError> {
+    let bad = |v: &str, limit: &str| WaveError::Input {
+        field: "--method".into(),
+        value: v.into(),
+        limit: limit.into(),
+    };
+    match s.unwrap_or("auto") {
+        "auto" => Ok(match pitch {
+            Some(_) => (
+                Method::Rcwa1d,
+                "auto: rcwa-1d, rigorous (vector) solution of a lattice of slits of width a and \
+                 pitch Λ (the 2-D hole lattice solver is not implemented yet)"
+                    .into(),
+            ),
+            None => (
+                Method::Bpm,
+                "auto: bpm, scalar single hole (no --pitch given, so no lattice); its error \
+                 against RCWA is stated in the caveats"
+                    .into(),
+            ),
+        }),
+        "rcwa-1d" if pitch.is_some() => Ok((
+            Method::Rcwa1d,
+            "rcwa-1d: rigorous (vector) solution of a lattice of slits of width a and pitch Λ"
+                .into(),
+        )),
+        "rcwa-1d" => Err(bad("rcwa-1d", "needs --pitch (the lattice period)")),
+        "bpm" => Ok((
+            Method::Bpm,
+            "bpm: scalar split-step model of one slit-like hole".into(),
+        )),
+        "rcwa" => Err(bad(
+            "rcwa",
+            "the 2-D lattice RCWA is not implemented yet; use rcwa-1d (slit lattice) or bpm",
+        )),
+        other => Err(bad(other, "expected rcwa-1d, bpm or auto")),
+    }
+}
+
+fn r6(x: f64) -> f64 {
+    units::round_sig(x, 6)
+}
+
 /// Builds the report.
 pub fn report_for_args(args: &WaveArgs) -> Result<WaveReport, crate::Error> {
     let a = units::parse_positive_length("--hole", &args.hole)?;
@@ -165,59 +273,156 @@ pub fn report_for_args(args: &WaveArgs) -> Result<WaveReport, crate::Error> {
         Some(s) => WallIndex::parse("--wall-index", s)?,
         None => WallIndex::BLACK_RESIN,
     };
+    let pitch = match &args.pitch {
+        Some(s) => Some(units::parse_positive_length("--pitch", s)?),
+        None => None,
+    };
     let angles = parse_angles("--angles", args.angles.as_deref().unwrap_or("0:20:2"))?;
+    let (method, note) = parse_method(args.method.as_deref(), pitch)?;
     let run = || -> Result<WaveReport, WaveError> {
         let hole = Hole::new(a, h, l, wall)?;
-        let grid = wave::Grid::auto(&hole)?;
         let rad: Vec<f64> = angles.iter().map(|d| d.to_radians()).collect();
-        let t = wave::transmission_curve_on(&hole, &grid, &rad)?;
-        let acc = wave::acceptance_on(&hole, &grid)?;
         let nf = hole.fresnel_number();
-        Ok(WaveReport {
+        let fill = pitch.map(|p| a / p);
+        let f = fill.unwrap_or(1.0);
+        let geo: Vec<f64> = rad
+            .iter()
+            .map(|&r| r6(f * wave::transmission_geometric(a, h, r)))
+            .collect();
+        let mut r = WaveReport {
             hole_um: units::round_sig(a * 1e3, 12),
             height_um: units::round_sig(h * 1e3, 12),
             wavelength_nm: units::round_sig(l * 1e6, 12),
             wall_index: wall,
-            transmission_geometric: rad
-                .iter()
-                .map(|&r| units::round_sig(wave::transmission_geometric(a, h, r), 6))
-                .collect(),
+            method: "bpm",
+            method_note: note.clone(),
+            pitch_um: pitch.map(|p| units::round_sig(p * 1e3, 12)),
+            open_fraction: fill.map(r6),
             angles_deg: angles.clone(),
-            transmission: t.iter().map(|&x| units::round_sig(x, 6)).collect(),
-            transmission_normal: units::round_sig(acc.transmission_normal, 6),
-            acceptance_fwhm_deg: acc.fwhm_deg.map(|x| units::round_sig(x, 6)),
-            acceptance_fwhm_geometric_deg: units::round_sig(acc.fwhm_geometric_deg, 6),
-            fresnel_number: units::round_sig(nf, 6),
-            caveats: wave::caveats(wall),
-            diffraction_half_angle_deg: units::round_sig(
-                wave::diffraction_half_angle_rad(a, l).to_degrees(),
-                6,
-            ),
+            transmission: vec![],
+            transmission_hole: vec![],
+            transmission_s: None,
+            transmission_p: None,
+            transmission_0th: None,
+            orders: None,
+            convergence: None,
+            transmission_geometric: geo,
+            transmission_normal: None,
+            acceptance_fwhm_deg: None,
+            acceptance_fwhm_geometric_deg: r6(wave::geometric_fwhm_rad(a, h).to_degrees()),
+            fresnel_number: r6(nf),
+            caveats: vec![],
+            diffraction_half_angle_deg: r6(wave::diffraction_half_angle_rad(a, l).to_degrees()),
             regime: wave::regime(nf),
-            grid: GridReport {
-                points: grid.points,
-                dx_um: units::round_sig(grid.dx * 1e3, 6),
-                steps: grid.steps,
-                dz_um: units::round_sig(grid.dz * 1e3, 6),
-            },
+            grid: None,
             units: Units {
                 angle: "deg",
                 transmission: "1",
             },
-        })
+        };
+        match (method, pitch) {
+            (Method::Rcwa1d, Some(p)) => {
+                let g = wave::Lamellar::new(p, a, h, l, wall)?;
+                let mut all = rad.clone();
+                all.push(0.0);
+                let c = wave::curve_1d(&g, &all, args.orders)?;
+                let (normal, pts) = c.points.split_last().ok_or(WaveError::NotFinite {
+                    what: "empty curve".into(),
+                })?;
+                let shown = |v: f64, ok: bool| ok.then_some(r6(v));
+                let col = |get: &dyn Fn(&wave::CurvePoint) -> f64| -> Vec<Option<f64>> {
+                    pts.iter().map(|q| shown(get(q), q.converged)).collect()
+                };
+                r.method = "rcwa-1d";
+                r.transmission = col(&|q| q.transmission);
+                r.transmission_hole = col(&|q| q.transmission / g.open_fraction());
+                r.transmission_s = Some(col(&|q| q.transmission_s));
+                r.transmission_p = Some(col(&|q| q.transmission_p));
+                r.transmission_0th = Some(col(&|q| q.transmission_0th));
+                r.orders = Some(c.orders);
+                r.transmission_normal = shown(normal.transmission, normal.converged);
+                r.acceptance_fwhm_deg = rcwa_fwhm_deg(normal, pts);
+                r.convergence = Some(ConvergenceReport {
+                    orders_coarse: c.orders_coarse,
+                    orders: c.orders,
+                    delta: pts.iter().map(|q| units::round_sig(q.delta, 3)).collect(),
+                    converged_at: pts.iter().map(|q| q.converged).collect(),
+                    converged: pts.iter().all(|q| q.converged),
+                    rule: format!(
+                        "|T(N) − T(≈1.5N)| ≤ {}·T + {} for T, T_s, T_p and T_0th",
+                        wave::CONVERGENCE_REL,
+                        wave::CONVERGENCE_ABS
+                    ),
+                    unconverged_estimate: pts
+                        .iter()
+                        .map(|q| (!q.converged).then_some(r6(q.transmission)))
+                        .collect(),
+                });
+                r.caveats = vec![
+                    "rcwa-1d models slits (walls infinitely long along the slit), not a 2-D \
+                     lattice of holes; for square or hexagonal holes it is the 1-D analogue"
+                        .into(),
+                ];
+            }
+            _ => {
+                let grid = wave::Grid::auto(&hole)?;
+                let t = wave::transmission_curve_on(&hole, &grid, &rad)?;
+                let acc = wave::acceptance_on(&hole, &grid)?;
+                r.transmission = t.iter().map(|&x| Some(r6(f * x))).collect();
+                r.transmission_hole = t.iter().map(|&x| Some(r6(x))).collect();
+                r.transmission_normal = Some(r6(f * acc.transmission_normal));
+                r.acceptance_fwhm_deg = acc.fwhm_deg.map(r6);
+                r.caveats = wave::caveats(wall);
+                r.grid = Some(GridReport {
+                    points: grid.points,
+                    dx_um: r6(grid.dx * 1e3),
+                    steps: grid.steps,
+                    dz_um: r6(grid.dz * 1e3),
+                });
+            }
+        }
+        Ok(r)
     };
     run().map_err(|e| e.with_field(flag_of).into())
+}
+
+/// FWHM from the requested angles: 2× the first angle ≥ 0 where T falls below T(0)/2,
+/// interpolated linearly; None unless all points involved converged and the crossing is inside.
+fn rcwa_fwhm_deg(normal: &wave::CurvePoint, pts: &[wave::CurvePoint]) -> Option<f64> {
+    if !normal.converged {
+        return None;
+    }
+    let half = normal.transmission / 2.0;
+    let mut prev = (0.0, normal.transmission);
+    let mut sorted: Vec<&wave::CurvePoint> = pts.iter().filter(|q| q.theta > 0.0).collect();
+    sorted.sort_by(|x, y| x.theta.total_cmp(&y.theta));
+    for q in sorted {
+        if !q.converged {
+            return None;
+        }
+        if q.transmission < half {
+            let (t0, v0) = prev;
+            let th = t0 + (v0 - half) / (v0 - q.transmission) * (q.theta - t0);
+            return Some(r6(2.0 * th.to_degrees()));
+        }
+        prev = (q.theta, q.transmission);
+    }
+    None
 }
 
 /// The readable table.
 pub fn render_table(r: &WaveReport) -> String {
     use std::fmt::Write;
     let mut s = String::new();
+    let lattice = r
+        .pitch_um
+        .map_or(String::new(), |p| format!(", pitch Λ = {p} µm"));
     let _ = writeln!(
         s,
-        "one slit-like hole a = {} µm, H = {} µm, λ = {} nm, walls n + iκ = {}",
+        "hole a = {} µm{lattice}, H = {} µm, λ = {} nm, walls n + iκ = {}",
         r.hole_um, r.height_um, r.wavelength_nm, r.wall_index
     );
+    let _ = writeln!(s, "method {}", r.method_note);
     let _ = writeln!(
         s,
         "Fresnel number a²/(λH) = {}; diffraction half-angle λ/a = {}°; regime: {}",
@@ -225,34 +430,67 @@ pub fn render_table(r: &WaveReport) -> String {
         r.diffraction_half_angle_deg,
         r.regime.as_str()
     );
-    let fwhm = r
-        .acceptance_fwhm_deg
-        .map_or("> 178 (T stays above half to 89°)".to_string(), |f| {
-            format!("{f}")
-        });
+    let fwhm = match (r.acceptance_fwhm_deg, r.method) {
+        (Some(f), _) => format!("{f}"),
+        (None, "bpm") => "> 178 (T stays above half to 89°)".to_string(),
+        (None, _) => "not within the angles given (or not converged)".to_string(),
+    };
+    let t0 = r
+        .transmission_normal
+        .map_or("not converged".to_string(), |t| format!("{t}"));
     let _ = writeln!(
         s,
-        "acceptance FWHM: wave {fwhm}°, geometric 2·atan(a/(2H)) = {}°; T(0) = {}",
-        r.acceptance_fwhm_geometric_deg, r.transmission_normal
+        "acceptance FWHM: wave {fwhm}°, geometric 2·atan(a/(2H)) = {}°; T(0) = {t0}",
+        r.acceptance_fwhm_geometric_deg
     );
-    let _ = writeln!(
-        s,
-        "grid: {} points, dx = {} µm; {} steps, dz = {} µm (split-step angular spectrum)",
-        r.grid.points, r.grid.dx_um, r.grid.steps, r.grid.dz_um
-    );
+    if let Some(g) = &r.grid {
+        let _ = writeln!(
+            s,
+            "grid: {} points, dx = {} µm; {} steps, dz = {} µm (split-step angular spectrum)",
+            g.points, g.dx_um, g.steps, g.dz_um
+        );
+    }
+    if let Some(c) = &r.convergence {
+        let _ = writeln!(
+            s,
+            "orders: {} (convergence from {} → {}: {}; {})",
+            c.orders,
+            c.orders_coarse,
+            c.orders,
+            if c.converged {
+                "converged"
+            } else {
+                "NOT converged at some angles"
+            },
+            c.rule
+        );
+    }
     let _ = writeln!(s);
     let _ = writeln!(
         s,
-        "{:>10}  {:>12}  {:>12}",
+        "{:>10}  {:>16}  {:>12}",
         "θ (deg)", "T wave", "T geometric"
     );
-    for ((a, t), g) in r
+    for (i, (a, g)) in r
         .angles_deg
         .iter()
-        .zip(&r.transmission)
         .zip(&r.transmission_geometric)
+        .enumerate()
     {
-        let _ = writeln!(s, "{a:>10}  {t:>12.6}  {g:>12.6}");
+        let t = match (r.transmission.get(i).copied().flatten(), &r.convergence) {
+            (Some(t), _) => format!("{t:.6}"),
+            (None, Some(c)) => format!(
+                "~{} (±{})",
+                c.unconverged_estimate
+                    .get(i)
+                    .copied()
+                    .flatten()
+                    .unwrap_or(f64::NAN),
+                c.delta.get(i).copied().unwrap_or(f64::NAN)
+            ),
+            (None, None) => "-".to_string(),
+        };
+        let _ = writeln!(s, "{a:>10}  {t:>16}  {g:>12.6}");
     }
     let _ = writeln!(s);
     for c in &r.caveats {

@@ -108,11 +108,14 @@
 //! * `grid`: the automatic simulation grid and step ([`Grid`]).
 //! * `bpm`: one beam propagation through the hole ([`propagate`]).
 //! * `acceptance`: what is built on it: T(θ) curves, the acceptance FWHM, the 1D PSF.
+//! * `rcwa1d`: the rigorous 1-D RCWA of a lamellar slit lattice ([`solve_1d`], [`curve_1d`]), TE
+//!   and TM with Li's factorisation, in scattering-matrix form (docs/wave.md).
 
 mod acceptance;
 mod bpm;
 mod grid;
 mod hole;
+mod rcwa1d;
 mod regime;
 
 use thiserror::Error;
@@ -128,6 +131,10 @@ pub use grid::{Grid, MAX_POINTS, MAX_WORK, Resolution};
 pub use hole::{
     Hole, diffraction_half_angle_rad, fresnel_number, geometric_fwhm_rad, hexagon_widths,
     min_fresnel_number, transmission_geometric,
+};
+pub use rcwa1d::{
+    CONVERGENCE_ABS, CONVERGENCE_REL, Curve, CurvePoint, Diffraction, Lamellar, MAX_ORDERS_1D,
+    Polarisation, curve as curve_1d, solve as solve_1d,
 };
 pub use regime::{
     HIGH_CONTRAST_INDEX, HIGH_CONTRAST_KAPPA, NF_DIFFRACTION, NF_GEOMETRIC, NF_SIMULATE, Regime,
