@@ -1,12 +1,75 @@
 //! Wave-model throughput (src/wave.rs): T(θ) at 11 angles (rayon over angles) for the
 //! paper's 7.5 µm design (a = 1 µm, H = 7.5 µm; target < 1 s) and 300 µm design (a = 40 µm,
 //! H = 300 µm; target < 10 s on 2 cores), with the default black-resin wall, plus the
-//! acceptance FWHM search. Run with `cargo bench --bench wave`. A user would otherwise write
+//! acceptance FWHM search, and the 1-D RCWA of both as slit lattices against grcwa. Run with
+//! `cargo bench --bench wave`. A user would otherwise write
 //! the same split-step loop in numpy (one FFT pair per step); no timing assertions.
 
+use std::io::Write;
+use std::process::{Command, Stdio};
 use std::time::Instant;
 
-use soller::wave::{self, Grid, Hole, WallIndex};
+use soller::wave::{self, Grid, Hole, Lamellar, Polarisation, WallIndex};
+
+/// 1-D RCWA (`--method rcwa-1d`) of a slit lattice: 2 polarisations × `angles` at N and ≈ 1.5 N
+/// orders (what `soller wave` runs), against grcwa (PyPI, numpy) solving the same angles and
+/// polarisations at the refined order count only, through tests/py/rcwa1d_grcwa.py (its time
+/// includes the Python start-up and import, ≈ 0.5–1 s). Prints both times and T(0) of each.
+fn rcwa_case(name: &str, pitch: f64, a: f64, h: f64, angles: usize) {
+    let g = Lamellar::new(pitch, a, h, 550e-6, WallIndex::BLACK_RESIN).expect("lattice");
+    let rad: Vec<f64> = (0..angles).map(|i| (2.0 * i as f64).to_radians()).collect();
+    let t0 = Instant::now();
+    let c = wave::curve_1d(&g, &rad, None).expect("rcwa");
+    let ours_s = t0.elapsed().as_secs_f64();
+    let n = c.orders;
+    let cases: Vec<String> = rad
+        .iter()
+        .flat_map(|&t| {
+            ["s", "p"].map(|p| {
+                format!(
+                    "{{\"pitch_um\":{},\"hole_um\":{},\"height_um\":{},\"wavelength_um\":0.55,\
+                     \"n\":{},\"kappa\":{},\"theta_deg\":{},\"pol\":\"{p}\",\"orders\":{n}}}",
+                    pitch * 1e3,
+                    a * 1e3,
+                    h * 1e3,
+                    g.wall.n,
+                    g.wall.kappa,
+                    t.to_degrees()
+                )
+            })
+        })
+        .collect();
+    let py = std::env::var("SOLLER_PYTHON")
+        .unwrap_or_else(|_| "/work/main/target/pyenv/bin/python".into());
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/py/rcwa1d_grcwa.py");
+    let t1 = Instant::now();
+    let reference = Command::new(py)
+        .arg(script)
+        .env("OPENBLAS_NUM_THREADS", "2")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .and_then(|mut child| {
+            if let Some(mut stdin) = child.stdin.take() {
+                stdin.write_all(format!("[{}]", cases.join(",")).as_bytes())?;
+            }
+            child.wait_with_output()
+        });
+    let ref_s = t1.elapsed().as_secs_f64();
+    let ref_t0 = reference
+        .ok()
+        .and_then(|o| serde_json::from_slice::<serde_json::Value>(&o.stdout).ok())
+        .and_then(|v| Some((v[0]["T"].as_f64()? + v[1]["T"].as_f64()?) / 2.0));
+    let s0 = wave::solve_1d(&g, Polarisation::S, 0.0, (n - 1) / 2).map(|d| d.transmission);
+    println!(
+        "rcwa-1d {name}: {angles} angles × 2 pol, N = {} → {n} orders in {ours_s:.3} s; T(0) = {:.5} \
+         (s alone {:.5}); grcwa at N = {n} only: {ref_s:.3} s, T(0) = {}",
+        c.orders_coarse,
+        c.points[0].transmission,
+        s0.unwrap_or(f64::NAN),
+        ref_t0.map_or("unavailable".to_string(), |t| format!("{t:.5}"))
+    );
+}
 
 fn case(name: &str, a: f64, h: f64, wall: WallIndex, target_s: f64) {
     let hole = Hole::new(a, h, 550e-6, wall).expect("valid hole");
@@ -34,10 +97,13 @@ fn case(name: &str, a: f64, h: f64, wall: WallIndex, target_s: f64) {
 
 fn main() {
     case("1 µm × 7.5 µm", 1e-3, 7.5e-3, WallIndex::BLACK_RESIN, 1.0);
-    // `cargo bench` passes `--bench`; `cargo test --all-targets` runs the small case only.
+    // `cargo bench` passes `--bench`; `cargo test --all-targets` runs the small cases only.
     if !std::env::args().any(|a| a == "--bench") {
+        rcwa_case("Λ 2 µm, a 1 µm, H 7.5 µm", 2e-3, 1e-3, 7.5e-3, 2);
         return;
     }
+    rcwa_case("Λ 2 µm, a 1 µm, H 7.5 µm", 2e-3, 1e-3, 7.5e-3, 16);
+    rcwa_case("Λ 42 µm, a 41 µm, H 300 µm", 0.042, 0.041, 0.3, 21);
     case("40 µm × 300 µm", 0.04, 0.3, WallIndex::BLACK_RESIN, 10.0);
     case(
         "40 µm × 300 µm",
