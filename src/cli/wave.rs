@@ -431,8 +431,8 @@ pub fn render_table(r: &WaveReport) -> String {
         r.regime.as_str()
     );
     let fwhm = match (r.acceptance_fwhm_deg, r.method) {
-        (Some(f), _) => format!("{f}"),
-        (None, "bpm") => "> 178 (T stays above half to 89°)".to_string(),
+        (Some(f), _) => format!("{f}°"),
+        (None, "bpm") => "> 178° (T stays above half to 89°)".to_string(),
         (None, _) => "not within the angles given (or not converged)".to_string(),
     };
     let t0 = r
@@ -440,7 +440,7 @@ pub fn render_table(r: &WaveReport) -> String {
         .map_or("not converged".to_string(), |t| format!("{t}"));
     let _ = writeln!(
         s,
-        "acceptance FWHM: wave {fwhm}°, geometric 2·atan(a/(2H)) = {}°; T(0) = {t0}",
+        "acceptance FWHM: wave {fwhm}, geometric 2·atan(a/(2H)) = {}°; T(0) = {t0}",
         r.acceptance_fwhm_geometric_deg
     );
     if let Some(g) = &r.grid {
