@@ -64,6 +64,7 @@ pub mod mesh;
 pub mod model;
 pub mod optics;
 pub mod psf;
+pub mod radiation;
 pub mod report;
 pub mod solve;
 pub mod units;

@@ -26,6 +26,10 @@ use thiserror::Error;
 pub const LENGTH_UNITS: &str = "nm, um, µm, mm, cm, m";
 /// The angle units accepted, as listed in error messages.
 pub const ANGLE_UNITS: &str = "deg, °, rad, mrad";
+/// The photon-energy units accepted (parsed into keV).
+pub const ENERGY_UNITS: &str = "eV, keV, MeV";
+/// The mass-density units accepted (parsed into g/cm³).
+pub const DENSITY_UNITS: &str = "g/cm3, g/cm^3, g/cm³, g/cc, kg/m3, kg/m^3";
 
 /// `s` with its control characters escaped (`\n` as `\\n`, `\r` as `\\r`, `\t` as `\\t`, any
 /// other as `\\u{…}`, also U+2028/U+2029), so that a value echoed in a message keeps the
@@ -109,6 +113,8 @@ pub enum UnitError {
 enum Kind {
     Length,
     Angle,
+    Energy,
+    Density,
 }
 
 /// Splits `s` (trimmed) into a leading decimal number and the rest (the unit, trimmed).
@@ -175,6 +181,17 @@ fn unit_factor(kind: Kind, unit: &str) -> Option<(f64, f64)> {
             "mrad" => Some((180.0, std::f64::consts::PI * 1000.0)),
             _ => None,
         },
+        Kind::Energy => match unit {
+            "eV" => Some((1.0, 1e3)),
+            "keV" => Some((1.0, 1.0)),
+            "MeV" => Some((1e3, 1.0)),
+            _ => None,
+        },
+        Kind::Density => match unit {
+            "g/cm3" | "g/cm^3" | "g/cm³" | "g/cc" => Some((1.0, 1.0)),
+            "kg/m3" | "kg/m^3" | "kg/m³" => Some((1.0, 1e3)),
+            _ => None,
+        },
     }
 }
 
@@ -185,6 +202,8 @@ fn parse_kind(field: &str, s: &str, kind: Kind) -> Result<f64, UnitError> {
         Kind::Length if field.contains("wavelength") => (LENGTH_UNITS, "nm"),
         Kind::Length => (LENGTH_UNITS, "mm"),
         Kind::Angle => (ANGLE_UNITS, "deg"),
+        Kind::Energy => (ENERGY_UNITS, "keV"),
+        Kind::Density => (DENSITY_UNITS, "g/cm3"),
     };
     let err_field = field.to_string();
     if is_non_finite_word(value) {
@@ -297,6 +316,41 @@ pub fn parse_collimation_angle_deg(field: &str, s: &str) -> Result<f64, UnitErro
             field: field.to_string(),
             value: s.trim().to_string(),
             limit: "must lie strictly between 0° and 180°".into(),
+        })
+    }
+}
+
+/// Parses a strictly positive photon energy into **keV** (`eV`, `keV`, `MeV` accepted).
+///
+/// ```
+/// use soller::units::parse_energy_kev;
+/// assert_eq!(parse_energy_kev("e", "140.5 keV").unwrap(), 140.5);
+/// assert_eq!(parse_energy_kev("e", "0.511 MeV").unwrap(), 511.0);
+/// assert!(parse_energy_kev("e", "140.5").unwrap_err().to_string().contains("unit"));
+/// ```
+pub fn parse_energy_kev(field: &str, s: &str) -> Result<f64, UnitError> {
+    positive(field, s, parse_kind(field, s, Kind::Energy)?, "energy")
+}
+
+/// Parses a strictly positive mass density into **g/cm³** (`g/cm3`, `g/cc`, `kg/m3` …).
+///
+/// ```
+/// use soller::units::parse_density_g_cm3;
+/// assert_eq!(parse_density_g_cm3("rho", "15.4 g/cm3").unwrap(), 15.4);
+/// assert_eq!(parse_density_g_cm3("rho", "11340 kg/m3").unwrap(), 11.34);
+/// ```
+pub fn parse_density_g_cm3(field: &str, s: &str) -> Result<f64, UnitError> {
+    positive(field, s, parse_kind(field, s, Kind::Density)?, "density")
+}
+
+fn positive(field: &str, s: &str, v: f64, what: &str) -> Result<f64, UnitError> {
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(UnitError::OutOfRange {
+            field: field.to_string(),
+            value: s.trim().to_string(),
+            limit: format!("must be a positive {what} (> 0)"),
         })
     }
 }

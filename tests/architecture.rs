@@ -18,6 +18,7 @@ const RANKS: &[(&str, u32)] = &[
     ("wave", 2),
     ("mesh", 2),
     ("optics", 3),
+    ("radiation", 3),
     ("validate", 3),
     ("geometry", 3),
     ("fab", 4),
@@ -39,8 +40,21 @@ const RANKS: &[(&str, u32)] = &[
 
 /// The pure layers: queries on the model, no file I/O, no knowledge of the file format.
 const PURE: &[&str] = &[
-    "units", "model", "optics", "solve", "fab", "psf", "wave", "lc", "camera", "geometry", "mesh",
-    "validate", "verdict", "explore",
+    "units",
+    "model",
+    "optics",
+    "solve",
+    "fab",
+    "psf",
+    "wave",
+    "lc",
+    "camera",
+    "geometry",
+    "mesh",
+    "validate",
+    "verdict",
+    "explore",
+    "radiation",
 ];
 
 /// What the pure layers must never import.

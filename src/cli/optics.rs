@@ -313,11 +313,65 @@ pub(crate) fn parse_wall_index(v: &Option<String>) -> Result<Option<WallIndex>, 
         .transpose()?)
 }
 
+/// The radiation figures of `--design`'s `radiation` section for the collimator the optics
+/// report describes (the design's, or the flags' overrides); `None` without one.
+pub fn radiation_for_args(
+    args: &OpticsArgs,
+    r: &OpticsReport,
+) -> Result<Option<crate::radiation::RadiationReport>, crate::Error> {
+    let Some(path) = &args.design else {
+        return Ok(None);
+    };
+    let Some(settings) = crate::design::load(path)?.radiation else {
+        return Ok(None);
+    };
+    let i = &r.inputs;
+    if i.hole_shape == HoleShape::Circle {
+        return Err(crate::model::InputError::new(
+            "--hole",
+            "circle",
+            "the radiation figures need square or hexagonal holes (no round-hole lattice)",
+        )
+        .into());
+    }
+    let g = crate::radiation::Geometry {
+        length_mm: i.height_mm,
+        hole_mm: i.hole_mm,
+        septa_mm: i.wall_mm,
+        hexagonal: i.hole_shape == HoleShape::Hexagon,
+    };
+    let field = if args.height.is_some() {
+        "--height"
+    } else {
+        "collimator.height"
+    };
+    crate::design::resolve::radiation::check(&settings, &g, field)?;
+    Ok(Some(
+        crate::evaluate::radiation(&settings, &g).map_err(crate::evaluate::EvaluateError::from)?,
+    ))
+}
+
 /// Runs `soller optics`; returns the exit code on success.
 pub fn run(args: &OpticsArgs) -> Result<u8, crate::Error> {
     let r = report_for_args(args)?;
     if !args.sweep_bend {
-        print_report(&r, || optics::render_table(&r), args.json)?;
+        let rad = radiation_for_args(args, &r)?;
+        if args.json {
+            let not_finite = |e: serde_json::Error| optics::OpticsError::NotFinite {
+                what: format!("report ({e})"),
+            };
+            let mut v = serde_json::to_value(&r).map_err(not_finite)?;
+            if let Some(rad) = &rad {
+                v["radiation"] = serde_json::to_value(rad).map_err(not_finite)?;
+            }
+            println!("{}", serde_json::to_string_pretty(&v).map_err(not_finite)?);
+        } else {
+            print!("{}", optics::render_table(&r));
+            if let Some(rad) = &rad {
+                println!();
+                print!("{}", crate::radiation::render_table(rad));
+            }
+        }
         return Ok(0);
     }
     let i = &r.inputs;

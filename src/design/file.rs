@@ -6,7 +6,9 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use super::text::{AngleText, AttenuationText, LengthText, RatioText, SignedLengthText};
+use super::text::{
+    AngleText, AttenuationText, DensityText, EnergyText, LengthText, RatioText, SignedLengthText,
+};
 
 /// A design file (JSON). See `docs/design-format.md`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -35,6 +37,10 @@ pub struct DesignFile {
     /// GDSII mask settings: layer map and alignment marks (see `docs/litho.md`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub litho: Option<super::litho::LithoFile>,
+    /// A gamma, X-ray or neutron collimator: energy, septal material and camera (see
+    /// `docs/radiation.md`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radiation: Option<RadiationFile>,
     /// Derived figures written by soller into resolved designs; ignored when read.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub derived: Option<serde_json::Map<String, serde_json::Value>>,
@@ -228,4 +234,66 @@ pub struct LcLayerFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(regex(pattern = r"^#[0-9A-Fa-f]{6}$"))]
     pub colour: Option<String>,
+}
+
+/// The `radiation` section: the collimator as a gamma camera's, an X-ray diffractometer's or
+/// a neutron instrument's. Height = hole length L, wall = septa t, hole = d (across flats for
+/// hexagonal holes). Give `energy` or `isotope`, not both.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RadiationFile {
+    /// "gamma" (default), "xray-soller" or "neutron".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(regex(pattern = r"^(gamma|xray-soller|neutron)$"))]
+    pub kind: Option<String>,
+    /// The photon energy, e.g. "140.5 keV" (1 keV to 800 keV, the Elam tables' range).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy: Option<EnergyText>,
+    /// An isotope: Tc-99m, I-123, I-131, In-111, Lu-177, Ga-67 or F-18 (its highest
+    /// principal line is the design energy; its yields give the sensitivity).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub isotope: Option<String>,
+    /// "lead" (default), "tungsten", "tungsten-printed", or {"elements": {"W": 0.9, ...}}
+    /// with mass fractions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub material: Option<MaterialFile>,
+    /// The septal density (default: lead 11.35, tungsten 19.3, tungsten-printed 15.44 g/cm3
+    /// = 80 % assumed; required for a mixture).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density: Option<DensityText>,
+    /// The camera's intrinsic resolution R_i (FWHM).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub intrinsic_resolution: Option<LengthText>,
+    /// Gap c from the collimator's back face to the detector's imaging plane (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detector_gap: Option<String>,
+    /// Source distances z from the collimator's **source-side face** (default ["10 cm"]);
+    /// unlike `optics.distances`, which run from the LC plane.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub distances: Option<Vec<String>>,
+    /// Neutron kind: the blades' thermal absorption length.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub neutron_absorption_length: Option<LengthText>,
+    /// Neutron kind: a tabulated absorber instead, "Gd", "Cd" or "B-10" (Sears 1992).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(regex(pattern = r"^(Gd|Cd|B-10)$"))]
+    pub neutron_absorber: Option<String>,
+}
+
+/// A septal material: a name, or element mass fractions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(untagged)]
+pub enum MaterialFile {
+    /// "lead", "tungsten" or "tungsten-printed".
+    Named(String),
+    /// Element symbols and mass fractions (normalised to sum 1).
+    Mixture(MixtureFile),
+}
+
+/// A mixture of elements by mass fraction.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct MixtureFile {
+    /// E.g. {"W": 0.9, "Ni": 0.06, "Fe": 0.04}.
+    pub elements: std::collections::BTreeMap<String, f64>,
 }

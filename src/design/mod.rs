@@ -40,13 +40,15 @@ pub use crate::model::{
     DEFAULT_BEND_TOLERANCE_MAX, DEFAULT_BORDER_MAX, DEFAULT_CHORD_TOLERANCE, Lattice, Outline,
 };
 pub use file::{
-    CollimatorFile, DesignFile, LatticeFile, LcFile, LcLayerFile, MeshFile, OpticsFile,
-    OutlineFile, ProcessFile,
+    CollimatorFile, DesignFile, LatticeFile, LcFile, LcLayerFile, MaterialFile, MeshFile,
+    MixtureFile, OpticsFile, OutlineFile, ProcessFile, RadiationFile,
 };
 pub use lc_only::{LcDesign, load_lc_design, parse_lc_design};
 pub use resolve::{CollimatorInputs, check_name, collimator_inputs, resolve, resolve_process};
 pub use schema::schema;
-pub use text::{AngleText, AttenuationText, LengthText, RatioText, SignedLengthText};
+pub use text::{
+    AngleText, AttenuationText, DensityText, EnergyText, LengthText, RatioText, SignedLengthText,
+};
 
 /// A validated design.
 #[derive(Debug, Clone, PartialEq)]
@@ -67,6 +69,8 @@ pub struct Design {
     pub litho: Option<crate::model::LithoSettings>,
     /// Two-photon job settings, when the process section has `two_photon` (defaults otherwise).
     pub two_photon: Option<crate::model::TwoPhotonSettings>,
+    /// The radiation settings, when the file has a `radiation` section.
+    pub radiation: Option<crate::radiation::Settings>,
 }
 
 /// Errors in a design file or in the flags that stand for one. All are the user's to fix

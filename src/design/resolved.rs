@@ -11,10 +11,13 @@ use crate::units;
 
 use super::Design;
 use super::file::{
-    CollimatorFile, DesignFile, LatticeFile, LcFile, LcLayerFile, MeshFile, OpticsFile,
-    OutlineFile, ProcessFile,
+    CollimatorFile, DesignFile, LatticeFile, LcFile, LcLayerFile, MaterialFile, MeshFile,
+    MixtureFile, OpticsFile, OutlineFile, ProcessFile, RadiationFile,
 };
-use super::text::{AngleText, AttenuationText, LengthText, RatioText, SignedLengthText};
+use super::text::{
+    AngleText, AttenuationText, DensityText, EnergyText, LengthText, RatioText, SignedLengthText,
+};
+use crate::radiation::{Material, Settings, Source};
 
 fn len_text(mm: f64) -> LengthText {
     LengthText(units::length_to_string(mm))
@@ -63,6 +66,32 @@ pub fn lc_file(lc: &Lc) -> LcFile {
                 })
                 .collect(),
         ),
+    }
+}
+
+/// The `radiation` section in the file format, every key filled in (each quantity parses
+/// back to the identical `f64`).
+pub fn radiation_file(r: &Settings) -> RadiationFile {
+    let (energy, isotope) = match r.source {
+        Source::Energy(e) => (Some(EnergyText(format!("{e} keV"))), None),
+        Source::Isotope(i) => (None, Some(i.name.to_string())),
+    };
+    RadiationFile {
+        kind: Some(r.kind.key().to_string()),
+        energy,
+        isotope,
+        material: Some(match &r.material {
+            Material::Elements(e) => MaterialFile::Mixture(MixtureFile {
+                elements: e.iter().cloned().collect(),
+            }),
+            m => MaterialFile::Named(m.name()),
+        }),
+        density: Some(DensityText(format!("{} g/cm3", r.density_g_cm3))),
+        intrinsic_resolution: r.intrinsic_resolution_mm.map(len_text),
+        detector_gap: Some(format!("{} mm", r.detector_gap_mm)),
+        distances: Some(r.distances_mm.iter().map(|&v| format!("{v} mm")).collect()),
+        neutron_absorption_length: r.neutron_absorption_length_mm.map(len_text),
+        neutron_absorber: None,
     }
 }
 
@@ -121,6 +150,7 @@ impl Design {
             }),
             lc: self.lc.as_ref().map(lc_file),
             litho: self.litho.as_ref().map(super::litho::litho_file),
+            radiation: self.radiation.as_ref().map(radiation_file),
             derived: Some(self.derived()),
         };
         serde_json::to_value(&file)

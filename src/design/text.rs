@@ -98,6 +98,30 @@ quantity_text!(
     "An angle with a unit: deg, °, rad or mrad, e.g. \"15.19 deg\"; strictly between 0° and 180°."
 );
 
+/// Regex (ECMA-262) of a photon-energy string.
+pub fn energy_pattern() -> String {
+    format!(r"^\s*\+?{NUM}\s*(eV|keV|MeV)\s*$")
+}
+/// Regex (ECMA-262) of a mass-density string.
+pub fn density_pattern() -> String {
+    format!(r"^\s*\+?{NUM}\s*(g/cm3|g/cm\^3|g/cm³|g/cc|kg/m3|kg/m\^3|kg/m³)\s*$")
+}
+
+quantity_text!(
+    EnergyText,
+    "keV",
+    "Energy",
+    energy_pattern(),
+    "A photon energy with a unit: eV, keV or MeV, e.g. \"140.5 keV\"."
+);
+quantity_text!(
+    DensityText,
+    "g/cm3",
+    "Density",
+    density_pattern(),
+    "A mass density with a unit: g/cm3 (g/cm^3, g/cm³, g/cc) or kg/m3, e.g. \"15.4 g/cm3\"."
+);
+
 /// A dimensionless ratio written as a string, e.g. `"50"` (a JSON number is accepted too).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 #[serde(transparent)]

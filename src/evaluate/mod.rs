@@ -44,6 +44,7 @@ use crate::design::{Design, DesignError};
 use crate::geometry::{GeometryError, Placement, Plate, PlateSpec};
 use crate::model::InputError;
 use crate::optics::{OpticsError, OpticsReport};
+use crate::radiation::{Geometry, RadiationError, RadiationReport, Settings, TraceSettings};
 
 pub use crate::verdict::{
     Assessment, Collimation, MIN_WAVE_TRANSMISSION, ProcessVerdict, Verdicts, WaveSample, assess,
@@ -71,6 +72,9 @@ pub enum EvaluateError {
     /// The camera options cannot be planned.
     #[error(transparent)]
     Camera(#[from] CameraError),
+    /// The radiation figures are undefined (refused when the design was read; a bug here).
+    #[error("radiation: {0}")]
+    Radiation(#[from] RadiationError),
     /// A planner failed where it cannot fail on valid input (a bug in soller).
     #[error("planning {what}: {message}")]
     Planner {
@@ -103,6 +107,9 @@ pub struct Figures {
     pub optics: OpticsReport,
     /// The verdicts: fabrication per process, collimation, effective light gathering.
     pub assessment: Assessment,
+    /// The gamma, X-ray or neutron figures, when the design has a `radiation` section
+    /// (`soller optics --design F --json` prints them as its `radiation` block).
+    pub radiation: Option<RadiationReport>,
     /// Everything the user should know that does not stop a build.
     pub warnings: Vec<String>,
 }
@@ -167,12 +174,38 @@ pub fn figures(design: &Design) -> Result<Figures, EvaluateError> {
     assessment.fabrication = assessment.fabrication.with_wave(&optics);
     let mut warnings: Vec<String> = bend_warning(design).into_iter().collect();
     warnings.extend(assessment.fabrication.wave_warnings.iter().cloned());
+    let radiation = design
+        .radiation
+        .as_ref()
+        .map(|r| {
+            radiation(
+                r,
+                &crate::design::resolve::radiation::geometry(&design.collimator),
+            )
+        })
+        .transpose()?;
+    if let Some(r) = &radiation {
+        warnings.extend(
+            r.notes
+                .iter()
+                .filter(|n| n.contains("exceeds the 5 % criterion") || n.contains("assumption"))
+                .cloned(),
+        );
+    }
     Ok(Figures {
         name: design.name.clone(),
         optics,
         assessment,
+        radiation,
         warnings,
     })
+}
+
+/// The radiation figures of the collimator `g` under `settings`: the one computation that
+/// `optics`, the report and the build read (the penetration traced with the default
+/// quadrature, [`TraceSettings::default`]).
+pub fn radiation(settings: &Settings, g: &Geometry) -> Result<RadiationReport, RadiationError> {
+    crate::radiation::report(settings, g, &TraceSettings::default())
 }
 
 /// Evaluates `design` for `request`: the figures, then the plan, and every check a build

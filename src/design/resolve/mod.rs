@@ -9,10 +9,12 @@
 //!   [`resolve_process`];
 //! * `collimator`: the collimator section's quantities before solving, the name rule and the
 //!   length ranges;
-//! * `lc`: the `lc` section with its defaults and the attenuation and colour strings.
+//! * `lc`: the `lc` section with its defaults and the attenuation and colour strings;
+//! * `radiation`: the `radiation` section (source, septal material, camera).
 
 mod collimator;
 mod lc;
+pub mod radiation;
 use crate::fab::{Overrides, Preset, ProcessChoice};
 use crate::model::{
     Collimator, MAX_DISTANCE, MAX_PLATE_LENGTH, MAX_WAVELENGTH, MIN_FEATURE_FRACTION, MIN_LENGTH,
@@ -259,18 +261,25 @@ pub fn resolve(f: &DesignFile) -> Result<Design, DesignError> {
         mesh.bend_tolerance = plate_length("mesh.bend_tolerance", &t.0)?;
     }
 
+    let collimator = Collimator {
+        height: sol.height,
+        pitch: sol.pitch,
+        wall: sol.wall,
+        alpha_deg: sol.alpha_deg,
+        lattice: inp.lattice,
+        outline,
+        border,
+        bend_radius: inp.bend_radius,
+    };
+    let radiation = f
+        .radiation
+        .as_ref()
+        .map(|r| radiation::resolve_radiation(r, &collimator))
+        .transpose()?;
     Ok(Design {
         name: f.name.clone(),
-        collimator: Collimator {
-            height: sol.height,
-            pitch: sol.pitch,
-            wall: sol.wall,
-            alpha_deg: sol.alpha_deg,
-            lattice: inp.lattice,
-            outline,
-            border,
-            bend_radius: inp.bend_radius,
-        },
+        collimator,
+        radiation,
         optics: optics_settings,
         mesh,
         process,
