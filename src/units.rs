@@ -355,6 +355,32 @@ fn positive(field: &str, s: &str, v: f64, what: &str) -> Result<f64, UnitError> 
     }
 }
 
+/// Parses a fraction strictly between 0 and 1, written as a plain number (`"0.05"`) or a
+/// percentage (`"5%"`, `"5 %"`).
+///
+/// ```
+/// use soller::units::parse_fraction;
+/// assert_eq!(parse_fraction("p", "5%").unwrap(), 0.05);
+/// assert_eq!(parse_fraction("p", "0.05").unwrap(), 0.05);
+/// assert!(parse_fraction("p", "150%").is_err());
+/// ```
+pub fn parse_fraction(field: &str, s: &str) -> Result<f64, UnitError> {
+    let t = s.trim();
+    let v = match t.strip_suffix('%') {
+        Some(num) => parse_number(field, num)? / 100.0,
+        None => parse_number(field, t)?,
+    };
+    if v > 0.0 && v < 1.0 {
+        Ok(v)
+    } else {
+        Err(UnitError::OutOfRange {
+            field: field.to_string(),
+            value: t.to_string(),
+            limit: "must lie strictly between 0 and 1 (0 % and 100 %)".into(),
+        })
+    }
+}
+
 /// Parses a dimensionless number (no unit allowed), e.g. a light-gathering target.
 pub fn parse_number(field: &str, s: &str) -> Result<f64, UnitError> {
     let value = s.trim();

@@ -389,3 +389,48 @@ fn bad_radiation_input_is_one_line_naming_the_field() {
             .success()
     );
 }
+
+fn solve_json(args: &[&str]) -> serde_json::Value {
+    let mut a = vec!["solve", "--design", "examples/gamma-lehr.json", "--json"];
+    a.extend_from_slice(args);
+    let out = soller(&a);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn solve_meets_the_radiation_targets() {
+    // Septa for 2 % along the shortest path; the hole and length stay.
+    let v = solve_json(&["--penetration", "2%"]);
+    let r = &v["radiation"];
+    assert_eq!(f(&v, "hole_mm"), 1.5);
+    assert_eq!(f(&v, "height_mm"), 35.0);
+    close(f(&r["penetration"], "analytic_fraction"), 0.02, "exp(−μw)");
+    close(f(&v, "pitch_mm"), 1.5 + f(&v, "wall_mm"), "pitch");
+    // Hole length for R_g = 7 mm at 15 cm.
+    let v = solve_json(&["--resolution", "7 mm", "--at", "15 cm"]);
+    let r = &v["radiation"];
+    let mu = f(r, "mu_per_mm");
+    let l_eff = f(&v, "height_mm") - 2.0 / mu;
+    close(1.5 * (l_eff + 150.0) / l_eff, 7.0, "R_g at 15 cm");
+    // The best efficiency at R_g = 7 mm, 10 cm, 5 %: beats the LEHR's hole and septa at the
+    // same resolution (those septa pass less than 5 %, so they are a feasible, thicker point).
+    let v = solve_json(&["--resolution", "7 mm", "--at", "10 cm", "--best-efficiency"]);
+    let r = &v["radiation"];
+    close(f(&r["penetration"], "analytic_fraction"), 0.05, "exp(−μw)");
+    let rg = r["resolution"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|row| f(row, "distance_mm") == 100.0)
+        .map(|row| f(row, "geometric_fwhm_mm"))
+        .unwrap();
+    close(rg, 7.0, "R_g at 10 cm");
+    let same = solve_json(&["--resolution", "7 mm", "--at", "10 cm"]);
+    assert!(f(&same["radiation"]["penetration"], "analytic_fraction") < 0.05);
+    assert!(f(r, "efficiency") > f(&same["radiation"], "efficiency"));
+}

@@ -87,6 +87,21 @@ pub struct SolveArgs {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Radiation (a --design with a `radiation` section): the septa whose shortest septal
+    /// path transmits this fraction, e.g. "5%" or "0.05" (hole and length kept).
+    #[arg(long, value_name = "FRACTION")]
+    pub penetration: Option<String>,
+    /// Radiation: a geometric resolution target R_g (FWHM) at --at; solves the hole length.
+    #[arg(long, value_name = "LENGTH")]
+    pub resolution: Option<String>,
+    /// Radiation: the source distance of --resolution from the collimator's source-side face
+    /// (default: the design's first radiation distance).
+    #[arg(long, value_name = "LENGTH")]
+    pub at: Option<String>,
+    /// Radiation: with --resolution, choose the hole too, for the best efficiency (septa from
+    /// --penetration, default 5 %).
+    #[arg(long)]
+    pub best_efficiency: bool,
 }
 
 /// A dimension `--solve-for` can name.
@@ -525,11 +540,87 @@ pub fn render_table(r: &SolveReport<Verdicts>) -> String {
 
 /// Runs `soller solve`; returns the exit code on success.
 pub fn run(args: &SolveArgs) -> Result<u8, crate::Error> {
+    if args.penetration.is_some() || args.resolution.is_some() || args.best_efficiency {
+        return run_radiation(args);
+    }
     let r = report_for_args(args)?;
     // Not geometric: say so on stderr too (the JSON carries `wave_warnings`).
     for w in &r.optics.wave_warnings {
         eprintln!("warning: {w}");
     }
     print_report(&r, || render_table(&r), args.json)?;
+    Ok(0)
+}
+
+/// The radiation targets: parse the flags, solve in [`crate::evaluate::radiation`], print.
+fn run_radiation(args: &SolveArgs) -> Result<u8, crate::Error> {
+    use crate::evaluate::radiation::{Target, solve_radiation};
+    let Some(path) = &args.design else {
+        return Err(crate::design::DesignError::Incomplete(
+            "--penetration and --resolution need --design with a radiation section".into(),
+        )
+        .into());
+    };
+    let design = crate::design::load(path)?;
+    let penetration = args
+        .penetration
+        .as_ref()
+        .map(|p| units::parse_fraction("--penetration", p))
+        .transpose()?;
+    let resolution = args
+        .resolution
+        .as_ref()
+        .map(|r| units::parse_positive_length("--resolution", r))
+        .transpose()?;
+    let at = match &args.at {
+        Some(a) => units::parse_length("--at", a)?,
+        None => design
+            .radiation
+            .as_ref()
+            .and_then(|r| r.distances_mm.first().copied())
+            .unwrap_or(crate::radiation::DEFAULT_DISTANCE),
+    };
+    if at < 0.0 {
+        return Err(crate::model::InputError::new(
+            "--at",
+            args.at.clone().unwrap_or_default(),
+            "must not be negative",
+        )
+        .into());
+    }
+    let target = match (resolution, args.best_efficiency) {
+        (Some(fwhm), true) => Target::BestEfficiency {
+            fwhm,
+            at,
+            penetration: penetration.unwrap_or(0.05),
+        },
+        (Some(fwhm), false) if penetration.is_none() => Target::Resolution { fwhm, at },
+        (None, false) if penetration.is_some() => Target::Penetration(penetration.unwrap_or(0.05)),
+        (None, true) => {
+            return Err(crate::design::DesignError::Incomplete(
+                "--best-efficiency needs --resolution".into(),
+            )
+            .into());
+        }
+        _ => {
+            return Err(crate::design::DesignError::Incomplete(
+                "give --penetration or --resolution (both only with --best-efficiency)".into(),
+            )
+            .into());
+        }
+    };
+    let sol = solve_radiation(&design, target)?;
+    let table = || {
+        format!(
+            "height L = {}\nhole   d = {}\nwall   t = {}\npitch  w = {}\nmethod: {}\n\n{}",
+            units::format_length(sol.height_mm),
+            units::format_length(sol.hole_mm),
+            units::format_length(sol.wall_mm),
+            units::format_length(sol.pitch_mm),
+            sol.method,
+            crate::radiation::render_table(&sol.radiation)
+        )
+    };
+    print_report(&sol, table, args.json)?;
     Ok(0)
 }

@@ -30,11 +30,13 @@
 //! * `plan`: the files and sizes before writing, the format and output limits.
 //! * `litho`: the GDSII and two-photon plans ([`litho::LithoPlan`]).
 //! * `camera`: the camera options' check and its planned files.
+//! * `radiation`: the radiation inverse design (`solve --penetration`, `--resolution`).
 
 pub mod camera;
 pub mod format;
 pub mod litho;
 pub mod plan;
+pub mod radiation;
 
 use serde::Serialize;
 use thiserror::Error;

@@ -16,6 +16,7 @@
 //! * `gamma`: the standard gamma-camera formulas (L_eff, R_g, R_sys, g, w, 5 % septa);
 //! * `trace`: traced penetration through the real lattice;
 //! * `neutron`: thermal absorption lengths of blade materials;
+//! * `solve`: septa from a penetration target, length from a resolution, best efficiency;
 //! * `table`: the figures as the readable table;
 //! * this file: the settings, the X-ray/neutron divergence, and the report.
 
@@ -23,6 +24,7 @@ pub mod attenuation;
 pub mod gamma;
 pub mod isotopes;
 pub mod neutron;
+pub mod solve;
 pub mod table;
 pub mod trace;
 
