@@ -434,3 +434,65 @@ fn solve_meets_the_radiation_targets() {
     assert!(f(&same["radiation"]["penetration"], "analytic_fraction") < 0.05);
     assert!(f(r, "efficiency") > f(&same["radiation"], "efficiency"));
 }
+
+#[test]
+fn psf_holds_the_efficiency_and_the_geometric_part_ends_at_the_cone() {
+    let s = TraceSettings {
+        radial: 32,
+        angular: 24,
+        lines: 16,
+        psf_bins: 40,
+    };
+    let (z, l, d) = (100.0, 35.0, 1.5);
+    let t = trace::trace(&lehr(), mu(&Material::Lead, 11.35, 245.0), z, 0.0, &s);
+    let area = |b: &radiation::PsfBin, w: f64| {
+        let (r0, r1) = (b.radius_mm - w / 2.0, b.radius_mm + w / 2.0);
+        std::f64::consts::PI * (r1 * r1 - r0 * r0)
+    };
+    let w = t.psf[1].radius_mm - t.psf[0].radius_mm;
+    let geo: f64 = t.psf.iter().map(|b| b.geometric_per_mm2 * area(b, w)).sum();
+    assert!((geo / t.geometric_efficiency - 1.0).abs() < 1e-9);
+    // No photon reaches the detector through holes alone beyond the widest open direction:
+    // |D| = 2d/√3 (corner to corner of a hexagon), magnified by (z + L)/L.
+    let cone = 2.0 * d / 3f64.sqrt() * (z + l) / l;
+    for b in &t.psf {
+        if b.radius_mm - w / 2.0 > cone {
+            assert_eq!(b.geometric_per_mm2, 0.0, "at {} mm", b.radius_mm);
+        }
+    }
+    assert!(
+        t.psf
+            .iter()
+            .any(|b| b.radius_mm > cone && b.penetrating_per_mm2 > 0.0)
+    );
+}
+
+#[test]
+fn report_shows_the_same_radiation_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = soller(&[
+        "report",
+        "examples/gamma-hegp.json",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    let r = block("examples/gamma-hegp.json");
+    for key in ["mu_per_mm", "effective_length_mm", "efficiency"] {
+        let v = soller::units::format_sig(f(&r, key), 6);
+        assert!(
+            md.contains(&format!("| {v} |")),
+            "{key} = {v} not in report.md"
+        );
+        assert!(html.contains(&v), "{key} = {v} not in report.html");
+    }
+    assert!(md.contains("## Radiation") && html.contains("id=\"radiation\""));
+    let traced = soller::units::format_sig(f(&r["penetration"], "traced_fraction"), 6);
+    assert!(md.contains(&traced));
+}

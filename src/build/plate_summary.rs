@@ -90,6 +90,7 @@ pub(super) fn summary_of(
         fabrication,
         verdicts: ev.figures.assessment.verdicts(),
         lc: None,
+        radiation: ev.figures.radiation.clone(),
         litho: None,
         two_photon: None,
         camera: None,

@@ -169,6 +169,10 @@ pub struct Summary {
     /// The LC outputs, when the design has an `lc` section.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lc: Option<LcSummary>,
+    /// The radiation figures, when the design has a `radiation` section (the evaluation's,
+    /// as `soller optics --json` prints them).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub radiation: Option<crate::radiation::RadiationReport>,
     /// The GDSII mask's figures (with `--format gds` or `gwl`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub litho: Option<serde_json::Value>,

@@ -327,10 +327,23 @@ pub fn trace(g: &Geometry, mu_per_mm: f64, z: f64, gap: f64, s: &TraceSettings) 
         let (gd, pd) = (weight * g_d / cell_area, weight * p_d / cell_area);
         geo += gd;
         pen += pd;
-        let b = (rho * (z + l + gap) / l / bin) as usize;
-        if b < psf_geo.len() {
-            psf_geo[b] += gd;
-            psf_pen[b] += pd;
+        // Spread the node over the bins its ring covers on the detector, by area.
+        let mag = (z + l + gap) / l;
+        let (r_lo, r_hi) = (
+            mag * l0 * (a * i as f64 / n_r as f64).sinh(),
+            mag * l0 * (a * (i + 1) as f64 / n_r as f64).sinh(),
+        );
+        let ring_area = r_hi * r_hi - r_lo * r_lo;
+        let first = (r_lo / bin) as usize;
+        for b in first..psf_geo.len() {
+            let (b0, b1) = (b as f64 * bin, (b + 1) as f64 * bin);
+            if b0 >= r_hi {
+                break;
+            }
+            let (o0, o1) = (b0.max(r_lo), b1.min(r_hi));
+            let share = (o1 * o1 - o0 * o0) / ring_area;
+            psf_geo[b] += gd * share;
+            psf_pen[b] += pd * share;
         }
     }
     let psf = (0..s.psf_bins)

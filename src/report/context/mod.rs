@@ -45,15 +45,21 @@ pub fn evaluation_of(
         crate::optics::OpticsReport,
         crate::fab::FabReport,
         crate::evaluate::Verdicts,
+        Option<crate::radiation::RadiationReport>,
     ),
     ReportError,
 > {
     Ok(match build {
-        Some(s) => (s.optics.clone(), s.fabrication.clone(), s.verdicts.clone()),
+        Some(s) => (
+            s.optics.clone(),
+            s.fabrication.clone(),
+            s.verdicts.clone(),
+            s.radiation.clone(),
+        ),
         None => {
             let f = crate::evaluate::figures(design).map_err(ReportError::evaluate)?;
             let v = f.assessment.verdicts();
-            (f.optics, f.assessment.fabrication, v)
+            (f.optics, f.assessment.fabrication, v, f.radiation)
         }
     })
 }
@@ -65,7 +71,7 @@ pub fn context(
     lc: Option<&LcFigures>,
 ) -> Result<ReportContext, ReportError> {
     let c = &design.collimator;
-    let (r, fab, verdicts) = evaluation_of(design, build)?;
+    let (r, fab, verdicts, radiation) = evaluation_of(design, build)?;
     let a = c.hole_width();
     let shape = match c.lattice {
         Lattice::Square => "square holes on a square lattice",
@@ -587,6 +593,7 @@ pub fn context(
         fab,
         figures,
         mesh,
+        radiation: radiation.as_ref().map(rows::RadiationSection::of),
         lc: match (&design.lc, lc) {
             (Some(_), Some(outputs)) => Some(lc_section(outputs)),
             _ => None,

@@ -199,6 +199,8 @@ pub struct ReportContext {
     pub figures: Vec<Figure>,
     /// Mesh statistics, when a build summary was given.
     pub mesh: Option<MeshStats>,
+    /// The radiation section (gamma, X-ray or neutron figures), when the design has one.
+    pub radiation: Option<RadiationSection>,
     /// The LC section (layout drawing, Radon sampling), when the design has an LC and its
     /// files are in the output folder.
     pub lc: Option<LcSection>,
@@ -221,4 +223,65 @@ pub struct LcSection {
     pub counts: LcCounts,
     /// The LC files, by name.
     pub files: Vec<&'static str>,
+}
+
+/// One row of the radiation table, formatted.
+#[derive(Debug, Clone, Serialize)]
+pub struct RadiationRow {
+    /// The quantity.
+    pub quantity: String,
+    /// The value.
+    pub value: String,
+    /// The unit.
+    pub unit: &'static str,
+    /// The formula or source.
+    pub source: String,
+}
+
+/// The radiation section: the rows `soller optics --design F` prints, and the notes.
+#[derive(Debug, Clone, Serialize)]
+pub struct RadiationSection {
+    /// `gamma`, `xray-soller` or `neutron`.
+    pub kind: &'static str,
+    /// The table.
+    pub rows: Vec<RadiationRow>,
+    /// The PSF, geometric against penetrating (per emitted photon and mm², 3 significant
+    /// digits), at the first distance.
+    pub psf: Vec<[String; 3]>,
+    /// Where the figures stop holding.
+    pub notes: Vec<String>,
+}
+
+impl RadiationSection {
+    /// The section of the evaluation's radiation figures.
+    pub fn of(r: &crate::radiation::RadiationReport) -> RadiationSection {
+        let sig = |x: f64| crate::units::format_sig(x, 3);
+        RadiationSection {
+            kind: r.kind.key(),
+            rows: crate::radiation::table::rows(r)
+                .into_iter()
+                .map(|row| RadiationRow {
+                    quantity: row.quantity,
+                    value: row.value,
+                    unit: row.unit,
+                    source: row.source,
+                })
+                .collect(),
+            psf: r
+                .penetration
+                .traced
+                .psf
+                .iter()
+                .step_by(4)
+                .map(|b| {
+                    [
+                        sig(b.radius_mm),
+                        sig(b.geometric_per_mm2),
+                        sig(b.penetrating_per_mm2),
+                    ]
+                })
+                .collect(),
+            notes: r.notes.clone(),
+        }
+    }
 }
