@@ -496,3 +496,45 @@ fn report_shows_the_same_radiation_figures() {
     let traced = soller::units::format_sig(f(&r["penetration"], "traced_fraction"), 6);
     assert!(md.contains(&traced));
 }
+
+#[test]
+fn soller_slits_and_neutron_collimators_give_their_divergence() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |radiation: &str| -> serde_json::Value {
+        let p = dir.path().join("d.json");
+        let design = format!(
+            r#"{{"name": "s", "collimator": {{"height": "100 mm", "pitch": "1.1 mm", "wall": "0.1 mm",
+            "outline": {{"rectangle": {{"width": "20 mm", "depth": "20 mm"}}}}}},
+            "optics": {{"distances": ["20 cm"]}}, "radiation": {radiation}}}"#
+        );
+        std::fs::write(&p, design).unwrap();
+        block(p.to_str().unwrap())
+    };
+    // Cu Kα Soller slits: 1 mm gaps, 100 mm long: FWHM atan(0.01) = 0.5729578° = 34.38'.
+    let x = run(r#"{"kind": "xray-soller", "energy": "8.04 keV", "material": "tungsten"}"#);
+    let dv = &x["divergence"];
+    let fwhm = (1.0f64 / 100.0).atan();
+    close(f(dv, "fwhm_rad"), fwhm, "rad");
+    close(f(dv, "fwhm_deg"), fwhm.to_degrees(), "deg");
+    close(f(dv, "fwhm_arcmin"), fwhm.to_degrees() * 60.0, "arcmin");
+    close(f(dv, "base_full_deg"), 2.0 * fwhm.to_degrees(), "base");
+    close(
+        f(dv, "peak_transmission"),
+        (1.0f64 / 1.1).powi(2),
+        "open fraction",
+    );
+    // 8 keV in tungsten: the blades are black.
+    assert!(f(dv, "blade_transmission") < 1e-30);
+    assert_eq!(x["hole_convention"], "square side");
+    // A neutron collimator with Gd blades: exp(−w/λ), λ = 1/(Nσ) from Sears' 49 700 b.
+    let n = run(r#"{"kind": "neutron", "energy": "100 keV", "neutron_absorber": "Gd"}"#);
+    let n_gd = 7.90 * 6.022_140_76e23 / 157.25;
+    let lambda_mm = 10.0 / (n_gd * 49_700e-24);
+    let w: f64 = 100.0 * 0.1 / 2.1;
+    close(
+        f(&n["divergence"], "blade_transmission"),
+        (-w / lambda_mm).exp(),
+        "Gd blade",
+    );
+    assert!(n["gamma"].is_null() && n["kind"] == "neutron");
+}

@@ -13,6 +13,7 @@
 //!
 //! * `attenuation`: μ from the Elam tables of the `xraydb` crate (offline, compiled in);
 //! * `isotopes`: the photon lines per decay of the nuclear-medicine isotopes, with sources;
+//! * `fab`: the cast-lead, folded-lead-foil and LPBF-tungsten presets, each value sourced;
 //! * `gamma`: the standard gamma-camera formulas (L_eff, R_g, R_sys, g, w, 5 % septa);
 //! * `trace`: traced penetration through the real lattice;
 //! * `neutron`: thermal absorption lengths of blade materials;
@@ -21,6 +22,7 @@
 //! * this file: the settings, the X-ray/neutron divergence, and the report.
 
 pub mod attenuation;
+pub mod fab;
 pub mod gamma;
 pub mod isotopes;
 pub mod neutron;
@@ -297,6 +299,8 @@ pub struct RadiationReport {
     pub septa_for_5pct_mm: Option<f64>,
     /// Divergence and transmission (X-ray Soller slits and neutron collimators).
     pub divergence: Option<Divergence>,
+    /// The design against the radiation fabrication presets, with the part as made.
+    pub fabrication: Vec<fab::Check>,
     /// Where the figures stop holding.
     pub notes: Vec<String>,
 }
@@ -435,6 +439,7 @@ pub fn report(
         },
         septa_for_5pct_mm: gamma::septa_for_5pct(l, d, mu),
         divergence,
+        fabrication: fab::check(g, e)?,
         notes,
     })
 }

@@ -158,6 +158,23 @@ pub fn rows(r: &RadiationReport) -> Vec<Row> {
             ));
         }
     }
+    for c in &r.fabrication {
+        v.push(row(
+            format!("process {}", c.preset.key),
+            format!(
+                "{} (margin {})",
+                if c.pass { "ok" } else { "too thin" },
+                g6(c.margin)
+            ),
+            "",
+            &format!(
+                "min septum {} mm; as made: t = {} mm, g = {}",
+                g6(c.preset.min_septum_mm.value),
+                g6(c.made_septum_mm),
+                c.made_efficiency.map_or("none".into(), g6)
+            ),
+        ));
+    }
     v
 }
 
