@@ -114,7 +114,8 @@ pub struct OpticsFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wavelengths: Option<Vec<LengthText>>,
     /// Emitter distances from the LC plane for the blur table (default 3 cm, 13 cm); each
-    /// must exceed the height; at least one.
+    /// must exceed the height; at least one. (`radiation.distances` run from the
+    /// collimator's source-side face instead.)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub distances: Option<Vec<LengthText>>,
     /// Largest acceptable blur diameter b = 2·tan(α/2)·d (Eq. 3); reports draw it on the

@@ -195,15 +195,17 @@ pub fn render_table(r: &RadiationReport) -> String {
     for r in &rows {
         let pad_q = wq - r.quantity.chars().count();
         let pad_v = wv - r.value.chars().count();
-        s.push_str(&format!(
-            "{}{}  {}{}  {:<7} {}\n",
+        let line = format!(
+            "{}{}  {}{}  {:<7} {}",
             r.quantity,
             " ".repeat(pad_q),
             " ".repeat(pad_v),
             r.value,
             r.unit,
             r.source
-        ));
+        );
+        s.push_str(line.trim_end());
+        s.push('\n');
     }
     for n in &r.notes {
         s.push_str(&format!("note: {n}\n"));
