@@ -210,11 +210,11 @@ fn check(case: &Case) {
     // table's checks), from the build's summary and from the design alone. The full context
     // (with its PSF simulations) is compared on the shipped examples below.
     let sentence = fig.assessment.verdicts().sentence();
-    let (_, alone_fab, alone) = soller::report::context::evaluation_of(&design, None).unwrap();
+    let (_, alone_fab, alone, _) = soller::report::context::evaluation_of(&design, None).unwrap();
     assert_eq!(alone.sentence(), sentence, "{}", case.json);
     assert_eq!(alone_fab, fig.assessment.fabrication);
     if let Some(outcome) = &built {
-        let (_, fab, v) =
+        let (_, fab, v, _) =
             soller::report::context::evaluation_of(&design, Some(&outcome.summary)).unwrap();
         assert_eq!(v.sentence(), sentence, "{}", case.json);
         assert_eq!(fab, fig.assessment.fabrication);

@@ -538,3 +538,19 @@ fn soller_slits_and_neutron_collimators_give_their_divergence() {
     );
     assert!(n["gamma"].is_null() && n["kind"] == "neutron");
 }
+
+#[test]
+fn resolved_radiation_sections_read_back_identically() {
+    for radiation in [
+        r#"{"isotope": "Tc-99m", "intrinsic_resolution": "3.8 mm", "distances": ["0 cm", "10 cm"]}"#,
+        r#"{"kind": "xray-soller", "energy": "8.04 keV", "material": "tungsten-printed"}"#,
+        r#"{"energy": "0.2 MeV", "material": {"elements": {"W": 0.9, "Ni": 0.06, "Fe": 0.04}}, "density": "17 g/cm3", "detector_gap": "7.5 mm"}"#,
+        r#"{"kind": "neutron", "energy": "100 keV", "neutron_absorber": "Cd"}"#,
+    ] {
+        let d = soller::design::parse_str(&design_with(radiation, "35 mm")).unwrap();
+        let back = d.resolved_json().unwrap().to_string();
+        let again = soller::design::parse_str(&back).unwrap();
+        assert_eq!(d, again, "{radiation}");
+        assert!(d.radiation.is_some());
+    }
+}

@@ -111,6 +111,7 @@ pub struct Figures {
     pub assessment: Assessment,
     /// The gamma, X-ray or neutron figures, when the design has a `radiation` section
     /// (`soller optics --design F --json` prints them as its `radiation` block).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub radiation: Option<RadiationReport>,
     /// Everything the user should know that does not stop a build.
     pub warnings: Vec<String>,

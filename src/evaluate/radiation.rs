@@ -1,5 +1,5 @@
 //! Radiation inverse design on a design: the target, the solved dimensions and the
-//! radiation figures of the solved collimator, computed by [`super::radiation`] as
+//! radiation figures of the solved collimator, computed by [`super::radiation()`] as
 //! everywhere else.
 
 use serde::Serialize;

@@ -44,9 +44,9 @@ pub struct TraceSettings {
 impl Default for TraceSettings {
     fn default() -> Self {
         TraceSettings {
-            radial: 64,
-            angular: 36,
-            lines: 24,
+            radial: 48,
+            angular: 32,
+            lines: 16,
             psf_bins: 40,
         }
     }
