@@ -102,7 +102,11 @@ fn optics(py: Python<'_>, text: &str, source: &str) -> PyResult<String> {
     py.detach(|| -> Res<String> {
         let d = design_of(text, source)?;
         let f = soller::evaluate::figures(&d)?;
-        json("optics", &f.optics)
+        let v = f.optics_json().map_err(|e| soller::build::StageError::Io {
+            path: "optics".into(),
+            source: std::io::Error::other(e),
+        })?;
+        json("optics", &v)
     })
     .map_err(py_err)
 }
@@ -122,7 +126,7 @@ fn evaluate(py: Python<'_>, text: &str, source: &str, args: Vec<String>) -> PyRe
             soller::cli::build::evaluation(&d, &opts, !a.no_report, camera.as_ref())?;
         let v = serde_json::json!({
             "name": ev.figures.name,
-            "optics": ev.figures.optics,
+            "optics": ev.figures.optics_json().ok(),
             "fabrication": ev.figures.assessment.fabrication,
             "verdicts": ev.figures.assessment.verdicts(),
             "sentence": ev.figures.assessment.verdicts().sentence(),

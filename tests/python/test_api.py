@@ -26,7 +26,14 @@ import soller
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
 BIN = os.environ.get("SOLLER_BIN", str(ROOT / "target" / "debug" / "soller"))
-DESIGNS = ["prototype.json", "honeycomb-disc.json", "thin-300um.json", "lithography-7p5um.json"]
+DESIGNS = [
+    "prototype.json",
+    "honeycomb-disc.json",
+    "thin-300um.json",
+    "lithography-7p5um.json",
+    "gamma-lehr.json",
+    "gamma-hegp.json",
+]
 
 
 def cli(*args: str, check: bool = True) -> subprocess.CompletedProcess[str]:
