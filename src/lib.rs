@@ -65,6 +65,7 @@ pub mod model;
 pub mod optics;
 pub mod psf;
 pub mod report;
+pub mod serve;
 pub mod solve;
 pub mod units;
 pub mod validate;

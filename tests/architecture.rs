@@ -34,7 +34,8 @@ const RANKS: &[(&str, u32)] = &[
     ("fuzzing", 10),
     ("report", 11),
     ("error", 12),
-    ("cli", 13),
+    ("serve", 13),
+    ("cli", 14),
 ];
 
 /// The pure layers: queries on the model, no file I/O, no knowledge of the file format.

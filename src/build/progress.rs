@@ -16,11 +16,21 @@
 //!
 //! [`Progress::recording`] keeps the names of the stages it was asked to show, without
 //! drawing: the tests use it to prove that every stage of a build announces itself.
+//!
+//! With the environment variable [`LINES_ENV`] set (the studio sets it for the builds it
+//! runs as child processes), every stage is also printed on stderr as one plain line
+//! `progress: <stage>`, which the studio turns into its progress events.
 
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+/// The environment variable that makes every stage print `progress: <stage>` on stderr.
+pub const LINES_ENV: &str = "SOLLER_PROGRESS_LINES";
+
+/// The prefix of a stage line printed under [`LINES_ENV`].
+pub const LINE_PREFIX: &str = "progress: ";
 
 /// How often a spinner redraws itself.
 const TICK: Duration = Duration::from_millis(100);
@@ -73,6 +83,9 @@ impl Progress {
     }
 
     fn record(&self, label: &str) {
+        if std::env::var_os(LINES_ENV).is_some() {
+            eprintln!("{LINE_PREFIX}{}", crate::units::one_line(label));
+        }
         if let Some(l) = &self.log
             && let Ok(mut v) = l.lock()
         {

@@ -95,9 +95,70 @@ pub fn remove_live_temporaries() -> usize {
     v.iter().filter(|p| std::fs::remove_file(p).is_ok()).count()
 }
 
-/// Installs the SIGINT/SIGTERM handler: it removes this process's temporary files, prints
-/// one line and exits with 130 (SIGINT) or 143 (SIGTERM). Previous outputs stay as they were,
-/// since nothing is renamed into place before a stage commits.
+/// The soller child processes (the studio's jobs) that an interrupt must stop first.
+static CHILDREN: std::sync::Mutex<Vec<u32>> = std::sync::Mutex::new(Vec::new());
+
+/// How long an interrupt waits for the child processes to remove their temporary files.
+const CHILD_GRACE: std::time::Duration = std::time::Duration::from_secs(5);
+
+/// A running soller child process (a build the studio runs), registered so that an
+/// interrupt of this process sends it SIGTERM and waits for it: its own handler then removes
+/// its temporary files. Dropping the guard unregisters it.
+pub struct ChildGuard(u32);
+
+impl ChildGuard {
+    /// Registers the child process `pid`.
+    pub fn new(pid: u32) -> ChildGuard {
+        if let Ok(mut v) = CHILDREN.lock() {
+            v.push(pid);
+        }
+        ChildGuard(pid)
+    }
+}
+
+impl Drop for ChildGuard {
+    fn drop(&mut self) {
+        if let Ok(mut v) = CHILDREN.lock()
+            && let Some(i) = v.iter().position(|p| *p == self.0)
+        {
+            v.swap_remove(i);
+        }
+    }
+}
+
+/// Sends SIGTERM to every registered child and waits (at most [`CHILD_GRACE`]) until each
+/// has exited; returns how many were signalled.
+pub fn stop_children() -> usize {
+    let pids: Vec<u32> = CHILDREN.lock().map(|v| v.clone()).unwrap_or_default();
+    let mut live: Vec<libc::pid_t> = pids
+        .iter()
+        .filter_map(|p| libc::pid_t::try_from(*p).ok())
+        .collect();
+    for &pid in &live {
+        // SAFETY: sends SIGTERM to a process this one spawned and still holds.
+        unsafe {
+            libc::kill(pid, libc::SIGTERM);
+        }
+    }
+    let n = live.len();
+    let start = std::time::Instant::now();
+    while !live.is_empty() && start.elapsed() < CHILD_GRACE {
+        live.retain(|&pid| {
+            let mut status = 0;
+            // SAFETY: a non-blocking wait on our own child: 0 while it runs, its pid once it
+            // exited (reaped now), -1 when another waiter reaped it already.
+            let r = unsafe { libc::waitpid(pid, &mut status, libc::WNOHANG) };
+            r == 0
+        });
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    n
+}
+
+/// Installs the SIGINT/SIGTERM handler: it stops the registered child processes
+/// ([`ChildGuard`]), removes this process's temporary files, prints one line and exits with
+/// 130 (SIGINT) or 143 (SIGTERM). Previous outputs stay as they were, since nothing is renamed
+/// into place before a stage commits.
 pub fn install_interrupt_handler() -> Result<(), StageError> {
     use signal_hook::consts::{SIGINT, SIGTERM};
     let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]).map_err(|source| {
@@ -108,6 +169,7 @@ pub fn install_interrupt_handler() -> Result<(), StageError> {
     })?;
     std::thread::spawn(move || {
         if let Some(sig) = signals.forever().next() {
+            stop_children();
             remove_live_temporaries();
             eprintln!("interrupted; previous files kept");
             std::process::exit(128 + sig);

@@ -20,6 +20,7 @@ pub mod optics;
 pub mod psf;
 pub mod report;
 pub mod schema;
+pub mod serve;
 pub mod solve;
 pub mod wave;
 
@@ -69,6 +70,8 @@ pub enum Command {
     Wave(wave::WaveArgs),
     /// Camera simulation: reconstructions with and without the collimator (Fig. 6), SSIM.
     Camera(camera::CameraArgs),
+    /// The design studio: a local web page where a design is edited, seen and built live.
+    Serve(serve::ServeArgs),
 }
 
 /// Writes `bytes` to standard output in one go. A closed pipe (`soller … | head`) is not an
@@ -159,6 +162,7 @@ pub fn main() -> ExitCode {
         Command::Lc(a) => lc::run(a),
         Command::Wave(a) => wave::run(a),
         Command::Camera(a) => camera::run(a),
+        Command::Serve(a) => serve::run(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),

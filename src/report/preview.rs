@@ -375,3 +375,93 @@ pub fn preview_svg(c: &Collimator, mesh: &MeshSettings) -> Result<(String, Strin
     );
     Ok((svg, note))
 }
+
+/// Most triangles of the studio's 3D preview: past it, the preview is the close-up region.
+pub const GLB_TRIANGLE_BUDGET: u64 = 400_000;
+
+/// Cells across the representative region of a preview past [`GLB_TRIANGLE_BUDGET`].
+pub const GLB_REGION_CELLS: f64 = 8.0;
+
+/// The studio's 3D preview: a GLB of the plate, or past the triangle budget of a
+/// representative region of it (the same cells, rim, height and bend), which it says.
+#[derive(Debug, Clone)]
+pub struct PreviewGlb {
+    /// The GLB file.
+    pub bytes: Vec<u8>,
+    /// True when the GLB is the close-up region, not the whole plate.
+    pub region: bool,
+    /// Triangles in the GLB.
+    pub triangles: u64,
+    /// Holes in the GLB.
+    pub holes: u64,
+    /// Holes of the whole plate (the row-wise count).
+    pub plate_holes: u64,
+    /// One sentence saying what the GLB shows.
+    pub note: String,
+}
+
+/// The 3D preview of `c` as a GLB (the plate's own mesh, the same stream as `collimator.glb`):
+/// the whole plate when its mesh has at most `budget` triangles, otherwise the close-up of
+/// [`GLB_REGION_CELLS`] cells across ([`closeup_collimator`]).
+pub fn preview_glb(
+    c: &Collimator,
+    mesh: &MeshSettings,
+    budget: u64,
+) -> Result<PreviewGlb, PreviewError> {
+    let plate_holes = crate::explore::hole_count(c, c.pitch, c.wall, mesh.chord_tolerance);
+    // A plate with more holes than triangles in the budget is over it whatever its cells.
+    let whole = if plate_holes <= budget {
+        let p = Plate::new(PlateSpec::new(c, mesh))?;
+        (p.header().triangles <= budget).then_some(p)
+    } else {
+        None
+    };
+    let (plate, region) = match whole {
+        Some(p) => (p, false),
+        None => (
+            Plate::new(PlateSpec::new(
+                &closeup_collimator(c, GLB_REGION_CELLS),
+                mesh,
+            ))?,
+            true,
+        ),
+    };
+    let bytes = glb_bytes(&plate)?;
+    let triangles = plate.header().triangles;
+    let holes = plate.holes();
+    let note = if region {
+        format!(
+            "representative region: {holes} of the plate's {plate_holes} holes (the same cells, rim, height and bend), since the whole plate is over the preview's budget of {budget} triangles"
+        )
+    } else {
+        format!("whole plate: {holes} holes, {triangles} triangles")
+    };
+    Ok(PreviewGlb {
+        bytes,
+        region,
+        triangles,
+        holes,
+        plate_holes,
+        note,
+    })
+}
+
+/// The plate's GLB in memory (an anonymous scratch file, since the writer seeks with two
+/// handles on one file).
+fn glb_bytes(plate: &Plate) -> Result<Vec<u8>, PreviewError> {
+    use std::io::{Read, Seek};
+    let io = |source: std::io::Error| MeshError::Io {
+        path: "<preview glb>".into(),
+        source,
+    };
+    let file = tempfile::tempfile().map_err(io)?;
+    let second = file.try_clone().map_err(io)?;
+    let mut glb =
+        crate::io::glb::GlbWriter::new(file, second, "collimator").with_path("preview.glb");
+    plate.emit(&mut glb)?;
+    let (mut file, _) = glb.into_inner();
+    file.rewind().map_err(io)?;
+    let mut bytes = Vec::new();
+    file.read_to_end(&mut bytes).map_err(io)?;
+    Ok(bytes)
+}
