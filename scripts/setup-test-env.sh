@@ -2,7 +2,8 @@
 # Installs the independent validators used by the test suite, from scratch, into target/:
 #   target/pyenv  Python venv with the versions pinned in tests/py/requirements.txt
 #                 (trimesh, manifold3d, numpy, lxml + networkx for trimesh's 3MF loader)
-#   target/node   npm `gltf-validator` pinned by tests/js/package.json + package-lock.json,
+#   target/node   npm `gltf-validator` and `puppeteer-core` (the studio's browser test)
+#                 pinned by tests/js/package.json + package-lock.json,
 #                 installed with `npm ci`
 # Idempotent: each install writes a stamp (hash of its pin files and of the interpreter); when
 # the stamp matches and the tools still import, nothing is reinstalled. Fails loudly otherwise.
@@ -69,12 +70,12 @@ fi
 node_stamp="$( { cat "$PKG" "$LOCK"; node --version; } | sha256sum | cut -d' ' -f1)"
 node_ok() {
     [[ "$(cat "$NODEDIR/.soller-stamp" 2>/dev/null)" == "$node_stamp" ]] || return 1
-    NODE_PATH="$NODEDIR/node_modules" node -e 'require("gltf-validator")' 2>/dev/null || return 1
+    NODE_PATH="$NODEDIR/node_modules" node -e 'require("gltf-validator"); require("puppeteer-core")' 2>/dev/null || return 1
 }
 if node_ok; then
     say "node env up to date ($NODEDIR)"
 else
-    say "installing gltf-validator into $NODEDIR"
+    say "installing gltf-validator and puppeteer-core into $NODEDIR"
     rm -rf "$NODEDIR"
     mkdir -p "$NODEDIR"
     cp "$PKG" "$LOCK" "$NODEDIR/"
@@ -82,7 +83,8 @@ else
         || die "npm ci failed"
     NODE_PATH="$NODEDIR/node_modules" node -e '
         const v = require("gltf-validator");
-        console.log("  gltf-validator " + v.version());' || die "gltf-validator does not load"
+        console.log("  gltf-validator " + v.version());
+        console.log("  puppeteer-core " + require("puppeteer-core/package.json").version);' || die "gltf-validator or puppeteer-core does not load"
     echo "$node_stamp" >"$NODEDIR/.soller-stamp"
 fi
 

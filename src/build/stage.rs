@@ -126,7 +126,7 @@ impl Drop for ChildGuard {
     }
 }
 
-/// Sends SIGTERM to every registered child and waits (at most [`CHILD_GRACE`]) until each
+/// Sends SIGTERM to every registered child and waits (at most 5 s) until each
 /// has exited; returns how many were signalled.
 pub fn stop_children() -> usize {
     let pids: Vec<u32> = CHILDREN.lock().map(|v| v.clone()).unwrap_or_default();

@@ -465,3 +465,43 @@ fn glb_bytes(plate: &Plate) -> Result<Vec<u8>, PreviewError> {
     file.read_to_end(&mut bytes).map_err(io)?;
     Ok(bytes)
 }
+
+#[cfg(test)]
+mod glb_tests {
+    use super::*;
+
+    fn prototype() -> crate::design::Design {
+        crate::design::parse_str(include_str!("../../examples/prototype.json")).unwrap()
+    }
+
+    #[test]
+    fn a_plate_within_the_budget_is_previewed_whole() {
+        let d = prototype();
+        let p = preview_glb(&d.collimator, &d.mesh, GLB_TRIANGLE_BUDGET).unwrap();
+        assert!(!p.region);
+        // (60 − 2·2 − 0.8)/1.6 + 1 = 35 holes per axis.
+        assert_eq!((p.holes, p.plate_holes), (1225, 1225));
+        let mesh = crate::io::glb::read_glb_bytes(&p.bytes, "preview").unwrap();
+        assert_eq!(mesh.triangles.len() as u64, p.triangles);
+        assert!(p.note.starts_with("whole plate: 1225 holes"));
+    }
+
+    #[test]
+    fn a_plate_over_the_budget_is_a_region_that_says_so() {
+        let d = prototype();
+        let whole = preview_glb(&d.collimator, &d.mesh, GLB_TRIANGLE_BUDGET).unwrap();
+        let p = preview_glb(&d.collimator, &d.mesh, whole.triangles - 1).unwrap();
+        assert!(p.region);
+        assert!(p.triangles < whole.triangles);
+        // 8 cells plus the border: (2·2 + 8·1.6 − 2·2 − 0.8)/1.6 + 1 = 8 holes per axis.
+        assert_eq!((p.holes, p.plate_holes), (64, 1225));
+        assert!(
+            p.note
+                .starts_with("representative region: 64 of the plate's 1225 holes"),
+            "{}",
+            p.note
+        );
+        let mesh = crate::io::glb::read_glb_bytes(&p.bytes, "preview").unwrap();
+        assert_eq!(mesh.triangles.len() as u64, p.triangles);
+    }
+}

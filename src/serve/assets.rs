@@ -92,7 +92,7 @@ mod tests {
     fn the_policy_allows_exactly_the_pages_import_map() {
         let start = INDEX.find(r#"<script type="importmap">"#).unwrap() + 25;
         let len = INDEX[start..].find("</script>").unwrap();
-        let hash = sha2::Sha256::digest(INDEX[start..start + len].as_bytes());
+        let hash = sha2::Sha256::digest(&INDEX.as_bytes()[start..start + len]);
         let b64 = base64::engine::general_purpose::STANDARD.encode(hash);
         let csp = headers("text/html")[3].1;
         assert!(csp.contains(&format!("'sha256-{b64}'")), "{csp}");

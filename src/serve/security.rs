@@ -57,7 +57,7 @@ impl Guard {
     /// Whether `host` (a `Host` header) names this server.
     pub fn host_ok(&self, host: &str) -> bool {
         let host = host.trim().to_ascii_lowercase();
-        self.hosts.iter().any(|h| *h == host)
+        self.hosts.contains(&host)
     }
 
     /// Whether `origin` (an `Origin` header) is this server's.
@@ -108,16 +108,17 @@ impl Guard {
             ));
         }
         let writes = *method == Method::POST || *method == Method::DELETE;
-        if writes && let Some(origin) = text(header::ORIGIN) {
-            if !self.origin_ok(origin) {
-                return Some(error_response(
-                    StatusCode::FORBIDDEN,
-                    format!(
-                        "Origin: {:?} is not this server; cross-origin requests are refused",
-                        crate::units::one_line(origin)
-                    ),
-                ));
-            }
+        if writes
+            && let Some(origin) = text(header::ORIGIN)
+            && !self.origin_ok(origin)
+        {
+            return Some(error_response(
+                StatusCode::FORBIDDEN,
+                format!(
+                    "Origin: {:?} is not this server; cross-origin requests are refused",
+                    crate::units::one_line(origin)
+                ),
+            ));
         }
         if *method == Method::POST {
             let json = text(header::CONTENT_TYPE).is_some_and(|c| {

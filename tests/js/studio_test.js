@@ -5,7 +5,8 @@
 // Loads the page, clears α and types a new height, waits for α to become Eq. 1's value
 // 2·atan(a/H) (computed here, a = pitch − wall), checks that the WebGL canvas is drawn (not
 // blank), runs a build and saves the STL its download link points to, and keeps a
-// screenshot of each step in ARTEFACT_DIR. Prints one JSON line with what it measured;
+// screenshot of each step in ARTEFACT_DIR. Then explores the height and loads the first point
+// of the Pareto scatter. Prints one JSON line with what it measured;
 // exits 1 on any failed check, console errors included.
 'use strict';
 const fs = require('fs');
@@ -122,6 +123,25 @@ async function selectAll(page, selector) {
     result.stl = stl;
     result.stl_bytes = fs.statSync(stl).size;
     await page.screenshot({ path: path.join(artefacts, '04-built.png'), fullPage: true });
+
+    // Explore over the height (7 points, 3 … 9 mm), then choose the first point on the
+    // scatter with the keyboard: its height loads and α follows Eq. 1 again.
+    await page.click('[data-action="explore"]');
+    await page.waitForFunction(() => document.querySelectorAll('#pareto circle').length === 7, { timeout: 120000 });
+    await page.$eval('#pareto circle[data-index="0"]', (c) => c.focus()); // an SVG element: puppeteer's focus() refuses it
+    await page.keyboard.press('Enter');
+    const wantPoint = (2 * Math.atan((PITCH_MM - WALL_MM) / 3) * 180) / Math.PI;
+    await page.waitForFunction(
+      (want) => Math.abs(Number(document.querySelector('[data-quantity="alpha"]').dataset.value) - want) < 1e-6,
+      { timeout: 10000 },
+      wantPoint,
+    );
+    result.explore_point = {
+      height: await page.$eval('input[name="collimator.height"]', (e) => e.value),
+      alpha_deg: Number(await page.$eval('[data-quantity="alpha"]', (e) => e.dataset.value)),
+      expected_alpha_deg: wantPoint,
+    };
+    await page.screenshot({ path: path.join(artefacts, '05-explore.png'), fullPage: true });
   } catch (e) {
     failures.push(`${e.stack || e}`);
   } finally {
