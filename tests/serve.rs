@@ -307,29 +307,31 @@ fn two_jobs_at_once_then_429_and_cancel_leaves_no_part_file() {
 }
 
 #[test]
-fn sigterm_stops_the_server_and_its_jobs_without_part_files() {
-    let mut s = Server::start(&[]);
-    let id = start_job(
-        &s,
-        json!({"kind": "build", "design": slow_design(), "options": {"formats": "stl", "report": false}}),
-    );
-    wait_for_stage(&s, &id);
-    let t = Instant::now();
-    s.signal(libc::SIGTERM);
-    let status = loop {
-        if let Some(st) = s.child.try_wait().unwrap() {
-            break st;
-        }
-        assert!(t.elapsed() < Duration::from_secs(8), "still running");
-        std::thread::sleep(Duration::from_millis(20));
-    };
-    assert_eq!(status.code(), Some(143));
-    assert_eq!(part_files(s.out_dir()), Vec::<std::path::PathBuf>::new());
-    assert!(
-        !s.out_dir()
-            .join(format!("job-{id}/collimator.stl"))
-            .exists()
-    );
+fn sigint_and_sigterm_stop_the_server_and_its_jobs_without_part_files() {
+    for (signal, code) in [(libc::SIGTERM, 143), (libc::SIGINT, 130)] {
+        let mut s = Server::start(&[]);
+        let id = start_job(
+            &s,
+            json!({"kind": "build", "design": slow_design(), "options": {"formats": "stl", "report": false}}),
+        );
+        wait_for_stage(&s, &id);
+        let t = Instant::now();
+        s.signal(signal);
+        let status = loop {
+            if let Some(st) = s.child.try_wait().unwrap() {
+                break st;
+            }
+            assert!(t.elapsed() < Duration::from_secs(8), "still running");
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        assert_eq!(status.code(), Some(code));
+        assert_eq!(part_files(s.out_dir()), Vec::<std::path::PathBuf>::new());
+        assert!(
+            !s.out_dir()
+                .join(format!("job-{id}/collimator.stl"))
+                .exists()
+        );
+    }
 }
 
 #[test]
@@ -478,4 +480,37 @@ fn camera_and_explore_jobs_write_what_their_commands_write() {
     let ev = wait_job(&s, &bad);
     assert!(ev.contains("\"state\":\"failed\""), "{ev}");
     assert!(ev.contains("lc"), "{ev}");
+}
+
+#[test]
+fn open_hands_the_url_to_the_desktop_opener() {
+    use std::os::unix::fs::PermissionsExt;
+    let bin = tempfile::tempdir().unwrap();
+    let seen = bin.path().join("opened");
+    let opener = bin.path().join(if cfg!(target_os = "macos") {
+        "open"
+    } else {
+        "xdg-open"
+    });
+    std::fs::write(
+        &opener,
+        format!("#!/bin/sh\necho \"$1\" > {}\n", seen.display()),
+    )
+    .unwrap();
+    std::fs::set_permissions(&opener, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let path = format!(
+        "{}:{}",
+        bin.path().display(),
+        std::env::var("PATH").unwrap()
+    );
+    let s = Server::start_env(&["--open"], &[("PATH", path)]);
+    let t = Instant::now();
+    while !seen.exists() || std::fs::read_to_string(&seen).unwrap().is_empty() {
+        assert!(
+            t.elapsed() < Duration::from_secs(10),
+            "the opener was not run"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert_eq!(std::fs::read_to_string(&seen).unwrap().trim(), s.url);
 }

@@ -10,6 +10,8 @@
 //!   `SOLLER_PYTHON`) finds watertight, a volume, of genus = holes and of the analytic volume
 //!   derived here;
 //! * an exploration over the height draws its 7 points, and choosing one (keyboard) loads it;
+//! * a design file loaded through the file input shows its figures, and saving gives the same
+//!   JSON back; no request leaves the server (the page works offline);
 //! * screenshots of every step stay in `target/studio-artifacts/`.
 
 #[path = "support/studio.rs"]
@@ -49,6 +51,7 @@ fn the_studio_works_in_chromium() {
         .arg(&s.url)
         .arg(&artefacts)
         .arg(&chromium)
+        .arg(root().join("examples/thin-300um.json"))
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -70,6 +73,14 @@ fn the_studio_works_in_chromium() {
     assert_eq!(r["console_errors"], serde_json::json!([]));
     assert_eq!(r["job_state"], "done");
     assert_eq!(r["explore_point"]["height"], "3 mm", "{r}");
+    // examples/thin-300um.json, loaded: α = 2·atan(40 µm / 300 µm).
+    assert_eq!(r["loaded"]["pitch"], "41 um", "{r}");
+    let thin = 2.0 * (0.040f64 / 0.3).atan().to_degrees();
+    assert!(
+        (r["loaded"]["alpha_deg"].as_f64().unwrap() - thin).abs() < 1e-6,
+        "{r}"
+    );
+    assert_eq!(r["external_requests"], serde_json::json!([]));
     for shot in [
         "01-loaded",
         "02-inline-error",

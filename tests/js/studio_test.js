@@ -1,23 +1,32 @@
 // The studio in a real browser: headless Chromium driven by puppeteer-core.
 //
-// Usage: node studio_test.js URL ARTEFACT_DIR CHROMIUM
+// Usage: node studio_test.js URL ARTEFACT_DIR CHROMIUM DESIGN_TO_LOAD
 //
 // Loads the page, clears α and types a new height, waits for α to become Eq. 1's value
 // 2·atan(a/H) (computed here, a = pitch − wall), checks that the WebGL canvas is drawn (not
 // blank), runs a build and saves the STL its download link points to, and keeps a
 // screenshot of each step in ARTEFACT_DIR. Then explores the height and loads the first point
-// of the Pareto scatter. Prints one JSON line with what it measured;
+// of the Pareto scatter, loads DESIGN_TO_LOAD through the file input and saves it again
+// (the saved JSON must equal the file). Every request must go to the server itself (the
+// page works offline). Prints one JSON line with what it measured;
 // exits 1 on any failed check, console errors included.
 'use strict';
 const fs = require('fs');
 const path = require('path');
 const puppeteer = require('puppeteer-core');
 
-const [url, artefacts, chromium] = process.argv.slice(2);
+const [url, artefacts, chromium, loadDesign] = process.argv.slice(2);
 const HEIGHT_MM = 8;
 const PITCH_MM = 1.6;
 const WALL_MM = 0.8;
 const expectedAlpha = (2 * Math.atan((PITCH_MM - WALL_MM) / HEIGHT_MM) * 180) / Math.PI;
+
+// JSON with sorted keys: key order is not part of a design.
+function canonical(v) {
+  if (Array.isArray(v)) return `[${v.map(canonical).join(',')}]`;
+  if (v && typeof v === 'object') return `{${Object.keys(v).sort().map((k) => `${JSON.stringify(k)}:${canonical(v[k])}`).join(',')}}`;
+  return JSON.stringify(v);
+}
 
 // Focuses a text field and selects its text, so that typing replaces it.
 async function selectAll(page, selector) {
@@ -48,6 +57,15 @@ async function selectAll(page, selector) {
       else consoleErrors.push(`${m.text()} (${where})`);
     });
     page.on('pageerror', (e) => consoleErrors.push(`page error: ${e.message}`));
+    const external = [];
+    page.on('request', (r) => {
+      if (!r.url().startsWith(url) && !/^(data|blob):/.test(r.url())) external.push(r.url());
+    });
+    const downloads = path.join(artefacts, 'downloads');
+    fs.mkdirSync(downloads, { recursive: true });
+    const cdp = await page.createCDPSession();
+    await cdp.send('Browser.setDownloadBehavior', { behavior: 'allow', downloadPath: downloads });
+    result.external_requests = external;
     await page.goto(url, { waitUntil: 'load' });
     await page.waitForSelector('body[data-ready="true"]', { timeout: 30000 });
     await page.waitForFunction(() => Number(document.querySelector('canvas#view').dataset.loaded || 0) >= 1, { timeout: 30000 });
@@ -142,12 +160,29 @@ async function selectAll(page, selector) {
       expected_alpha_deg: wantPoint,
     };
     await page.screenshot({ path: path.join(artefacts, '05-explore.png'), fullPage: true });
+
+    // Load a design file through the file input, then save it: the same design comes back.
+    const want = JSON.parse(fs.readFileSync(loadDesign, 'utf8'));
+    await (await page.$('#load-file')).uploadFile(loadDesign);
+    await page.waitForFunction((n) => document.querySelector('#design-name').textContent === n, { timeout: 10000 }, want.name);
+    result.loaded = {
+      name: want.name,
+      pitch: await page.$eval('input[name="collimator.pitch"]', (e) => e.value),
+      alpha_deg: Number(await page.$eval('[data-quantity="alpha"]', (e) => e.dataset.value)),
+    };
+    await page.click('#save-design');
+    const saved = path.join(downloads, `${want.name}.json`);
+    for (let i = 0; i < 100 && !fs.existsSync(saved); i++) await new Promise((r) => setTimeout(r, 100));
+    const back = JSON.parse(fs.readFileSync(saved, 'utf8'));
+    if (canonical(back) !== canonical(want)) failures.push(`saved ${JSON.stringify(back)} is not the loaded ${JSON.stringify(want)}`);
+    result.saved = saved;
   } catch (e) {
     failures.push(`${e.stack || e}`);
   } finally {
     await browser.close();
   }
   if (Math.abs((result.alpha_deg ?? NaN) - expectedAlpha) >= 1e-6) failures.push(`α = ${result.alpha_deg}, Eq. 1 gives ${expectedAlpha}`);
+  if (result.external_requests && result.external_requests.length) failures.push(`requests off the server: ${result.external_requests.join(' ')}`);
   if (consoleErrors.length) failures.push(`console errors: ${consoleErrors.join(' | ')}`);
   result.provoked_400s = badInputResponses.length;
   result.console_errors = consoleErrors;

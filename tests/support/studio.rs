@@ -20,11 +20,17 @@ pub struct Server {
 impl Server {
     /// `soller serve --port 0 --out TMP` plus `extra` flags; waits for the first stdout line.
     pub fn start(extra: &[&str]) -> Server {
+        Server::start_env(extra, &[])
+    }
+
+    /// [`Server::start`] with environment variables set.
+    pub fn start_env(extra: &[&str], env: &[(&str, String)]) -> Server {
         let out = tempfile::tempdir().unwrap();
         let mut child = Command::new(env!("CARGO_BIN_EXE_soller"))
             .args(["serve", "--port", "0", "--out"])
             .arg(out.path())
             .args(extra)
+            .envs(env.iter().map(|(k, v)| (*k, v.as_str())))
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit())
             .spawn()
