@@ -406,17 +406,46 @@ fn load_400_evaluations_from_16_clients() {
     assert_eq!((all.len(), errors), (400, 0));
     all.sort_by_key(|(_, d)| *d);
     let ms = |i: usize| all[i].1.as_secs_f64() * 1e3;
+    // What a script would otherwise run, in the same run: one `soller optics --json` process
+    // per evaluation, one at a time.
+    let mut cli: Vec<Duration> = (0..20)
+        .map(|_| {
+            let t = Instant::now();
+            let o = Command::new(env!("CARGO_BIN_EXE_soller"))
+                .args(["optics", "--json", "--design"])
+                .arg(root().join("examples/prototype.json"))
+                .output()
+                .unwrap();
+            assert!(o.status.success());
+            t.elapsed()
+        })
+        .collect();
+    cli.sort();
+    let mut one: Vec<Duration> = (0..20)
+        .map(|_| {
+            let t = Instant::now();
+            assert_eq!(
+                s.request("POST", "/api/evaluate", Some(body.as_bytes()))
+                    .status,
+                200
+            );
+            t.elapsed()
+        })
+        .collect();
+    one.sort();
+    let build = if cfg!(debug_assertions) {
+        "debug"
+    } else {
+        "release"
+    };
     println!(
-        "studio load: 400 evaluations from 16 clients in {:.2} s, 0 errors; latency p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms ({} build)",
+        "studio load: 400 evaluations from 16 clients in {:.2} s, 0 errors; latency p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms; one client alone: median {:.2} ms; `soller optics --json` per process: median {:.2} ms ({build} build)",
         wall.as_secs_f64(),
         ms(199),
         ms(395),
         ms(399),
-        if cfg!(debug_assertions) {
-            "debug"
-        } else {
-            "release"
-        }
+        one[10].as_secs_f64() * 1e3,
+        cli[10].as_secs_f64() * 1e3,
     );
 }
 
