@@ -345,6 +345,22 @@ fn a_token_is_required_off_loopback_and_checked_on() {
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.contains("--host") && err.contains("--token"), "{err}");
 
+    // A design that does not resolve is refused before listening, as any command refuses it.
+    let bad = tempfile::NamedTempFile::new().unwrap();
+    let mut d = prototype();
+    d["collimator"]["wall"] = json!("2 mm");
+    std::fs::write(bad.path(), d.to_string()).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_soller"))
+        .args(["serve", "--port", "0"])
+        .arg(bad.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("collimator.wall"), "{err}");
+    assert!(out.stdout.is_empty());
+
     let s = Server::start(&["--token", "s3cret"]);
     let host = ("Host".to_string(), format!("127.0.0.1:{}", s.port));
     let r = raw(
