@@ -66,6 +66,7 @@ pub mod optics;
 pub mod psf;
 pub mod radiation;
 pub mod report;
+pub mod serve;
 pub mod solve;
 pub mod units;
 pub mod validate;
