@@ -340,24 +340,29 @@ def test_argument_errors_are_the_cli_message() -> None:
 
 def test_heavy_calls_release_the_gil() -> None:
     d = soller.Design.load(EXAMPLES / "prototype.json")
-    done = threading.Event()
-    ticks = 0
+    window: list[float] = []
 
     def work() -> None:
-        d.psf(distance="30 mm", pixels=127, phases=32)
-        done.set()
+        window.append(time.perf_counter())
+        d.psf(distance="30 mm", pixels=255, phases=64)
+        window.append(time.perf_counter())
 
+    stamps: list[float] = []
     t = threading.Thread(target=work)
-    start = time.perf_counter()
     t.start()
-    while not done.is_set():
-        ticks += 1
+    while t.is_alive():
+        stamps.append(time.perf_counter())
+        for _ in range(200):
+            pass
     t.join()
-    elapsed = time.perf_counter() - start
-    # With the GIL held for the whole call, this thread would run at most a few switch
-    # intervals (5 ms each) of the call; released, it spins the whole time.
-    assert elapsed > 0.05, "the PSF was too quick to show anything"
-    assert ticks > 10_000, ticks
+    start, end = window
+    assert end - start > 0.05, "the PSF was too quick to show anything"
+    # This thread's time stamps inside the call: with the GIL held for the whole call it
+    # could not run at all (one gap as long as the call); released, it keeps running.
+    inside = [start] + [s for s in stamps if start < s < end] + [end]
+    gap = max(b - a for a, b in zip(inside, inside[1:]))
+    assert len(inside) > 100, len(inside)
+    assert gap < 0.5 * (end - start), (gap, end - start)
 
 
 def test_wheel_command_prints_the_binarys_bytes() -> None:
