@@ -4,6 +4,7 @@
 #                 (trimesh, manifold3d, numpy, lxml + networkx for trimesh's 3MF loader)
 #   target/node   npm `gltf-validator` pinned by tests/js/package.json + package-lock.json,
 #                 installed with `npm ci`
+#   Debian's chromium and freecad-python3 (apt, only when missing: scripts/setup-*.sh)
 # Idempotent: each install writes a stamp (hash of its pin files and of the interpreter); when
 # the stamp matches and the tools still import, nothing is reinstalled. Fails loudly otherwise.
 set -euo pipefail
@@ -88,5 +89,8 @@ fi
 
 # ---------------------------------------------------------------- chromium (report render test)
 bash "$ROOT/scripts/setup-chromium.sh" || die "chromium install failed"
+
+# ---------------------------------------------------------------- freecad (STEP assembly test)
+bash "$ROOT/scripts/setup-freecad.sh" || die "freecad install failed"
 
 say "ready: SOLLER_PYTHON=$PYENV/bin/python NODE_PATH=$NODEDIR/node_modules"

@@ -21,9 +21,9 @@ use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use soller::geometry::{Plate, PlateSpec};
+use soller::geometry::{Placement, Plate, PlateSpec};
 use soller::io::step::prism::GROUP;
-use soller::io::step::{self, StepInfo};
+use soller::io::step::{self, StepInfo, assembly};
 use soller::io::threemf;
 use soller::mesh::IndexedMesh;
 use soller::model::{Lattice, Outline};
@@ -635,4 +635,210 @@ fn bent_hexagons_are_faceted_within_the_chord_error() {
             (Some(1), Some(true))
         );
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The instanced assembly (`--format step`)
+
+fn placement(lattice: Lattice, outline: Outline, border: f64) -> Placement {
+    Placement::new(PlateSpec {
+        lattice,
+        pitch: 1.6,
+        wall: 0.8,
+        height: 6.0,
+        outline,
+        border,
+        chord_tolerance: 0.01,
+        bend_radius: None,
+        bend_tolerance: 0.001,
+    })
+    .expect("placement")
+}
+
+fn write_assembly_file(dir: &Path, name: &str, p: &Placement) -> (PathBuf, StepInfo) {
+    let path = dir.join(format!("{name}.step"));
+    let file = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+    let (info, mut w) =
+        assembly::write_assembly(p, file, "collimator.step", &path.display().to_string())
+            .expect("write the assembly");
+    w.flush().unwrap();
+    (path, info)
+}
+
+/// (w² − a²)·H: one cell's wall ring, mm³.
+const CELL_VOLUME: f64 = (1.6 * 1.6 - 0.8 * 0.8) * 6.0;
+
+/// A square lattice in a square, derived by hand: n = floor((L − 2b − a)/w) + 1 = 12 holes a
+/// side for L = 11·1.6 + 0.8 + 2 + 0.3 = 20.7 mm, b = 1 ≥ g, so every cell is instanced; the
+/// pattern is centred, so the cells sit at ((k − 5.5)·w, (l − 5.5)·w). OpenCascade (both
+/// readers) must find 145 solids, 144 of them cells at exactly those centres and z = H/2, the
+/// volume (L² − 144·a²)·H to 1e-9 and the box ±L/2 × [0, H]; the XCAF tree must name
+/// the products.
+#[test]
+fn assembly_opencascade_counts_volume_and_positions() {
+    let l = 20.7;
+    let p = placement(
+        Lattice::Square,
+        Outline::Rectangle { width: l, depth: l },
+        1.0,
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let (path, info) = write_assembly_file(dir.path(), "square", &p);
+    assert_eq!((info.cell_instances, info.row_products), (144, 1));
+    let centres: Vec<[f64; 2]> = (0..12)
+        .flat_map(|k| (0..12).map(move |m| [(k as f64 - 5.5) * 1.6, (m as f64 - 5.5) * 1.6]))
+        .collect();
+    let centres_path = dir.path().join("centres.json");
+    std::fs::write(&centres_path, serde_json::to_string(&centres).unwrap()).unwrap();
+    let v = (l * l - 144.0 * 0.64) * 6.0;
+    let h = l / 2.0;
+    let r = check_cad(&[
+        "assembly".into(),
+        path.display().to_string(),
+        "--solids".into(),
+        "145".into(),
+        "--volume".into(),
+        format!("{v:.17e}"),
+        "--cell-volume".into(),
+        format!("{CELL_VOLUME:.17e}"),
+        "--height".into(),
+        "6".into(),
+        "--bbox".into(),
+        format!("{}", -h),
+        format!("{}", -h),
+        "0".into(),
+        format!("{h}"),
+        format!("{h}"),
+        "6".into(),
+        "--centres".into(),
+        centres_path.display().to_string(),
+    ]);
+    assert_eq!(r["cells"], 144);
+    assert_eq!(r["centres_checked"], 144);
+    assert_eq!(r["caf_solids"], 145);
+    assert!(r["volume_rel_error"].as_f64().unwrap() <= 1e-9, "{r}");
+    // Deterministic: the same placement gives the same bytes.
+    let (again, info2) = write_assembly_file(dir.path(), "again", &p);
+    assert_eq!(info.sha256, info2.sha256);
+    assert_eq!(
+        std::fs::read(&path).unwrap(),
+        std::fs::read(&again).unwrap()
+    );
+}
+
+/// Hexagonal lattices (offset rows) and circle outlines (rows of many lengths): every cell is
+/// a solid of the cell's volume, the rim is exact (π·R²·H less the holes for the true
+/// circle), and the cells plus the rim's own holes are the placed holes.
+#[test]
+fn assembly_hexagons_and_circles_in_opencascade() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, lattice, outline, b) in [
+        ("hex-disc", Lattice::Hexagonal, DISC, 0.7),
+        ("square-disc", Lattice::Square, DISC, 0.7),
+        ("hex-rect", Lattice::Hexagonal, RECT, 1.0),
+    ] {
+        let p = placement(lattice, outline, b);
+        let (path, info) = write_assembly_file(dir.path(), name, &p);
+        let a = p.layout.lattice.hole_area();
+        let outline_area = match outline {
+            Outline::Circle { diameter } => std::f64::consts::PI * diameter * diameter / 4.0,
+            Outline::Rectangle { width, depth } => width * depth,
+        };
+        let v = (outline_area - p.layout.holes as f64 * a) * 6.0;
+        let cell = (a * (1.6f64 / 0.8).powi(2) - a) * 6.0;
+        let r = check_cad(&[
+            "assembly".into(),
+            path.display().to_string(),
+            "--solids".into(),
+            (info.cell_instances + 1).to_string(),
+            "--volume".into(),
+            format!("{v:.17e}"),
+            "--cell-volume".into(),
+            format!("{cell:.17e}"),
+            "--height".into(),
+            "6".into(),
+        ]);
+        assert!(info.row_products >= 2, "{name}: {info:?}");
+        assert!(
+            r["volume_rel_error"].as_f64().unwrap() <= 1e-9,
+            "{name}: {r}"
+        );
+        assert_eq!(r["caf_solids"], info.cell_instances + 1, "{name}");
+        if let Outline::Circle { diameter } = outline {
+            let bb = &r["bbox"];
+            assert!(
+                (bb[1][0].as_f64().unwrap() - diameter / 2.0).abs() < 1e-6,
+                "{name}: {r}"
+            );
+        }
+    }
+}
+
+/// The freecadcmd binary: `$SOLLER_FREECADCMD`, else `freecadcmd` on PATH (Debian's
+/// freecad-python3, installed by scripts/setup-freecad.sh). Missing, the test fails.
+fn freecad_read(path: &Path) -> serde_json::Value {
+    let cmd = std::env::var_os("SOLLER_FREECADCMD").unwrap_or_else(|| "freecadcmd".into());
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/check_freecad.py");
+    let out = Command::new(&cmd)
+        .arg(&script)
+        .env("SOLLER_STEP", path)
+        .output()
+        .unwrap_or_else(|e| {
+            panic!(
+                "cannot run {cmd:?} (run scripts/setup-freecad.sh, or set SOLLER_FREECADCMD): {e}"
+            )
+        });
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let line = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("SOLLER_JSON "))
+        .unwrap_or_else(|| {
+            panic!(
+                "FreeCAD printed no result ({}):\n{stdout}\n{}",
+                out.status,
+                String::from_utf8_lossy(&out.stderr)
+            )
+        });
+    eprintln!("{line}");
+    serde_json::from_str(line).unwrap()
+}
+
+/// The prototype (60 × 60 mm, 1225 holes, border 2 mm) in FreeCAD: `Part.read` finds the
+/// 1225 cells and the rim, and the volume (3600 − 1225·0.64)·6 = 16 896 mm³ to 1e-9; the
+/// time is printed (the budget is 5 s), not asserted.
+#[test]
+fn assembly_prototype_in_freecad() {
+    let p = placement(
+        Lattice::Square,
+        Outline::Rectangle {
+            width: 60.0,
+            depth: 60.0,
+        },
+        2.0,
+    );
+    assert_eq!(p.layout.holes, 1225);
+    let dir = tempfile::tempdir().unwrap();
+    let (path, info) = write_assembly_file(dir.path(), "prototype", &p);
+    assert_eq!(info.cell_instances, 1225);
+    let r = freecad_read(&path);
+    assert_eq!(r["solids"], 1226, "{r}");
+    let v = r["volume_mm3"].as_f64().unwrap();
+    assert!((v - 16_896.0).abs() <= 1e-9 * 16_896.0, "{r}");
+    let bb = &r["bbox"];
+    for (got, want) in [(&bb[0][0], -30.0), (&bb[1][1], 30.0), (&bb[1][2], 6.0)] {
+        assert!((got.as_f64().unwrap() - want).abs() < 1e-6, "{r}");
+    }
+}
+
+/// `step-solid` keeps the single solid under its own file name; `step` is the assembly.
+#[test]
+fn step_solid_is_its_own_format() {
+    use soller::build::Format;
+    assert_eq!(
+        Format::parse_list("step,step-solid").unwrap(),
+        vec![Format::Step, Format::StepSolid]
+    );
+    assert_ne!(Format::Step.file_name(), Format::StepSolid.file_name());
+    let e = Format::parse_list("step-solids").unwrap_err().to_string();
+    assert!(e.contains("step-solid"), "{e}");
 }

@@ -51,7 +51,7 @@ pub(super) fn write_meshes(
             .map(|(format, file)| {
                 let line = match format {
                     // The exact STEP solid is not written row by row.
-                    Format::Step if plate.bend().is_none() => {
+                    Format::Step | Format::StepSolid if plate.bend().is_none() => {
                         progress.stage(&format!("writing {} (exact B-rep)", format.file_name()))
                     }
                     _ => progress.rows(&format!("writing {}", format.file_name()), rows),
@@ -133,18 +133,34 @@ fn write_one(
             tmf.into_inner()?.flush().map_err(io_err(path))?;
             Ok(Written::default())
         }
-        Format::Step => {
+        Format::Step if plate.bend().is_none() => {
+            // A flat plate: the instanced assembly (cell, rows, rim).
             let w = BufWriter::with_capacity(WRITE_BUFFER, file.file());
             let shown = path.display().to_string();
+            let name = format.file_name();
+            let placement = plate.placement();
+            let (info, mut w) =
+                crate::io::step::assembly::write_assembly(&placement, w, name, &shown)?;
+            w.flush().map_err(io_err(path))?;
+            Ok(Written {
+                digest: None,
+                step: Some(info),
+            })
+        }
+        Format::Step | Format::StepSolid => {
+            // The single solid (a bent plate's `step` too: bent plates are not instanced).
+            let w = BufWriter::with_capacity(WRITE_BUFFER, file.file());
+            let shown = path.display().to_string();
+            let name = format.file_name();
             // Flat plates and bent square-lattice rectangles are exact B-reps (planes and
             // cylinders); other bent plates are the faceted B-rep of their validated mesh
             // (held in memory).
             let (info, mut w) = if crate::io::step::has_exact_brep(plate) {
-                crate::io::step::write_step(plate, w, "collimator.step", &shown)?
+                crate::io::step::write_step(plate, w, name, &shown)?
             } else {
                 let mut mesh = crate::mesh::IndexedMesh::default();
                 plate.emit_with_progress(&mut mesh, &mut tick)?;
-                crate::io::step::write_faceted_step(&mesh, w, "collimator.step", &shown)?
+                crate::io::step::write_faceted_step(&mesh, w, name, &shown)?
             };
             w.flush().map_err(io_err(path))?;
             Ok(Written {

@@ -25,9 +25,14 @@ pub enum Format {
     Glb,
     /// 3MF Core, millimetres, z up (one object).
     ThreeMf,
-    /// STEP AP214, millimetres, z up: exact B-rep when flat or a bent square lattice in a
-    /// rectangle, faceted B-rep for other bent plates.
+    /// STEP AP214, millimetres, z up: a flat plate as an instanced assembly of touching
+    /// solids (one cell solid placed in rows, plus the rim; [`crate::io::step::assembly`]),
+    /// which CAD tools open in seconds; a bent plate as its single solid ([`Format::StepSolid`]).
     Step,
+    /// STEP AP214, millimetres, z up, the plate as one solid: exact B-rep when flat or a bent
+    /// square lattice in a rectangle, faceted B-rep for other bent plates. For booleans and
+    /// surface areas; slow to import at many holes.
+    StepSolid,
     /// GDSII mask layout, µm / nm (no mesh; see [`crate::io::gds`]).
     Gds,
     /// Nanoscribe GWL two-photon job folder `gwl/`, µm (no mesh; see [`crate::io::gwl`]).
@@ -42,6 +47,7 @@ impl Format {
             Format::Glb => "collimator.glb",
             Format::ThreeMf => "collimator.3mf",
             Format::Step => "collimator.step",
+            Format::StepSolid => "collimator-solid.step",
             Format::Gds => "collimator.gds",
             Format::Gwl => "gwl/job.gwl",
         }
@@ -53,7 +59,8 @@ impl Format {
             Format::Stl => "binary STL",
             Format::Glb => "glTF 2.0 binary (GLB)",
             Format::ThreeMf => "3MF Core",
-            Format::Step => "STEP AP214 (ISO 10303-21)",
+            Format::Step => "STEP AP214 (ISO 10303-21), instanced assembly",
+            Format::StepSolid => "STEP AP214 (ISO 10303-21), single solid",
             Format::Gds => "GDSII stream",
             Format::Gwl => "Nanoscribe GWL",
         }
@@ -70,7 +77,7 @@ impl Format {
     /// Length unit and axes of the file.
     pub fn unit(self) -> &'static str {
         match self {
-            Format::Stl | Format::ThreeMf | Format::Step => "mm, Z up",
+            Format::Stl | Format::ThreeMf | Format::Step | Format::StepSolid => "mm, Z up",
             Format::Glb => "m, +Y up",
             Format::Gds => "user unit 1 µm, database unit 1 nm",
             Format::Gwl => "µm",
@@ -100,13 +107,14 @@ impl Format {
                 "glb" | "gltf" => Format::Glb,
                 "3mf" => Format::ThreeMf,
                 "step" | "stp" => Format::Step,
+                "step-solid" | "stp-solid" => Format::StepSolid,
                 "gds" | "gdsii" | "gds2" => Format::Gds,
                 "gwl" => Format::Gwl,
                 _ => {
                     return Err(InputError::new(
                         "--format",
                         part,
-                        "must be a comma-separated list of: stl, glb, 3mf, step, gds, gwl",
+                        "must be a comma-separated list of: stl, glb, 3mf, step, step-solid, gds, gwl",
                     ));
                 }
             };
@@ -118,7 +126,7 @@ impl Format {
             return Err(InputError::new(
                 "--format",
                 s,
-                "must name at least one of: stl, glb, 3mf, step, gds, gwl",
+                "must name at least one of: stl, glb, 3mf, step, step-solid, gds, gwl",
             ));
         }
         v.sort();

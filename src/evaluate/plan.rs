@@ -163,6 +163,36 @@ fn step_written(plate: &Plate) -> Option<StepCount> {
     Some(n)
 }
 
+/// Placements (cells in the distinct rows, rows, the rim) up to which the instanced STEP
+/// assembly is written into a byte counter (exact; its rim costs O(perimeter), so this is
+/// well under a second).
+const ASSEMBLY_EXACT_PLACEMENTS: u64 = 200_000;
+
+/// Bytes of the instanced STEP assembly (`--format step` on a flat plate): written into a
+/// byte counter up to [`ASSEMBLY_EXACT_PLACEMENTS`] placements; beyond, the placements
+/// times the bytes of one (seven entities, about 480 bytes with ids of nine digits) plus the
+/// rim at the bytes per rim cell of the single solid's estimate.
+fn assembly_estimate(plate: &Plate) -> (u64, bool) {
+    let placement = plate.placement();
+    let inst = placement.layout.instancing();
+    let placements: u64 =
+        inst.kinds.iter().map(|k| k.cells).sum::<u64>() + inst.rows.len() as u64 + 1;
+    if placements <= ASSEMBLY_EXACT_PLACEMENTS {
+        let mut n = StepCount::default();
+        let written = crate::io::step::assembly::write_assembly(
+            &placement,
+            &mut n,
+            "collimator.step",
+            "<plan>",
+        );
+        if written.is_ok() {
+            return (n.bytes, true);
+        }
+    }
+    let rim_cells = plate.holes().saturating_sub(inst.cells()) + 4 * inst.rows.len() as u64;
+    (20_000 + 480 * placements + 4_600 * rim_cells, false)
+}
+
 /// Mean decimal digits of the ids 1..=n.
 fn mean_digits(n: f64) -> f64 {
     if n < 1.0 {
@@ -507,7 +537,8 @@ pub fn plan(
                 ),
                 false,
             ),
-            Format::Step | Format::Gds | Format::Gwl => step_estimate(plate),
+            Format::Step if plate.bend().is_none() => assembly_estimate(plate),
+            Format::Step | Format::StepSolid | Format::Gds | Format::Gwl => step_estimate(plate),
         };
         files.push(PlannedFile {
             path: f.file_name().to_string(),

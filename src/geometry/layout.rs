@@ -154,6 +154,153 @@ impl Layout {
     }
 }
 
+/// The instanced layout of a plate: which cells an assembly writer places as copies of one
+/// cell solid, grouped into rows, and which rows are alike.
+///
+/// A cell is instanced when it is interior ([`Row::interior`]), except in a row whose
+/// interior run would touch its neighbour row's only at a corner (a square lattice's
+/// diagonal pinch, where the rim left around them would not be a manifold solid): such a row,
+/// and every row beyond it from the middle outward, keeps its cells in the rim. Two rows are
+/// alike when their runs start at the same abscissa and hold as many cells, so they are one
+/// row product placed twice. Building it costs O(rows).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Instancing {
+    /// The distinct rows, in order of first use.
+    pub kinds: Vec<RowKind>,
+    /// Every instanced row, by increasing j.
+    pub rows: Vec<InstancedRow>,
+}
+
+/// One distinct row of instanced cells.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RowKind {
+    /// A row of this kind (the first) and its first instanced column: the cells are
+    /// `(first + k, j)` for `k < cells`, centred at [`RowKind::cell_x`].
+    pub j: i64,
+    /// First instanced column of row `j`.
+    pub first: i64,
+    /// Cells in the row.
+    pub cells: u64,
+}
+
+impl RowKind {
+    /// The centre abscissa of the row's `k`-th cell, mm (the same in every row of the kind).
+    pub fn cell_x(&self, lattice: &CellLattice, k: u64) -> f64 {
+        lattice.centre(self.first + k as i64, self.j)[0]
+    }
+}
+
+/// One row of instanced cells: its index, its kind, its columns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InstancedRow {
+    /// Row index.
+    pub j: i64,
+    /// Index into [`Instancing::kinds`].
+    pub kind: usize,
+    /// First and last instanced column (inclusive).
+    pub columns: (i64, i64),
+    /// The ordinate of the row's cell centres, mm.
+    pub y: f64,
+}
+
+impl Instancing {
+    /// Instanced cells in all.
+    pub fn cells(&self) -> u64 {
+        self.rows
+            .iter()
+            .map(|r| (r.columns.1 - r.columns.0 + 1) as u64)
+            .sum()
+    }
+
+    fn row(&self, j: i64) -> Option<&InstancedRow> {
+        let first = self.rows.first()?;
+        usize::try_from(j - first.j)
+            .ok()
+            .and_then(|k| self.rows.get(k))
+            .filter(|r| r.j == j)
+    }
+
+    /// True when cell `(i, j)` is instanced.
+    pub fn contains(&self, i: i64, j: i64) -> bool {
+        self.row(j)
+            .is_some_and(|r| r.columns.0 <= i && i <= r.columns.1)
+    }
+
+    /// The columns of row `j` deep inside the instanced cells (first and last, inclusive):
+    /// every neighbour of theirs, and every neighbour's neighbour, is instanced, so a writer
+    /// of the rest (the rim) can skip them. `None` when there is none.
+    pub fn deep(&self, j: i64) -> Option<(i64, i64)> {
+        let (mut a, mut b) = self.row(j)?.columns;
+        for jj in [j - 2, j - 1, j + 1, j + 2] {
+            let (a1, b1) = self.row(jj)?.columns;
+            a = a.max(a1);
+            b = b.min(b1);
+        }
+        // Hexagonal neighbours in the next rows sit up to one column away, twice.
+        (a + 3 <= b - 3).then_some((a + 3, b - 3))
+    }
+}
+
+impl Layout {
+    /// The instanced layout (see [`Instancing`]).
+    pub fn instancing(&self) -> Instancing {
+        let lat = &self.lattice;
+        let w = lat.pitch;
+        // The x extent of a run of whole cells.
+        let span = |j: i64, (a, b): (i64, i64)| {
+            (lat.centre(a, j)[0] - w / 2.0, lat.centre(b, j)[0] + w / 2.0)
+        };
+        let runs: Vec<(i64, (i64, i64))> = self
+            .rows
+            .iter()
+            .filter_map(|r| r.interior.map(|run| (r.j, run)))
+            .collect();
+        // From the middle row outward, keep a row only while it shares an edge (an x overlap
+        // of at least half a pitch; a corner contact overlaps by 0) with the kept row before.
+        let mut keep = vec![false; runs.len()];
+        if !runs.is_empty() {
+            let mid = runs.len() / 2;
+            keep[mid] = true;
+            for dir in [-1i64, 1] {
+                let mut k = mid as i64;
+                loop {
+                    let next = k + dir;
+                    let Some(&(j1, run1)) = usize::try_from(next).ok().and_then(|n| runs.get(n))
+                    else {
+                        break;
+                    };
+                    let (j0, run0) = runs[k as usize];
+                    let (a0, b0) = span(j0, run0);
+                    let (a1, b1) = span(j1, run1);
+                    if (j1 - j0).abs() != 1 || b0.min(b1) - a0.max(a1) < w / 4.0 {
+                        break;
+                    }
+                    keep[next as usize] = true;
+                    k = next;
+                }
+            }
+        }
+        let mut kinds: Vec<RowKind> = Vec::new();
+        let mut index: std::collections::HashMap<(u64, u64), usize> = Default::default();
+        let mut rows = Vec::new();
+        for (&(j, (a, b)), _) in runs.iter().zip(&keep).filter(|(_, k)| **k) {
+            let x0 = lat.centre(a, j)[0];
+            let cells = (b - a + 1) as u64;
+            let kind = *index.entry((cells, x0.to_bits())).or_insert_with(|| {
+                kinds.push(RowKind { j, first: a, cells });
+                kinds.len() - 1
+            });
+            rows.push(InstancedRow {
+                j,
+                kind,
+                columns: (a, b),
+                y: lat.centre(a, j)[1],
+            });
+        }
+        Instancing { kinds, rows }
+    }
+}
+
 /// The admissible range of centre abscissae on the horizontal line `y = cy` for a convex
 /// polygon with vertex `offsets` to lie inside `region`, or `None`.
 fn admissible_x(region: &Region, offsets: &[[f64; 2]], cy: f64) -> Option<(f64, f64)> {

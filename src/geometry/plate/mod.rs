@@ -472,6 +472,17 @@ impl Plate {
         Ok((bend, table))
     }
 
+    /// The placement this plate was built from (a copy: O(rows)), for the writers that
+    /// instance the lattice.
+    pub fn placement(&self) -> Placement {
+        Placement {
+            spec: self.spec,
+            outline: self.outline.clone(),
+            layout: self.layout.clone(),
+            chord_tolerance: self.chord_tolerance,
+        }
+    }
+
     /// The bend, when the plate is bent.
     pub fn bend(&self) -> Option<&Bend> {
         self.bend.as_ref().map(|(b, _)| b)

@@ -197,7 +197,14 @@ impl Complex {
         for j in j0..=j1 {
             let i0 = lat.column_of(lo[0], j).floor() as i64 - 2;
             let i1 = lat.column_of(hi[0], j).ceil() as i64 + 2;
-            for i in i0..=i1 {
+            let deep = profile.instanced.and_then(|n| n.deep(j));
+            let mut i = i0 - 1;
+            while i < i1 {
+                i += 1;
+                if let Some((_, b)) = deep.filter(|(a, b)| (*a..=*b).contains(&i)) {
+                    i = b; // every edge of these cells is between instanced cells
+                    continue;
+                }
                 let keys: Vec<CornerKey> = (0..sides).map(|k| lat.corner_key(i, j, k)).collect();
                 let mut touches = false;
                 for k in 0..sides {

@@ -455,7 +455,19 @@ impl<W: Write> Writer<'_, W> {
 
     /// Writes the side face of the rim piece `a → b`.
     pub(super) fn side_face(&mut self, a: VKey, b: VKey) -> Result<(), StepError> {
-        let (e, fwd) = self.cx.rim_piece(a, b);
+        let piece = self.cx.rim_piece(a, b);
+        self.wall_face(a, b, piece)
+    }
+
+    /// Writes the wall face standing on the profile curve `e` from `a` to `b` (used in
+    /// direction `fwd` by the top face it bounds), whose outward normal points to the right
+    /// of `a → b`: a rim piece, or an edge between a kept cell and an instanced one.
+    pub(super) fn wall_face(
+        &mut self,
+        a: VKey,
+        b: VKey,
+        (e, fwd): (EKey, bool),
+    ) -> Result<(), StepError> {
         let ids = self.edge(e)?;
         let (va, vb) = (self.vertical(a)?, self.vertical(b)?);
         let bound = self.bound(
@@ -465,16 +477,19 @@ impl<W: Write> Writer<'_, W> {
         let (pa, pb) = (self.cx.vertices[&a].at, self.cx.vertices[&b].at);
         let h = self.h;
         let o = reference_point(h);
-        let surface = match self.cx.boundary {
-            Boundary::Circle(r) => {
+        let surface = match (e, &self.cx.boundary) {
+            (EKey::Arc(..), &Boundary::Circle(r)) => {
                 let t = self.cx.arc_angle(a, b);
                 // ∫ (x − o)·n dA over the patch: (x − o)·n = r, area r·Δθ·H.
                 self.acc.flux += r * r * t * h;
                 self.circle()?.2
             }
-            Boundary::Polygon(_) => {
+            (EKey::Arc(..), Boundary::Polygon(_)) => {
+                return Err(geometry("an arc on a polygon outline (a bug)".into()));
+            }
+            (EKey::Line(..), _) => {
                 let d = unit(sub(pb, pa))
-                    .ok_or_else(|| geometry(format!("rim piece {a:?}–{b:?} has no length")))?;
+                    .ok_or_else(|| geometry(format!("wall {a:?}–{b:?} has no length")))?;
                 let (d, n3) = match &self.bent {
                     Some(bent) => {
                         let d = match along(d)? {

@@ -4,8 +4,8 @@
 
 use std::io::Write;
 
-use super::part21::{Part21Writer, write_header, write_tail};
-use super::{FACETED_BREP, StepError, StepInfo};
+use super::part21::{Part21Writer, write_brep, write_header, write_tail};
+use super::{FACETED_BREP, SINGLE_SOLID, StepError, StepInfo};
 use crate::mesh::{IndexedMesh, Point3};
 
 /// Writes a closed, outward-oriented triangle mesh as a faceted B-rep into `out`.
@@ -78,6 +78,7 @@ pub fn write_faceted_step<W: Write>(
     let shared = write_header(
         &mut p,
         "Soller collimator, faceted B-rep (planar triangles), lengths in millimetres",
+        "Soller collimator, lengths in mm",
         file_name,
     )?;
     let sub = |a: Point3, b: Point3| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
@@ -164,7 +165,13 @@ pub fn write_faceted_step<W: Write>(
         )));
     }
     let nt = mesh.triangles.len() as u64;
-    let entities = write_tail(&mut p, &shared, (0..nt).map(|t| first_face + 9 * t))?;
+    let representation = write_brep(
+        &mut p,
+        &shared,
+        "collimator",
+        (0..nt).map(|t| first_face + 9 * t),
+    )?;
+    let entities = write_tail(&mut p, &shared, representation)?;
     let (w, bytes, sha256) = p.out.finish();
     Ok((
         StepInfo {
@@ -172,8 +179,11 @@ pub fn write_faceted_step<W: Write>(
             solid_kind: FACETED_BREP,
             unit: "mm",
             outline: "triangles",
+            structure: SINGLE_SOLID,
             solids: 1,
             shells: 1,
+            cell_instances: 0,
+            row_products: 0,
             faces: nt,
             edges: edges.len() as u64,
             vertices: n as u64,

@@ -43,6 +43,7 @@
 //! maps from corner and edge keys to entity ids and the list of face ids, tens of bytes per
 //! hole, never the text.
 
+pub mod assembly;
 pub mod bent;
 pub mod cells;
 mod faces;
@@ -70,6 +71,12 @@ pub const EXACT_BREP: &str = "exact B-rep";
 /// The kind of solid written from a triangle mesh.
 pub const FACETED_BREP: &str = "faceted B-rep";
 
+/// The structure of a file holding one solid (`--format step-solid`).
+pub const SINGLE_SOLID: &str = "single solid";
+/// The structure of an instanced assembly (`--format step`).
+pub const ASSEMBLY: &str =
+    "assembly of touching solids: one cell solid placed in rows, plus the rim";
+
 /// What a STEP file holds, for `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StepInfo {
@@ -81,11 +88,17 @@ pub struct StepInfo {
     pub unit: &'static str,
     /// How the outline is represented: `"polygon"`, `"circle (exact)"`, or `"triangles"`.
     pub outline: &'static str,
-    /// Solids (`MANIFOLD_SOLID_BREP`): 1.
+    /// [`SINGLE_SOLID`] or [`ASSEMBLY`].
+    pub structure: &'static str,
+    /// Solids once the assembly is expanded: 1, or the cell instances plus the rim.
     pub solids: u64,
-    /// Shells (`CLOSED_SHELL`): 1.
+    /// Shells (`CLOSED_SHELL`) written: 1, or 2 (the cell's and the rim's).
     pub shells: u64,
-    /// Faces (`ADVANCED_FACE`).
+    /// Placements of the cell solid (0 for a single solid).
+    pub cell_instances: u64,
+    /// Distinct row products (0 for a single solid).
+    pub row_products: u64,
+    /// Faces (`ADVANCED_FACE`) written (an assembly's cell faces once, not per instance).
     pub faces: u64,
     /// Edges (`EDGE_CURVE`).
     pub edges: u64,

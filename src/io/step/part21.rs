@@ -68,7 +68,7 @@ pub(crate) fn logical(v: bool) -> &'static str {
 }
 
 /// A Part 21 string body: printable ASCII only (others become `_`), `'` doubled.
-fn string_body(s: &str) -> String {
+pub(crate) fn string_body(s: &str) -> String {
     s.chars()
         .map(|c| {
             if c.is_ascii() && !c.is_ascii_control() {
@@ -167,9 +167,14 @@ impl<W: Write> Part21Writer<W> {
 }
 
 /// Ids of the entities every file shares, written by [`write_header`].
+#[derive(Debug, Clone, Copy)]
 pub(crate) struct SharedIds {
-    /// `PRODUCT_DEFINITION_SHAPE`.
+    /// `PRODUCT_DEFINITION_SHAPE` of the collimator.
     pub(crate) product_shape: u64,
+    /// `PRODUCT_DEFINITION` of the collimator.
+    pub(crate) definition: u64,
+    /// `PRODUCT_CONTEXT` and `PRODUCT_DEFINITION_CONTEXT` every product shares.
+    pub(crate) product_contexts: (u64, u64),
     /// The geometric representation context (millimetres).
     pub(crate) context: u64,
     /// `AXIS2_PLACEMENT_3D` of the world frame.
@@ -186,10 +191,48 @@ pub(crate) struct SharedIds {
     pub(crate) up_vector: u64,
 }
 
-/// Writes the header section, the AP214 product structure and the shared entities.
+/// Ids of one product's `PRODUCT_DEFINITION` and `PRODUCT_DEFINITION_SHAPE`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ProductIds {
+    /// `PRODUCT_DEFINITION`.
+    pub(crate) definition: u64,
+    /// `PRODUCT_DEFINITION_SHAPE`.
+    pub(crate) shape: u64,
+}
+
+/// Writes one product: `PRODUCT` (named `name`, described by `description`) →
+/// `PRODUCT_DEFINITION_FORMATION` → `PRODUCT_DEFINITION` → `PRODUCT_DEFINITION_SHAPE`.
+pub(crate) fn write_product<W: Write>(
+    p: &mut Part21Writer<W>,
+    (product_context, definition_context): (u64, u64),
+    name: &str,
+    description: &str,
+) -> Result<ProductIds, StepError> {
+    let (name, description) = (string_body(name), string_body(description));
+    let product = p.entity(format_args!(
+        "PRODUCT('{name}','{name}','{description}',(#{product_context}))"
+    ))?;
+    p.entity(format_args!(
+        "PRODUCT_RELATED_PRODUCT_CATEGORY('part',$,(#{product}))"
+    ))?;
+    let formation = p.entity(format_args!(
+        "PRODUCT_DEFINITION_FORMATION('','',#{product})"
+    ))?;
+    let definition = p.entity(format_args!(
+        "PRODUCT_DEFINITION('design','',#{formation},#{definition_context})"
+    ))?;
+    let shape = p.entity(format_args!(
+        "PRODUCT_DEFINITION_SHAPE('','',#{definition})"
+    ))?;
+    Ok(ProductIds { definition, shape })
+}
+
+/// Writes the header section, the AP214 product structure of the collimator (its
+/// `PRODUCT`'s description is `product_description`) and the shared entities.
 pub(crate) fn write_header<W: Write>(
     p: &mut Part21Writer<W>,
     description: &str,
+    product_description: &str,
     file_name: &str,
 ) -> Result<SharedIds, StepError> {
     let generator = format!("soller {}", env!("CARGO_PKG_VERSION"));
@@ -207,24 +250,11 @@ pub(crate) fn write_header<W: Write>(
         "APPLICATION_PROTOCOL_DEFINITION('international standard','automotive_design',2000,#{app})"
     ))?;
     let product_context = p.entity(format_args!("PRODUCT_CONTEXT('',#{app},'mechanical')"))?;
-    let product = p.entity(format_args!(
-        "PRODUCT('collimator','collimator','Soller collimator, lengths in mm',(#{product_context}))"
-    ))?;
-    p.entity(format_args!(
-        "PRODUCT_RELATED_PRODUCT_CATEGORY('part',$,(#{product}))"
-    ))?;
-    let formation = p.entity(format_args!(
-        "PRODUCT_DEFINITION_FORMATION('','',#{product})"
-    ))?;
     let definition_context = p.entity(format_args!(
         "PRODUCT_DEFINITION_CONTEXT('part definition',#{app},'design')"
     ))?;
-    let definition = p.entity(format_args!(
-        "PRODUCT_DEFINITION('design','',#{formation},#{definition_context})"
-    ))?;
-    let product_shape = p.entity(format_args!(
-        "PRODUCT_DEFINITION_SHAPE('','',#{definition})"
-    ))?;
+    let product_contexts = (product_context, definition_context);
+    let collimator = write_product(p, product_contexts, "collimator", product_description)?;
     let mm = p.entity(format_args!(
         "(LENGTH_UNIT()NAMED_UNIT(*)SI_UNIT(.MILLI.,.METRE.))"
     ))?;
@@ -252,7 +282,9 @@ pub(crate) fn write_header<W: Write>(
         "AXIS2_PLACEMENT_3D('',#{origin},#{up},#{x_axis})"
     ))?;
     Ok(SharedIds {
-        product_shape,
+        product_shape: collimator.shape,
+        definition: collimator.definition,
+        product_contexts,
         context,
         world,
         origin,
@@ -263,18 +295,29 @@ pub(crate) fn write_header<W: Write>(
     })
 }
 
-/// Writes the shell, the solid, the representation and the trailer; returns the entity count.
+/// Writes the shell, the solid and its representation named `name`; returns the
+/// representation's id.
+pub(crate) fn write_brep<W: Write>(
+    p: &mut Part21Writer<W>,
+    ids: &SharedIds,
+    name: &str,
+    faces: impl Iterator<Item = u64>,
+) -> Result<u64, StepError> {
+    let name = string_body(name);
+    let shell = p.entity_with_list(format_args!("CLOSED_SHELL('',"), faces, ")")?;
+    let solid = p.entity(format_args!("MANIFOLD_SOLID_BREP('{name}',#{shell})"))?;
+    p.entity(format_args!(
+        "ADVANCED_BREP_SHAPE_REPRESENTATION('{name}',(#{},#{solid}),#{})",
+        ids.world, ids.context
+    ))
+}
+
+/// Ties `representation` to the product and writes the trailer; returns the entity count.
 pub(crate) fn write_tail<W: Write>(
     p: &mut Part21Writer<W>,
     ids: &SharedIds,
-    faces: impl Iterator<Item = u64>,
+    representation: u64,
 ) -> Result<u64, StepError> {
-    let shell = p.entity_with_list(format_args!("CLOSED_SHELL('',"), faces, ")")?;
-    let solid = p.entity(format_args!("MANIFOLD_SOLID_BREP('collimator',#{shell})"))?;
-    let representation = p.entity(format_args!(
-        "ADVANCED_BREP_SHAPE_REPRESENTATION('collimator',(#{},#{solid}),#{})",
-        ids.world, ids.context
-    ))?;
     p.entity(format_args!(
         "SHAPE_DEFINITION_REPRESENTATION(#{},#{representation})",
         ids.product_shape

@@ -110,11 +110,13 @@ pub use super::cells::GROUP;
 use super::cells::{Complex, PlanarFace, check_finite, geometry, merge_loops, reference_point};
 use super::faces::{Writer, hole_template};
 use super::outline::signed_area;
-use super::part21::{Part21Writer, write_header, write_tail};
-use super::{EXACT_BREP, StepError, StepInfo, VOLUME_REL_TOL};
-use crate::geometry::Plate;
+use super::part21::{Part21Writer, SharedIds, write_brep, write_header, write_tail};
+use super::{EXACT_BREP, SINGLE_SOLID, StepError, StepInfo, VOLUME_REL_TOL};
 use crate::geometry::bend::Bend;
 use crate::geometry::lattice::CellLattice;
+use crate::geometry::layout::Instancing;
+use crate::geometry::layout::Layout;
+use crate::geometry::{Plate, PlateSpec};
 use crate::model::Outline;
 
 /// Distance, relative to the outline's size (1 + its largest coordinate), under which a cell
@@ -140,11 +142,23 @@ pub(crate) struct Profile<'a> {
     pub rows: &'a [crate::geometry::layout::Row],
     /// The bend when the plate is bent ([`super::bent`]).
     pub bend: Option<&'a Bend>,
+    /// Cells left out of the solid (an assembly's instanced cells, [`super::assembly`]): the
+    /// solid is the rim around them, with a wall face along every edge between a cell left
+    /// out and one kept.
+    pub instanced: Option<&'a Instancing>,
 }
 
 impl<'a> Profile<'a> {
     pub(crate) fn of_plate(plate: &'a Plate) -> Profile<'a> {
-        let boundary = match plate.spec().outline {
+        Profile {
+            bend: plate.bend(),
+            ..Profile::of_parts(plate.spec(), &plate.layout)
+        }
+    }
+
+    /// The flat profile of a spec and its placed holes.
+    pub(crate) fn of_parts(spec: &PlateSpec, layout: &'a Layout) -> Profile<'a> {
+        let boundary = match spec.outline {
             Outline::Circle { diameter } => Boundary::Circle(diameter / 2.0),
             Outline::Rectangle { width, depth } => {
                 let (x, y) = (width / 2.0, depth / 2.0);
@@ -152,32 +166,100 @@ impl<'a> Profile<'a> {
             }
         };
         Profile {
-            height: plate.spec().height,
+            height: spec.height,
             boundary,
-            lattice: plate.layout.lattice,
-            rows: &plate.layout.rows,
-            bend: plate.bend(),
+            lattice: layout.lattice,
+            rows: &layout.rows,
+            bend: None,
+            instanced: None,
         }
     }
 
-    fn has_hole(&self, i: i64, j: i64) -> bool {
-        let Some(first) = self.rows.first() else {
-            return false;
-        };
+    fn is_instanced(&self, i: i64, j: i64) -> bool {
+        self.instanced.is_some_and(|n| n.contains(i, j))
+    }
+
+    /// The first and last column of row `j` with a hole.
+    fn holes_of_row(&self, j: i64) -> Option<(i64, i64)> {
+        let first = self.rows.first()?;
         usize::try_from(j - first.j)
             .ok()
             .and_then(|k| self.rows.get(k))
-            .is_some_and(|r| r.j == j && (r.holes.0..=r.holes.1).contains(&i))
+            .filter(|r| r.j == j)
+            .map(|r| r.holes)
+    }
+
+    fn has_hole(&self, i: i64, j: i64) -> bool {
+        self.holes_of_row(j).is_some_and(|(a, b)| a <= i && i <= b)
     }
 }
 
-/// Writes the exact B-rep of `profile` (see the module docs).
+/// Writes the exact B-rep of `profile` as a whole file (see the module docs).
 pub(crate) fn write_profile<W: Write>(
     profile: &Profile,
     out: W,
     file_name: &str,
     path: &str,
 ) -> Result<(StepInfo, W), StepError> {
+    let mut p = Part21Writer::new(out, path);
+    let shared = write_header(
+        &mut p,
+        "Soller collimator, exact B-rep, lengths in millimetres",
+        "Soller collimator, lengths in mm",
+        file_name,
+    )?;
+    let (solid, mut p) = write_solid(p, shared, profile, "collimator")?;
+    let entities = write_tail(&mut p, &shared, solid.representation)?;
+    let (out, bytes, sha256) = p.out.finish();
+    Ok((
+        StepInfo {
+            format: "STEP AP214 (ISO 10303-21)",
+            solid_kind: EXACT_BREP,
+            unit: "mm",
+            outline: solid.outline,
+            structure: SINGLE_SOLID,
+            solids: 1,
+            shells: 1,
+            cell_instances: 0,
+            row_products: 0,
+            faces: solid.faces,
+            edges: solid.edges,
+            vertices: solid.vertices,
+            entities,
+            volume_mm3: solid.volume_mm3,
+            bytes,
+            sha256,
+        },
+        out,
+    ))
+}
+
+/// One solid written by [`write_solid`]: its representation and its counts.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Solid {
+    /// The `ADVANCED_BREP_SHAPE_REPRESENTATION` holding it.
+    pub representation: u64,
+    /// How the outline is represented: `"polygon"` or `"circle (exact)"`.
+    pub outline: &'static str,
+    /// Faces, edges and vertices written.
+    pub faces: u64,
+    /// Edges written.
+    pub edges: u64,
+    /// Vertices written.
+    pub vertices: u64,
+    /// The volume enclosed by its faces (divergence theorem), mm³.
+    pub volume_mm3: f64,
+}
+
+/// Writes the exact B-rep of `profile` into `p` (after its header), as one
+/// `ADVANCED_BREP_SHAPE_REPRESENTATION` named `name`; checks that its shell is closed and
+/// that its volume is the profile's.
+pub(crate) fn write_solid<W: Write>(
+    mut p: Part21Writer<W>,
+    shared: SharedIds,
+    profile: &Profile,
+    name: &str,
+) -> Result<(Solid, Part21Writer<W>), StepError> {
     let h = profile.height;
     check_finite("height", h)?;
     if h <= 0.0 {
@@ -213,12 +295,6 @@ pub(crate) fn write_profile<W: Write>(
     }
     let cx = Complex::new(profile)?;
 
-    let mut p = Part21Writer::new(out, path);
-    let shared = write_header(
-        &mut p,
-        "Soller collimator, exact B-rep, lengths in millimetres",
-        file_name,
-    )?;
     let bent = match profile.bend {
         Some(b) => Some(Bent::new(&mut p, b, h)?),
         None => None,
@@ -253,7 +329,7 @@ pub(crate) fn write_profile<W: Write>(
     // Cells grouped GROUP × GROUP by (i, j): one face per group where their union is one loop.
     let mut groups: std::collections::BTreeMap<(i64, i64), Vec<(i64, i64)>> =
         std::collections::BTreeMap::new();
-    for &(i, j) in &cx.cells {
+    for &(i, j) in cx.cells.iter().filter(|c| !profile.is_instanced(c.0, c.1)) {
         groups
             .entry((i.div_euclid(GROUP), j.div_euclid(GROUP)))
             .or_default()
@@ -320,7 +396,41 @@ pub(crate) fn write_profile<W: Write>(
             profile_area += face_area;
         }
     }
-    let placed: u64 = profile.rows.iter().map(|r| r.hole_count()).sum();
+    let mut placed: u64 = profile.rows.iter().map(|r| r.hole_count()).sum();
+    // The walls around the cells left out: the edges of each that its neighbour does not
+    // share with another cell left out, traversed as the kept neighbour's loop runs.
+    let mut left_out = 0.0;
+    if let Some(n) = profile.instanced {
+        let sides = lat.sides();
+        let cell_area = signed_area(&lat.polygon_offsets(lat.pitch));
+        for r in &n.rows {
+            let deep = n.deep(r.j).unwrap_or((1, 0));
+            left_out += (deep.1 - deep.0 + 1).max(0) as f64 * cell_area;
+            let skip = deep.0..=deep.1;
+            for i in (r.columns.0..=r.columns.1).filter(|i| !skip.contains(i)) {
+                let steps = cx.cell_loop(i, r.j)?.unwrap_or_default();
+                if steps.len() != sides {
+                    return Err(geometry(format!(
+                        "instanced cell ({i}, {}) is not wholly inside the outline (a bug)",
+                        r.j
+                    )));
+                }
+                for (k, &(e, fwd)) in steps.iter().enumerate() {
+                    let (ni, nj) = lat.neighbour(i, r.j, k);
+                    if !n.contains(ni, nj) {
+                        let (a, b) = super::cells::ends(e, !fwd);
+                        w.wall_face(a, b, (e, !fwd))?;
+                    }
+                }
+                left_out += cell_area;
+            }
+            // Every instanced cell is one with a hole (the interior is among the placed).
+            let with_holes = profile.holes_of_row(r.j).map_or(0, |(a, b)| {
+                (r.columns.1.min(b) - r.columns.0.max(a) + 1).max(0)
+            });
+            placed = placed.saturating_sub(with_holes as u64);
+        }
+    }
     if holes != placed {
         return Err(geometry(format!(
             "{holes} holes were written but {placed} are placed (a bug)"
@@ -338,13 +448,14 @@ pub(crate) fn write_profile<W: Write>(
         )));
     }
     let faces = std::mem::take(&mut w.faces);
-    let entities = write_tail(&mut w.p, &w.shared, faces.iter().copied())?;
+    let representation = write_brep(&mut w.p, &w.shared, name, faces.iter().copied())?;
 
     let volume = w.acc.flux / 3.0;
     let factor = w.bent.as_ref().map_or(1.0, Bent::volume_factor);
-    let expected = h * (outline_area - holes as f64 * hole_area.abs()) * factor;
+    let kept = outline_area - left_out;
+    let expected = h * (kept - holes as f64 * hole_area.abs()) * factor;
     let rel = (volume - expected).abs() / expected.abs();
-    let area_rel = (profile_area - (outline_area + holes as f64 * hole_area)).abs() / outline_area;
+    let area_rel = (profile_area - (kept + holes as f64 * hole_area)).abs() / outline_area;
     if rel.is_nan() || rel > VOLUME_REL_TOL || area_rel > VOLUME_REL_TOL {
         return Err(StepError::Volume {
             brep_mm3: volume,
@@ -352,27 +463,19 @@ pub(crate) fn write_profile<W: Write>(
             rel,
         });
     }
-    let (out, bytes, sha256) = w.p.out.finish();
     Ok((
-        StepInfo {
-            format: "STEP AP214 (ISO 10303-21)",
-            solid_kind: EXACT_BREP,
-            unit: "mm",
+        Solid {
+            representation,
             outline: match cx.boundary {
                 Boundary::Polygon(_) => "polygon",
                 Boundary::Circle(_) => "circle (exact)",
             },
-            solids: 1,
-            shells: 1,
             faces: w.acc.faces,
             edges: w.acc.edges,
             vertices: w.acc.vertices,
-            entities,
             volume_mm3: volume,
-            bytes,
-            sha256,
         },
-        out,
+        w.p,
     ))
 }
 
