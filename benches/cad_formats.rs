@@ -12,11 +12,15 @@
 //! * when `SOLLER_PYTHON` names the test venv and `SOLLER_BENCH_OCC=1`, what a user would
 //!   otherwise wait for: OpenCascade (OCP) reading and transferring the exact STEP file
 //!   (`tests/py/check_cad.py`, which also checks the solid and its volume to 1e-9);
+//! * the instanced STEP assembly (`--format step`) into a file;
 //! * when `SOLLER_PYTHON` is set, OpenCascade's stock import (`benches/occ_import.py`: CPU and
-//!   wall time of `STEPControl_Reader` read + transfer, one fresh process per file) of flat
-//!   plates of `SOLLER_BENCH_OCC_SIZES` (default 30,100,300) × as many holes and of the bent
-//!   100 × 100 plate, with the growth exponent of the CPU time in the hole count. Under
-//!   `cargo test` the smoke run imports only the small plate. No time is asserted.
+//!   wall time of `STEPControl_Reader` read + transfer, one fresh process per file, and the
+//!   volume's relative error) of flat plates of `SOLLER_BENCH_OCC_SIZES` (default 30,100,300)
+//!   × as many holes (border 1 mm), each as the instanced assembly and as the single solid
+//!   (`--format step-solid`; only at the sizes of `SOLLER_BENCH_SOLID_SIZES`, default all), and
+//!   of the bent 100 × 100 plate, with the growth exponent of the CPU time in the hole count
+//!   per structure. Under `cargo test` the smoke run imports only the small plate. No time is
+//!   asserted.
 
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -89,7 +93,11 @@ fn truck_step(plate: &Plate) -> (Duration, Duration, Duration, usize) {
 }
 
 fn square_plate(n: usize, bend_radius: Option<f64>) -> Plate {
-    let (w, g, b) = (1.6, 0.8, 0.4);
+    square_plate_with_border(n, bend_radius, 0.4)
+}
+
+fn square_plate_with_border(n: usize, bend_radius: Option<f64>, b: f64) -> Plate {
+    let (w, g) = (1.6, 0.8);
     let side = n as f64 * w + 2.0 * b;
     Plate::new(PlateSpec {
         lattice: Lattice::Square,
@@ -116,12 +124,26 @@ fn step_file(plate: &Plate, path: &Path) -> step::StepInfo {
     info
 }
 
-/// OpenCascade's stock import of each file (benches/occ_import.py): (holes, JSON) per file.
-fn occ_import(py: &str, files: &[(String, u64, std::path::PathBuf)]) {
+/// Writes the instanced STEP assembly of `plate` to `path`.
+fn assembly_file(plate: &Plate, path: &Path) -> step::StepInfo {
+    let f = BufWriter::with_capacity(1 << 20, std::fs::File::create(path).expect("file"));
+    let (info, mut w) =
+        step::assembly::write_assembly(&plate.placement(), f, "collimator.step", "<bench>")
+            .expect("assembly");
+    w.flush().expect("flush");
+    info
+}
+
+/// A file for [`occ_import`]: label, holes, path, the exact volume (mm³).
+type OccFile = (String, u64, std::path::PathBuf, f64);
+
+/// OpenCascade's stock import of each file (benches/occ_import.py), with the relative error
+/// of its volume, and the growth of the CPU time per kind of file (the label's first word).
+fn occ_import(py: &str, files: &[OccFile]) {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/occ_import.py");
-    let mut flat: Vec<(f64, f64)> = Vec::new();
+    let mut growth: Vec<(String, f64, f64)> = Vec::new();
     println!("OpenCascade import (STEPControl_Reader defaults), CPU and wall time:");
-    for (label, holes, path) in files {
+    for (label, holes, path, volume) in files {
         let out = std::process::Command::new(py)
             .arg(&script)
             .arg(path)
@@ -137,27 +159,37 @@ fn occ_import(py: &str, files: &[(String, u64, std::path::PathBuf)]) {
             continue;
         };
         let f = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
+        let size = std::fs::metadata(path).map_or(0, |m| m.len());
         println!(
-            "  {label:<22} {holes:>7} holes {:>7} faces  read {:7.2} s  transfer {:7.2} s  total CPU {:7.2} s  wall {:7.2} s",
+            "  {label:<26} {holes:>7} holes {:>7} solids {:>7} faces {:>9.1} MB  read {:7.2} s  transfer {:7.2} s  total CPU {:7.2} s  wall {:7.2} s  volume rel. error {:.1e}",
+            v["solids"],
             v["faces"],
+            size as f64 / 1e6,
             f("read_cpu_s"),
             f("transfer_cpu_s"),
             f("import_cpu_s"),
-            f("import_wall_s")
+            f("import_wall_s"),
+            (f("volume_mm3") - volume).abs() / volume
         );
-        if label.starts_with("flat") {
-            flat.push((*holes as f64, f("import_cpu_s")));
+        let kind = label.split(' ').next().unwrap_or("").to_string();
+        if kind != "bent" {
+            growth.push((kind, *holes as f64, f("import_cpu_s")));
         }
     }
-    if let (Some(a), Some(b)) = (flat.first(), flat.last())
-        && b.0 > a.0
-    {
-        println!(
-            "  growth of the CPU time in the hole count: n^{:.2} ({} to {} holes)",
-            (b.1 / a.1).ln() / (b.0 / a.0).ln(),
-            a.0,
-            b.0
-        );
+    let mut kinds: Vec<&str> = growth.iter().map(|g| g.0.as_str()).collect();
+    kinds.dedup();
+    for kind in kinds {
+        let of: Vec<_> = growth.iter().filter(|g| g.0 == kind).collect();
+        if let (Some(a), Some(b)) = (of.first(), of.last())
+            && b.1 > a.1
+        {
+            println!(
+                "  {kind}: growth of the CPU time in the hole count: n^{:.2} ({} to {} holes)",
+                (b.2 / a.2).ln() / (b.1 / a.1).ln(),
+                a.1,
+                b.1
+            );
+        }
     }
 }
 
@@ -235,6 +267,16 @@ fn main() {
         );
     }
 
+    let assembly_path = dir.join("assembly.step");
+    let (d, info) = best(3, || assembly_file(&plate, &assembly_path));
+    println!(
+        "STEP instanced assembly, to file {}  {} cells in {} row products, {:.2} MB (target well under 1 s)",
+        secs(d),
+        info.cell_instances,
+        info.row_products,
+        info.bytes as f64 / 1e6
+    );
+
     let bent = square_plate(n, Some(200.0));
     let bent_path = dir.join("bent.step");
     let (d, info) = best(3, || step_file(&bent, &bent_path));
@@ -255,18 +297,37 @@ fn main() {
         } else {
             vec![n]
         };
-        let mut files = Vec::new();
+        // The single solid is imported only at the sizes of SOLLER_BENCH_SOLID_SIZES (default:
+        // all; its 300² import takes a quarter of an hour of CPU).
+        let solid_sizes: Vec<usize> = match std::env::var("SOLLER_BENCH_SOLID_SIZES") {
+            Ok(s) => s.split(',').filter_map(|s| s.trim().parse().ok()).collect(),
+            Err(_) => sizes.clone(),
+        };
+        let mut files: Vec<OccFile> = Vec::new();
+        // Border 1 mm ≥ the wall, so every cell of the assembly is instanced; the same plate
+        // as the single solid.
         for &m in &sizes {
-            let p = square_plate(m, None);
-            let path = dir.join(format!("flat-{m}.step"));
+            let p = square_plate_with_border(m, None, 1.0);
+            let v = step::exact_volume(&p);
+            let path = dir.join(format!("assembly-{m}.step"));
+            assembly_file(&p, &path);
+            files.push((format!("assembly {m} x {m}"), p.holes(), path, v));
+        }
+        for &m in sizes.iter().filter(|m| solid_sizes.contains(m)) {
+            let p = square_plate_with_border(m, None, 1.0);
+            let v = step::exact_volume(&p);
+            let path = dir.join(format!("solid-{m}.step"));
             step_file(&p, &path);
-            files.push((format!("flat {m} x {m}"), p.holes(), path));
+            files.push((format!("solid {m} x {m}"), p.holes(), path, v));
         }
         let m = if benching { 100 } else { n };
         let p = square_plate(m, Some(200.0));
         let path = dir.join(format!("bent-{m}.step"));
         step_file(&p, &path);
-        files.push((format!("bent {m} x {m}, r 200 mm"), p.holes(), path));
+        let v = step::exact_volume(&p);
+        if solid_sizes.contains(&m) {
+            files.push((format!("bent {m} x {m}, r 200 mm"), p.holes(), path, v));
+        }
         occ_import(&py, &files);
     }
 

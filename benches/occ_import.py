@@ -5,7 +5,8 @@ Usage: occ_import.py FILE [FILE ...]
 For each file, in a fresh process (so that one file's memory does not slow the next), OCP's
 STEPControl_Reader with its default settings (shape healing on) reads the file (ReadFile) and
 transfers it to a shape (TransferRoots + OneShape). Prints one JSON line per file:
-read_cpu_s, transfer_cpu_s, import_cpu_s (process CPU time), import_wall_s, faces, solids.
+read_cpu_s, transfer_cpu_s, import_cpu_s (process CPU time), import_wall_s, faces, solids,
+volume_mm3 (BRepGProp over the whole shape: the sum over the solids of an assembly).
 Run by `cargo bench --bench cad_formats` (the full sizes) and by its smoke run under
 `cargo test` (a small plate); it asserts nothing about time.
 """
@@ -21,6 +22,8 @@ def one(path):
     from OCP.IFSelect import IFSelect_RetDone
     from OCP.TopExp import TopExp_Explorer
     from OCP.TopAbs import TopAbs_FACE, TopAbs_SOLID
+    from OCP.GProp import GProp_GProps
+    from OCP.BRepGProp import BRepGProp
 
     w0, c0 = time.perf_counter(), time.process_time()
     reader = STEPControl_Reader()
@@ -39,8 +42,11 @@ def one(path):
             e.Next()
         return n
 
+    props = GProp_GProps()
+    BRepGProp.VolumeProperties_s(shape, props)
     print(json.dumps({
         "file": path,
+        "volume_mm3": props.Mass(),
         "read_cpu_s": c1 - c0,
         "transfer_cpu_s": c2 - c1,
         "import_cpu_s": c2 - c0,

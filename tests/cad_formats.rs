@@ -842,3 +842,56 @@ fn step_solid_is_its_own_format() {
     let e = Format::parse_list("step-solids").unwrap_err().to_string();
     assert!(e.contains("step-solid"), "{e}");
 }
+
+/// A bent square lattice in a rectangle as an assembly: the bend axis is along y, so the
+/// cells are instanced along y in one column product per x. 12 × 12 holes (L = 20.7 mm,
+/// b = 1 mm, as above) bent convex and concave: OpenCascade (both readers) and FreeCAD find
+/// the 144 cells and the rim, every cell of volume (w² − a²)·H·(1 + H/(2r)), and the total
+/// (L² − 144·a²)·H·(1 + H/(2r)) to 1e-9; 12 columns.
+#[test]
+fn bent_assembly_in_opencascade_and_freecad() {
+    let dir = tempfile::tempdir().unwrap();
+    let l = 20.7;
+    let outline = Outline::Rectangle { width: l, depth: l };
+    for (name, r) in [("convex", 40.0), ("concave", -60.0)] {
+        let p = bent_plate(Lattice::Square, outline, 1.0, r);
+        assert_eq!(p.holes(), 144);
+        let path = dir.path().join(format!("bent-{name}.step"));
+        let file = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+        let (info, mut w) =
+            assembly::write_bent_assembly(&p, file, "collimator.step", "<test>").unwrap();
+        w.flush().unwrap();
+        assert_eq!(
+            (info.cell_instances, info.row_products),
+            (144, 12),
+            "{name}"
+        );
+        let factor = 1.0 + 6.0 / (2.0 * r);
+        let v = (l * l - 144.0 * 0.64) * 6.0 * factor;
+        let cell = CELL_VOLUME * factor;
+        let rep = check_cad(&[
+            "assembly".into(),
+            path.display().to_string(),
+            "--solids".into(),
+            "145".into(),
+            "--volume".into(),
+            format!("{v:.17e}"),
+            "--cell-volume".into(),
+            format!("{cell:.17e}"),
+            "--height".into(),
+            "6".into(),
+            "--names".into(),
+            "collimator,rim,column-1,column-12,cell-1,cell-12".into(),
+        ]);
+        assert_eq!(rep["cells"], 144, "{name}: {rep}");
+        assert_eq!(rep["caf_solids"], 145, "{name}: {rep}");
+        let fc = freecad_read(&path);
+        assert_eq!(fc["solids"], 145, "{name}: {fc}");
+        let got = fc["volume_mm3"].as_f64().unwrap();
+        assert!((got - v).abs() <= 1e-9 * v, "{name}: {fc}");
+    }
+    // Bent hexagons have no exact B-rep (helicoids): no assembly either.
+    let hex = bent_plate(Lattice::Hexagonal, outline, 1.0, 40.0);
+    assert!(!step::has_assembly(&hex));
+    assert!(assembly::write_bent_assembly(&hex, Vec::new(), "c.step", "<test>").is_err());
+}

@@ -152,7 +152,12 @@ fn dry_run_sizes_match_the_written_files_for_every_example() {
     assert!(names.len() >= 5, "{names:?}");
     let mut lines = Vec::new();
     for name in &names {
-        lines.extend(compare(dir.path(), &example(name), "stl,glb,3mf,step", &[]));
+        lines.extend(compare(
+            dir.path(),
+            &example(name),
+            "stl,glb,3mf,step,step-solid",
+            &[],
+        ));
     }
     // GDSII wherever the plate is flat, the two-photon job where a block holds a period.
     for (name, formats) in [
@@ -167,7 +172,8 @@ fn dry_run_sizes_match_the_written_files_for_every_example() {
 }
 
 /// A plate of about 10⁵ holes (square in a rectangle, hexagonal in a disc), where the 3MF
-/// estimate extrapolates from its sample and the ids have more digits than the sample's.
+/// estimate extrapolates from its sample and the ids have more digits than the sample's, and
+/// the STEP assembly holds one row product (square) or some two hundred (the disc).
 #[test]
 #[cfg_attr(
     debug_assertions,
@@ -198,7 +204,12 @@ fn dry_run_sizes_match_for_a_hundred_thousand_holes() {
             ),
         )
         .unwrap();
-        lines.extend(compare(dir.path(), &d, "stl,glb,3mf", &["--no-report"]));
+        lines.extend(compare(
+            dir.path(),
+            &d,
+            "stl,glb,3mf,step",
+            &["--no-report"],
+        ));
     }
     eprintln!("{}", lines.join("\n"));
 }

@@ -133,14 +133,12 @@ fn write_one(
             tmf.into_inner()?.flush().map_err(io_err(path))?;
             Ok(Written::default())
         }
-        Format::Step if plate.bend().is_none() => {
-            // A flat plate: the instanced assembly (cell, rows, rim).
+        Format::Step if crate::io::step::has_assembly(plate) => {
+            // The instanced assembly (cells in rows or, bent, in columns; the rim).
             let w = BufWriter::with_capacity(WRITE_BUFFER, file.file());
             let shown = path.display().to_string();
             let name = format.file_name();
-            let placement = plate.placement();
-            let (info, mut w) =
-                crate::io::step::assembly::write_assembly(&placement, w, name, &shown)?;
+            let (info, mut w) = crate::io::step::write_instanced(plate, w, name, &shown)?;
             w.flush().map_err(io_err(path))?;
             Ok(Written {
                 digest: None,
@@ -148,7 +146,7 @@ fn write_one(
             })
         }
         Format::Step | Format::StepSolid => {
-            // The single solid (a bent plate's `step` too: bent plates are not instanced).
+            // The single solid (also `step` for the bent plates without an exact B-rep).
             let w = BufWriter::with_capacity(WRITE_BUFFER, file.file());
             let shown = path.display().to_string();
             let name = format.file_name();

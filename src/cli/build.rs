@@ -15,9 +15,10 @@ pub struct BuildArgs {
     /// Output folder [default: out/<design name>/].
     #[arg(long, short)]
     pub out: Option<PathBuf>,
-    /// Formats to write, comma-separated: stl, glb, 3mf, step, gds (GDSII mask layout), gwl
-    /// (two-photon write job); `+step` adds STEP (any `+name` adds a format) to the
-    /// defaults.
+    /// Formats to write, comma-separated: stl, glb, 3mf, step (an instanced assembly of
+    /// touching cell solids, opens in seconds), step-solid (one solid, for booleans and
+    /// areas), gds (GDSII mask layout), gwl (two-photon write job); `+step` adds STEP (any
+    /// `+name` adds a format) to the defaults.
     #[arg(long, default_value = crate::build::DEFAULT_FORMATS)]
     pub format: String,
     /// Print summary.json to stdout instead of the readable summary.

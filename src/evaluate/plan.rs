@@ -168,23 +168,22 @@ fn step_written(plate: &Plate) -> Option<StepCount> {
 /// well under a second).
 const ASSEMBLY_EXACT_PLACEMENTS: u64 = 200_000;
 
-/// Bytes of the instanced STEP assembly (`--format step` on a flat plate): written into a
+/// Bytes of the instanced STEP assembly (`--format step`, [`crate::io::step::has_assembly`]): written into a
 /// byte counter up to [`ASSEMBLY_EXACT_PLACEMENTS`] placements; beyond, the placements
 /// times the bytes of one (seven entities, about 480 bytes with ids of nine digits) plus the
 /// rim at the bytes per rim cell of the single solid's estimate.
 fn assembly_estimate(plate: &Plate) -> (u64, bool) {
     let placement = plate.placement();
     let inst = placement.layout.instancing();
-    let placements: u64 =
-        inst.kinds.iter().map(|k| k.cells).sum::<u64>() + inst.rows.len() as u64 + 1;
+    // Bent, every cell is placed in its column (one column per x), and the columns unmoved.
+    let placements: u64 = if plate.bend().is_some() {
+        inst.cells() + inst.kinds.iter().map(|k| k.cells).max().unwrap_or(0) + 1
+    } else {
+        inst.kinds.iter().map(|k| k.cells).sum::<u64>() + inst.rows.len() as u64 + 1
+    };
     if placements <= ASSEMBLY_EXACT_PLACEMENTS {
         let mut n = StepCount::default();
-        let written = crate::io::step::assembly::write_assembly(
-            &placement,
-            &mut n,
-            "collimator.step",
-            "<plan>",
-        );
+        let written = crate::io::step::write_instanced(plate, &mut n, "collimator.step", "<plan>");
         if written.is_ok() {
             return (n.bytes, true);
         }
@@ -537,7 +536,7 @@ pub fn plan(
                 ),
                 false,
             ),
-            Format::Step if plate.bend().is_none() => assembly_estimate(plate),
+            Format::Step if crate::io::step::has_assembly(plate) => assembly_estimate(plate),
             Format::Step | Format::StepSolid | Format::Gds | Format::Gwl => step_estimate(plate),
         };
         files.push(PlannedFile {

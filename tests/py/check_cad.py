@@ -13,7 +13,8 @@ Usage:
       The instanced assembly, read by STEPControl_Reader and by STEPCAFControl_Reader (as
       FreeCAD does): N solids (cells + rim) with total volume V, the N − 1 cells of volume C
       each, their centroids at the given lattice positions (x, y) and z = H/2, the bounding
-      box; the XCAF tree has one free shape holding products collimator, row-1, cell, rim.
+      box; the XCAF tree has one free shape holding the products of --names (default
+      collimator, row-1, cell, rim).
   check_cad.py 3mf FILE --vertices N --triangles T --holes G --volume V [--rel R]
       The package is unzipped, its parts parsed as XML (well-formed), the model must be in
       millimetres with one object whose mesh has N vertices (no two equal) and T triangles;
@@ -271,8 +272,9 @@ def check_assembly(args):
 
     walk(top)
     found["caf_top_name"] = name_of(top)
-    found["caf_names"] = sorted(n for n in names if not n.startswith("row-") or n == "row-1")
-    for n in ("collimator", "cell", "rim", "row-1"):
+    want_names = args.names.split(",")
+    found["caf_names"] = sorted(n for n in names if n in want_names)
+    for n in want_names:
         if n not in names:
             fail(f"XCAF: no product named {n}", found)
     measure(tool.GetShape_s(top), "caf_")
@@ -357,6 +359,8 @@ def main():
     a.add_argument("--bbox", type=float, nargs=6)
     a.add_argument("--centres", help="JSON list of the expected [x, y] cell centres")
     a.add_argument("--check-valid", type=int, default=50, help="solids checked by BRepCheck")
+    a.add_argument("--names", default="collimator,cell,rim,row-1",
+                   help="products the XCAF tree must name, comma-separated")
     t = sub.add_parser("3mf")
     t.add_argument("file")
     t.add_argument("--vertices", type=int, required=True)

@@ -43,18 +43,25 @@
 //! and between a cell and the rim, is counted twice (2.65 × the true area for the prototype).
 //! A CAD tool draws every cell seam. For booleans and areas, `--format step-solid`.
 //!
-//! Bent plates are not instanced (their cells are congruent only along the bend axis):
-//! [`write_assembly`] refuses them, and the build writes their single solid instead.
+//! # Bent plates
+//!
+//! The bend axis is along y, so a bent plate's cells are congruent along y only, not along
+//! x: [`write_bent_assembly`] writes one bent cell solid per column (`cell-<n>`, exact
+//! cylinders and radial planes, [`super::bent`]), instanced along y in a `column-<n>`
+//! product, the columns placed in `collimator` unmoved, plus the bent rim. That is one
+//! distinct solid per column, not one in all. Bent hexagons and bent circle outlines have no
+//! exact B-rep (helicoids) and keep their faceted single solid.
 
 use std::io::Write;
 
 use super::cells::geometry;
 use super::part21::{Part21Writer, ProductIds, SharedIds, write_header, write_product};
-use super::prism::{Boundary, Profile, write_solid};
-use super::{ASSEMBLY, EXACT_BREP, StepError, StepInfo, VOLUME_REL_TOL};
-use crate::geometry::Placement;
+use super::prism::{Boundary, Profile, Solid, write_solid};
+use super::{ASSEMBLY, BENT_ASSEMBLY, EXACT_BREP, StepError, StepInfo, VOLUME_REL_TOL};
+use crate::geometry::bend::Bend;
 use crate::geometry::lattice::CellLattice;
-use crate::geometry::layout::Row;
+use crate::geometry::layout::{Instancing, Row};
+use crate::geometry::{Placement, Plate};
 use crate::model::Outline;
 
 /// The solid volume of the plate the assembly represents: the outline's true area (π·R² for a
@@ -70,7 +77,7 @@ pub fn placement_volume(placement: &Placement) -> f64 {
 
 /// Writes the instanced assembly of a flat plate into `out`, whose `FILE_NAME` is
 /// `file_name`; I/O errors name `path`. Returns what was written and the writer (not
-/// flushed). A bent plate is refused ([`StepError::Geometry`]).
+/// flushed). A bent plate is refused ([`StepError::Geometry`]): see [`write_bent_assembly`].
 pub fn write_assembly<W: Write>(
     placement: &Placement,
     out: W,
@@ -79,9 +86,38 @@ pub fn write_assembly<W: Write>(
 ) -> Result<(StepInfo, W), StepError> {
     if placement.spec.bend_radius.is_some() {
         return Err(geometry(
-            "a bent plate is not written as an instanced assembly; write its single solid".into(),
+            "a bent plate needs its bend: write it with write_bent_assembly".into(),
         ));
     }
+    write(placement, None, out, file_name, path)
+}
+
+/// Writes the instanced assembly of a bent plate whose exact B-rep exists
+/// ([`super::bent::exact_bend`]: a square lattice in a rectangle). The bend axis is along y,
+/// so cells are congruent along y only: one cell solid per column (`cell-<n>`, bent at its
+/// x), placed along y in its `column-<n>` product, the columns placed in `collimator`
+/// without a move, plus the bent rim. Any other plate is refused ([`StepError::Geometry`]).
+pub fn write_bent_assembly<W: Write>(
+    plate: &Plate,
+    out: W,
+    file_name: &str,
+    path: &str,
+) -> Result<(StepInfo, W), StepError> {
+    let Some(bend) = super::bent::exact_bend(plate) else {
+        return Err(geometry(
+            "only a bent square lattice in a rectangle has an exact instanced assembly".into(),
+        ));
+    };
+    write(&plate.placement(), Some(bend), out, file_name, path)
+}
+
+fn write<W: Write>(
+    placement: &Placement,
+    bend: Option<&Bend>,
+    out: W,
+    file_name: &str,
+    path: &str,
+) -> Result<(StepInfo, W), StepError> {
     let layout = &placement.layout;
     let lat = layout.lattice;
     let inst = layout.instancing();
@@ -100,36 +136,30 @@ pub fn write_assembly<W: Write>(
         shape: shared.product_shape,
     };
 
-    // The cell: its polygon about the origin, with its one hole.
-    let cell_lattice = CellLattice {
-        origin: [0.0, 0.0],
-        ..lat
-    };
-    let corners: Vec<[f64; 2]> = (0..lat.sides())
-        .map(|k| cell_lattice.corner_position(cell_lattice.corner_key(0, 0, k)))
-        .collect();
     let one = [Row {
         j: 0,
         holes: (0, 0),
         interior: Some((0, 0)),
     }];
-    let cell_profile = Profile {
-        height: placement.spec.height,
-        boundary: Boundary::Polygon(corners),
-        lattice: cell_lattice,
-        rows: &one,
-        bend: None,
-        instanced: None,
+    let height = placement.spec.height;
+    // The cell with its one hole, centred on (x, 0).
+    let cell_profile = |x: f64| {
+        let cell_lattice = CellLattice {
+            origin: [x, 0.0],
+            ..lat
+        };
+        let corners: Vec<[f64; 2]> = (0..lat.sides())
+            .map(|k| cell_lattice.corner_position(cell_lattice.corner_key(0, 0, k)))
+            .collect();
+        Profile {
+            height,
+            boundary: Boundary::Polygon(corners),
+            lattice: cell_lattice,
+            rows: &one,
+            bend,
+            instanced: None,
+        }
     };
-    let cell = write_product(
-        &mut p,
-        contexts,
-        "cell",
-        "one cell: its wall ring less the hole",
-    )?;
-    let (cell_solid, mut p) = write_solid(p, shared, &cell_profile, "cell")?;
-    shape_definition(&mut p, cell.shape, cell_solid.representation)?;
-
     let rim = write_product(
         &mut p,
         contexts,
@@ -138,10 +168,23 @@ pub fn write_assembly<W: Write>(
     )?;
     let rim_profile = Profile {
         instanced: Some(&inst),
+        bend,
         ..Profile::of_parts(&placement.spec, layout)
     };
     let (rim_solid, mut p) = write_solid(p, shared, &rim_profile, "rim")?;
     shape_definition(&mut p, rim.shape, rim_solid.representation)?;
+    if bend.is_some() {
+        return write_columns(p, shared, placement, &inst, (rim, rim_solid), cell_profile);
+    }
+
+    let cell = write_product(
+        &mut p,
+        contexts,
+        "cell",
+        "one cell: its wall ring less the hole",
+    )?;
+    let (cell_solid, mut p) = write_solid(p, shared, &cell_profile(0.0), "cell")?;
+    shape_definition(&mut p, cell.shape, cell_solid.representation)?;
 
     // One product per distinct row, its cells placed along x.
     let mut rows = Vec::with_capacity(inst.kinds.len());
@@ -182,16 +225,53 @@ pub fn write_assembly<W: Write>(
         let name = format!("row-{} (j = {})", r.kind + 1, r.j);
         place(&mut p, &shared, &name, rows[r.kind], (collimator, top), t)?;
     }
+    let cells = inst.cells();
+    let written = Written {
+        volume: cell_solid.volume_mm3 * cells as f64 + rim_solid.volume_mm3,
+        solids: 2,
+        faces: cell_solid.faces + rim_solid.faces,
+        edges: cell_solid.edges + rim_solid.edges,
+        vertices: cell_solid.vertices + rim_solid.vertices,
+        lines: inst.kinds.len() as u64,
+    };
+    finish(p, placement, &inst, rim_solid.outline, None, written)
+}
+
+/// What an assembly holds, for [`finish`].
+struct Written {
+    /// Volume of all the solids placed, mm³.
+    volume: f64,
+    /// Distinct solids written (shells).
+    solids: u64,
+    /// Faces written.
+    faces: u64,
+    /// Edges written.
+    edges: u64,
+    /// Vertices written.
+    vertices: u64,
+    /// Row or column products.
+    lines: u64,
+}
+
+/// Writes the trailer, checks the total volume against the plate's (times the bend's factor
+/// 1 + H/(2r) when `bend` is its radius) and reports.
+fn finish<W: Write>(
+    mut p: Part21Writer<W>,
+    placement: &Placement,
+    inst: &Instancing,
+    outline: &'static str,
+    bend: Option<f64>,
+    w: Written,
+) -> Result<(StepInfo, W), StepError> {
     p.raw("ENDSEC;\nEND-ISO-10303-21;\n")?;
     let entities = p.next_id - 1;
-
     let cells = inst.cells();
-    let volume = cell_solid.volume_mm3 * cells as f64 + rim_solid.volume_mm3;
-    let expected = placement_volume(placement);
-    let rel = (volume - expected).abs() / expected.abs();
+    let h = placement.spec.height;
+    let expected = placement_volume(placement) * bend.map_or(1.0, |r| 1.0 + h / (2.0 * r));
+    let rel = (w.volume - expected).abs() / expected.abs();
     if rel.is_nan() || rel > VOLUME_REL_TOL {
         return Err(StepError::Volume {
-            brep_mm3: volume,
+            brep_mm3: w.volume,
             profile_mm3: expected,
             rel,
         });
@@ -202,22 +282,124 @@ pub fn write_assembly<W: Write>(
             format: "STEP AP214 (ISO 10303-21)",
             solid_kind: EXACT_BREP,
             unit: "mm",
-            outline: rim_solid.outline,
-            structure: ASSEMBLY,
+            outline,
+            structure: if bend.is_some() {
+                BENT_ASSEMBLY
+            } else {
+                ASSEMBLY
+            },
             solids: cells + 1,
-            shells: 2,
+            shells: w.solids,
             cell_instances: cells,
-            row_products: inst.kinds.len() as u64,
-            faces: cell_solid.faces + rim_solid.faces,
-            edges: cell_solid.edges + rim_solid.edges,
-            vertices: cell_solid.vertices + rim_solid.vertices,
+            row_products: w.lines,
+            faces: w.faces,
+            edges: w.edges,
+            vertices: w.vertices,
             entities,
-            volume_mm3: volume,
+            volume_mm3: w.volume,
             bytes,
             sha256,
         },
         out,
     ))
+}
+
+/// The bent plate's columns: per instanced column, its bent cell solid and the column
+/// product placing it along y; the collimator places the rim and the columns unmoved.
+fn write_columns<'a, W: Write>(
+    mut p: Part21Writer<W>,
+    shared: SharedIds,
+    placement: &Placement,
+    inst: &Instancing,
+    (rim, rim_solid): (ProductIds, Solid),
+    cell_profile: impl Fn(f64) -> Profile<'a>,
+) -> Result<(StepInfo, W), StepError> {
+    let lat = placement.layout.lattice;
+    let contexts = shared.product_contexts;
+    let (Some(lo), Some(hi)) = (
+        inst.rows.iter().map(|r| r.columns.0).min(),
+        inst.rows.iter().map(|r| r.columns.1).max(),
+    ) else {
+        return Err(geometry("a bent plate without instanced cells".into()));
+    };
+    let mut columns = Vec::new();
+    let mut w = Written {
+        volume: rim_solid.volume_mm3,
+        solids: 1,
+        faces: rim_solid.faces,
+        edges: rim_solid.edges,
+        vertices: rim_solid.vertices,
+        lines: 0,
+    };
+    for i in lo..=hi {
+        let rows: Vec<_> = inst
+            .rows
+            .iter()
+            .filter(|r| r.columns.0 <= i && i <= r.columns.1)
+            .collect();
+        let Some(first) = rows.first() else {
+            continue;
+        };
+        let n = columns.len() + 1;
+        let x = lat.centre(i, first.j)[0];
+        let cell_name = format!("cell-{n}");
+        let cell = write_product(&mut p, contexts, &cell_name, "one bent cell of a column")?;
+        let (solid, q) = write_solid(p, shared, &cell_profile(x), &cell_name)?;
+        p = q;
+        shape_definition(&mut p, cell.shape, solid.representation)?;
+        let name = format!("column-{n}");
+        let about = "a column of cells along the bend axis";
+        let product = write_product(&mut p, contexts, &name, about)?;
+        let targets = rows
+            .iter()
+            .map(|r| placement_axis(&mut p, &shared, [0.0, r.y, 0.0]))
+            .collect::<Result<Vec<u64>, StepError>>()?;
+        let representation = representation(&mut p, &shared, &name, &targets)?;
+        shape_definition(&mut p, product.shape, representation)?;
+        let parent = (product, representation);
+        for (r, &t) in rows.iter().zip(&targets) {
+            let occurrence = format!("{name}.cell (j = {})", r.j);
+            place(
+                &mut p,
+                &shared,
+                &occurrence,
+                (cell, solid.representation),
+                parent,
+                t,
+            )?;
+        }
+        w.volume += solid.volume_mm3 * rows.len() as f64;
+        w.solids += 1;
+        w.faces += solid.faces;
+        w.edges += solid.edges;
+        w.vertices += solid.vertices;
+        w.lines += 1;
+        columns.push(parent);
+    }
+    let collimator = ProductIds {
+        definition: shared.definition,
+        shape: shared.product_shape,
+    };
+    let targets = (0..=columns.len())
+        .map(|_| placement_axis(&mut p, &shared, [0.0, 0.0, 0.0]))
+        .collect::<Result<Vec<u64>, StepError>>()?;
+    let top = representation(&mut p, &shared, "collimator", &targets)?;
+    shape_definition(&mut p, collimator.shape, top)?;
+    let rim_child = (rim, rim_solid.representation);
+    place(
+        &mut p,
+        &shared,
+        "rim",
+        rim_child,
+        (collimator, top),
+        targets[0],
+    )?;
+    for (k, (c, &t)) in columns.iter().zip(&targets[1..]).enumerate() {
+        let name = format!("column-{}", k + 1);
+        place(&mut p, &shared, &name, *c, (collimator, top), t)?;
+    }
+    let bend = placement.spec.bend_radius;
+    finish(p, placement, inst, rim_solid.outline, bend, w)
 }
 
 /// `SHAPE_DEFINITION_REPRESENTATION` tying a product's shape to its representation.

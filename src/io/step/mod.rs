@@ -76,6 +76,9 @@ pub const SINGLE_SOLID: &str = "single solid";
 /// The structure of an instanced assembly (`--format step`).
 pub const ASSEMBLY: &str =
     "assembly of touching solids: one cell solid placed in rows, plus the rim";
+/// The structure of a bent plate's instanced assembly (`--format step`).
+pub const BENT_ASSEMBLY: &str = "assembly of touching solids: one bent cell solid per column \
+     placed along the bend axis, plus the rim";
 
 /// What a STEP file holds, for `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -96,7 +99,7 @@ pub struct StepInfo {
     pub shells: u64,
     /// Placements of the cell solid (0 for a single solid).
     pub cell_instances: u64,
-    /// Distinct row products (0 for a single solid).
+    /// Distinct row products, or a bent plate's column products (0 for a single solid).
     pub row_products: u64,
     /// Faces (`ADVANCED_FACE`) written (an assembly's cell faces once, not per instance).
     pub faces: u64,
@@ -135,6 +138,28 @@ pub fn write_step<W: Write>(
         });
     }
     prism::write_profile(&prism::Profile::of_plate(plate), out, file_name, path)
+}
+
+/// True when `plate` has an instanced assembly ([`write_instanced`]): the same plates as
+/// [`has_exact_brep`] (flat, or a bent square lattice in a rectangle).
+pub fn has_assembly(plate: &Plate) -> bool {
+    has_exact_brep(plate)
+}
+
+/// Writes the instanced assembly of `plate` (what `--format step` writes): flat,
+/// [`assembly::write_assembly`]; bent, [`assembly::write_bent_assembly`]. A plate without one
+/// ([`has_assembly`]) is refused ([`StepError::Geometry`]).
+pub fn write_instanced<W: Write>(
+    plate: &Plate,
+    out: W,
+    file_name: &str,
+    path: &str,
+) -> Result<(StepInfo, W), StepError> {
+    if plate.bend().is_some() {
+        assembly::write_bent_assembly(plate, out, file_name, path)
+    } else {
+        assembly::write_assembly(&plate.placement(), out, file_name, path)
+    }
 }
 
 /// True when [`write_step`] writes `plate` exactly: flat, or bent with a square lattice in a
