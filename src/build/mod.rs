@@ -275,7 +275,8 @@ pub fn build_with(
                 .map(ToString::to_string)
                 .collect();
             for (format, (file, written)) in mesh_formats.iter().zip(meshes) {
-                if written.step.is_some() {
+                // `step` sorts before `step-solid`: the summary describes collimator.step.
+                if step.is_none() {
                     step = written.step;
                 }
                 files.push(stage.add(format.file_name(), file, written.digest, format.kind())?);

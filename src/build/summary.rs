@@ -158,7 +158,8 @@ pub struct Summary {
     pub optics: OpticsReport,
     /// Things the user should know that did not stop the build.
     pub warnings: Vec<String>,
-    /// The STEP writer's account of its solid, when STEP was written.
+    /// The STEP writer's account of what it wrote, when STEP was written: of
+    /// `collimator.step` (the assembly), else of `collimator-solid.step`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub step: Option<StepInfo>,
     /// The design checked against every fabrication preset.

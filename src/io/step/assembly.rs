@@ -21,7 +21,7 @@
 //!   or the hexagon of flat-to-flat w) less its hole, from z = 0 to H, centred on the origin;
 //! * `rim`: the outline (a true circle or the rectangle) less the footprints of the
 //!   instanced cells, with the holes of the cells that are not instanced, written by
-//!   [`super::prism::write_solid`] with the instanced cells left out;
+//!   by the exact writer of [`super::prism`] with the instanced cells left out;
 //! * `row-<n>`: one `SHAPE_REPRESENTATION` per distinct row
 //!   ([`crate::geometry::layout::Instancing`]: rows differ in length in a circle outline, and
 //!   a hexagonal lattice's odd rows are offset by half a pitch), holding its cells'

@@ -2,7 +2,13 @@
 //!
 //! # What is written
 //!
-//! * [`write_step`]: the flat plate as an **exact B-rep** ([`prism`], on the clipped cell
+//! * [`write_instanced`] (`--format step`): the plate as a two-level **instanced assembly**
+//!   ([`assembly`]): one cell solid placed along each distinct row, the rows placed in the
+//!   plate, plus one rim solid; a bent square lattice in a rectangle as one bent cell per
+//!   column placed along the bend axis. CAD kernels heal each distinct solid once, so it
+//!   opens in seconds at any hole count; the solids touch, so volume and mass are exact but
+//!   the summed surface area counts the internal walls twice.
+//! * [`write_step`] (`--format step-solid`, one body for booleans and areas): the flat plate as an **exact B-rep** ([`prism`], on the clipped cell
 //!   complex of [`cells`], whose plane geometry is in `outline.rs`; the entities are written
 //!   by `faces.rs`): the outline swept along +z by H less one prism per placed hole
 //!   (the hole polygons of [`crate::geometry::Plate::layout`], bit for bit), with the top and
@@ -21,8 +27,9 @@
 //!   oblique walls are helicoids (not planes, cylinders or rational surfaces; see [`bent`]).
 //!   [`has_exact_brep`] says which writer a plate needs.
 //!
-//! Both are an `ADVANCED_BREP_SHAPE_REPRESENTATION` holding one `MANIFOLD_SOLID_BREP` whose
-//! `CLOSED_SHELL` lists the faces, in a representation context whose length unit is
+//! The single solids are an `ADVANCED_BREP_SHAPE_REPRESENTATION` holding one
+//! `MANIFOLD_SOLID_BREP` whose `CLOSED_SHELL` lists the faces, in a representation context
+//! whose length unit is
 //! `SI_UNIT(.MILLI.,.METRE.)`, attached to a minimal AP214 product structure
 //! (`PRODUCT` → `PRODUCT_DEFINITION` → `PRODUCT_DEFINITION_SHAPE` →
 //! `SHAPE_DEFINITION_REPRESENTATION`); [`part21`] spells the entities.
