@@ -476,6 +476,51 @@ mod tests {
         }
     }
 
+    /// The instancing, against counts derived by hand: a square lattice in a rectangle is
+    /// one row kind of nx cells placed ny times; in a disc, rows j and −j are alike (the
+    /// pattern is point-symmetric), so there are at most ⌈rows/2⌉ + 1 kinds; every
+    /// instanced cell is interior, and `deep` cells have every neighbour instanced.
+    #[test]
+    fn instancing_groups_alike_rows() {
+        let outline = OutlinePolygon::rectangle(20.7, 17.5, 1.6);
+        let l = Layout::place(square(1.6, 0.8), &outline, 1.0);
+        let n = l.instancing();
+        // nx = floor((20.7 − 2.8)/1.6) + 1 = 12, ny = floor((17.5 − 2.8)/1.6) + 1 = 10.
+        assert_eq!((n.kinds.len(), n.rows.len(), n.cells()), (1, 10, 120));
+        assert_eq!(n.kinds[0].cells, 12);
+        for kind in [Lattice::Square, Lattice::Hexagonal] {
+            let lat = CellLattice {
+                kind,
+                pitch: 1.0,
+                hole: 0.8,
+                origin: [0.0, 0.0],
+            };
+            let l = Layout::place(lat, &OutlinePolygon::circle(30.0, 0.001), 0.5);
+            let n = l.instancing();
+            assert!(n.kinds.len() <= n.rows.len().div_ceil(2) + 1, "{kind:?}");
+            assert!(n.kinds.len() >= 2, "{kind:?}");
+            for r in &n.rows {
+                for i in r.columns.0..=r.columns.1 {
+                    assert!(l.is_interior(i, r.j));
+                }
+                if let Some((a, b)) = n.deep(r.j) {
+                    for i in a..=b {
+                        for k in 0..lat.sides() {
+                            let (ni, nj) = lat.neighbour(i, r.j, k);
+                            assert!(n.contains(ni, nj), "{kind:?} ({i}, {})", r.j);
+                        }
+                    }
+                }
+            }
+            assert!(!n.contains(r_outside(&n), 0));
+        }
+    }
+
+    /// A column left of every instanced run.
+    fn r_outside(n: &Instancing) -> i64 {
+        n.rows.iter().map(|r| r.columns.0).min().unwrap_or(0) - 1
+    }
+
     #[test]
     fn barely_fitting_holes_are_kept_and_one_more_is_not() {
         // 5 holes need exactly 4·w + a + 2·b = 4·1.6 + 0.8 + 2 = 9.2 mm.

@@ -316,12 +316,9 @@ fn write_columns<'a, W: Write>(
 ) -> Result<(StepInfo, W), StepError> {
     let lat = placement.layout.lattice;
     let contexts = shared.product_contexts;
-    let (Some(lo), Some(hi)) = (
-        inst.rows.iter().map(|r| r.columns.0).min(),
-        inst.rows.iter().map(|r| r.columns.1).max(),
-    ) else {
-        return Err(geometry("a bent plate without instanced cells".into()));
-    };
+    // No instanced cell (a plate of one ring of holes): the rim alone.
+    let lo = inst.rows.iter().map(|r| r.columns.0).min().unwrap_or(1);
+    let hi = inst.rows.iter().map(|r| r.columns.1).max().unwrap_or(0);
     let mut columns = Vec::new();
     let mut w = Written {
         volume: rim_solid.volume_mm3,
@@ -551,6 +548,93 @@ mod tests {
             );
             assert!(info.cell_instances > 0 && info.cell_instances <= pl.layout.holes);
             assert!(info.row_products >= 2, "{lattice:?} {outline:?}");
+        }
+    }
+
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+        /// Random plates (either lattice and outline, flat or a bent square lattice in a
+        /// rectangle of either sign): the assembly writes (its shells closed, each solid's
+        /// volume its profile's), and its volume is the single solid's, written by the other
+        /// writer, to 1e-9.
+        #[test]
+        fn the_assembly_holds_the_single_solids_volume(
+            hex in any::<bool>(),
+            circle in any::<bool>(),
+            bent in any::<bool>(),
+            w in 0.5f64..2.0,
+            gf in 0.1f64..0.8,
+            h in 0.3f64..5.0,
+            size in 4.0f64..16.0,
+            bf in 0.3f64..2.0,
+            rf in 2.0f64..30.0,
+            concave in any::<bool>(),
+        ) {
+            let bent = bent && !hex && !circle;
+            let g = gf * w;
+            let r = if concave { -(h + rf * size) } else { rf * size };
+            let plate = Plate::new(PlateSpec {
+                lattice: if hex { Lattice::Hexagonal } else { Lattice::Square },
+                pitch: w,
+                wall: g,
+                height: h,
+                outline: if circle {
+                    Outline::Circle { diameter: size }
+                } else {
+                    Outline::Rectangle { width: size, depth: size * 0.8 }
+                },
+                border: bf * g,
+                chord_tolerance: 0.01,
+                bend_radius: bent.then_some(r),
+                bend_tolerance: 0.001,
+            });
+            let Ok(plate) = plate else { return Ok(()) };
+            let (info, _) = crate::io::step::write_instanced(&plate, Vec::new(), "a", "<t>")
+                .map_err(|e| TestCaseError::fail(e.to_string()))?;
+            let (single, _) = crate::io::step::write_step(&plate, Vec::new(), "a", "<t>")
+                .map_err(|e| TestCaseError::fail(e.to_string()))?;
+            let rel = (info.volume_mm3 - single.volume_mm3).abs() / single.volume_mm3;
+            prop_assert!(rel < 1e-9, "{} vs {}", info.volume_mm3, single.volume_mm3);
+            prop_assert!(info.cell_instances <= plate.holes());
+            prop_assert_eq!(info.solids, info.cell_instances + 1);
+        }
+    }
+
+    /// A plate with no interior cell (one ring of holes, border < wall) is the rim alone,
+    /// flat and bent.
+    #[test]
+    fn no_instanced_cell_leaves_the_rim() {
+        for bend_radius in [None, Some(50.0)] {
+            let plate = Plate::new(PlateSpec {
+                lattice: Lattice::Square,
+                pitch: 1.6,
+                wall: 0.8,
+                height: 6.0,
+                // 2 × 2 holes that just fit (1.6 + 0.8 + 2 · 0.3 = 3 mm), whose cells reach
+                // 0.1 mm past the outline: none is interior.
+                outline: Outline::Rectangle {
+                    width: 3.0,
+                    depth: 3.0,
+                },
+                border: 0.3,
+                chord_tolerance: 0.01,
+                bend_radius,
+                bend_tolerance: 0.001,
+            })
+            .unwrap();
+            assert_eq!(plate.holes(), 4);
+            let (info, _) =
+                crate::io::step::write_instanced(&plate, Vec::new(), "a", "<t>").unwrap();
+            assert_eq!(
+                (info.cell_instances, info.solids),
+                (0, 1),
+                "{bend_radius:?}"
+            );
+            let v = crate::io::step::exact_volume(&plate);
+            assert!((info.volume_mm3 - v).abs() < 1e-9 * v);
         }
     }
 
