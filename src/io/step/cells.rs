@@ -277,23 +277,25 @@ impl Complex {
         Ok(cx)
     }
 
-    /// True when the outline lies wholly inside cell `(i, j)` (a tiny plate).
+    /// True when the outline lies wholly inside cell `(i, j)` (a tiny plate): a circle when
+    /// its centre is at least r inside every cell edge, a polygon when all its corners are
+    /// inside. (One point of the outline inside is not enough: a cell can hold a cap of the
+    /// disc thinner than the tolerance, which no clipped edge bounds.)
     pub(super) fn contains_outline(&self, i: i64, j: i64) -> bool {
-        let probe = match &self.boundary {
-            Boundary::Circle(r) => [*r, 0.0],
-            Boundary::Polygon(v) => v[0],
-        };
         let lat = self.lattice;
         let n = lat.sides();
         let corners: Vec<[f64; 2]> = (0..n)
             .map(|k| self.corner_at(lat.corner_key(i, j, k)))
             .collect();
-        (0..n).all(|k| {
-            cross(
-                sub(corners[(k + 1) % n], corners[k]),
-                sub(probe, corners[k]),
-            ) > 0.0
-        })
+        // Distance of `q` inside the line of edge k (positive inside the cell).
+        let inside = |k: usize, q: [f64; 2]| {
+            let (a, b) = (corners[k], corners[(k + 1) % n]);
+            cross(sub(b, a), sub(q, a)) / dist(a, b)
+        };
+        match &self.boundary {
+            Boundary::Circle(r) => (0..n).all(|k| inside(k, [0.0, 0.0]) >= *r),
+            Boundary::Polygon(v) => v.iter().all(|q| (0..n).all(|k| inside(k, *q) > 0.0)),
+        }
     }
 
     /// Registers a vertex (first registration wins; all registrations of one key agree).

@@ -585,6 +585,32 @@ mod tests {
         ));
     }
 
+    /// Regression: in this 90 mm disc (hexagons, pitch 0.6 mm) the cell at angle 0 holds a
+    /// cap of the disc thinner than the tolerance, crossed by none of its edges. It was taken
+    /// for a cell holding the whole outline (one point of the circle lay inside it), so its
+    /// face ran all the way round the rim and the shell did not close, in both STEP writers.
+    #[test]
+    fn a_sub_tolerance_cap_is_not_the_whole_outline() {
+        let p = Plate::new(PlateSpec {
+            lattice: Lattice::Hexagonal,
+            pitch: 0.6,
+            wall: 0.2,
+            height: 2.0,
+            outline: Outline::Circle { diameter: 90.0 },
+            border: 1.0,
+            chord_tolerance: 0.01,
+            bend_radius: None,
+            bend_tolerance: 0.001,
+        })
+        .unwrap();
+        let profile = Profile::of_plate(&p);
+        let cx = Complex::new(&profile).unwrap();
+        assert!(cx.cells.iter().all(|&(i, j)| !cx.contains_outline(i, j)));
+        let (info, _) = crate::io::step::write_instanced(&p, Vec::new(), "a", "<t>").unwrap();
+        let v = exact_volume(&p);
+        assert!((info.volume_mm3 - v).abs() <= 1e-9 * v);
+    }
+
     /// One hole in a disc smaller than its cell: the whole circle is one arc on a seam vertex.
     #[test]
     fn a_disc_inside_one_cell() {
