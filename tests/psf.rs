@@ -530,3 +530,153 @@ fn camera_kernel_uses_the_wave_response() {
         "geometric kernel FWHM {got_geo} px vs {geo} px"
     );
 }
+
+/// The hexagonal test collimator: a = 0.4 mm across flats, w = 0.6 mm, H = 2 mm.
+fn hexagonal() -> Design {
+    with_collimator(
+        r#"{"height": "2 mm", "pitch": "0.6 mm", "wall": "0.2 mm", "lattice": "hexagonal",
+            "outline": {"circle": {"diameter": "20 mm"}}}"#,
+    )
+}
+
+/// Pixel-centre coordinate of index `i` of an `n`-pixel image of width `window` (x right;
+/// row j is at −coord(j), row 0 at the top).
+fn centre(i: usize, n: usize, window: f64) -> f64 {
+    (i as f64 + 0.5) / n as f64 * window - window / 2.0
+}
+
+#[test]
+fn exact_square_cell_average_is_the_closed_form() {
+    // Prototype a = 0.8, w = 1.6, H = 6: V(x, y) = (a − |x|H/d)₊ (a − |y|H/d)₊ / w², the
+    // square's autocorrelation over the cell area, at every pixel centre; irradiance V·d/r³.
+    let proto = example("prototype.json");
+    let d = 30.0;
+    let mut o = PsfOptions::new(d);
+    o.pixels = 61;
+    let p = proto.psf(&o).unwrap();
+    assert!(p.stats.method.starts_with("exact"), "{}", p.stats.method);
+    assert_eq!(p.stats.phases_per_axis, 0);
+    let win = p.stats.window_mm;
+    let tri = |x: f64| (0.8 - x.abs() * 6.0 / d).max(0.0) / 1.6;
+    for j in 0..61 {
+        for i in 0..61 {
+            let (x, y) = (centre(i, 61, win), -centre(j, 61, win));
+            let v = tri(x) * tri(y);
+            let k = j * 61 + i;
+            assert!((p.visibility[k] - v).abs() < 1e-12, "({i}, {j})");
+            let r2 = x * x + y * y + d * d;
+            assert!((p.irradiance[k] - v * d / (r2 * r2.sqrt())).abs() < 1e-15);
+        }
+    }
+}
+
+#[test]
+fn exact_hexagon_support_across_flats_and_corners() {
+    // d = 30 mm: across the flats (x) the autocorrelation vanishes at |s| = a, so the support
+    // is 2·d·a/H = 12 mm; across the corners (y) at |s| = 2a/√3: 2·d·(2a/√3)/H = 13.856 mm.
+    let hex = hexagonal();
+    let mut o = PsfOptions::new(30.0);
+    o.pixels = 151;
+    let s = hex.psf(&o).unwrap().stats;
+    assert!(s.method.starts_with("exact"), "{}", s.method);
+    let flats = 2.0 * 30.0 * 0.4 / 2.0;
+    let corners = flats * 2.0 / 3f64.sqrt();
+    assert!((s.support_x_mm - flats).abs() <= s.pixel_mm, "{s:?}");
+    assert!((s.support_y_mm - corners).abs() <= s.pixel_mm, "{s:?}");
+    assert!(!s.clipped);
+    // No "raise --phases" note: nothing was sampled.
+    assert!(
+        !s.notes.iter().any(|n| n.contains("--phases")),
+        "{:?}",
+        s.notes
+    );
+}
+
+#[test]
+fn sampled_hexagon_converges_to_the_exact_one() {
+    let hex = hexagonal();
+    let mut o = PsfOptions::new(30.0);
+    o.pixels = 31;
+    o.profile_samples = 3;
+    let exact = hex.psf(&o).unwrap();
+    let total: f64 = exact.visibility.iter().sum();
+    let err = |n: usize| {
+        let mut s = o.clone();
+        s.mode = Mode::CellAverage { phases: Some(n) };
+        let p = hex.psf(&s).unwrap();
+        assert!(p.stats.method.starts_with("sampled"), "{}", p.stats.method);
+        p.visibility
+            .iter()
+            .zip(&exact.visibility)
+            .map(|(a, b)| (a - b).abs())
+            .sum::<f64>()
+            / total
+    };
+    let (e4, e16, e64) = (err(4), err(16), err(64));
+    assert!(e16 < e4 && e64 < e16, "{e4} {e16} {e64}");
+    // The count of N² emitter positions errs by O(1/N) per pixel.
+    assert!(e64 < 0.03, "{e64}");
+}
+
+#[test]
+fn exact_integral_is_eq4_fraction() {
+    // Square (prototype): per axis the lit length over b is Eq. 5's f = (w − g)/(2w) = 0.25
+    // at every distance, the 2D lit area over b² is f².
+    let proto = example("prototype.json");
+    for d in [7.0, 30.0, 130.0] {
+        let s = proto.psf(&PsfOptions::new(d)).unwrap().stats;
+        assert!(
+            (s.transmitted_fraction_x - 0.25).abs() < 1e-3,
+            "d = {d}: {s:?}"
+        );
+        assert!(
+            (s.transmitted_fraction_y - 0.25).abs() < 1e-3,
+            "d = {d}: {s:?}"
+        );
+        assert!(
+            (s.transmitted_fraction_2d - 0.0625).abs() < 5e-4,
+            "d = {d}: {s:?}"
+        );
+    }
+    // Hexagon: ∫V = (d/H)²·A_hole²/A_cell, over b² = (2ad/H)²: (√3/8)(a/w)², now to the
+    // pixel quadrature's accuracy (the sampled path above needed 3 %).
+    let mut o = PsfOptions::new(30.0);
+    o.pixels = 201;
+    let s = hexagonal().psf(&o).unwrap().stats;
+    let expected = 3f64.sqrt() / 8.0 * (0.4f64 / 0.6).powi(2);
+    assert!(
+        (s.transmitted_fraction_2d - expected).abs() / expected < 2e-3,
+        "{} vs {expected}",
+        s.transmitted_fraction_2d
+    );
+}
+
+#[test]
+fn prototype_changes_by_less_than_the_old_sampling_error() {
+    // The old default sampled N per axis with N = ceil(50·w·d/(H·pixel)) (≥ 16): a count of
+    // N phases errs by at most 1/N per axis, so by at most 2/N on the product.
+    let proto = example("prototype.json");
+    let d = 30.0;
+    let mut o = PsfOptions::new(d);
+    o.pixels = 101;
+    let exact = proto.psf(&o).unwrap();
+    let pixel = exact.stats.pixel_mm;
+    let n = ((50.0 * 1.6 * d / (6.0 * pixel)).ceil() as usize).clamp(16, 16384);
+    let mut s = o.clone();
+    s.mode = Mode::CellAverage { phases: Some(n) };
+    let old = proto.psf(&s).unwrap();
+    let worst = old
+        .visibility
+        .iter()
+        .zip(&exact.visibility)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst <= 2.0 / n as f64 + 1e-12,
+        "{worst} vs {}",
+        2.0 / n as f64
+    );
+    assert_eq!(old.stats.support_x_mm, exact.stats.support_x_mm);
+    let rel = (old.stats.gathered_w - exact.stats.gathered_w).abs() / exact.stats.gathered_w;
+    assert!(rel < 2.0 / n as f64, "{rel}");
+}

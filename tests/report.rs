@@ -253,7 +253,18 @@ fn fig9_and_blur_data() {
         let sx: f64 = attr(&p, "data-support-x-mm").unwrap().parse().unwrap();
         let px: f64 = attr(&p, "data-pixel-mm").unwrap().parse().unwrap();
         assert!((sx - 2.0 * 0.8 * d / 6.0).abs() <= px, "d = {d}: {sx}");
+        // A flat plate's cell average is the exact autocorrelation, and the figure says so.
+        assert!(
+            attr(&p, "data-method").unwrap().starts_with("exact:"),
+            "{p}"
+        );
     }
+    assert!(svg.contains(">cell average, exact<"), "image label");
+    let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    assert!(
+        html.contains("Cell average at d = 30 mm, 130 mm: exact: the hole"),
+        "caption names the method"
+    );
 }
 
 #[test]

@@ -24,7 +24,8 @@ pub struct PsfArgs {
     /// One emitter above a hole centre instead of the cell average.
     #[arg(long)]
     pub single: bool,
-    /// Emitter positions per axis for the cell average [default: automatic].
+    /// Emitter positions per axis for the sampled cell average [default: the exact
+    /// autocorrelation on flat plates, an automatic count otherwise].
     #[arg(long)]
     pub phases: Option<usize>,
     /// Offset of the emitter's foot point from a hole centre along x, with unit.
@@ -128,10 +129,7 @@ pub fn run(args: &PsfArgs) -> Result<u8, crate::Error> {
             s.design,
             units::format_length(s.distance_mm)
         );
-        println!(
-            "mode         {} ({} emitter positions per axis)",
-            s.mode, s.phases_per_axis
-        );
+        println!("mode         {}; {}", s.mode, s.method);
         println!(
             "support      {} along x, {} along y; Eq. 3 b = {} ({:+.2} pixels of {})",
             units::format_length(s.support_x_mm),

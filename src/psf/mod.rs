@@ -33,9 +33,16 @@
 //! * **Cell average** ([`Mode::CellAverage`]): the average over emitter positions spread
 //!   evenly over one lattice period. This is the shift-invariant PSF of the imaging model
 //!   (the Toeplitz matrix of the paper's Eq. 7); its support is exactly b = 2·tan(α/2)·d
-//!   (flat) and its transmitted fraction is exactly Eq. 5 at every distance. On the square
-//!   flat lattice the average is separable and uses enough emitter positions that the
-//!   support is resolved to a pixel.
+//!   (flat) and its transmitted fraction is exactly Eq. 5 at every distance.
+//!
+//!   **Exact by default on flat plates** (`exact`): averaged over the period, the fraction of
+//!   rays that pass at lateral offset x is the hole's autocorrelation |A ∩ (A + x·H/d)| over
+//!   the cell area, computed by convex polygon clipping (the square's is the closed form
+//!   (a − |sx|)₊(a − |sy|)₊/w², used per axis). Asking for a phase count (`phases: Some(N)`),
+//!   a bend, or the wave response takes the **sampled** path instead: N × N emitter
+//!   positions, each pixel an exact ray test, which converges to the exact one as N grows
+//!   (its support falls short by up to period/N·d/H at each edge). `psf.json`'s `method`
+//!   says which one drew the image.
 //!
 //! # Angular response: geometric or wave
 //!
@@ -62,6 +69,8 @@
 //!
 //! * `angular`: the choice between the geometric and the wave angular response, and the wave
 //!   table T(θ) ([`angular_response`], [`WaveResponse`]).
+//! * `exact`: the exact cell average of a flat plate, the aperture autocorrelation by polygon
+//!   clipping ([`exact::ConvexPolygon`]).
 //! * `scene`: the collimator as the simulation sees it, and the exact ray visibility test.
 //! * `simulate`: the image, the profile and the figures of one PSF ([`simulate`]).
 //! * `stats`: the figures ([`PsfStats`]), serialised as `psf.json`.
@@ -70,6 +79,7 @@
 //! [`wave::NF_GEOMETRIC`]: crate::wave::NF_GEOMETRIC
 
 mod angular;
+pub mod exact;
 mod output;
 mod scene;
 mod simulate;
@@ -108,9 +118,10 @@ pub enum PsfError {
 pub enum Mode {
     /// One emitter, foot point above a hole centre plus the offset.
     Single,
-    /// Average over emitter positions across one lattice period: `phases` positions per axis,
-    /// or `None` for an automatic count (enough to resolve the support to a pixel on the
-    /// square flat lattice, 8 otherwise).
+    /// Average over emitter positions across one lattice period: `phases` positions per axis
+    /// (the sampled path), or `None` for the exact autocorrelation on flat plates with the
+    /// geometric response, and otherwise an automatic count (enough to resolve the support to
+    /// a pixel on the square flat lattice, 8 to 64 otherwise).
     CellAverage {
         /// Emitter positions per axis.
         phases: Option<usize>,

@@ -92,7 +92,27 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
         0
     };
     let (px, py) = scene.period();
+    // The exact cell average (the hole's autocorrelation, `exact`): flat plates, geometric
+    // response, no phase count asked for.
+    let exact = c.bend_radius.is_none()
+        && resp.is_none()
+        && opts.mode == (Mode::CellAverage { phases: None });
+    let hole_poly = if exact {
+        Some(
+            super::exact::hole_polygon(c.lattice, scene.hole).ok_or_else(|| {
+                bad(
+                    "hole width",
+                    format_length(scene.hole),
+                    "must be positive for the exact cell average",
+                )
+            })?,
+        )
+    } else {
+        None
+    };
+    let cell = super::exact::cell_area(c.lattice, c.pitch);
     let nph = match opts.mode {
+        _ if exact => 0,
         Mode::Single => 1,
         Mode::CellAverage { phases: Some(k) } => {
             if !(1..=65536).contains(&k) {
@@ -113,6 +133,7 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
         }
     };
     let (ph_x, ph_y) = match opts.mode {
+        _ if exact => (Vec::new(), Vec::new()),
         Mode::Single => (vec![0.0], vec![0.0]),
         Mode::CellAverage { .. } => (phases(nph, px), phases(nph, py)),
     };
@@ -140,6 +161,11 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
                             open
                         };
                         on * r.t((xi.abs() / d).atan())
+                    }
+                    // Exact cell average: (a − |ξ|·H/d)₊ / w, the square's autocorrelation
+                    // per axis.
+                    None if exact => {
+                        (scene.hole - xi.abs() * scene.height / d).max(0.0) / scene.pitch
                     }
                     None => {
                         let k = ph
@@ -192,6 +218,11 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
             .collect();
         let count = emitters.len() as f64;
         let eval = |x: f64, y: f64| -> (f64, f64) {
+            if let Some(h) = &hole_poly {
+                let v = super::exact::cell_visibility(h, cell, scene.height, d, x, y);
+                let r2 = x * x + y * y + d * d;
+                return (v * d / (r2 * r2.sqrt()), v);
+            }
             let mut w = 0.0;
             let mut k = 0.0;
             for (e, &(fu, fv)) in emitters.iter().zip(&feet) {
@@ -308,7 +339,7 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
             format_length(c.outline.smaller_dimension())
         ));
     }
-    if !separable && matches!(opts.mode, Mode::CellAverage { .. }) {
+    if !exact && !separable && matches!(opts.mode, Mode::CellAverage { .. }) {
         let short = px.max(py) / nph as f64 * d / c.height;
         if short > pixel {
             notes.push(format!(
@@ -327,6 +358,12 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
             Mode::CellAverage { .. } => "cell average".into(),
         },
         phases_per_axis: nph,
+        method: match opts.mode {
+            _ if exact => "exact: the hole's autocorrelation over the cell area (polygon clipping), no sampling".into(),
+            Mode::Single => "single emitter: exact ray visibility".into(),
+            Mode::CellAverage { .. } if separable && resp.is_some() => "exact open fraction: a/w per axis times the wave T(θ)".into(),
+            Mode::CellAverage { .. } => format!("sampled: {nph} × {nph} emitter phases over one lattice period"),
+        },
         distance_mm: d,
         offset_mm: opts.offset,
         pixels: n,

@@ -16,8 +16,12 @@ pub struct PsfStats {
     pub design: String,
     /// `single emitter` or `cell average`.
     pub mode: String,
-    /// Emitter positions per axis averaged (1 for a single emitter).
+    /// Emitter positions per axis averaged (1 for a single emitter, 0 for the exact cell
+    /// average, which samples none).
     pub phases_per_axis: usize,
+    /// How the image was computed: `exact: …` (the hole's autocorrelation), `sampled: N × N
+    /// emitter phases …`, or `single emitter: …`.
+    pub method: String,
     /// Emitter distance from the LC, mm.
     pub distance_mm: f64,
     /// Offset of the foot point from a hole centre, mm.

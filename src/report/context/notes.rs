@@ -11,6 +11,19 @@ use crate::units::format_length;
 /// the single-emitter image is unresolved.
 pub(super) fn psf_caption_extra(panels: &[plots::PsfPanel]) -> String {
     let mut s = String::from(" Both images of one distance share one window and one scale bar.");
+    // Which method drew each cell average (psf.json's `method`), one sentence per method.
+    let mut methods: Vec<(String, Vec<String>)> = Vec::new();
+    for p in panels {
+        let st = &p.average.stats;
+        let d = format_length(st.distance_mm);
+        match methods.iter_mut().find(|(m, _)| *m == st.method) {
+            Some((_, ds)) => ds.push(d),
+            None => methods.push((st.method.clone(), vec![d])),
+        }
+    }
+    for (m, ds) in methods {
+        s.push_str(&format!(" Cell average at d = {}: {m}.", ds.join(", ")));
+    }
     if let Some(a) = panels
         .iter()
         .find_map(|p| p.average.stats.approximation.clone())

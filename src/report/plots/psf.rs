@@ -128,7 +128,8 @@ pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
         let st = &p.average.stats;
         let _ = write!(
             s,
-            r#"<g class="psf-panel" data-angular="{}" data-window-mm="{}" data-distance-mm="{}" data-support-x-mm="{}" data-eq3-b-mm="{}" data-pixel-mm="{}" data-light-vs-open-plane="{}">"#,
+            r#"<g class="psf-panel" data-method="{}" data-angular="{}" data-window-mm="{}" data-distance-mm="{}" data-support-x-mm="{}" data-eq3-b-mm="{}" data-pixel-mm="{}" data-light-vs-open-plane="{}">"#,
+            esc(&st.method),
             st.angular_response,
             num(st.window_mm),
             num(st.distance_mm),
@@ -152,7 +153,14 @@ pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
             let (psf, label) = if j == 0 {
                 (
                     Some(&p.average),
-                    "cell average (shift-invariant)".to_string(),
+                    format!(
+                        "cell average, {}",
+                        if st.method.starts_with("sampled") {
+                            format!("sampled {0}×{0}", st.phases_per_axis)
+                        } else {
+                            st.method.split(':').next().unwrap_or_default().to_string()
+                        }
+                    ),
                 )
             } else {
                 (p.single.as_ref(), "single emitter over a hole".to_string())
