@@ -34,7 +34,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use crate::io::kind::{FileKind, identify};
-use crate::io::{glb, obj, ply, stl, threemf};
+use crate::io::{glb, obj, ply, stl, stl_check, threemf};
 use crate::mesh::{IndexedMesh, MeshError};
 use crate::validate::{Expect, MeshReport, ValidationError, check_mesh};
 
@@ -59,6 +59,40 @@ pub struct CheckArgs {
     /// Check GLB vertices as stored, without welding coincident ones.
     #[arg(long)]
     pub no_weld: bool,
+    /// Memory for the weld map and the incidence table, e.g. "96MiB" (B, KiB, MiB, GiB):
+    /// a binary STL whose in-memory check would need more is checked in bounded memory,
+    /// spilling to temporary files, with the same report.
+    #[arg(long, value_name = "SIZE", default_value = "96MiB", value_parser = parse_budget)]
+    pub memory_budget: u64,
+}
+
+/// Parses a byte size with a unit (B, KiB, MiB, GiB; KB, MB, GB as powers of 1000).
+fn parse_budget(s: &str) -> Result<u64, String> {
+    let t = s.trim();
+    let split = t
+        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .unwrap_or(t.len());
+    let (num, unit) = t.split_at(split);
+    let value: f64 = num
+        .parse()
+        .map_err(|_| format!("`{s}`: expected a size with a unit, e.g. \"96MiB\""))?;
+    let factor = match unit.trim() {
+        "B" => 1.0,
+        "KiB" => 1024.0,
+        "MiB" => 1024.0 * 1024.0,
+        "GiB" => 1024.0 * 1024.0 * 1024.0,
+        "KB" | "kB" => 1e3,
+        "MB" => 1e6,
+        "GB" => 1e9,
+        "" => return Err(format!("`{s}`: missing unit (e.g. \"{value}MiB\")")),
+        u => return Err(format!("`{s}`: unknown size unit `{u}` (B, KiB, MiB, GiB)")),
+    };
+    let v = (value * factor).round();
+    if v.is_finite() && v >= 1.0 && v <= 1e15 {
+        Ok(v as u64)
+    } else {
+        Err(format!("`{s}`: a memory budget must be 1 B to 1 PB"))
+    }
 }
 
 /// Parses a volume with a unit into mm³.
@@ -164,6 +198,9 @@ struct Part {
     name: Option<String>,
     mesh: IndexedMesh,
     welded: usize,
+    /// The report, when it was made while reading (a binary STL checked in bounded
+    /// memory, [`stl_check`]); `mesh` is then empty.
+    report: Option<MeshReport>,
 }
 
 /// A loaded file and what it said about its meshes.
@@ -195,6 +232,7 @@ fn one(mesh: IndexedMesh, format: &'static str) -> Loaded {
             name: None,
             mesh,
             welded: 0,
+            report: None,
         }],
         format,
         source_unit: None,
@@ -202,7 +240,7 @@ fn one(mesh: IndexedMesh, format: &'static str) -> Loaded {
     }
 }
 
-fn load(path: &Path, no_weld: bool) -> Result<Loaded, LoadError> {
+fn load(path: &Path, no_weld: bool, budget: u64) -> Result<Loaded, LoadError> {
     let kind = identify(path).map_err(|source| MeshError::Io {
         path: path.display().to_string(),
         source,
@@ -231,6 +269,7 @@ fn load(path: &Path, no_weld: bool) -> Result<Loaded, LoadError> {
                         name: named.then_some(p.name),
                         mesh,
                         welded,
+                        report: None,
                     }
                 })
                 .collect();
@@ -239,6 +278,7 @@ fn load(path: &Path, no_weld: bool) -> Result<Loaded, LoadError> {
                     name: None,
                     mesh: IndexedMesh::default(),
                     welded: 0,
+                    report: None,
                 });
             }
             Ok(Loaded {
@@ -248,7 +288,32 @@ fn load(path: &Path, no_weld: bool) -> Result<Loaded, LoadError> {
                 first_vertex: 0,
             })
         }
-        FileKind::StlBinary | FileKind::StlAscii => read_stl(path),
+        FileKind::StlBinary => {
+            let io = |source| MeshError::Io {
+                path: path.display().to_string(),
+                source,
+            };
+            let size = std::fs::metadata(path).map_err(io)?.len();
+            let triangles = size.saturating_sub(84) / 50;
+            if stl_check::in_memory_fits(triangles, budget) {
+                return read_stl(path);
+            }
+            match stl_check::check_binary_stl(path, budget)? {
+                Some((report, _)) => Ok(Loaded {
+                    parts: vec![Part {
+                        name: None,
+                        mesh: IndexedMesh::default(),
+                        welded: 0,
+                        report: Some(report),
+                    }],
+                    format: "stl-binary",
+                    source_unit: None,
+                    first_vertex: 0,
+                }),
+                None => read_stl(path),
+            }
+        }
+        FileKind::StlAscii => read_stl(path),
         FileKind::Unknown { .. } if named_stl => read_stl(path),
         FileKind::ThreeMf => {
             let (m, info) = threemf::read_3mf(path)?;
@@ -287,8 +352,11 @@ struct Checked {
 
 /// Checks `mesh` under `expect`. A failed expectation (genus, volume), which is no
 /// invariant problem, is added to the report's problems, so that they say why it fails.
-fn check_part(mesh: &IndexedMesh, first_vertex: u32, expect: &Expect) -> Checked {
-    let mut report = check_mesh(mesh);
+fn check_part(part: &Part, first_vertex: u32, expect: &Expect) -> Checked {
+    let mut report = part
+        .report
+        .clone()
+        .unwrap_or_else(|| check_mesh(&part.mesh));
     if first_vertex != 0 {
         report.number_vertices_from(first_vertex);
     }
@@ -442,7 +510,7 @@ fn scene(parts: &[Part], checked: &[Checked], expect: &Expect) -> Scene {
 /// Runs `soller check`; returns the exit code on success (0 pass, 1 invariant failed,
 /// 2 unreadable input).
 pub fn run(args: &CheckArgs) -> Result<u8, crate::Error> {
-    let loaded = match load(&args.file, args.no_weld) {
+    let loaded = match load(&args.file, args.no_weld, args.memory_budget) {
         Ok(x) => x,
         Err(LoadError::NotAMesh(kind)) => {
             eprintln!(
@@ -468,7 +536,7 @@ pub fn run(args: &CheckArgs) -> Result<u8, crate::Error> {
     let file = args.file.display().to_string();
     let (text, passed) = match loaded.parts.as_slice() {
         [part] => {
-            let c = check_part(&part.mesh, loaded.first_vertex, &expect);
+            let c = check_part(part, loaded.first_vertex, &expect);
             let failure = c.failure.as_ref().map(ToString::to_string);
             let text = if args.json {
                 json_text(&JsonOut {
@@ -499,7 +567,7 @@ pub fn run(args: &CheckArgs) -> Result<u8, crate::Error> {
             };
             let checked: Vec<Checked> = parts
                 .iter()
-                .map(|p| check_part(&p.mesh, loaded.first_vertex, &own))
+                .map(|p| check_part(p, loaded.first_vertex, &own))
                 .collect();
             let sc = scene(parts, &checked, &expect);
             let text = if args.json {

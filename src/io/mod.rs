@@ -17,5 +17,6 @@ pub mod ply;
 pub mod radon_svg;
 pub mod step;
 pub mod stl;
+pub mod stl_check;
 pub mod threemf;
 pub mod xml;

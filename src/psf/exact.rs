@@ -168,7 +168,7 @@ mod tests {
         let sq = hole_polygon(Lattice::Square, a).unwrap();
         assert!((sq.area() - 0.64).abs() < 1e-15);
         for s in [
-            [0.0, 0.0],
+            [0.0f64, 0.0],
             [0.3, -0.1],
             [-0.79, 0.5],
             [0.8, 0.0],

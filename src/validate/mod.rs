@@ -102,6 +102,7 @@
 //!
 //! This layer imports only `crate::mesh` (the sink protocol and the mesh types).
 
+mod bounded;
 mod closed;
 mod components;
 mod degenerate;
@@ -125,6 +126,7 @@ mod testmesh;
 
 use thiserror::Error;
 
+pub use bounded::{BoundedCheck, INCIDENCE_BYTES};
 pub use degenerate::DEGENERATE_REL_AREA;
 pub use full::check_mesh;
 pub use report::MeshReport;
