@@ -20,6 +20,11 @@
 //! is converted from its unit to millimetres; OBJ has no unit and is read as millimetres.
 //! OBJ numbers its vertices from 1, and so do the problems `check` reports for an OBJ file.
 //!
+//! A binary STL whose in-memory check would need more than `--memory-budget` (default
+//! 96 MiB; about 48 bytes per triangle) is checked in bounded memory instead
+//! ([`crate::io::stl_check`]): streamed twice, welded by hash buckets spilled to temporary
+//! files, pass 2 in vertex ranges. The report is the same, bit for bit.
+//!
 //! When the result fails, the problems list says why: the failed expectation (e.g. a wrong
 //! genus) is listed with the invariant problems, never "none" above a FAIL. The whole
 //! output is written at once, so `soller check FILE | head -1` exits 0.

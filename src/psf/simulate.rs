@@ -323,6 +323,10 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
             format_length(c.bend_radius.unwrap_or(0.0))
         ));
         notes.push(
+            "bent plate: away from the foot point the holes tilt radially (away from the emitter when convex, towards it when concave), so the support along the bend differs from Eq. 3's b, which assumes parallel holes; that difference is geometry, not sampling error"
+                .into(),
+        );
+        notes.push(
             "light_gathered_vs_open_plane divides by 2π W, the power an open flat plane receives"
                 .into(),
         );
@@ -343,7 +347,7 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
         let short = px.max(py) / nph as f64 * d / c.height;
         if short > pixel {
             notes.push(format!(
-                "cell average over {nph} × {nph} emitter positions: the support may come out up to {} short at each edge (period / N · d / H); raise --phases to resolve it",
+                "sampling: the cell average over {nph} × {nph} emitter positions may lose up to {} of support at each edge (period / N · d / H); a larger --phases shrinks that part",
                 format_length(short)
             ));
         }

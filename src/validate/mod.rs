@@ -89,6 +89,11 @@
 //! * a duplicate triangle arriving after its first copy's edges were all closed (it shows as
 //!   open edges).
 //!
+//! [`BoundedCheck`] is the full check without the mesh: the caller feeds pass 1 triangle by
+//! triangle and replays the triangles' ids for each vertex range of pass 2, whose incidence
+//! fits a budget (`bounded.rs`); it shares both passes' code with [`check_mesh`] and gives
+//! its report exactly. `io::stl_check` drives it for binary STL files.
+//!
 //! The streaming check also enforces the sink protocol (ids in range, counts and bounding
 //! box as announced) and returns [`MeshError::Protocol`](crate::mesh::MeshError::Protocol)
 //! when the producer breaks it.
