@@ -20,20 +20,32 @@ use soller::design::Design;
 use soller::psf::{Mode, Psf, PsfOptions};
 
 fn example(name: &str) -> Design {
-    soller::design::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("examples").join(name))
-        .expect("example design")
+    soller::design::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples")
+            .join(name),
+    )
+    .expect("example design")
 }
 
 /// The honeycomb disc, flat (its example is bent; the exact path is for flat plates).
 fn honeycomb_flat() -> Design {
     let mut d = example("honeycomb-disc.json");
     d.collimator.bend_radius = None;
-    d.collimator.alpha_deg = 2.0 * (d.collimator.hole_width() / d.collimator.height).atan().to_degrees();
+    d.collimator.alpha_deg = 2.0
+        * (d.collimator.hole_width() / d.collimator.height)
+            .atan()
+            .to_degrees();
     d
 }
 
 fn l1(a: &Psf, b: &Psf) -> f64 {
-    let s: f64 = a.visibility.iter().zip(&b.visibility).map(|(x, y)| (x - y).abs()).sum();
+    let s: f64 = a
+        .visibility
+        .iter()
+        .zip(&b.visibility)
+        .map(|(x, y)| (x - y).abs())
+        .sum();
     s / b.visibility.iter().sum::<f64>()
 }
 
@@ -66,12 +78,21 @@ fn bench(cr: &mut Criterion) {
     let o = PsfOptions::new(30.0);
     let exact_sq = proto.psf(&o).expect("psf");
     let exact_hex = hex.psf(&o).expect("psf");
-    assert!(exact_sq.stats.method.starts_with("exact") && exact_hex.stats.method.starts_with("exact"));
+    assert!(
+        exact_sq.stats.method.starts_with("exact") && exact_hex.stats.method.starts_with("exact")
+    );
     sampled_once("square (prototype, d = 30 mm)", &proto, 30.0, &exact_sq);
-    sampled_once("hexagonal (honeycomb disc flat, d = 30 mm)", &hex, 30.0, &exact_hex);
+    sampled_once(
+        "hexagonal (honeycomb disc flat, d = 30 mm)",
+        &hex,
+        30.0,
+        &exact_hex,
+    );
     let mut g = cr.benchmark_group("psf 255² cell average");
     g.sample_size(20);
-    g.bench_function("exact square (prototype)", |b| b.iter(|| proto.psf(&o).expect("psf")));
+    g.bench_function("exact square (prototype)", |b| {
+        b.iter(|| proto.psf(&o).expect("psf"))
+    });
     g.bench_function("exact hexagonal (honeycomb, flat)", |b| {
         b.iter(|| hex.psf(&o).expect("psf"))
     });

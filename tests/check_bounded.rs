@@ -100,10 +100,37 @@ fn bounded_report_is_the_in_memory_one_on_the_corpus() {
 #[test]
 fn cli_verdicts_are_identical_with_a_tiny_budget() {
     let dir = tempfile::tempdir().unwrap();
-    for (name, m) in corpus() {
-        let p = stl(&dir, &format!("{}.stl", name.replace(' ', "-")), &m);
+    let mut files: Vec<(String, PathBuf)> = corpus()
+        .into_iter()
+        .map(|(name, m)| {
+            let p = stl(&dir, &format!("{}.stl", name.replace(' ', "-")), &m);
+            (name, p)
+        })
+        .collect();
+    // A plate as `soller build` writes it.
+    {
+        let ex = "prototype.json";
+        let design = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples")
+            .join(ex);
+        let out = dir.path().join(ex.trim_end_matches(".json"));
+        let (code, _, err) = soller(&[
+            "build",
+            design.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--format",
+            "stl",
+            "--no-report",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        files.push((ex.to_string(), out.join("collimator.stl")));
+    }
+    for (name, p) in &files {
         let p = p.to_str().unwrap();
-        for extra in [&["--json"][..], &[][..], &["--expect-genus", "3"][..]] {
+        // The table and the JSON (the verdict under expectations is the report's, tested
+        // above).
+        for extra in [&["--json"][..], &[][..]] {
             let base: Vec<&str> = ["check", p]
                 .iter()
                 .copied()

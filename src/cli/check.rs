@@ -93,7 +93,7 @@ fn parse_budget(s: &str) -> Result<u64, String> {
         u => return Err(format!("`{s}`: unknown size unit `{u}` (B, KiB, MiB, GiB)")),
     };
     let v = (value * factor).round();
-    if v.is_finite() && v >= 1.0 && v <= 1e15 {
+    if (1.0..=1e15).contains(&v) {
         Ok(v as u64)
     } else {
         Err(format!("`{s}`: a memory budget must be 1 B to 1 PB"))

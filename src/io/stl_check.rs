@@ -11,19 +11,21 @@
 //! 1. **Spill the corners.** The STL is streamed once: its bounding box is taken, and each
 //!    corner's weld key (the f32 bits, −0.0 as 0.0, as `read_stl` welds) is appended with its
 //!    corner number to one of P bucket files chosen by a hash of the key, P large enough that
-//!    one bucket's keys fit the budget even if no two corners share a position (at most
-//!    256 buckets).
-//! 2. **Weld bucket by bucket.** A bucket's records arrive in corner order, so a hash map from
+//!    one bucket's keys fit half the budget even if no two corners share a position (at most
+//!    1024 buckets; corner numbers are u32, so at most 1 431 655 765 triangles).
+//! 2. **Weld bucket by bucket**, two at once on two threads. A bucket's records arrive in corner order, so a hash map from
 //!    key to the first corner that had it gives every record's first corner c₀; c₀ is written
-//!    back (one u64 per record, same order) and marked in a bit set over the corners. The
+//!    back (one u32 per record, same order) and marked in a bit set over the corners. The
 //!    vertex id of c₀ is then its rank among the marked corners: ids in order of first
 //!    appearance, exactly `read_stl`'s numbering.
+//!    Each bucket also writes how many corners each of its keys had: a bound on the vertex's
+//!    degree, from which pass 2's vertex ranges are planned ([`plan_ranges`]), so that one
+//!    range's incidence fits the budget.
 //! 3. **Pass 1.** The STL is streamed again beside the c₀ runs (a corner's bucket is its
-//!    key's hash again, and each run is in corner order): each
-//!    triangle gets its ids and its positions, is fed to [`BoundedCheck::triangle`] and its
-//!    ids are appended to a triangle run (12 bytes each).
-//! 4. **Pass 2**, range by range of vertices ([`BoundedCheck::ranges`]), each replaying the
-//!    triangle run.
+//!    key's hash again, and each run is in corner order): each triangle gets its ids and its
+//!    positions, is fed to [`BoundedCheck::triangle`], and (index, ids) is appended to the run
+//!    of every range one of its vertices is in (16 bytes; one to three runs).
+//! 4. **Pass 2**, range by range ([`BoundedCheck::vertex_range`]), each reading its run once.
 //!
 //! The report is [`check_mesh`](crate::validate::check_mesh)'s of `read_stl`'s mesh, bit for
 //! bit (`validate::bounded`). Below [`in_memory_fits`] the caller keeps the in-memory path,
@@ -31,21 +33,22 @@
 //! parsed whole, GLB/3MF/OBJ/PLY are read by their crates into memory.
 
 use std::fs::File;
-use std::hash::{BuildHasher, Hasher};
-use std::io::{BufReader, BufWriter, Read, Write};
+use std::io::{BufRead, BufReader, BufWriter, Read, Write};
 use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
 
-use rustc_hash::{FxBuildHasher, FxHashMap};
+use rayon::prelude::*;
+use rustc_hash::FxHashMap;
 
 use crate::mesh::{Aabb, MeshError};
-use crate::validate::{BoundedCheck, MeshReport};
+use crate::validate::{BoundedCheck, MeshReport, plan_ranges};
 
 /// Size of one binary STL triangle record.
 const RECORD: usize = 50;
-/// Bytes of one spilled corner record: key (3 × u32) and corner number (u64).
-const CORNER_BYTES: usize = 20;
-/// Weld-map bytes per key, with the hash table's slack (entry 24 B at ≥ ½ load).
-const MAP_BYTES_PER_KEY: u64 = 56;
+/// Bytes of one spilled corner record: key (3 × u32) and corner number (u32).
+const CORNER_BYTES: usize = 16;
+/// Weld-map bytes per key, with the hash table's slack (entry 16 B at ≥ ½ load).
+const MAP_BYTES_PER_KEY: u64 = 40;
 /// Buffer of each spilled run.
 const RUN_BUFFER: usize = 1 << 16;
 /// Bytes per triangle the in-memory path needs (measured: 1.05 GB for 24 M triangles).
@@ -104,26 +107,31 @@ pub fn check_binary_stl(
         source,
     };
     let corners = 3 * n;
-    let buckets = (corners * MAP_BYTES_PER_KEY)
+    if corners > u64::from(u32::MAX) {
+        // Corner numbers are u32 in the runs; a 70 GB STL is not this path's.
+        return Ok(None);
+    }
+    // Two buckets are welded at once (one per core), each within half the budget.
+    let buckets = (corners * MAP_BYTES_PER_KEY * 2)
         .div_ceil(budget.max(1))
-        .clamp(1, 256) as usize;
-    let hasher = FxBuildHasher;
+        .clamp(1, 1024) as usize;
     let bucket_of = |key: &[u32; 3]| -> usize {
-        let mut h = hasher.build_hasher();
-        h.write_u32(key[0]);
-        h.write_u32(key[1]);
-        h.write_u32(key[2]);
-        // The high bits: FxHasher's low bits are weak.
-        ((h.finish() >> 32) % buckets as u64) as usize
+        // splitmix64 of the key: independent of the weld map's own hash.
+        let mut z = (u64::from(key[0]) | u64::from(key[1]) << 32)
+            ^ u64::from(key[2]).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^= z >> 31;
+        (z % buckets as u64) as usize
     };
     let run = |name: String| -> Result<BufWriter<File>, MeshError> {
         File::create(tmp.path().join(name))
             .map(|f| BufWriter::with_capacity(RUN_BUFFER, f))
             .map_err(tio)
     };
-    let reopen = |name: String| -> Result<BufReader<File>, MeshError> {
+    let reopen = |name: String, buffer: usize| -> Result<BufReader<File>, MeshError> {
         File::open(tmp.path().join(name))
-            .map(|f| BufReader::with_capacity(RUN_BUFFER, f))
+            .map(|f| BufReader::with_capacity(buffer, f))
             .map_err(tio)
     };
 
@@ -137,13 +145,12 @@ pub fn check_binary_stl(
             for (k, p) in v.iter().enumerate() {
                 let key = p.map(f32::to_bits);
                 bbox.extend(p.map(f64::from));
-                let b = bucket_of(&key);
                 let mut rec = [0u8; CORNER_BYTES];
                 for (c, kc) in key.iter().enumerate() {
                     rec[4 * c..4 * c + 4].copy_from_slice(&kc.to_le_bytes());
                 }
-                rec[12..].copy_from_slice(&(3 * ti + k as u64).to_le_bytes());
-                out[b].write_all(&rec).map_err(tio)?;
+                rec[12..].copy_from_slice(&((3 * ti) as u32 + k as u32).to_le_bytes());
+                out[bucket_of(&key)].write_all(&rec).map_err(tio)?;
             }
             Ok(())
         })?;
@@ -152,96 +159,136 @@ pub fn check_binary_stl(
         }
     }
 
-    // 2. Weld bucket by bucket: first corner of every record, first-appearance bits.
-    let mut first = vec![0u64; (corners as usize).div_ceil(64)];
-    for b in 0..buckets {
-        let mut r = reopen(format!("corners-{b}"))?;
-        let mut out = run(format!("first-{b}"))?;
-        let mut map: FxHashMap<[u32; 3], u64> = FxHashMap::default();
-        let mut rec = [0u8; CORNER_BYTES];
-        while read_record(&mut r, &mut rec).map_err(tio)? {
-            let w = |i: usize| u32::from_le_bytes([rec[i], rec[i + 1], rec[i + 2], rec[i + 3]]);
-            let key = [w(0), w(4), w(8)];
-            let mut c = [0u8; 8];
-            c.copy_from_slice(&rec[12..]);
-            let corner = u64::from_le_bytes(c);
-            let c0 = *map.entry(key).or_insert(corner);
-            if c0 == corner {
-                first[(corner / 64) as usize] |= 1 << (corner % 64);
-            }
-            out.write_all(&c0.to_le_bytes()).map_err(tio)?;
-        }
-        out.flush().map_err(tio)?;
-        drop(map);
-        std::fs::remove_file(tmp.path().join(format!("corners-{b}"))).map_err(tio)?;
-    }
+    // 2. Weld bucket by bucket (two at once): first corner of every record, and the
+    //    first-appearance bits.
+    let first: Vec<AtomicU64> = (0..(corners as usize).div_ceil(64))
+        .map(|_| AtomicU64::new(0))
+        .collect();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .map_err(|e| tio(std::io::Error::other(e)))?;
+    pool.install(|| {
+        (0..buckets)
+            .into_par_iter()
+            .try_for_each(|b| -> Result<(), MeshError> {
+                let r = reopen(format!("corners-{b}"), RUN_BUFFER)?;
+                let mut out = run(format!("first-{b}"))?;
+                // Key → (first corner, corners with it).
+                let mut map: FxHashMap<[u32; 3], (u32, u32)> = FxHashMap::default();
+                for rec in Records::<CORNER_BYTES>::new(r) {
+                    let rec = rec.map_err(tio)?;
+                    let key = [word(&rec, 0), word(&rec, 4), word(&rec, 8)];
+                    let corner = word(&rec, 12);
+                    let e = map.entry(key).or_insert((corner, 0));
+                    e.1 += 1;
+                    if e.0 == corner {
+                        first[(corner / 64) as usize]
+                            .fetch_or(1 << (corner % 64), Ordering::Relaxed);
+                    }
+                    out.write_all(&e.0.to_le_bytes()).map_err(tio)?;
+                }
+                out.flush().map_err(tio)?;
+                // The corners per vertex bound its degree: pass 2's ranges are planned from them.
+                let mut counts = run(format!("counts-{b}"))?;
+                for &(c0, k) in map.values() {
+                    counts.write_all(&c0.to_le_bytes()).map_err(tio)?;
+                    counts.write_all(&k.to_le_bytes()).map_err(tio)?;
+                }
+                counts.flush().map_err(tio)?;
+                std::fs::remove_file(tmp.path().join(format!("corners-{b}"))).map_err(tio)
+            })
+    })?;
+    let first: Vec<u64> = first.into_iter().map(AtomicU64::into_inner).collect();
     // Rank of a first corner = its vertex id.
     let mut before = Vec::with_capacity(first.len());
     let mut total = 0u64;
     for w in &first {
-        before.push(total);
+        before.push(total as u32);
         total += u64::from(w.count_ones());
     }
-    let rank = |c0: u64| -> u32 {
+    let rank = |c0: u32| -> u32 {
         let w = (c0 / 64) as usize;
         let below = first[w] & ((1u64 << (c0 % 64)) - 1);
-        (before[w] + u64::from(below.count_ones())) as u32
+        before[w] + below.count_ones()
     };
 
-    // 3. Pass 1, and the triangle run.
+    // Pass 2's vertex ranges, from the degree bounds (ids must fit u32 for them).
+    let ranges = if total <= u64::from(u32::MAX) {
+        let mut bound = vec![0u32; total as usize];
+        for b in 0..buckets {
+            for rec in Records::<8>::new(reopen(format!("counts-{b}"), RUN_BUFFER)?) {
+                let rec = rec.map_err(tio)?;
+                bound[rank(word(&rec, 0)) as usize] = word(&rec, 4);
+            }
+        }
+        plan_ranges(&bound, usize::try_from(budget).unwrap_or(usize::MAX))
+    } else {
+        Vec::new()
+    };
+    let starts: Vec<u32> = ranges.iter().map(|r| r.start).collect();
+
+    // 3. Pass 1, and the triangles of each range, (index, ids), in index order.
     let mut check = BoundedCheck::new(total, n, bbox);
-    if total <= u64::from(u32::MAX) {
+    if !ranges.is_empty() {
         let mut firsts: Vec<BufReader<File>> = (0..buckets)
-            .map(|b| reopen(format!("first-{b}")))
+            .map(|b| reopen(format!("first-{b}"), RUN_BUFFER / 4))
             .collect::<Result<_, _>>()?;
-        let mut tris = run("triangles".into())?;
+        let mut tris: Vec<BufWriter<File>> = (0..ranges.len())
+            .map(|k| run(format!("triangles-{k}")))
+            .collect::<Result<_, _>>()?;
         let mut file = BufReader::with_capacity(1 << 20, File::open(path).map_err(io)?);
         let mut skip = [0u8; 84];
         file.read_exact(&mut skip).map_err(io)?;
-        for_each_triangle(&mut file, n, &name, |_, v| {
+        for_each_triangle(&mut file, n, &name, |ti, v| {
             let mut t = [0u32; 3];
             for (id, p) in t.iter_mut().zip(&v) {
                 // The corner's bucket again from its key; its records are in corner order.
-                let mut c = [0u8; 8];
+                let mut c = [0u8; 4];
                 firsts[bucket_of(&p.map(f32::to_bits))]
                     .read_exact(&mut c)
                     .map_err(tio)?;
-                *id = rank(u64::from_le_bytes(c));
+                *id = rank(u32::from_le_bytes(c));
             }
             check.triangle(t, v.map(|p| p.map(f64::from)));
-            let mut rec = [0u8; 12];
+            let mut rec = [0u8; 16];
+            rec[..4].copy_from_slice(&(ti as u32).to_le_bytes());
             for (k, id) in t.iter().enumerate() {
-                rec[4 * k..4 * k + 4].copy_from_slice(&id.to_le_bytes());
+                rec[4 + 4 * k..8 + 4 * k].copy_from_slice(&id.to_le_bytes());
             }
-            tris.write_all(&rec).map_err(tio)
+            let mut done = [usize::MAX; 3];
+            for (j, id) in t.iter().enumerate() {
+                let k = starts.partition_point(|&s0| s0 <= *id).saturating_sub(1);
+                if !done.contains(&k) {
+                    tris[k].write_all(&rec).map_err(tio)?;
+                    done[j] = k;
+                }
+            }
+            Ok(())
         })?;
-        tris.flush().map_err(tio)?;
+        for w in &mut tris {
+            w.flush().map_err(tio)?;
+        }
     }
     drop(first);
     drop(before);
 
-    // 4. Pass 2, range by range, each replaying the triangle run.
-    let ranges = check.ranges(usize::try_from(budget).unwrap_or(usize::MAX));
+    // 4. Pass 2, range by range, each from its own run.
     let stats = BoundedStats {
         buckets,
         ranges: ranges.len(),
     };
-    for r in ranges {
-        let mut run = reopen("triangles".into())?;
+    for (k, r) in ranges.into_iter().enumerate() {
+        let mut records = Records::<16>::new(reopen(format!("triangles-{k}"), 1 << 20)?);
         let mut err = None;
-        let replay = std::iter::from_fn(|| {
-            let mut rec = [0u8; 12];
-            match read_record(&mut run, &mut rec) {
-                Ok(true) => {
-                    let w =
-                        |i: usize| u32::from_le_bytes([rec[i], rec[i + 1], rec[i + 2], rec[i + 3]]);
-                    Some([w(0), w(4), w(8)])
-                }
-                Ok(false) => None,
-                Err(e) => {
-                    err = Some(e);
-                    None
-                }
+        let replay = std::iter::from_fn(|| match records.next()? {
+            Ok(rec) => Some((
+                word(&rec, 0),
+                [word(&rec, 4), word(&rec, 8), word(&rec, 12)],
+            )),
+            Err(e) => {
+                err = Some(e);
+                None
             }
         });
         check.vertex_range(r, replay);
@@ -252,17 +299,42 @@ pub fn check_binary_stl(
     Ok(Some((check.finish(), stats)))
 }
 
-/// Fills `rec` from `r`; false at a clean end of the run.
-fn read_record(r: &mut impl Read, rec: &mut [u8]) -> std::io::Result<bool> {
-    let mut got = 0;
-    while got < rec.len() {
-        match r.read(&mut rec[got..])? {
-            0 if got == 0 => return Ok(false),
-            0 => return Err(std::io::ErrorKind::UnexpectedEof.into()),
-            k => got += k,
+/// The little-endian u32 at `at` of `rec`.
+#[inline]
+fn word(rec: &[u8], at: usize) -> u32 {
+    u32::from_le_bytes([rec[at], rec[at + 1], rec[at + 2], rec[at + 3]])
+}
+
+/// The fixed-size records of a run, read through its buffer without a call per record
+/// into the file.
+struct Records<const N: usize> {
+    r: BufReader<File>,
+}
+
+impl<const N: usize> Records<N> {
+    fn new(r: BufReader<File>) -> Self {
+        Records { r }
+    }
+}
+
+impl<const N: usize> Iterator for Records<N> {
+    type Item = std::io::Result<[u8; N]>;
+
+    #[inline]
+    fn next(&mut self) -> Option<Self::Item> {
+        let mut rec = [0u8; N];
+        match self.r.fill_buf() {
+            Ok(buf) if buf.len() >= N => {
+                rec.copy_from_slice(&buf[..N]);
+                self.r.consume(N);
+                Some(Ok(rec))
+            }
+            Ok([]) => None,
+            // A record split across two buffer fills.
+            Ok(_) => Some(self.r.read_exact(&mut rec).map(|()| rec)),
+            Err(e) => Some(Err(e)),
         }
     }
-    Ok(true)
 }
 
 /// Streams the `n` triangles of a binary STL (positioned after its header) to `f` as

@@ -31,7 +31,7 @@ const SQRT3: f64 = 1.732_050_807_568_877_2;
 /// Vertices a clipped polygon can reach: n + m for convex n- and m-gons (hexagons: 12).
 const MAX_VERTS: usize = 32;
 
-/// A convex polygon, counter-clockwise, at most [`MAX_VERTS`] / 2 vertices.
+/// A convex polygon, counter-clockwise, at most 16 vertices.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ConvexPolygon {
     verts: Vec<[f64; 2]>,

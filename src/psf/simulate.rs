@@ -363,7 +363,8 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
         },
         phases_per_axis: nph,
         method: match opts.mode {
-            _ if exact => "exact: the hole's autocorrelation over the cell area (polygon clipping), no sampling".into(),
+            _ if exact && separable => "exact: the hole's autocorrelation over the cell area, for the square hole the closed form (a − |sx|)₊(a − |sy|)₊ / w², no sampling".into(),
+            _ if exact => "exact: the hole's autocorrelation over the cell area, by convex polygon clipping, no sampling".into(),
             Mode::Single => "single emitter: exact ray visibility".into(),
             Mode::CellAverage { .. } if separable && resp.is_some() => "exact open fraction: a/w per axis times the wave T(θ)".into(),
             Mode::CellAverage { .. } => format!("sampled: {nph} × {nph} emitter phases over one lattice period"),

@@ -8,7 +8,7 @@
 //! incidence table of `3F` entries. Here pass 1 is fed one triangle at a time
 //! ([`BoundedCheck::triangle`]) and keeps only per-vertex arrays (union–find parents, degrees,
 //! the use bit set: 8⅛ bytes per vertex). Pass 2 is cut into vertex ranges whose incidence
-//! (16 bytes per entry: triangle index and ids) fits the caller's budget
+//! (12 bytes per entry: triangle index and the other two ids) fits the caller's budget
 //! ([`BoundedCheck::ranges`]); for each range the caller replays the triangles' ids in index
 //! order ([`BoundedCheck::vertex_range`]), the range's incidence is filled from them and every
 //! vertex of the range is visited by the same code as in [`check_mesh`] (`full.rs`'s
@@ -31,8 +31,8 @@ use super::report::{MeshReport, Summary, assemble};
 use super::{Findings, ValidationError, well_formed};
 use crate::mesh::{Aabb, Point3, TriangleId, VertexId};
 
-/// Bytes of pass-2 incidence per entry (triangle index u32 and its three ids).
-pub const INCIDENCE_BYTES: usize = 16;
+/// Bytes of pass-2 incidence per entry (triangle index and the two other ids, u32 each).
+pub const INCIDENCE_BYTES: usize = 12;
 
 /// The full check of a mesh fed in two passes (see the module docs).
 pub struct BoundedCheck {
@@ -76,30 +76,17 @@ impl BoundedCheck {
     /// The vertex ranges of pass 2, ascending, each with at most `budget` bytes of
     /// incidence (a vertex of more is a range of its own). Empty when the mesh is too large.
     pub fn ranges(&self, budget: usize) -> Vec<Range<u32>> {
-        let Some(p1) = &self.p1 else {
-            return Vec::new();
-        };
-        let per = (budget / INCIDENCE_BYTES).max(1) as u64;
-        let nv = (p1.degree.len() - 1) as u32;
-        let mut out = Vec::new();
-        let (mut lo, mut load) = (0u32, 0u64);
-        for v in 0..nv {
-            let d = u64::from(p1.degree[v as usize]);
-            if v > lo && load + d > per {
-                out.push(lo..v);
-                (lo, load) = (v, 0);
-            }
-            load += d;
+        match &self.p1 {
+            Some(p1) => plan_ranges(&p1.degree[..p1.degree.len() - 1], budget),
+            None => Vec::new(),
         }
-        if nv > lo {
-            out.push(lo..nv);
-        }
-        out
     }
 
-    /// Pass 2 over the vertices of `r` (the next of [`BoundedCheck::ranges`]): `tris` replays
-    /// every triangle's ids in index order.
-    pub fn vertex_range(&mut self, r: Range<u32>, tris: impl Iterator<Item = [u32; 3]>) {
+    /// Pass 2 over the vertices of `r`: the ranges must be visited in order and cover the
+    /// vertices without gaps (those of [`BoundedCheck::ranges`], or of [`plan_ranges`] over
+    /// bounds of the degrees). `tris` replays, in index order, `(index, ids)` of at least every
+    /// triangle with a vertex in `r` (others are ignored).
+    pub fn vertex_range(&mut self, r: Range<u32>, tris: impl Iterator<Item = (u32, [u32; 3])>) {
         let Some(p1) = &self.p1 else { return };
         debug_assert_eq!(r.start, self.done_to, "ranges in order");
         let nv = p1.degree.len() - 1;
@@ -109,33 +96,33 @@ impl BoundedCheck {
             start[k + 1] = start[k] + p1.degree[lo + k] as usize;
         }
         let mut fill = start[..n].to_vec();
-        let mut inc = vec![(0u32, [0u32; 3]); start[n]];
-        for (ti, t) in tris.enumerate() {
+        // (triangle, the ids after this vertex in the triangle's order): the triangle rotated
+        // to start at the vertex, which is all `VertexPass` reads.
+        let mut inc = vec![(0u32, [0u32; 2]); start[n]];
+        for (ti, t) in tris {
             // The triangles pass 1 counted: ids in range and distinct.
             if well_formed::bad_index(&t, nv).is_some() || super::degenerate::repeated_id(t) {
                 continue;
             }
-            for &i in &t {
+            for (c, &i) in t.iter().enumerate() {
                 if r.contains(&i) {
                     let k = i as usize - lo;
-                    inc[fill[k]] = (ti as u32, t);
+                    inc[fill[k]] = (ti, [t[(c + 1) % 3], t[(c + 2) % 3]]);
                     fill[k] += 1;
                 }
             }
         }
         for k in 0..n {
-            let tris = &inc[start[k]..start[k + 1]];
-            self.pass.visit(
-                (lo + k) as u32,
-                tris.iter().copied(),
-                &mut self.s,
-                &mut self.f,
-            );
+            let v = (lo + k) as u32;
+            let tris = inc[start[k]..start[k + 1]]
+                .iter()
+                .map(|&(ti, [a, b])| (ti, [v, a, b]));
+            self.pass.visit(v, tris, &mut self.s, &mut self.f);
         }
         self.done_to = r.end;
     }
 
-    /// The report, once every range has been visited.
+    /// The report, once every vertex has been visited.
     pub fn finish(mut self) -> MeshReport {
         if let Some(p1) = self.p1.as_mut() {
             self.s.non_manifold_vertices = Some(self.pass.non_manifold);
@@ -145,6 +132,29 @@ impl BoundedCheck {
         }
         assemble(self.s, self.f)
     }
+}
+
+/// Vertex ranges, ascending and covering `0..degrees.len()`, each with at most `budget`
+/// bytes of incidence for vertices of `degrees` triangles (a vertex of more is a range of
+/// its own).
+pub fn plan_ranges(degrees: &[u32], budget: usize) -> Vec<Range<u32>> {
+    let per = (budget / INCIDENCE_BYTES).max(1) as u64;
+    let nv = degrees.len() as u32;
+    let mut out = Vec::new();
+    let (mut lo, mut load) = (0u32, 0u64);
+    for (v, &d) in degrees.iter().enumerate() {
+        let v = v as u32;
+        let d = u64::from(d);
+        if v > lo && load + d > per {
+            out.push(lo..v);
+            (lo, load) = (v, 0);
+        }
+        load += d;
+    }
+    if nv > lo {
+        out.push(lo..nv);
+    }
+    out
 }
 
 #[cfg(test)]
@@ -166,7 +176,10 @@ mod tests {
         let ranges = c.ranges(budget);
         let n = ranges.len();
         for r in ranges {
-            c.vertex_range(r, m.triangles.iter().copied());
+            c.vertex_range(
+                r,
+                m.triangles.iter().enumerate().map(|(i, t)| (i as u32, *t)),
+            );
         }
         (c.finish(), n)
     }
@@ -187,7 +200,7 @@ mod tests {
             let (one, n1) = bounded(&m, 1 << 20);
             assert_eq!(n1, 1);
             assert_eq!(one, full);
-            // 16 bytes: a range per vertex.
+            // One entry's bytes: a range per vertex.
             let (many, n) = bounded(&m, INCIDENCE_BYTES);
             assert_eq!(n, 8);
             assert_eq!(many, full);

@@ -131,7 +131,7 @@ mod testmesh;
 
 use thiserror::Error;
 
-pub use bounded::{BoundedCheck, INCIDENCE_BYTES};
+pub use bounded::{BoundedCheck, INCIDENCE_BYTES, plan_ranges};
 pub use degenerate::DEGENERATE_REL_AREA;
 pub use full::check_mesh;
 pub use report::MeshReport;
