@@ -8,8 +8,8 @@
 //! per case.
 //!
 //! Every case runs `soller build CASE --out DIR --format stl --no-report --max-output 3MB`
-//! into a fresh folder (the lithography and LC examples, whose full builds take seconds in a
-//! debug build, run with `--dry-run`); every fourth also `soller optics --design`, every
+//! into a fresh folder (the lithography, LC and radiation examples, whose full builds take
+//! seconds in a debug build, run with `--dry-run` and no output bound); every fourth also `soller optics --design`, every
 //! fourth (shifted) `soller solve --design`. Each command must answer within 20 s with
 //!
 //! * exit 0, leaving no `.soller-*.part` file, and — the validator's verdict on what passed
@@ -61,7 +61,10 @@ fn bases() -> Vec<(String, Value, bool)> {
         .map(|p| {
             let name = p.file_stem().unwrap().to_string_lossy().into_owned();
             let v: Value = serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
-            let slow = v.get("lc").is_some() || name.starts_with("lithography");
+            // The radiation examples are clinical sizes (a 540 × 400 mm LEHR: 10⁵ holes).
+            let slow = v.get("lc").is_some()
+                || v.get("radiation").is_some()
+                || name.starts_with("lithography");
             (name, v, slow)
         })
         .collect()
@@ -639,11 +642,13 @@ fn build_case(
         "stl",
         "--no-report",
         "-q",
-        "--max-output",
-        "3MB",
     ]);
     if dry_run {
+        // A dry run writes nothing, so the disk bound of the full builds does not apply: the
+        // clinical radiation plates (10⁵ holes) are planned, not refused for their size.
         cmd.arg("--dry-run");
+    } else {
+        cmd.args(["--max-output", "3MB"]);
     }
     let code = answer(&format!("{label} build"), cmd, Some(out), failures, tally);
     match code {
