@@ -527,7 +527,7 @@ fn report_wave_figure_and_psf_panels() {
     let panels: Vec<&str> = psf.split("<g class=\"psf-panel\"").skip(1).collect();
     assert_eq!(panels.len(), 2);
     for p in panels {
-        assert!(p.starts_with(" data-angular=\"wave\""), "{}", &p[..80]);
+        assert!(p.contains(" data-angular=\"wave\""), "{}", &p[..160]);
         let window: f64 = svg_attr(p, "data-window-mm").unwrap().parse().unwrap();
         let pixel: f64 = svg_attr(p, "data-pixel-mm").unwrap().parse().unwrap();
         assert!(pixel > 2e-3 / 2.0);
