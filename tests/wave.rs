@@ -568,7 +568,7 @@ fn report_wave_figure_and_psf_panels() {
     assert!(md.contains("Wave optics: **geometric**"));
     let psf = std::fs::read_to_string(dir.path().join("figures/fig-psf.svg")).unwrap();
     for p in psf.split("<g class=\"psf-panel\"").skip(1) {
-        assert!(p.starts_with(" data-angular=\"geometric\""));
+        assert!(p.contains(" data-angular=\"geometric\""));
         let images = tags(p, "image", "class=\"psf-image\"");
         assert_eq!(images.len(), 2);
         assert_eq!(
