@@ -124,12 +124,13 @@ fn evaluate(py: Python<'_>, text: &str, source: &str, args: Vec<String>) -> PyRe
         let camera = soller::cli::build::camera_options(&a, &d);
         let (ev, refusal) =
             soller::cli::build::evaluation(&d, &opts, !a.no_report, camera.as_ref())?;
+        let verdicts = ev.figures.assessment.verdicts();
         let v = serde_json::json!({
             "name": ev.figures.name,
             "optics": ev.figures.optics_json().ok(),
             "fabrication": ev.figures.assessment.fabrication,
-            "verdicts": ev.figures.assessment.verdicts(),
-            "sentence": ev.figures.assessment.verdicts().sentence(),
+            "sentence": verdicts.sentence(),
+            "verdicts": verdicts,
             "warnings": ev.figures.warnings,
             "plan": ev.statement(),
             "refused": refusal.err().map(|e| e.to_string()),

@@ -360,10 +360,7 @@ pub fn run(args: &OpticsArgs) -> Result<u8, crate::Error> {
             let not_finite = |e: serde_json::Error| optics::OpticsError::NotFinite {
                 what: format!("report ({e})"),
             };
-            let mut v = serde_json::to_value(&r).map_err(not_finite)?;
-            if let Some(rad) = &rad {
-                v["radiation"] = serde_json::to_value(rad).map_err(not_finite)?;
-            }
+            let v = crate::evaluate::optics_json(&r, rad.as_ref()).map_err(not_finite)?;
             println!("{}", serde_json::to_string_pretty(&v).map_err(not_finite)?);
         } else {
             print!("{}", optics::render_table(&r));

@@ -208,12 +208,22 @@ impl Figures {
     /// The figures as `soller optics --design F --json` prints them: the optics report, with
     /// the `radiation` block when the design has a radiation section.
     pub fn optics_json(&self) -> Result<serde_json::Value, serde_json::Error> {
-        let mut v = serde_json::to_value(&self.optics)?;
-        if let Some(rad) = &self.radiation {
-            v["radiation"] = serde_json::to_value(rad)?;
-        }
-        Ok(v)
+        optics_json(&self.optics, self.radiation.as_ref())
     }
+}
+
+/// `soller optics --json`'s object: the optics report, with the `radiation` block when there
+/// is one. The one place that shape is made (the CLI, with its flag overrides, and
+/// [`Figures::optics_json`] both call it).
+pub fn optics_json(
+    optics: &OpticsReport,
+    radiation: Option<&RadiationReport>,
+) -> Result<serde_json::Value, serde_json::Error> {
+    let mut v = serde_json::to_value(optics)?;
+    if let Some(rad) = radiation {
+        v["radiation"] = serde_json::to_value(rad)?;
+    }
+    Ok(v)
 }
 
 /// What an evaluation states, as `soller build --dry-run --json` prints it: the plan
