@@ -2,8 +2,10 @@
 # Installs the independent validators used by the test suite, from scratch, into target/:
 #   target/pyenv  Python venv with the versions pinned in tests/py/requirements.txt
 #                 (trimesh, manifold3d, numpy, lxml + networkx for trimesh's 3MF loader)
-#   target/node   npm `gltf-validator` pinned by tests/js/package.json + package-lock.json,
+#   target/node   npm `gltf-validator` and `puppeteer-core` (the studio's browser test)
+#                 pinned by tests/js/package.json + package-lock.json,
 #                 installed with `npm ci`
+#   Debian's chromium and freecad-python3 (apt, only when missing: scripts/setup-*.sh)
 # Idempotent: each install writes a stamp (hash of its pin files and of the interpreter); when
 # the stamp matches and the tools still import, nothing is reinstalled. Fails loudly otherwise.
 set -euo pipefail
@@ -33,7 +35,7 @@ py_stamp="$( { cat "$REQ"; "$PYTHON_BOOT" -c 'import sys; print(sys.version)'; }
 py_ok() {
     [[ -x "$PYENV/bin/python" ]] || return 1
     [[ "$(cat "$PYENV/.soller-stamp" 2>/dev/null)" == "$py_stamp" ]] || return 1
-    "$PYENV/bin/python" -c 'import numpy, trimesh, manifold3d, lxml, networkx, ezdxf, OCP, klayout.db, gdstk, skimage' 2>/dev/null || return 1
+    "$PYENV/bin/python" -c 'import numpy, trimesh, manifold3d, lxml, networkx, ezdxf, OCP, klayout.db, gdstk, skimage, xraylib' 2>/dev/null || return 1
 }
 if py_ok; then
     say "python env up to date ($PYENV)"
@@ -61,7 +63,7 @@ for line in open(sys.argv[1]):
 if bad:
     sys.exit("\n".join(bad))
 PY
-    "$PYENV/bin/python" -c 'import numpy, trimesh, manifold3d, lxml, networkx, ezdxf, OCP, klayout.db, gdstk' || die "import check failed"
+    "$PYENV/bin/python" -c 'import numpy, trimesh, manifold3d, lxml, networkx, ezdxf, OCP, klayout.db, gdstk, xraylib' || die "import check failed"
     echo "$py_stamp" >"$PYENV/.soller-stamp"
 fi
 
@@ -69,12 +71,12 @@ fi
 node_stamp="$( { cat "$PKG" "$LOCK"; node --version; } | sha256sum | cut -d' ' -f1)"
 node_ok() {
     [[ "$(cat "$NODEDIR/.soller-stamp" 2>/dev/null)" == "$node_stamp" ]] || return 1
-    NODE_PATH="$NODEDIR/node_modules" node -e 'require("gltf-validator")' 2>/dev/null || return 1
+    NODE_PATH="$NODEDIR/node_modules" node -e 'require("gltf-validator"); require("puppeteer-core")' 2>/dev/null || return 1
 }
 if node_ok; then
     say "node env up to date ($NODEDIR)"
 else
-    say "installing gltf-validator into $NODEDIR"
+    say "installing gltf-validator and puppeteer-core into $NODEDIR"
     rm -rf "$NODEDIR"
     mkdir -p "$NODEDIR"
     cp "$PKG" "$LOCK" "$NODEDIR/"
@@ -82,11 +84,15 @@ else
         || die "npm ci failed"
     NODE_PATH="$NODEDIR/node_modules" node -e '
         const v = require("gltf-validator");
-        console.log("  gltf-validator " + v.version());' || die "gltf-validator does not load"
+        console.log("  gltf-validator " + v.version());
+        console.log("  puppeteer-core " + require("puppeteer-core/package.json").version);' || die "gltf-validator or puppeteer-core does not load"
     echo "$node_stamp" >"$NODEDIR/.soller-stamp"
 fi
 
 # ---------------------------------------------------------------- chromium (report render test)
 bash "$ROOT/scripts/setup-chromium.sh" || die "chromium install failed"
+
+# ---------------------------------------------------------------- freecad (STEP assembly test)
+bash "$ROOT/scripts/setup-freecad.sh" || die "freecad install failed"
 
 say "ready: SOLLER_PYTHON=$PYENV/bin/python NODE_PATH=$NODEDIR/node_modules"

@@ -158,7 +158,8 @@ pub struct Summary {
     pub optics: OpticsReport,
     /// Things the user should know that did not stop the build.
     pub warnings: Vec<String>,
-    /// The STEP writer's account of its solid, when STEP was written.
+    /// The STEP writer's account of what it wrote, when STEP was written: of
+    /// `collimator.step` (the assembly), else of `collimator-solid.step`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub step: Option<StepInfo>,
     /// The design checked against every fabrication preset.
@@ -169,6 +170,10 @@ pub struct Summary {
     /// The LC outputs, when the design has an `lc` section.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lc: Option<LcSummary>,
+    /// The radiation figures, when the design has a `radiation` section (the evaluation's,
+    /// as `soller optics --json` prints them).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub radiation: Option<crate::radiation::RadiationReport>,
     /// The GDSII mask's figures (with `--format gds` or `gwl`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub litho: Option<serde_json::Value>,
