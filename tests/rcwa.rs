@@ -244,7 +244,7 @@ fn cli_rcwa_1d_reports_orders_and_convergence() {
     }
     for (args, flag) in [
         (vec!["--method", "rcwa-1d"], "--method"),
-        (vec!["--method", "rcwa", "--pitch", "2um"], "--method"),
+        (vec!["--method", "rcwa"], "--method"),
         (vec!["--pitch", "1um"], "--hole"),
         (vec!["--pitch", "2um", "--orders", "20"], "--orders"),
     ] {

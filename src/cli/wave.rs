@@ -31,13 +31,13 @@ pub struct WaveArgs {
     /// Lattice pitch Λ (centre-to-centre), with unit; needed by the RCWA methods.
     #[arg(long, value_name = "LENGTH", allow_hyphen_values = true)]
     pub pitch: Option<String>,
-    /// Solver: `rcwa-1d` (lamellar slit lattice, needs --pitch), `bpm` (scalar single hole)
-    /// or `auto` (rcwa-1d when a pitch is given, else bpm) [default: auto]. The 2-D `rcwa`
-    /// is not implemented yet and is refused.
+    /// Solver: `rcwa` (2-D square lattice of square holes, needs --pitch), `rcwa-1d`
+    /// (lamellar slit lattice, needs --pitch), `bpm` (scalar single hole) or `auto` (with a
+    /// pitch: rcwa when Λ/λ ≤ 8, else rcwa-1d; without: bpm) [default: auto].
     #[arg(long, value_name = "METHOD")]
     pub method: Option<String>,
-    /// Fourier orders N (odd, ≥ 3) for RCWA; the estimate is refined at about 1.5 N
-    /// [default: 2·(2Λ/λ + 10) + 1].
+    /// Fourier orders (odd, ≥ 3) for RCWA, per axis for `rcwa` (N = orders²); the estimate
+    /// is refined at about 1.5 N [default rcwa-1d: 2·(⌈2Λ/λ⌉ + 10) + 1; rcwa: 2·(⌈Λ/λ⌉ + 3) + 1].
     #[arg(long, value_name = "N")]
     pub orders: Option<usize>,
     /// Print one JSON object instead of the table.
@@ -58,13 +58,14 @@ pub struct WaveReport {
     pub wall_index: WallIndex,
     /// Incidence angles, degrees.
     pub angles_deg: Vec<f64>,
-    /// The solver used: `rcwa-1d` or `bpm`.
+    /// The solver used: `rcwa`, `rcwa-1d` or `bpm`.
     pub method: &'static str,
     /// Why this solver (`auto` states its choice) and what it models.
     pub method_note: String,
     /// Lattice pitch Λ, µm (null: none given).
     pub pitch_um: Option<f64>,
-    /// Open fraction a/Λ of the lattice (1-D: a slit per period); null without a pitch.
+    /// Open fraction of the lattice: (a/Λ)² for rcwa, a/Λ for rcwa-1d and bpm (a slit per
+    /// period); null without a pitch.
     pub open_fraction: Option<f64>,
     /// T(θ): power transmitted per unit cell over the power incident on it (RCWA, includes
     /// the open fraction; unpolarised = mean of s and p), or the single hole's T (BPM, no
@@ -78,7 +79,7 @@ pub struct WaveReport {
     pub transmission_p: Option<Vec<Option<f64>>>,
     /// Unpolarised 0th-order T(θ) (RCWA only; null if not converged).
     pub transmission_0th: Option<Vec<Option<f64>>>,
-    /// Fourier orders of the reported RCWA values (null for BPM).
+    /// Fourier orders of the reported RCWA values, all (m, n) for rcwa (null for BPM).
     pub orders: Option<usize>,
     /// The RCWA convergence estimate (null for BPM).
     pub convergence: Option<ConvergenceReport>,
@@ -214,23 +215,45 @@ pub fn parse_angles(flag: &str, s: &str) -> Result<Vec<f64>, WaveError> {
 /// The solver `soller wave` runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Method {
+    Rcwa,
     Rcwa1d,
     Bpm,
 }
 
-fn parse_method(s: Option<&str>, pitch: Option<f64>) -> Result<(Method, String), WaveError> {
+/// Largest Λ/λ that `auto` sends to the 2-D RCWA: its default orders per axis,
+/// 2·(⌈Λ/λ⌉ + 3) + 1, refined, stay within [`wave::MAX_ORDERS_AXIS_2D`].
+pub const AUTO_2D_MAX_PERIOD_WAVELENGTHS: f64 = 8.0;
+
+fn parse_method(
+    s: Option<&str>,
+    pitch: Option<f64>,
+    wavelength: f64,
+) -> Result<(Method, String), WaveError> {
     let bad = |v: &str, limit: &str| WaveError::Input {
         field: "--method".into(),
         value: v.into(),
         limit: limit.into(),
     };
+    const NOTE_2D: &str = "rcwa: rigorous (vector) 2-D solution of the square lattice of square \
+                           holes of side a and pitch Λ (crosstalk between holes included)";
+    const NOTE_1D: &str =
+        "rcwa-1d: rigorous (vector) solution of a lattice of slits of width a and pitch Λ";
     match s.unwrap_or("auto") {
         "auto" => Ok(match pitch {
-            Some(_) => (
+            Some(p) if p / wavelength <= AUTO_2D_MAX_PERIOD_WAVELENGTHS => (
+                Method::Rcwa,
+                format!(
+                    "auto: Λ/λ = {} ≤ {AUTO_2D_MAX_PERIOD_WAVELENGTHS}, so {NOTE_2D}",
+                    units::round_sig(p / wavelength, 4)
+                ),
+            ),
+            Some(p) => (
                 Method::Rcwa1d,
-                "auto: rcwa-1d, rigorous (vector) solution of a lattice of slits of width a and \
-                 pitch Λ (the 2-D hole lattice solver is not implemented yet)"
-                    .into(),
+                format!(
+                    "auto: Λ/λ = {} > {AUTO_2D_MAX_PERIOD_WAVELENGTHS} (too many 2-D orders), \
+                     so {NOTE_1D}",
+                    units::round_sig(p / wavelength, 4)
+                ),
             ),
             None => (
                 Method::Bpm,
@@ -239,21 +262,14 @@ fn parse_method(s: Option<&str>, pitch: Option<f64>) -> Result<(Method, String),
                     .into(),
             ),
         }),
-        "rcwa-1d" if pitch.is_some() => Ok((
-            Method::Rcwa1d,
-            "rcwa-1d: rigorous (vector) solution of a lattice of slits of width a and pitch Λ"
-                .into(),
-        )),
-        "rcwa-1d" => Err(bad("rcwa-1d", "needs --pitch (the lattice period)")),
+        "rcwa" if pitch.is_some() => Ok((Method::Rcwa, NOTE_2D.into())),
+        "rcwa-1d" if pitch.is_some() => Ok((Method::Rcwa1d, NOTE_1D.into())),
+        m @ ("rcwa" | "rcwa-1d") => Err(bad(m, "needs --pitch (the lattice period)")),
         "bpm" => Ok((
             Method::Bpm,
             "bpm: scalar split-step model of one slit-like hole".into(),
         )),
-        "rcwa" => Err(bad(
-            "rcwa",
-            "the 2-D lattice RCWA is not implemented yet; use rcwa-1d (slit lattice) or bpm",
-        )),
-        other => Err(bad(other, "expected rcwa-1d, bpm or auto")),
+        other => Err(bad(other, "expected rcwa, rcwa-1d, bpm or auto")),
     }
 }
 
@@ -278,12 +294,15 @@ pub fn report_for_args(args: &WaveArgs) -> Result<WaveReport, crate::Error> {
         None => None,
     };
     let angles = parse_angles("--angles", args.angles.as_deref().unwrap_or("0:20:2"))?;
-    let (method, note) = parse_method(args.method.as_deref(), pitch)?;
+    let (method, note) = parse_method(args.method.as_deref(), pitch, l)?;
     let run = || -> Result<WaveReport, WaveError> {
         let hole = Hole::new(a, h, l, wall)?;
         let rad: Vec<f64> = angles.iter().map(|d| d.to_radians()).collect();
         let nf = hole.fresnel_number();
-        let fill = pitch.map(|p| a / p);
+        let fill = pitch.map(|p| match method {
+            Method::Rcwa => (a / p).powi(2),
+            _ => a / p,
+        });
         let f = fill.unwrap_or(1.0);
         let geo: Vec<f64> = rad
             .iter()
@@ -321,43 +340,24 @@ pub fn report_for_args(args: &WaveArgs) -> Result<WaveReport, crate::Error> {
             },
         };
         match (method, pitch) {
+            (Method::Rcwa, Some(p)) => {
+                let g = wave::SquareLattice::new(p, a, h, l, wall)?;
+                let mut all = rad.clone();
+                all.push(0.0);
+                let c = wave::curve_2d(&g, &all, args.orders)?;
+                fill_rcwa(&mut r, &c, "rcwa", g.open_fraction())?;
+                r.caveats = vec![
+                    "rcwa: square holes with vertical walls in a square lattice, tilt towards a \
+                     lattice vector; `orders` counts all (m, n) orders, (2M + 1)²"
+                        .into(),
+                ];
+            }
             (Method::Rcwa1d, Some(p)) => {
                 let g = wave::Lamellar::new(p, a, h, l, wall)?;
                 let mut all = rad.clone();
                 all.push(0.0);
                 let c = wave::curve_1d(&g, &all, args.orders)?;
-                let (normal, pts) = c.points.split_last().ok_or(WaveError::NotFinite {
-                    what: "empty curve".into(),
-                })?;
-                let shown = |v: f64, ok: bool| ok.then_some(r6(v));
-                let col = |get: &dyn Fn(&wave::CurvePoint) -> f64| -> Vec<Option<f64>> {
-                    pts.iter().map(|q| shown(get(q), q.converged)).collect()
-                };
-                r.method = "rcwa-1d";
-                r.transmission = col(&|q| q.transmission);
-                r.transmission_hole = col(&|q| q.transmission / g.open_fraction());
-                r.transmission_s = Some(col(&|q| q.transmission_s));
-                r.transmission_p = Some(col(&|q| q.transmission_p));
-                r.transmission_0th = Some(col(&|q| q.transmission_0th));
-                r.orders = Some(c.orders);
-                r.transmission_normal = shown(normal.transmission, normal.converged);
-                r.acceptance_fwhm_deg = rcwa_fwhm_deg(normal, pts);
-                r.convergence = Some(ConvergenceReport {
-                    orders_coarse: c.orders_coarse,
-                    orders: c.orders,
-                    delta: pts.iter().map(|q| units::round_sig(q.delta, 3)).collect(),
-                    converged_at: pts.iter().map(|q| q.converged).collect(),
-                    converged: pts.iter().all(|q| q.converged),
-                    rule: format!(
-                        "|T(N) − T(≈1.5N)| ≤ {}·T + {} for T, T_s, T_p and T_0th",
-                        wave::CONVERGENCE_REL,
-                        wave::CONVERGENCE_ABS
-                    ),
-                    unconverged_estimate: pts
-                        .iter()
-                        .map(|q| (!q.converged).then_some(r6(q.transmission)))
-                        .collect(),
-                });
+                fill_rcwa(&mut r, &c, "rcwa-1d", g.open_fraction())?;
                 r.caveats = vec![
                     "rcwa-1d models slits (walls infinitely long along the slit), not a 2-D \
                      lattice of holes; for square or hexagonal holes it is the 1-D analogue"
@@ -384,6 +384,49 @@ pub fn report_for_args(args: &WaveArgs) -> Result<WaveReport, crate::Error> {
         Ok(r)
     };
     run().map_err(|e| e.with_field(flag_of).into())
+}
+
+/// Fills the RCWA columns of the report from a curve whose last point is θ = 0; unconverged
+/// values are null (their estimate goes to `convergence.unconverged_estimate`).
+fn fill_rcwa(
+    r: &mut WaveReport,
+    c: &wave::Curve,
+    method: &'static str,
+    open_fraction: f64,
+) -> Result<(), WaveError> {
+    let (normal, pts) = c.points.split_last().ok_or(WaveError::NotFinite {
+        what: "empty curve".into(),
+    })?;
+    let shown = |v: f64, ok: bool| ok.then_some(r6(v));
+    let col = |get: &dyn Fn(&wave::CurvePoint) -> f64| -> Vec<Option<f64>> {
+        pts.iter().map(|q| shown(get(q), q.converged)).collect()
+    };
+    r.method = method;
+    r.transmission = col(&|q| q.transmission);
+    r.transmission_hole = col(&|q| q.transmission / open_fraction);
+    r.transmission_s = Some(col(&|q| q.transmission_s));
+    r.transmission_p = Some(col(&|q| q.transmission_p));
+    r.transmission_0th = Some(col(&|q| q.transmission_0th));
+    r.orders = Some(c.orders);
+    r.transmission_normal = shown(normal.transmission, normal.converged);
+    r.acceptance_fwhm_deg = rcwa_fwhm_deg(normal, pts);
+    r.convergence = Some(ConvergenceReport {
+        orders_coarse: c.orders_coarse,
+        orders: c.orders,
+        delta: pts.iter().map(|q| units::round_sig(q.delta, 3)).collect(),
+        converged_at: pts.iter().map(|q| q.converged).collect(),
+        converged: pts.iter().all(|q| q.converged),
+        rule: format!(
+            "|T(N) − T(≈1.5N)| ≤ {}·T + {} for T, T_s, T_p and T_0th",
+            wave::CONVERGENCE_REL,
+            wave::CONVERGENCE_ABS
+        ),
+        unconverged_estimate: pts
+            .iter()
+            .map(|q| (!q.converged).then_some(r6(q.transmission)))
+            .collect(),
+    });
+    Ok(())
 }
 
 /// FWHM from the requested angles: 2× the first angle ≥ 0 where T falls below T(0)/2,

@@ -110,12 +110,15 @@
 //! * `acceptance`: what is built on it: T(θ) curves, the acceptance FWHM, the 1D PSF.
 //! * `rcwa1d`: the rigorous 1-D RCWA of a lamellar slit lattice ([`solve_1d`], [`curve_1d`]), TE
 //!   and TM with Li's factorisation, in scattering-matrix form (docs/wave.md).
+//! * `rcwa2d`: the rigorous 2-D RCWA of a square lattice of square holes ([`solve_2d`],
+//!   [`curve_2d`]), vector fields with Li's (1997) crossed-grating factorisation.
 
 mod acceptance;
 mod bpm;
 mod grid;
 mod hole;
 mod rcwa1d;
+mod rcwa2d;
 mod regime;
 
 use thiserror::Error;
@@ -135,6 +138,10 @@ pub use hole::{
 pub use rcwa1d::{
     CONVERGENCE_ABS, CONVERGENCE_REL, Curve, CurvePoint, Diffraction, Lamellar, MAX_ORDERS_1D,
     Polarisation, curve as curve_1d, solve as solve_1d,
+};
+pub use rcwa2d::{
+    Diffraction2d, Factorisation, MAX_ORDERS_AXIS_2D, SquareLattice, curve as curve_2d,
+    refined_half_orders, solve as solve_2d, solve_with as solve_2d_with,
 };
 pub use regime::{
     HIGH_CONTRAST_INDEX, HIGH_CONTRAST_KAPPA, NF_DIFFRACTION, NF_GEOMETRIC, NF_SIMULATE, Regime,

@@ -143,18 +143,18 @@ fn coefficient(k: i64, f_wall: c64, f_air: c64, fill: f64) -> c64 {
     base + (f_air - f_wall) * step
 }
 
-fn toeplitz(n: usize, f_wall: c64, f_air: c64, fill: f64) -> Mat<c64> {
+pub(super) fn toeplitz(n: usize, f_wall: c64, f_air: c64, fill: f64) -> Mat<c64> {
     let coef: Vec<c64> = (0..2 * n)
         .map(|i| coefficient(i as i64 - n as i64, f_wall, f_air, fill))
         .collect();
     Mat::from_fn(n, n, |i, j| coef[i + n - j])
 }
 
-fn not_finite(what: &str) -> WaveError {
+pub(super) fn not_finite(what: &str) -> WaveError {
     WaveError::NotFinite { what: what.into() }
 }
 
-fn inverse(m: MatRef<'_, c64>) -> Mat<c64> {
+pub(super) fn inverse(m: MatRef<'_, c64>) -> Mat<c64> {
     let n = m.nrows();
     m.partial_piv_lu().solve(Mat::<c64>::identity(n, n))
 }
@@ -170,7 +170,7 @@ fn kz_air(kx: f64) -> c64 {
 }
 
 /// The root q of q² with Im q ≥ 0 (and Re q ≥ 0 when Im q = 0).
-fn root(q2: c64) -> c64 {
+pub(super) fn root(q2: c64) -> c64 {
     let q = q2.sqrt();
     if q.im < 0.0 || (q.im == 0.0 && q.re < 0.0) {
         -q
@@ -324,39 +324,61 @@ pub struct Curve {
 /// [`Lamellar::default_half_orders`]) and at about 1.5 N, in parallel over angles and
 /// polarisations (deterministic: each solve is independent and collected in order).
 pub fn curve(g: &Lamellar, angles_rad: &[f64], orders: Option<usize>) -> Result<Curve, WaveError> {
-    use rayon::prelude::*;
-    let m = match orders {
-        Some(n) if n < 3 || n % 2 == 0 => {
-            return Err(WaveError::input(
-                "orders",
-                n.to_string(),
-                "must be odd and ≥ 3",
-            ));
-        }
-        Some(n) => (n - 1) / 2,
-        None => g.default_half_orders(),
-    };
+    let m = half_orders(orders, g.default_half_orders())?;
     let m_hi = (3 * m).div_ceil(2);
-    let jobs: Vec<(f64, Polarisation, usize)> = angles_rad
+    let points = refined_points(angles_rad, m, m_hi, |t, k| {
+        Ok((
+            solve(g, Polarisation::S, t, k)?,
+            solve(g, Polarisation::P, t, k)?,
+        ))
+    })?;
+    Ok(Curve {
+        orders_coarse: 2 * m + 1,
+        orders: 2 * m_hi + 1,
+        points,
+    })
+}
+
+/// The half-order count M of an `orders` option (N = 2M + 1, odd ≥ 3), or `default`.
+pub(super) fn half_orders(orders: Option<usize>, default: usize) -> Result<usize, WaveError> {
+    match orders {
+        Some(n) if n < 3 || n % 2 == 0 => Err(WaveError::input(
+            "orders",
+            n.to_string(),
+            "must be odd and ≥ 3",
+        )),
+        Some(n) => Ok((n - 1) / 2),
+        None => Ok(default),
+    }
+}
+
+/// The points of a [`Curve`]: `solve(θ, M)` gives (s, p) at half-order count M; every angle is
+/// solved at `m` and `m_hi`, in parallel (collected in order, so deterministic), and the
+/// refined values are reported with the change between the two as the convergence estimate.
+pub(super) fn refined_points<F>(
+    angles_rad: &[f64],
+    m: usize,
+    m_hi: usize,
+    solve: F,
+) -> Result<Vec<CurvePoint>, WaveError>
+where
+    F: Fn(f64, usize) -> Result<(Diffraction, Diffraction), WaveError> + Sync,
+{
+    use rayon::prelude::*;
+    let jobs: Vec<(f64, usize)> = angles_rad
         .iter()
-        .flat_map(|&t| {
-            [m, m_hi].into_iter().flat_map(move |k| {
-                [Polarisation::S, Polarisation::P]
-                    .into_iter()
-                    .map(move |p| (t, p, k))
-            })
-        })
+        .flat_map(|&t| [(t, m), (t, m_hi)])
         .collect();
-    let out: Vec<Diffraction> = jobs
+    let out: Vec<(Diffraction, Diffraction)> = jobs
         .par_iter()
-        .map(|&(t, p, k)| solve(g, p, t, k))
+        .map(|&(t, k)| solve(t, k))
         .collect::<Result<_, _>>()?;
     let ok = |lo: f64, hi: f64| (hi - lo).abs() <= CONVERGENCE_REL * hi.abs() + CONVERGENCE_ABS;
-    let points = angles_rad
+    Ok(angles_rad
         .iter()
-        .zip(out.chunks_exact(4))
+        .zip(out.chunks_exact(2))
         .map(|(&theta, c)| {
-            let (s0, p0, s1, p1) = (c[0], c[1], c[2], c[3]);
+            let ((s0, p0), (s1, p1)) = (c[0], c[1]);
             let pairs = [
                 (
                     (s0.transmission + p0.transmission) / 2.0,
@@ -379,12 +401,7 @@ pub fn curve(g: &Lamellar, angles_rad: &[f64], orders: Option<usize>) -> Result<
                 converged: pairs.iter().all(|&(a, b)| ok(a, b)),
             }
         })
-        .collect();
-    Ok(Curve {
-        orders_coarse: 2 * m + 1,
-        orders: 2 * m_hi + 1,
-        points,
-    })
+        .collect())
 }
 
 #[cfg(test)]
