@@ -79,11 +79,14 @@ fn lattices() -> Vec<SquareLattice> {
         .collect()
 }
 
+/// (pitch, hole, H, λ in µm, κ, θ in degrees, T_s, T_p).
+type Reference = (f64, f64, f64, f64, f64, f64, f64, f64);
+
 /// fmmax 1.7.1 (jax 0.10.2), `Formulation.JONES_DIRECT`, circular truncation at 241 terms,
 /// 400×400 grid (tests/py/rcwa2d_fmmax.py; from 145 to 241 terms the values move by ≤ 1 %
 /// except the 7.5 µm design: lossless T(0) 0.804 → 0.779, black resin 8.0e-4 → 5.9e-4):
 /// (pitch, hole, H, λ in µm, κ of a wall 1.5 + iκ, θ in degrees, T_s, T_p).
-const FMMAX: [(f64, f64, f64, f64, f64, f64, f64, f64); 12] = [
+const FMMAX: [Reference; 12] = [
     (2.0, 1.0, 7.5, 0.55, 0.0, 0.0, 0.778553, 0.778553),
     (2.0, 1.0, 7.5, 0.55, 0.0, 10.0, 0.871402, 0.87114),
     (2.0, 1.0, 7.5, 0.55, 0.05, 0.0, 0.000591812, 0.000591814),
