@@ -276,11 +276,18 @@ fn check(case: &Case) {
     }
 }
 
+// 500 random designs, as two tests of 250 so that the test harness runs them on two threads
+// (each draws its own random cases).
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 500, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 250, failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn every_command_gives_the_same_verdict(c in case()) {
+        check(&c);
+    }
+
+    #[test]
+    fn every_command_gives_the_same_verdict_again(c in case()) {
         check(&c);
     }
 }
