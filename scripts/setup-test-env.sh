@@ -35,7 +35,7 @@ py_stamp="$( { cat "$REQ"; "$PYTHON_BOOT" -c 'import sys; print(sys.version)'; }
 py_ok() {
     [[ -x "$PYENV/bin/python" ]] || return 1
     [[ "$(cat "$PYENV/.soller-stamp" 2>/dev/null)" == "$py_stamp" ]] || return 1
-    "$PYENV/bin/python" -c 'import numpy, trimesh, manifold3d, lxml, networkx, ezdxf, OCP, klayout.db, gdstk, skimage, xraylib' 2>/dev/null || return 1
+    "$PYENV/bin/python" -c 'import numpy, trimesh, manifold3d, lxml, networkx, ezdxf, OCP, klayout.db, gdstk, skimage, xraylib, h5py, nexusformat' 2>/dev/null || return 1
 }
 if py_ok; then
     say "python env up to date ($PYENV)"

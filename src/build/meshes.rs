@@ -166,10 +166,12 @@ fn write_one(
                 step: Some(info),
             })
         }
-        Format::Gds | Format::Gwl => Err(MeshError::Protocol(format!(
-            "{} is not a mesh format (written by build::litho)",
-            format.describe()
-        ))
-        .into()),
+        Format::Gds | Format::Gwl | Format::Gate | Format::Nexus | Format::Mcstas => {
+            Err(MeshError::Protocol(format!(
+                "{} is not a mesh format (written by build::litho or the exports)",
+                format.describe()
+            ))
+            .into())
+        }
     }
 }

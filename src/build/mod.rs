@@ -284,7 +284,7 @@ pub fn build_with(
             Some(report)
         }
     };
-    let litho_written = if opts.formats.iter().any(|f| !f.is_mesh()) {
+    let litho_written = if opts.formats.iter().any(|f| f.is_litho()) {
         let _line = progress.stage("writing the lithography files (GDSII, GWL)");
         let w = litho::write(&ev.litho, design, &ev.placement.outline, &mut stage)?;
         files.extend(w.files.iter().cloned());
@@ -292,6 +292,14 @@ pub fn build_with(
     } else {
         None
     };
+    for (path, bytes, kind) in crate::evaluate::exports::files(
+        design,
+        &ev.placement,
+        ev.figures.radiation.as_ref(),
+        &opts.formats,
+    )? {
+        files.push(stage.write_bytes(&path, kind, &bytes)?);
+    }
     let resolved = design.resolved_json().map_err(|source| BuildError::Json {
         what: "design.json",
         source,

@@ -17,7 +17,8 @@ pub struct BuildArgs {
     pub out: Option<PathBuf>,
     /// Formats to write, comma-separated: stl, glb, 3mf, step (an instanced assembly of
     /// touching cell solids, opens in seconds), step-solid (one solid, for booleans and
-    /// areas), gds (GDSII mask layout), gwl (two-photon write job); `+step` adds STEP (any
+    /// areas), gds (GDSII mask layout), gwl (two-photon write job), gate, nexus, mcstas
+    /// (simulation exports of a design with a `radiation` section); `+step` adds STEP (any
     /// `+name` adds a format) to the defaults.
     #[arg(long, default_value = crate::build::DEFAULT_FORMATS)]
     pub format: String,

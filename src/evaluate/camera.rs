@@ -105,12 +105,6 @@ pub fn plan(plan: &mut Plan, design: &Design, o: &CameraOptions) -> Result<(), E
             }
         })
         .collect();
-    let at = plan
-        .files
-        .iter()
-        .position(|f| f.path == "summary.json")
-        .unwrap_or(plan.files.len());
-    plan.files.splice(at..at, planned);
-    plan.total_bytes = plan.files.iter().map(|f| f.bytes).sum();
+    plan.insert_before("summary.json", planned);
     Ok(())
 }

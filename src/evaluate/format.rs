@@ -37,6 +37,15 @@ pub enum Format {
     Gds,
     /// Nanoscribe GWL two-photon job folder `gwl/`, µm (no mesh; see [`crate::io::gwl`]).
     Gwl,
+    /// An opengate (GATE 10) Python geometry `gate/collimator.py`, mm (designs with a
+    /// `radiation` section; [`crate::radiation::export`]).
+    Gate,
+    /// NeXus `NXcollimator` fields `nexus/NXcollimator.json` and their h5py writer (designs
+    /// with a `radiation` section).
+    Nexus,
+    /// A McStas `Collimator_linear` line `mcstas/collimator_linear.instr`, m and arc minutes
+    /// (designs with a `radiation` section).
+    Mcstas,
 }
 
 impl Format {
@@ -50,6 +59,9 @@ impl Format {
             Format::StepSolid => "collimator-solid.step",
             Format::Gds => "collimator.gds",
             Format::Gwl => "gwl/job.gwl",
+            Format::Gate => "gate/collimator.py",
+            Format::Nexus => "nexus/NXcollimator.json",
+            Format::Mcstas => "mcstas/collimator_linear.instr",
         }
     }
 
@@ -63,6 +75,9 @@ impl Format {
             Format::StepSolid => "STEP AP214 (ISO 10303-21), single solid",
             Format::Gds => "GDSII stream",
             Format::Gwl => "Nanoscribe GWL",
+            Format::Gate => "opengate (GATE 10) Python geometry",
+            Format::Nexus => "NeXus NXcollimator fields (JSON)",
+            Format::Mcstas => "McStas Collimator_linear component",
         }
     }
 
@@ -81,13 +96,27 @@ impl Format {
             Format::Glb => "m, +Y up",
             Format::Gds => "user unit 1 µm, database unit 1 nm",
             Format::Gwl => "µm",
+            Format::Gate => "mm (× g4_units.mm), g/cm³",
+            Format::Nexus => "as each field's units (degrees, mm, Hz)",
+            Format::Mcstas => "m, arc minutes",
         }
     }
 
     /// True for the mesh formats (streamed from the validated mesh); false for GDSII and GWL,
-    /// which instance the lattice and need no mesh.
+    /// which instance the lattice and need no mesh, and for the simulation exports.
     pub fn is_mesh(self) -> bool {
-        !matches!(self, Format::Gds | Format::Gwl)
+        !matches!(self, Format::Gds | Format::Gwl) && !self.is_simulation()
+    }
+
+    /// True for the lithography formats (GDSII, GWL).
+    pub fn is_litho(self) -> bool {
+        matches!(self, Format::Gds | Format::Gwl)
+    }
+
+    /// True for the simulation exports (GATE, NeXus, McStas), which need a `radiation`
+    /// section.
+    pub fn is_simulation(self) -> bool {
+        matches!(self, Format::Gate | Format::Nexus | Format::Mcstas)
     }
 
     /// Parses a comma-separated list such as `stl,glb`; entries written `+step` add to
@@ -110,11 +139,14 @@ impl Format {
                 "step-solid" | "stp-solid" => Format::StepSolid,
                 "gds" | "gdsii" | "gds2" => Format::Gds,
                 "gwl" => Format::Gwl,
+                "gate" | "opengate" => Format::Gate,
+                "nexus" | "nxcollimator" => Format::Nexus,
+                "mcstas" => Format::Mcstas,
                 _ => {
                     return Err(InputError::new(
                         "--format",
                         part,
-                        "must be a comma-separated list of: stl, glb, 3mf, step, step-solid, gds, gwl",
+                        "must be a comma-separated list of: stl, glb, 3mf, step, step-solid, gds, gwl, gate, nexus, mcstas",
                     ));
                 }
             };
@@ -126,7 +158,7 @@ impl Format {
             return Err(InputError::new(
                 "--format",
                 s,
-                "must name at least one of: stl, glb, 3mf, step, step-solid, gds, gwl",
+                "must name at least one of: stl, glb, 3mf, step, step-solid, gds, gwl, gate, nexus, mcstas",
             ));
         }
         v.sort();

@@ -31,8 +31,10 @@
 //! * `litho`: the GDSII and two-photon plans ([`litho::LithoPlan`]).
 //! * `camera`: the camera options' check and its planned files.
 //! * `radiation`: the radiation inverse design (`solve --penetration`, `--resolution`).
+//! * `exports`: the simulation exports' files (GATE, NeXus, McStas), planned exactly.
 
 pub mod camera;
+pub mod exports;
 pub mod format;
 pub mod litho;
 pub mod plan;
@@ -292,6 +294,13 @@ pub fn prepare(design: &Design, request: &Request) -> Result<Evaluation, Evaluat
     if let Some(o) = camera {
         camera::plan(&mut plan, design, o)?;
     }
+    exports::plan(
+        &mut plan,
+        design,
+        &placement,
+        figures.radiation.as_ref(),
+        &request.formats,
+    )?;
     let litho = litho::plan(
         design,
         &placement.layout,

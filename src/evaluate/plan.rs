@@ -82,6 +82,20 @@ pub struct Plan {
     pub total_bytes: u64,
 }
 
+impl Plan {
+    /// Inserts `files` before the file at `before` (at the end when it is not planned) and
+    /// sums the total again.
+    pub fn insert_before(&mut self, before: &str, files: Vec<PlannedFile>) {
+        let at = self
+            .files
+            .iter()
+            .position(|f| f.path == before)
+            .unwrap_or(self.files.len());
+        self.files.splice(at..at, files);
+        self.total_bytes = self.files.iter().map(|f| f.bytes).sum();
+    }
+}
+
 /// Bytes of a binary STL of `triangles` triangles; refuses counts past STL's u32.
 pub fn stl_bytes(triangles: u64) -> Result<u64, MeshError> {
     if triangles > u64::from(u32::MAX) {
@@ -476,6 +490,10 @@ pub fn plan(
         None
     };
     for f in formats {
+        // The simulation exports are planned by `exports::plan`, from the figures.
+        if f.is_simulation() {
+            continue;
+        }
         if matches!(f, Format::Gds | Format::Gwl) {
             match litho.as_mut() {
                 // Exact sizes: every file of this format, in the order written.
@@ -537,7 +555,13 @@ pub fn plan(
                 false,
             ),
             Format::Step if crate::io::step::has_assembly(plate) => assembly_estimate(plate),
-            Format::Step | Format::StepSolid | Format::Gds | Format::Gwl => step_estimate(plate),
+            Format::Step
+            | Format::StepSolid
+            | Format::Gds
+            | Format::Gwl
+            | Format::Gate
+            | Format::Nexus
+            | Format::Mcstas => step_estimate(plate),
         };
         files.push(PlannedFile {
             path: f.file_name().to_string(),

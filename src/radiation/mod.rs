@@ -19,9 +19,11 @@
 //! * `neutron`: thermal absorption lengths of blade materials;
 //! * `solve`: septa from a penetration target, length from a resolution, best efficiency;
 //! * `table`: the figures as the readable table;
+//! * `export`: the GATE (opengate), NeXus `NXcollimator` and McStas `Collimator_linear` exports;
 //! * this file: the settings, the X-ray/neutron divergence, and the report.
 
 pub mod attenuation;
+pub mod export;
 pub mod fab;
 pub mod gamma;
 pub mod isotopes;
