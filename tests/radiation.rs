@@ -495,6 +495,21 @@ fn report_shows_the_same_radiation_figures() {
     assert!(md.contains("## Radiation") && html.contains("id=\"radiation\""));
     let traced = soller::units::format_sig(f(&r["penetration"], "traced_fraction"), 6);
     assert!(md.contains(&traced));
+    // The PSF with penetration as a figure: geometric against penetrating, both drawn.
+    let svg = std::fs::read_to_string(dir.path().join("figures/fig-radiation-psf.svg")).unwrap();
+    assert!(md.contains("figures/fig-radiation-psf.svg"));
+    assert!(html.contains("id=\"fig-radiation-psf\""));
+    for c in ["geometric", "penetrating", "total"] {
+        assert!(svg.contains(&format!("data-component=\"{c}\"")), "{c}");
+    }
+    // At 364.5 keV the penetrating photons reach past the geometric cone, where the holes
+    // alone deliver nothing: the figure has a tail the geometric PSF lacks.
+    let psf = r["penetration"]["traced"]["psf"].as_array().unwrap();
+    assert!(
+        psf.iter()
+            .any(|b| f(b, "geometric_per_mm2") == 0.0 && f(b, "penetrating_per_mm2") > 0.0),
+        "no penetrating tail beyond the geometric cone"
+    );
 }
 
 #[test]
@@ -553,4 +568,39 @@ fn resolved_radiation_sections_read_back_identically() {
         assert_eq!(d, again, "{radiation}");
         assert!(d.radiation.is_some());
     }
+}
+
+/// The sensitivity against a vendor's datasheet: Siemens publishes 202 cpm/µCi (91 cps/MBq)
+/// for the Symbia with its LEHR collimator, Tc-99m at 10 cm (Siemens Healthineers, Symbia
+/// product pages, e.g. siemens-healthineers.com/molecular-imaging/spect-ct-scanner/
+/// symbia-prospecta). The LEHR's geometry is SIMIND's `SY-LEHR` record (collim.col, as
+/// used by opengate and pytomography): lead, hexagonal holes 1.11 mm across flats, septa
+/// 0.16 mm, length 24.05 mm. Recomputed by hand: μ = 2.688/mm, L_eff = 23.31 mm,
+/// g = 0.26²·(1.11/23.31)²·(1.11/1.27)² = 1.171·10⁻⁴, × 0.89 photons per decay = 104 cps/MBq
+/// = 231 cpm/µCi, 14.6 % over the datasheet. The formula (a perfect detector, no septal
+/// shadow on the crystal, no energy window) is known to overshoot measured sensitivities by
+/// 10–25 %: the test holds it to that band, so that a wrong K, yield or unit falls out.
+#[test]
+fn sensitivity_overshoots_the_symbia_lehr_datasheet_by_the_known_10_to_25_percent() {
+    const DATASHEET_CPM_PER_UCI: f64 = 202.0;
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("symbia.json");
+    std::fs::write(
+        &p,
+        r#"{"name": "symbia-lehr", "collimator": {"height": "24.05 mm", "pitch": "1.27 mm",
+        "wall": "0.16 mm", "lattice": "hexagonal", "outline": {"rectangle": {"width": "100 mm", "depth": "100 mm"}}},
+        "radiation": {"isotope": "Tc-99m", "material": "lead", "distances": ["10 cm"]}}"#,
+    )
+    .unwrap();
+    let r = block(p.to_str().unwrap());
+    let cpm = f(&r, "sensitivity_cpm_per_uci");
+    let cps = f(&r, "sensitivity_cps_per_mbq");
+    close(cpm, cps * 2.22, "cpm/µCi = 2.22 × cps/MBq");
+    let over = cpm / DATASHEET_CPM_PER_UCI;
+    assert!(
+        (1.10..=1.25).contains(&over),
+        "{cpm} cpm/µCi is {over} × the datasheet's {DATASHEET_CPM_PER_UCI}"
+    );
+    // The hand computation above, to 1 % (μ from the tables, not rounded).
+    assert!((cpm / 231.4 - 1.0).abs() < 0.01, "{cpm}");
 }

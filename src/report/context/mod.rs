@@ -505,6 +505,20 @@ pub fn context(
         ),
         preview,
     );
+    if let Some(rad) = &radiation {
+        let z = rad.resolution.first().map_or(0.0, |row| row.distance_mm);
+        fig(
+            "fig-radiation-psf",
+            "Traced PSF with septal penetration",
+            format!(
+                "The PSF on the detector of a point source at z = {} from the collimator's source-side face, at {} keV, traced through the real lattice (averaged over the source's position against the holes): photons through the holes only (geometric) against those that crossed at least one septum (penetrating), per 10⁶ emitted photons and mm². The penetrating fraction of the detected photons is {}.",
+                format_length(z),
+                round_sig(rad.energy_kev, 6),
+                round_sig(rad.penetration.traced_fraction, 4)
+            ),
+            plots::radiation_psf(rad),
+        );
+    }
     // The LC film's cut, shown in the LC section (the last section with a numbered figure,
     // so numbering it last keeps the numbers in document order).
     if let (Some(film), Some(_)) = (&design.lc, lc) {

@@ -12,16 +12,19 @@
 //!   against distance);
 //! * `psf`: the PSF simulation of the report's distances and the Fig. 7 panels;
 //! * `section`: the dimensioned cross-section of three cells;
-//! * `lc`: the LC film's cut, whole and one corner enlarged, with mm axes.
+//! * `lc`: the LC film's cut, whole and one corner enlarged, with mm axes;
+//! * `radiation`: the traced PSF of a radiation collimator, geometric against penetrating.
 
 mod lc;
 mod optics;
 mod psf;
+mod radiation;
 mod section;
 
 pub use lc::lc_cut;
 pub use optics::{FIG9_ANGLES_DEG, alpha_curvature, blur, light_gathering};
 pub use psf::{PsfPanel, psf_figure, simulate_panels};
+pub use radiation::radiation_psf;
 pub use section::cross_section;
 
 /// Pixels per side of the PSF images in the report (odd: a pixel sits on the foot point).
