@@ -167,17 +167,16 @@ fn check_figures(
     );
 }
 
-/// The opengate plate: every hole soller places (the dry run's count), once; the plate's
-/// shape, size and material. Returns the hole count.
+/// The opengate plate: every hole soller places (`holes`, the dry run's count), once; the
+/// plate's shape, size and material.
 fn check_plate(
     g: &serde_json::Value,
-    design: &str,
+    holes: u64,
     plate: &str,
     size_mm: [f64; 3],
     (element, density): (&str, f64),
     pitch: f64,
-) -> u64 {
-    let holes = dry_run(design)["holes"].as_u64().unwrap();
+) {
     assert_eq!(g["holes"].as_u64(), Some(holes), "every placed hole");
     assert_eq!(g["unique_positions"].as_u64(), Some(holes), "each once");
     assert_eq!(g["plate_type"], plate);
@@ -192,27 +191,31 @@ fn check_plate(
     for nn in [&g["nearest_neighbour_mm"][0], &g["nearest_neighbour_mm"][1]] {
         close(f(nn), pitch, 1e-9, "nearest neighbour = pitch");
     }
-    holes
 }
 
 #[test]
-fn exports_of_a_clinical_lehr_are_read_back_with_its_figures() {
+fn exports_of_a_clinical_lehr_are_read_back_with_its_figures_planned_and_deterministic() {
     let dir = tempfile::tempdir().unwrap();
-    build(LEHR, dir.path());
-    let v = check(dir.path());
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    build(LEHR, &a);
+    build(LEHR, &b);
+    let plan = dry_run(LEHR);
+    planned_as_written(&plan, &a, &b);
+    let holes = plan["holes"].as_u64().unwrap();
+    assert_eq!(holes, 78_514);
+    let v = check(&a);
     let (pitch, t, l) = (1.7, 0.2, 35.0);
     let d = pitch - t;
     check_figures(&v, (d, t, l), [540.0, 400.0], true);
     let g = &v["gate"];
-    let holes = check_plate(
+    check_plate(
         g,
-        LEHR,
+        holes,
         "BoxVolume",
         [540.0, 400.0, 35.0],
         ("Pb", 11.35),
         pitch,
     );
-    assert_eq!(holes, 78_514);
     // Hexagons across flats d, a vertex along +y, the hole length L.
     assert_eq!(
         g["hole_shapes"],
@@ -246,7 +249,7 @@ fn exports_of_a_square_grid_in_a_disc_are_read_back_with_its_figures() {
     let path = design.to_str().unwrap();
     check_plate(
         g,
-        path,
+        dry_run(path)["holes"].as_u64().unwrap(),
         "TubsVolume",
         [30.0, 30.0, 20.0],
         ("W", 17.5),
@@ -264,13 +267,9 @@ fn exports_of_a_square_grid_in_a_disc_are_read_back_with_its_figures() {
     }
 }
 
-#[test]
-fn dry_run_plans_the_exports_at_their_written_size_and_they_are_deterministic() {
-    let dir = tempfile::tempdir().unwrap();
-    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
-    build(LEHR, &a);
-    build(LEHR, &b);
-    let plan = dry_run(LEHR);
+/// Every file of `plan` within ±25 % of its written size in `a` (the exports exactly), and
+/// byte-identical in the second build `b`; summary.json lists the exports with their units.
+fn planned_as_written(plan: &serde_json::Value, a: &Path, b: &Path) {
     let mut seen = 0;
     for file in plan["files"].as_array().unwrap() {
         let path = file["path"].as_str().unwrap();
