@@ -52,18 +52,23 @@ fn dry_run(design: &str) -> serde_json::Value {
     serde_json::from_slice(&build_exports(design, &["--dry-run", "--json"]).stdout).unwrap()
 }
 
-/// The checker's JSON (its last stdout line: nexusformat's validator logs above it).
-fn check(out: &Path) -> serde_json::Value {
+/// Runs the checker on `out`.
+fn run_check(out: &Path) -> std::process::Output {
     let py = std::env::var("SOLLER_PYTHON")
         .expect("SOLLER_PYTHON must point at the test venv (scripts/setup-test-env.sh)");
-    let o = Command::new(py)
+    Command::new(py)
         .arg(concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/tests/py/radiation_exports_check.py"
         ))
         .arg(out)
         .output()
-        .unwrap();
+        .unwrap()
+}
+
+/// The checker's JSON (its last stdout line: nexusformat's validator logs above it).
+fn check(out: &Path) -> serde_json::Value {
+    let o = run_check(out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = String::from_utf8_lossy(&o.stdout);
     let v: serde_json::Value = serde_json::from_str(text.lines().last().unwrap()).unwrap();
@@ -331,4 +336,45 @@ fn exports_refuse_a_design_without_radiation_in_one_line() {
     let o = soller(&["build", LEHR, "--format", "geant", "--dry-run"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("gate, nexus, mcstas"));
+}
+
+/// The checker is not a rubber stamp: an opengate attribute that does not exist, a unit of
+/// the wrong NeXus category and a parameter Collimator_linear lacks are each refused.
+#[test]
+fn the_checker_refuses_broken_exports() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = dir.path().join("disc.json");
+    std::fs::write(&design, DISC).unwrap();
+    let out = dir.path().join("out");
+    build(design.to_str().unwrap(), &out);
+    let breaks: [(&str, &str, &str, &str); 3] = [
+        (
+            "gate/collimator.py",
+            "hole.size = ",
+            "hole.width = ",
+            "has no user_info 'width'",
+        ),
+        (
+            "nexus/NXcollimator.json",
+            "\"units\": \"degrees\"",
+            "\"units\": \"mm\"",
+            "AssertionError",
+        ),
+        (
+            "mcstas/collimator_linear.instr",
+            "divergenceV = ",
+            "divergenceH = ",
+            "divergenceH",
+        ),
+    ];
+    for (file, from, to, needle) in breaks {
+        let path = out.join(file);
+        let good = std::fs::read_to_string(&path).unwrap();
+        assert!(good.contains(from), "{file} lacks {from}");
+        std::fs::write(&path, good.replacen(from, to, 1)).unwrap();
+        let o = run_check(&out);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(needle), "{file}: {err}");
+        std::fs::write(&path, good).unwrap();
+    }
 }
