@@ -63,10 +63,12 @@ pub fn run(args: &PsfArgs) -> Result<u8, crate::Error> {
         .files()?
         .into_iter()
         .map(|(name, bytes)| {
-            let k = match name {
-                "psf.png" => kind("PNG, 16-bit grey"),
-                "psf-profile.csv" => kind("CSV"),
-                _ => kind("JSON"),
+            let k = if name.ends_with(".png") {
+                kind("PNG, 16-bit grey")
+            } else if name.ends_with(".csv") {
+                kind("CSV")
+            } else {
+                kind("JSON")
             };
             (name.to_string(), bytes, k)
         })
@@ -118,6 +120,17 @@ pub fn run(args: &PsfArgs) -> Result<u8, crate::Error> {
             println!(
                 "wave FWHM    {} = 2·d·tan(FWHM/2) of the wave acceptance",
                 units::format_length(f)
+            );
+        }
+        if let Some(f) = &s.field {
+            println!(
+                "field        along the bend {} at the apex, {} at the edge (x = {}); across {} and {}; Eq. 3 b = {}",
+                units::format_length(f.apex.support_u_mm),
+                units::format_length(f.edge.support_u_mm),
+                units::format_length(f.field_edge_mm),
+                units::format_length(f.apex.support_v_mm),
+                units::format_length(f.edge.support_v_mm),
+                units::format_length(f.eq3_blur_diameter_mm)
             );
         }
         for n in s

@@ -57,6 +57,17 @@ impl ConvexPolygon {
         &self.verts
     }
 
+    /// Width along x (max x − min x), mm.
+    pub fn width_x(&self) -> f64 {
+        let (lo, hi) = self
+            .verts
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v[0]), hi.max(v[0]))
+            });
+        hi - lo
+    }
+
     /// Area (shoelace), mm².
     pub fn area(&self) -> f64 {
         shoelace(&self.verts)
@@ -65,10 +76,16 @@ impl ConvexPolygon {
     /// Area of the overlap of this polygon with itself shifted by `s`: the autocorrelation
     /// |A ∩ (A + s)|, mm².
     pub fn overlap_shifted(&self, s: [f64; 2]) -> f64 {
+        self.overlap_with(self, s)
+    }
+
+    /// Area of the overlap of this polygon with `other` shifted by `s`: |A ∩ (B + s)|, mm².
+    /// `other` is clipped by each edge of `self` in turn (Sutherland–Hodgman).
+    pub fn overlap_with(&self, other: &ConvexPolygon, s: [f64; 2]) -> f64 {
         let mut a = [[0.0; 2]; MAX_VERTS];
         let mut b = [[0.0; 2]; MAX_VERTS];
-        let mut n = self.verts.len();
-        for (k, v) in self.verts.iter().enumerate() {
+        let mut n = other.verts.len();
+        for (k, v) in other.verts.iter().enumerate() {
             a[k] = [v[0] + s[0], v[1] + s[1]];
         }
         let m = self.verts.len();

@@ -38,11 +38,21 @@
 //!   **Exact by default on flat plates** (`exact`): averaged over the period, the fraction of
 //!   rays that pass at lateral offset x is the hole's autocorrelation |A ∩ (A + x·H/d)| over
 //!   the cell area, computed by convex polygon clipping (the square's is the closed form
-//!   (a − |sx|)₊(a − |sy|)₊/w², used per axis). Asking for a phase count (`phases: Some(N)`),
-//!   a bend, or the wave response takes the **sampled** path instead: N × N emitter
-//!   positions, each pixel an exact ray test, which converges to the exact one as N grows
-//!   (its support falls short by up to period/N·d/H at each edge). `psf.json`'s `method`
-//!   says which one drew the image.
+//!   (a − |sx|)₊(a − |sy|)₊/w², used per axis). **Exact on bent plates too** (`field`): the
+//!   hole's entry aperture against its exit aperture carried back along the ray, by the same
+//!   clipping. Asking for a phase count (`phases: Some(N)`) or the wave response takes the
+//!   **sampled** path instead: N × N emitter positions, each pixel an exact ray test, which
+//!   converges to the exact one as N grows (its support falls short by up to period/N·d/H at
+//!   each edge). `psf.json`'s `method` says which one drew the image.
+//!
+//! # Field dependence (bent plates)
+//!
+//! A bent plate's PSF depends on where on the film it is measured: the holes tilt radially,
+//! so an emitter on the flat scene plane z = d sees differently tilted holes at the apex and
+//! at the field's edge. [`field::field_psf`] gives the PSF's support at the apex, at the edge
+//! (half the plate's width along the bend) and a map across the film, exactly; `psf.json`
+//! carries it as `field`, with why it differs from Eq. 3's b (the holes' tilt, not sampling),
+//! and [`Psf::field`] holds the apex and edge images.
 //!
 //! # Angular response: geometric or wave
 //!
@@ -71,6 +81,8 @@
 //!   table T(θ) ([`angular_response`], [`WaveResponse`]).
 //! * `exact`: the exact cell average of a flat plate, the aperture autocorrelation by polygon
 //!   clipping ([`exact::ConvexPolygon`]).
+//! * `field`: the exact cell average of a bent plate and its field dependence
+//!   ([`field::BentApertures`], [`field::FieldPsf`]).
 //! * `scene`: the collimator as the simulation sees it, and the exact ray visibility test.
 //! * `simulate`: the image, the profile and the figures of one PSF ([`simulate`]).
 //! * `stats`: the figures ([`PsfStats`]), serialised as `psf.json`.
@@ -80,6 +92,7 @@
 
 mod angular;
 pub mod exact;
+pub mod field;
 mod output;
 mod scene;
 mod simulate;
@@ -119,9 +132,8 @@ pub enum Mode {
     /// One emitter, foot point above a hole centre plus the offset.
     Single,
     /// Average over emitter positions across one lattice period: `phases` positions per axis
-    /// (the sampled path), or `None` for the exact autocorrelation on flat plates with the
-    /// geometric response, and otherwise an automatic count (enough to resolve the support to
-    /// a pixel on the square flat lattice, 8 to 64 otherwise).
+    /// (the sampled path), or `None` for the exact cell average (flat or bent) with the
+    /// geometric response, and otherwise (the wave response) an automatic count.
     CellAverage {
         /// Emitter positions per axis.
         phases: Option<usize>,

@@ -19,6 +19,9 @@ use crate::wave;
 use super::scene::Scene;
 use super::{Angular, Mode, Psf, PsfError, PsfOptions, PsfStats, PsfUnits, WaveResponse, bad};
 
+/// Pixels per side of a bent plate's field images (apex, edge), at most.
+const FIELD_PIXELS: usize = 255;
+
 /// Phase offsets across one period: `n` evenly spaced midpoints of [−p/2, p/2).
 fn phases(n: usize, period: f64) -> Vec<f64> {
     (0..n)
@@ -86,7 +89,23 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
     let pixel = window / n as f64;
     let coord = |i: usize, m: usize, width: f64| (i as f64 + 0.5) / m as f64 * width - width / 2.0;
     let separable = c.lattice == Lattice::Square && c.bend_radius.is_none();
-    let interior = if c.lattice == Lattice::Hexagonal && c.bend_radius.is_some() {
+    // The exact cell average of a bent plate (`field`): each tilted hole's entry aperture
+    // against its exit aperture projected along the ray; geometric response, no phase count.
+    let bent_exact = c.bend_radius.is_some()
+        && resp.is_none()
+        && opts.mode == (Mode::CellAverage { phases: None });
+    let bent_ap = if bent_exact {
+        Some(super::field::BentApertures::of(c).ok_or_else(|| {
+            bad(
+                "hole width",
+                format_length(scene.hole),
+                "must be positive, and a concave radius must exceed the height, for the exact cell average",
+            )
+        })?)
+    } else {
+        None
+    };
+    let interior = if c.lattice == Lattice::Hexagonal && c.bend_radius.is_some() && !bent_exact {
         6
     } else {
         0
@@ -112,7 +131,7 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
     };
     let cell = super::exact::cell_area(c.lattice, c.pitch);
     let nph = match opts.mode {
-        _ if exact => 0,
+        _ if exact || bent_exact => 0,
         Mode::Single => 1,
         Mode::CellAverage { phases: Some(k) } => {
             if !(1..=65536).contains(&k) {
@@ -133,7 +152,7 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
         }
     };
     let (ph_x, ph_y) = match opts.mode {
-        _ if exact => (Vec::new(), Vec::new()),
+        _ if exact || bent_exact => (Vec::new(), Vec::new()),
         Mode::Single => (vec![0.0], vec![0.0]),
         Mode::CellAverage { .. } => (phases(nph, px), phases(nph, py)),
     };
@@ -223,6 +242,11 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
                 let r2 = x * x + y * y + d * d;
                 return (v * d / (r2 * r2.sqrt()), v);
             }
+            if let Some(bh) = &bent_ap {
+                // The emitter above the apex (the foot point), landing at arc (x, y).
+                let (v, w) = bh.at([0.0, 0.0, d], x, y);
+                return (w, v);
+            }
             let mut w = 0.0;
             let mut k = 0.0;
             for (e, &(fu, fv)) in emitters.iter().zip(&feet) {
@@ -301,6 +325,26 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
     let f = optics::transmission_1d(c.pitch, c.wall);
     let na = optics::numerical_aperture(alpha);
     let peak = irr.iter().copied().fold(0.0, f64::max);
+    // A bent plate's field-dependent PSF: apex, field edge and the blur map (geometric).
+    let field = if resp.is_none() {
+        super::field::field_psf(c, d)
+    } else {
+        None
+    };
+    let field_images = match (&field, super::field::BentApertures::of(c)) {
+        (Some(f), Some(bh)) => {
+            let span = [&f.apex, &f.edge]
+                .iter()
+                .map(|p| p.support_u_mm.max(p.support_v_mm))
+                .fold(0.0, f64::max);
+            let m = n.min(FIELD_PIXELS);
+            vec![
+                bh.image(0.0, d, m, 1.4 * span),
+                bh.image(f.field_edge_mm, d, m, 1.4 * span),
+            ]
+        }
+        _ => Vec::new(),
+    };
     let mut notes = Vec::new();
     match &opts.angular {
         Angular::GeometricFallback(reason) => notes.push(reason.clone()),
@@ -322,10 +366,10 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
             "bent plate (r = {}): image coordinates are arc lengths on the LC; Eq. 3 uses the bent α, which the flat-LC formula only approximates",
             format_length(c.bend_radius.unwrap_or(0.0))
         ));
-        notes.push(
-            "bent plate: away from the foot point the holes tilt radially (away from the emitter when convex, towards it when concave), so the support along the bend differs from Eq. 3's b, which assumes parallel holes; that difference is geometry, not sampling error"
-                .into(),
-        );
+        notes.push(match &field {
+            Some(f) => format!("bent plate: {}", f.why_not_eq3),
+            None => "bent plate: away from the foot point the holes tilt radially (away from the emitter when convex, towards it when concave), so the support along the bend differs from Eq. 3's b, which assumes parallel holes; that difference is geometry, not sampling error".into(),
+        });
         notes.push(
             "light_gathered_vs_open_plane divides by 2π W, the power an open flat plane receives"
                 .into(),
@@ -343,12 +387,17 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
             format_length(c.outline.smaller_dimension())
         ));
     }
-    if !exact && !separable && matches!(opts.mode, Mode::CellAverage { .. }) {
+    if !exact && !bent_exact && !separable && matches!(opts.mode, Mode::CellAverage { .. }) {
         let short = px.max(py) / nph as f64 * d / c.height;
         if short > pixel {
             notes.push(format!(
-                "sampling: the cell average over {nph} × {nph} emitter positions may lose up to {} of support at each edge (period / N · d / H); a larger --phases shrinks that part",
-                format_length(short)
+                "sampling: the cell average over {nph} × {nph} emitter positions may lose up to {} of support at each edge (period / N · d / H), a numerical shortfall that a larger --phases shrinks{}",
+                format_length(short),
+                if c.bend_radius.is_some() {
+                    "; the exact default (no --phases) has none. The rest of a bent plate's difference from Eq. 3 is the holes' tilt, not sampling"
+                } else {
+                    "; the exact default (no --phases) has none"
+                }
             ));
         }
     }
@@ -365,6 +414,7 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
         method: match opts.mode {
             _ if exact && separable => "exact: the hole's autocorrelation over the cell area, for the square hole the closed form (a − |sx|)₊(a − |sy|)₊ / w², no sampling".into(),
             _ if exact => "exact: the hole's autocorrelation over the cell area, by convex polygon clipping, no sampling".into(),
+            _ if bent_exact => "exact (bent): each tilted hole's entry aperture intersected with its exit aperture projected along the ray, by convex polygon clipping, over the cell area; emitter above the apex, no sampling".into(),
             Mode::Single => "single emitter: exact ray visibility".into(),
             Mode::CellAverage { .. } if separable && resp.is_some() => "exact open fraction: a/w per axis times the wave T(θ)".into(),
             Mode::CellAverage { .. } => format!("sampled: {nph} × {nph} emitter phases over one lattice period"),
@@ -399,6 +449,7 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
         wave_fwhm_at_distance_mm: resp
             .and_then(|r| r.acceptance_fwhm_deg)
             .map(|f| 2.0 * d * (f.to_radians() / 2.0).tan()),
+        field,
         notes,
         units: PsfUnits {
             length: "mm",
@@ -413,5 +464,6 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
         visibility: vis,
         profile,
         stats,
+        field: field_images,
     })
 }

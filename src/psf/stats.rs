@@ -75,6 +75,10 @@ pub struct PsfStats {
     /// visibility profile); absent for the geometric PSF.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub wave_fwhm_at_distance_mm: Option<f64>,
+    /// A bent plate's field-dependent PSF (geometric response): the apex, the field's edge
+    /// and the blur map across the film, with why they differ from Eq. 3; absent when flat.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub field: Option<super::field::FieldPsf>,
     /// Remarks.
     pub notes: Vec<String>,
     /// Units of the fields.
