@@ -267,3 +267,54 @@ fn bent_outputs_carry_the_field() {
     assert!(q.stats.field.is_none() && q.field.is_empty());
     assert_eq!(q.files().unwrap().len(), 3);
 }
+
+#[test]
+fn camera_h_uses_the_field_psf_and_tends_to_the_flat_one() {
+    use soller::camera::operator::{Blur, Optics};
+    use soller::camera::scene::Image;
+    let (n, delta, d) = (12, 2.0, 30.0);
+    let flat = {
+        let mut f = prototype_bent(60.0);
+        f.collimator.bend_radius = None;
+        f.collimator
+    };
+    let h_flat = Blur::new(Optics::Collimator, &flat, d, delta, n).unwrap();
+    assert!(h_flat.approximation().is_none());
+    // A point at the edge column, and one at the apex.
+    let mut p = Image {
+        n,
+        data: vec![0.0; n * n],
+    };
+    p.data[5 * n + (n - 1)] = 1.0;
+    p.data[5 * n + n / 2] = 1.0;
+    // Radius → ∞: the patchwork is the flat H.
+    let gentle = prototype_bent(1e8).collimator;
+    let h = Blur::new(Optics::Collimator, &gentle, d, delta, n).unwrap();
+    assert!(h.approximation().unwrap().contains("patchwork"));
+    let (a, b) = (h.apply(&p).data, h_flat.apply(&p).data);
+    let total: f64 = b.iter().sum();
+    let l1: f64 = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).sum();
+    assert!(l1 / total < 1e-3, "{}", l1 / total);
+    // Convex r = 60 mm: the edge point's light lands towards the apex (its hole aims at
+    // r·atan(x/(d + r)) < x), the apex point's stays centred.
+    let h = Blur::new(
+        Optics::Collimator,
+        &prototype_bent(60.0).collimator,
+        d,
+        delta,
+        n,
+    )
+    .unwrap();
+    let mut edge = Image {
+        n,
+        data: vec![0.0; n * n],
+    };
+    edge.data[5 * n + (n - 1)] = 1.0;
+    // Both clip at the grid's edge; the bent one lands farther in than the flat one by
+    // about x − r·atan(x/(d + r)) at the edge band's centre x = 9.6 mm: 3.2 mm, 1.6 pixels.
+    let col = |out: Vec<f64>| {
+        (0..n * n).map(|k| (k % n) as f64 * out[k]).sum::<f64>() / out.iter().sum::<f64>()
+    };
+    let (bent_col, flat_col) = (col(h.apply(&edge).data), col(h_flat.apply(&edge).data));
+    assert!(bent_col < flat_col - 0.3, "{bent_col} vs {flat_col}");
+}

@@ -45,6 +45,7 @@ pub mod figure;
 pub mod inverse;
 pub mod metrics;
 pub mod operator;
+pub mod patchwork;
 pub mod scene;
 
 use std::time::Instant;
@@ -508,6 +509,9 @@ pub fn run(
                 "noise_sigma": inv.sigma2.sqrt(),
                 "ridge": inv.ridge,
             });
+            if let Some(a) = fwd.h.approximation() {
+                config["h_approximation"] = json!(a);
+            }
             if o.timings {
                 config["timings_s"] = json!({"gram": t_gram, "factor": t_factor, "reconstruct": tr.elapsed().as_secs_f64()});
             }

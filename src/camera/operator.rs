@@ -121,7 +121,7 @@ fn tri(x: f64) -> f64 {
 /// Pixel-integrates a point-spread function sampled on a fine grid: `fine` is
 /// `(2(R+1)·s)²` samples, row-major, row 0 at +y, of spacing Δ/s centred on the source,
 /// covering offsets ±(R+1)·Δ. Returns K as in the module docs (per unit Δ²).
-fn integrate(fine: &[f64], radius: usize, s: usize) -> Kernel {
+pub(super) fn integrate(fine: &[f64], radius: usize, s: usize) -> Kernel {
     let nf = 2 * (radius + 1) * s;
     let side = 2 * radius + 1;
     let mut w = vec![0.0; side * side];
@@ -394,6 +394,8 @@ pub struct Blur {
     pub kernel: Kernel,
     conv: Convolver,
     conv_t: Convolver,
+    /// A bent plate's field-dependent H (geometric response), which then replaces `kernel`.
+    patch: Option<super::patchwork::Patchwork>,
 }
 
 impl Blur {
@@ -418,6 +420,14 @@ impl Blur {
         angular: &psf::Angular,
     ) -> Result<Blur, super::CameraError> {
         check_distance(c, d).map_err(super::CameraError::from)?;
+        if optics == Optics::Collimator
+            && !matches!(angular, psf::Angular::Wave(_))
+            && let Some(p) = super::patchwork::Patchwork::new(c, d, delta, n)?
+        {
+            let mut blur = Blur::from_kernel(optics, p.apex_kernel().clone(), n);
+            blur.patch = Some(p);
+            return Ok(blur);
+        }
         let kernel = match optics {
             Optics::Collimator => collimator_kernel_with(c, d, delta, angular)?,
             Optics::BareFilm => bare_kernel(d, delta, n),
@@ -435,6 +445,20 @@ impl Blur {
             kernel,
             conv,
             conv_t,
+            patch: None,
+        }
+    }
+
+    /// The stated approximation of a bent plate's patchwork H, if H is one.
+    pub fn approximation(&self) -> Option<String> {
+        self.patch.as_ref().map(|p| p.approximation())
+    }
+
+    /// Hᵀ applied to every column of an m × m matrix in place.
+    fn apply_t_columns(&self, m: &mut Mat<f64>) {
+        match &self.patch {
+            Some(p) => p.apply_t_columns(m),
+            None => self.conv_t.apply_columns(m),
         }
     }
 
@@ -442,13 +466,19 @@ impl Blur {
     pub fn apply(&self, p: &Image) -> Image {
         Image {
             n: p.n,
-            data: self.conv.apply(&p.data),
+            data: match &self.patch {
+                Some(pw) => pw.apply(&p.data),
+                None => self.conv.apply(&p.data),
+            },
         }
     }
 
     /// Hᵀ·q.
     pub fn apply_t(&self, q: &[f64]) -> Vec<f64> {
-        self.conv_t.apply(q)
+        match &self.patch {
+            Some(pw) => pw.apply_t(q),
+            None => self.conv_t.apply(q),
+        }
     }
 }
 
@@ -575,9 +605,9 @@ impl Forward<'_> {
         }
         // Hᵀ·S, then (Hᵀ·S)ᵀ = S·H, then Hᵀ·S·H.
         let mut a = s.clone();
-        self.h.conv_t.apply_columns(&mut a);
+        self.h.apply_t_columns(&mut a);
         let mut g = a.transpose().to_owned();
-        self.h.conv_t.apply_columns(&mut g);
+        self.h.apply_t_columns(&mut g);
         g
     }
 }

@@ -474,6 +474,24 @@ pub fn context(
         ) + &psf_caption_extra(&panels),
         plots::psf_figure(&panels)?,
     );
+    // A bent plate's PSF depends on where on the film it is measured (psf.json's `field`).
+    if let (Some(svg), Some(f)) = (
+        plots::psf_field_chart(&panels),
+        panels.iter().find_map(|p| p.average.stats.field.as_ref()),
+    ) {
+        fig(
+            "fig-psf-field",
+            "Bent plate: the blur diameter across the film",
+            format!(
+                "The PSF's support along the bend (arc length on the film) and across it, for an emitter on the flat scene plane at lateral position x from the apex to the field's edge ({}, half the plate's width along the bend), at each distance; dashed: Eq. 3's b. Method: {}. Why they differ (d = {}): {}",
+                format_length(f.field_edge_mm),
+                f.method,
+                format_length(f.distance_mm),
+                f.why_not_eq3
+            ),
+            svg,
+        );
+    }
     // Wave optics: T(θ) against geometry where the design is not geometric.
     let mut wave_notes: Vec<String> = super::wave::geometric_note(design).into_iter().collect();
     let (wave_fig, skipped_notes) = super::wave::figure(design)?;

@@ -21,7 +21,7 @@ mod section;
 
 pub use lc::lc_cut;
 pub use optics::{FIG9_ANGLES_DEG, alpha_curvature, blur, light_gathering};
-pub use psf::{PsfPanel, psf_figure, simulate_panels};
+pub use psf::{PsfPanel, psf_field_chart, psf_figure, simulate_panels};
 pub use section::cross_section;
 
 /// Pixels per side of the PSF images in the report (odd: a pixel sits on the foot point).

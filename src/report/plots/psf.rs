@@ -351,3 +351,65 @@ pub fn psf_figure(panels: &[PsfPanel]) -> Result<String, PsfError> {
     s.push_str("</svg>");
     Ok(s)
 }
+
+/// The blur map of a bent plate across the film (`psf.json`'s `field`): the support along
+/// and across the bend against the emitter's position from the apex to the field's edge, one
+/// pair per distance, with Eq. 3's b dashed. `None` for a flat plate (or the wave response,
+/// which has no field map).
+pub fn psf_field_chart(panels: &[PsfPanel]) -> Option<String> {
+    let fields: Vec<&crate::psf::field::FieldPsf> = panels
+        .iter()
+        .filter_map(|p| p.average.stats.field.as_ref())
+        .collect();
+    let edge = fields.first()?.field_edge_mm;
+    let hi = fields
+        .iter()
+        .flat_map(|f| {
+            f.map
+                .iter()
+                .map(|p| p.support_u_mm.max(p.support_v_mm))
+                .chain([f.eq3_blur_diameter_mm])
+        })
+        .fold(0.0, f64::max);
+    let mut ch = svg::Chart::new(
+        "fig-psf-field-svg",
+        "Blur diameter across the film of the bent plate",
+        svg::Axis::new(0.0, edge, "emitter position x from the apex (mm)"),
+        svg::Axis::nice(0.0, hi * 1.05, "blur diameter, support width (mm)"),
+    );
+    for (k, f) in fields.iter().enumerate() {
+        let d = format_length(f.distance_mm);
+        let data = vec![
+            ("distance-mm".to_string(), num(f.distance_mm)),
+            ("method".to_string(), f.method.clone()),
+        ];
+        let pts = |g: fn(&crate::psf::field::FieldPoint) -> f64| -> Vec<(f64, f64)> {
+            f.map.iter().map(|p| (p.field_x_mm, g(p))).collect()
+        };
+        ch.series.push(svg::Series {
+            name: format!("along the bend, d = {d}"),
+            points: pts(|p| p.support_u_mm),
+            colour: 2 * k,
+            dashed: false,
+            data: data.clone(),
+        });
+        ch.series.push(svg::Series {
+            name: format!("across the bend, d = {d}"),
+            points: pts(|p| p.support_v_mm),
+            colour: 2 * k + 1,
+            dashed: false,
+            data,
+        });
+        ch.series.push(svg::Series {
+            name: format!("Eq. 3's b, d = {d}"),
+            points: vec![
+                (0.0, f.eq3_blur_diameter_mm),
+                (edge, f.eq3_blur_diameter_mm),
+            ],
+            colour: 2 * k,
+            dashed: true,
+            data: vec![("distance-mm".to_string(), num(f.distance_mm))],
+        });
+    }
+    Some(ch.render())
+}
