@@ -8,7 +8,10 @@
 //! it needs N ≥ period · d / (H · pixel) to be within a pixel too; that N is the one timed
 //! (once, with `std::time::Instant`: one run takes tens of seconds), and its L1 distance from
 //! the exact image is printed. The square lattice's sampled path is separable (one profile
-//! per axis), so it is cheap; the hexagonal one is not.
+//! per axis), so it is cheap and timed at that N; the hexagonal one is not (N² ray tests per
+//! pixel, N ≈ 240: minutes), so it is timed at N = 16 and 32, and its time at the accurate N
+//! is extrapolated by the measured N² scaling (printed as such). The bent plate's exact
+//! field PSF (`psf::field`, the honeycomb disc as given) is timed too.
 //!
 //! `cargo bench --bench psf` (release).
 
@@ -49,14 +52,19 @@ fn l1(a: &Psf, b: &Psf) -> f64 {
     s / b.visibility.iter().sum::<f64>()
 }
 
-fn sampled_once(label: &str, d: &Design, dist: f64, exact: &Psf) {
+/// The phase count whose support is within a pixel of the exact one.
+fn accurate_phases(d: &Design, dist: f64, exact: &Psf) -> usize {
     let c = &d.collimator;
     let period = if c.lattice == soller::model::Lattice::Hexagonal {
         c.pitch * 3f64.sqrt()
     } else {
         c.pitch
     };
-    let n = (period * dist / (c.height * exact.stats.pixel_mm)).ceil() as usize;
+    (period * dist / (c.height * exact.stats.pixel_mm)).ceil() as usize
+}
+
+/// Times the sampled path at `n` phases once, prints it, returns the seconds.
+fn sampled_once(label: &str, d: &Design, dist: f64, exact: &Psf, n: usize) -> f64 {
     let mut o = PsfOptions::new(dist);
     o.mode = Mode::CellAverage { phases: Some(n) };
     let t = Instant::now();
@@ -70,6 +78,16 @@ fn sampled_once(label: &str, d: &Design, dist: f64, exact: &Psf) {
         exact.stats.support_y_mm,
         l1(&p, exact)
     );
+    s
+}
+
+/// Times the exact path once (the mean of `k` runs), seconds.
+fn exact_once(d: &Design, o: &PsfOptions, k: usize) -> f64 {
+    let t = Instant::now();
+    for _ in 0..k {
+        d.psf(o).expect("psf");
+    }
+    t.elapsed().as_secs_f64() / k as f64
 }
 
 fn bench(cr: &mut Criterion) {
@@ -81,12 +99,35 @@ fn bench(cr: &mut Criterion) {
     assert!(
         exact_sq.stats.method.starts_with("exact") && exact_hex.stats.method.starts_with("exact")
     );
-    sampled_once("square (prototype, d = 30 mm)", &proto, 30.0, &exact_sq);
-    sampled_once(
-        "hexagonal (honeycomb disc flat, d = 30 mm)",
-        &hex,
-        30.0,
-        &exact_hex,
+    let bent = example("honeycomb-disc.json");
+    let exact_bent = bent.psf(&o).expect("psf");
+    assert!(exact_bent.stats.method.starts_with("exact (bent)"));
+    let label = "square (prototype, d = 30 mm)";
+    let n = accurate_phases(&proto, 30.0, &exact_sq);
+    let ts = sampled_once(label, &proto, 30.0, &exact_sq, n);
+    let te = exact_once(&proto, &o, 20);
+    println!(
+        "{label}: exact {:.2} ms; sampled at N = {n} / exact = {:.1}",
+        te * 1e3,
+        ts / te
+    );
+    let label = "hexagonal (honeycomb disc flat, d = 30 mm)";
+    let n = accurate_phases(&hex, 30.0, &exact_hex);
+    let t16 = sampled_once(label, &hex, 30.0, &exact_hex, 16);
+    let t32 = sampled_once(label, &hex, 30.0, &exact_hex, 32);
+    // Exponent of N in log base 2 (N doubles), measured.
+    let slope = (t32 / t16).log2();
+    let extrapolated = t32 * (n as f64 / 32.0).powf(slope);
+    let te = exact_once(&hex, &o, 20);
+    println!(
+        "{label}: exact {:.2} ms; sampled time ∝ N^{slope:.2} (measured 16 → 32), extrapolated to N = {n}: {extrapolated:.0} s; ratio {:.0}",
+        te * 1e3,
+        extrapolated / te
+    );
+    let te = exact_once(&bent, &o, 5);
+    println!(
+        "hexagonal bent (honeycomb disc, r = 150 mm, d = 30 mm): exact field PSF with the apex and edge images and the blur map {:.2} ms",
+        te * 1e3
     );
     let mut g = cr.benchmark_group("psf 255² cell average");
     g.sample_size(20);
@@ -95,6 +136,9 @@ fn bench(cr: &mut Criterion) {
     });
     g.bench_function("exact hexagonal (honeycomb, flat)", |b| {
         b.iter(|| hex.psf(&o).expect("psf"))
+    });
+    g.bench_function("exact hexagonal bent (honeycomb disc)", |b| {
+        b.iter(|| bent.psf(&o).expect("psf"))
     });
     g.finish();
 }

@@ -59,13 +59,28 @@ impl ConvexPolygon {
 
     /// Width along x (max x − min x), mm.
     pub fn width_x(&self) -> f64 {
-        let (lo, hi) = self
-            .verts
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                (lo.min(v[0]), hi.max(v[0]))
-            });
-        hi - lo
+        let b = self.bbox();
+        b[2] - b[0]
+    }
+
+    /// Bounding box [x min, y min, x max, y max], mm.
+    fn bbox(&self) -> [f64; 4] {
+        self.verts.iter().fold(
+            [
+                f64::INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::NEG_INFINITY,
+            ],
+            |b, v| {
+                [
+                    b[0].min(v[0]),
+                    b[1].min(v[1]),
+                    b[2].max(v[0]),
+                    b[3].max(v[1]),
+                ]
+            },
+        )
     }
 
     /// Area (shoelace), mm².
@@ -82,6 +97,12 @@ impl ConvexPolygon {
     /// Area of the overlap of this polygon with `other` shifted by `s`: |A ∩ (B + s)|, mm².
     /// `other` is clipped by each edge of `self` in turn (Sutherland–Hodgman).
     pub fn overlap_with(&self, other: &ConvexPolygon, s: [f64; 2]) -> f64 {
+        // Disjoint bounding boxes: nothing to clip (most of a PSF window's corners).
+        let (p, q) = (self.bbox(), other.bbox());
+        if p[0] >= q[2] + s[0] || q[0] + s[0] >= p[2] || p[1] >= q[3] + s[1] || q[1] + s[1] >= p[3]
+        {
+            return 0.0;
+        }
         let mut a = [[0.0; 2]; MAX_VERTS];
         let mut b = [[0.0; 2]; MAX_VERTS];
         let mut n = other.verts.len();
