@@ -429,8 +429,9 @@ fn every_example_reports() {
         let d = example(name);
         let (dir, paths) = write(&d, None);
         // report.html, report.md and six figures (the 3D preview is the sixth), and the
-        // wave T(θ) figure for the diffraction-limited 7.5 µm design.
-        let want = if name == "lithography-7p5um.json" {
+        // wave T(θ) figure for the diffraction-limited 7.5 µm design, the blur map across
+        // the film for the bent honeycomb disc.
+        let want = if name == "lithography-7p5um.json" || name == "honeycomb-disc.json" {
             9
         } else {
             8

@@ -466,7 +466,9 @@ class Psf:
         extent_mm: (left, right, bottom, top) of the image, mm, for ``imshow(extent=...)``.
         profile: the line profile through the foot point, an (M, 3) array of
             (x mm, irradiance W/mm², visibility).
-        stats: ``psf.json``'s figures, as the CLI writes them.
+        stats: ``psf.json``'s figures, as the CLI writes them; for a bent plate
+            ``stats["field"]`` is the field-dependent PSF (apex, field edge and the blur
+            map across the film, with ``why_not_eq3``).
     """
 
     __slots__ = ("image", "visibility", "pixel_mm", "extent_mm", "profile", "stats")
