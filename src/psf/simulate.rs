@@ -262,13 +262,32 @@ pub fn simulate(name: &str, c: &Collimator, opts: &PsfOptions) -> Result<Psf, Ps
             (w / count, k / count)
         };
         use rayon::prelude::*;
-        let rows: Vec<Vec<(f64, f64)>> = (0..n)
-            .into_par_iter()
-            .map(|j| {
-                let y = -coord(j, n, window);
-                (0..n).map(|i| eval(coord(i, n, window), y)).collect()
-            })
-            .collect();
+        let rows: Vec<Vec<(f64, f64)>> = if hole_poly.is_some() {
+            // Flat exact: the hole is mirror-symmetric about both axes (`hole_polygon`) and
+            // the pixel centres about the foot point, so one quadrant is clipped and mirrored.
+            let h = n.div_ceil(2);
+            let quad: Vec<Vec<(f64, f64)>> = (0..h)
+                .into_par_iter()
+                .map(|j| {
+                    let y = -coord(j, n, window);
+                    (0..h).map(|i| eval(coord(i, n, window), y)).collect()
+                })
+                .collect();
+            (0..n)
+                .map(|j| {
+                    let q = &quad[j.min(n - 1 - j)];
+                    (0..n).map(|i| q[i.min(n - 1 - i)]).collect()
+                })
+                .collect()
+        } else {
+            (0..n)
+                .into_par_iter()
+                .map(|j| {
+                    let y = -coord(j, n, window);
+                    (0..n).map(|i| eval(coord(i, n, window), y)).collect()
+                })
+                .collect()
+        };
         for (j, row) in rows.iter().enumerate() {
             for (i, &(w, v)) in row.iter().enumerate() {
                 irr[j * n + i] = w;
