@@ -254,6 +254,23 @@ mod tests {
     }
 
     #[test]
+    fn overlap_of_two_rectangles_and_disjoint_boxes() {
+        // A 2 × 1 rectangle against a 1 × 3 one shifted by (s, t): (overlap in x)·(in y).
+        let a =
+            ConvexPolygon::new(vec![[-1.0, -0.5], [1.0, -0.5], [1.0, 0.5], [-1.0, 0.5]]).unwrap();
+        let b =
+            ConvexPolygon::new(vec![[-0.5, -1.5], [0.5, -1.5], [0.5, 1.5], [-0.5, 1.5]]).unwrap();
+        let len = |c1: f64, h1: f64, c2: f64, h2: f64| {
+            ((c1 + h1).min(c2 + h2) - (c1 - h1).max(c2 - h2)).max(0.0)
+        };
+        for s in [[0.0, 0.0], [0.8, 0.3], [-1.2, -1.0], [1.6, 0.0], [0.0, 2.1]] {
+            let want = len(0.0, 1.0, s[0], 0.5) * len(0.0, 0.5, s[1], 1.5);
+            assert!((a.overlap_with(&b, s) - want).abs() < 1e-12, "{s:?}");
+        }
+        assert_eq!(a.width_x(), 2.0);
+    }
+
+    #[test]
     fn rejects_clockwise_and_degenerate() {
         assert!(ConvexPolygon::new(vec![[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]]).is_none());
         assert!(ConvexPolygon::new(vec![[0.0, 0.0], [1.0, 0.0]]).is_none());
