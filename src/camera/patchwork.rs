@@ -66,6 +66,13 @@ impl Patchwork {
             return Ok(None);
         };
         super::operator::check_distance(c, d).map_err(CameraError::from)?;
+        if (d + bent.radius()).abs() < 1e-9 {
+            return Err(CameraError::from(crate::model::InputError::new(
+                "--distances",
+                crate::units::format_length(d),
+                "an emitter at the centre of curvature of a concave plate sees every hole edge-on",
+            )));
+        }
         let side = n as f64 * delta;
         let b = crate::optics::blur_diameter(c.alpha_deg.to_radians(), d);
         let s = 16usize.max((32.0 * delta / b).ceil() as usize).min(64);

@@ -148,6 +148,11 @@ impl BentApertures {
         self.radius * (x / (d + self.radius)).atan()
     }
 
+    /// The signed bend radius, mm.
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+
     /// Tilt of the hole at arc `u` from the z axis, degrees.
     pub fn tilt_deg(&self, u: f64) -> f64 {
         (u / self.radius).to_degrees()
@@ -308,10 +313,14 @@ pub struct FieldPsf {
 pub const MAP_POINTS: usize = 11;
 
 /// The field-dependent PSF of the bent collimator `c` at distance `d` (`None` when `c` is
-/// flat).
+/// flat, or `d` puts the emitter at a concave plate's centre of curvature).
 pub fn field_psf(c: &Collimator, d: f64) -> Option<FieldPsf> {
     let bent = BentApertures::of(c)?;
     let r = bent.radius;
+    // An emitter at the centre of curvature of a concave plate sees every hole edge-on.
+    if !(d.is_finite() && (d + r).abs() > 1e-9) {
+        return None;
+    }
     let edge = c.outline.bend_width() / 2.0;
     let b = crate::optics::blur_diameter(c.alpha_deg.to_radians(), d);
     let map: Vec<FieldPoint> = (0..MAP_POINTS)
