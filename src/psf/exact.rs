@@ -57,6 +57,32 @@ impl ConvexPolygon {
         &self.verts
     }
 
+    /// Width along x (max x − min x), mm.
+    pub fn width_x(&self) -> f64 {
+        let b = self.bbox();
+        b[2] - b[0]
+    }
+
+    /// Bounding box [x min, y min, x max, y max], mm.
+    fn bbox(&self) -> [f64; 4] {
+        self.verts.iter().fold(
+            [
+                f64::INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::NEG_INFINITY,
+            ],
+            |b, v| {
+                [
+                    b[0].min(v[0]),
+                    b[1].min(v[1]),
+                    b[2].max(v[0]),
+                    b[3].max(v[1]),
+                ]
+            },
+        )
+    }
+
     /// Area (shoelace), mm².
     pub fn area(&self) -> f64 {
         shoelace(&self.verts)
@@ -65,10 +91,22 @@ impl ConvexPolygon {
     /// Area of the overlap of this polygon with itself shifted by `s`: the autocorrelation
     /// |A ∩ (A + s)|, mm².
     pub fn overlap_shifted(&self, s: [f64; 2]) -> f64 {
+        self.overlap_with(self, s)
+    }
+
+    /// Area of the overlap of this polygon with `other` shifted by `s`: |A ∩ (B + s)|, mm².
+    /// `other` is clipped by each edge of `self` in turn (Sutherland–Hodgman).
+    pub fn overlap_with(&self, other: &ConvexPolygon, s: [f64; 2]) -> f64 {
+        // Disjoint bounding boxes: nothing to clip (most of a PSF window's corners).
+        let (p, q) = (self.bbox(), other.bbox());
+        if p[0] >= q[2] + s[0] || q[0] + s[0] >= p[2] || p[1] >= q[3] + s[1] || q[1] + s[1] >= p[3]
+        {
+            return 0.0;
+        }
         let mut a = [[0.0; 2]; MAX_VERTS];
         let mut b = [[0.0; 2]; MAX_VERTS];
-        let mut n = self.verts.len();
-        for (k, v) in self.verts.iter().enumerate() {
+        let mut n = other.verts.len();
+        for (k, v) in other.verts.iter().enumerate() {
             a[k] = [v[0] + s[0], v[1] + s[1]];
         }
         let m = self.verts.len();
@@ -213,6 +251,23 @@ mod tests {
         }
         let grid = count as f64 * step_x * step_y;
         assert!((hx.overlap_shifted([t, 0.0]) - grid).abs() < 2e-3, "{grid}");
+    }
+
+    #[test]
+    fn overlap_of_two_rectangles_and_disjoint_boxes() {
+        // A 2 × 1 rectangle against a 1 × 3 one shifted by (s, t): (overlap in x)·(in y).
+        let a =
+            ConvexPolygon::new(vec![[-1.0, -0.5], [1.0, -0.5], [1.0, 0.5], [-1.0, 0.5]]).unwrap();
+        let b =
+            ConvexPolygon::new(vec![[-0.5, -1.5], [0.5, -1.5], [0.5, 1.5], [-0.5, 1.5]]).unwrap();
+        let len = |c1: f64, h1: f64, c2: f64, h2: f64| {
+            ((c1 + h1).min(c2 + h2) - (c1 - h1).max(c2 - h2)).max(0.0)
+        };
+        for s in [[0.0, 0.0], [0.8, 0.3], [-1.2, -1.0], [1.6, 0.0], [0.0, 2.1]] {
+            let want = len(0.0, 1.0, s[0], 0.5) * len(0.0, 0.5, s[1], 1.5);
+            assert!((a.overlap_with(&b, s) - want).abs() < 1e-12, "{s:?}");
+        }
+        assert_eq!(a.width_x(), 2.0);
     }
 
     #[test]

@@ -23,7 +23,7 @@ mod section;
 
 pub use lc::lc_cut;
 pub use optics::{FIG9_ANGLES_DEG, alpha_curvature, blur, light_gathering};
-pub use psf::{PsfPanel, psf_figure, simulate_panels};
+pub use psf::{PsfPanel, psf_field_chart, psf_figure, simulate_panels};
 pub use radiation::radiation_psf;
 pub use section::cross_section;
 
