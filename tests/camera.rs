@@ -481,7 +481,201 @@ fn small_run(c: &Collimator, distances: Vec<f64>, seed: u64) -> camera::CameraRu
     o.pixels = N;
     o.training = 3000;
     o.seed = seed;
+    // The optics at equal SNR (the old model); the photon budget has its own tests.
+    o.noise = camera::Noise::FixedSnr(camera::DEFAULT_SNR_DB);
+    o.sweep.clear();
     camera::run("test", c, &small_film(), &o).unwrap()
+}
+
+// ---------------------------------------------------------------------------------------
+// The photon budget
+// ---------------------------------------------------------------------------------------
+
+fn budget_run() -> &'static camera::CameraRun {
+    static R: OnceLock<camera::CameraRun> = OnceLock::new();
+    R.get_or_init(|| {
+        let mut o = CameraOptions::new(vec![30.0]);
+        o.pixels = N;
+        o.training = 2000;
+        o.seed = 5;
+        o.noise = camera::Noise::Photons {
+            photons: None,
+            read_noise: 10.0,
+            exposure: camera::Exposure::Paper,
+        };
+        camera::run("budget", &prototype(), &small_film(), &o).unwrap()
+    })
+}
+
+#[test]
+fn photo_electrons_follow_the_signal_and_the_snr_follows_the_formula() {
+    let run = budget_run();
+    let cfg = run.json["configurations"].as_array().unwrap();
+    let (bare, coll) = (&cfg[0], &cfg[1]);
+    assert_eq!(
+        (bare["collimator"].as_bool(), coll["collimator"].as_bool()),
+        (Some(false), Some(true))
+    );
+    assert_eq!(
+        (bare["exposure"].as_f64(), coll["exposure"].as_f64()),
+        (Some(1.0), Some(3.0))
+    );
+    // The signal means, independently: 0.5 × the row sums of the dense X = T·H, averaged.
+    let f = fx();
+    let signal = |optics| {
+        let h = Blur::new(optics, &prototype(), 30.0, delta(), N).unwrap();
+        let x = dense_x(&Forward { t: &f.t, h });
+        let total: f64 = (0..x.nrows())
+            .map(|i| (0..x.ncols()).map(|j| x[(i, j)]).sum::<f64>())
+            .sum();
+        0.5 * total / x.nrows() as f64
+    };
+    let (sb, sc) = (signal(Optics::BareFilm), signal(Optics::Collimator));
+    for (c, s) in [(bare, sb), (coll, sc)] {
+        let got = c["signal_mean"].as_f64().unwrap();
+        assert!((got / s - 1.0).abs() < 1e-9, "signal_mean {got} vs {s}");
+    }
+    let (nb, nc) = (
+        bare["photoelectrons_mean"].as_f64().unwrap(),
+        coll["photoelectrons_mean"].as_f64().unwrap(),
+    );
+    // The default: the bare film at 40 dB with 10 e⁻ read noise, n = 5000 + √(2.6·10⁷).
+    assert!((nb - (5000.0 + 26e6f64.sqrt())).abs() < 1e-6, "{nb}");
+    // Photo-electron ratio = signal ratio × exposure ratio (3:1).
+    let want = 3.0 * sc / sb;
+    assert!((nc / nb / want - 1.0).abs() < 0.02, "{} vs {want}", nc / nb);
+    assert!(
+        nc < nb / 50.0,
+        "the collimator gathers far less light: {nc} vs {nb}"
+    );
+    for c in [bare, coll] {
+        let n = c["photoelectrons_mean"].as_f64().unwrap();
+        let snr = c["snr_db"].as_f64().unwrap();
+        assert!((snr - 10.0 * (n * n / (n + 100.0)).log10()).abs() < 1e-9);
+        // The inverse knows its noise: σ² = (n + σ_r²) / gain², gain = n / signal_mean.
+        let gain = n / c["signal_mean"].as_f64().unwrap();
+        let s2 = (n + 100.0) / (gain * gain);
+        let sigma = c["noise_sigma"].as_f64().unwrap();
+        assert!(
+            (sigma * sigma / s2 - 1.0).abs() < 1e-9,
+            "{sigma} vs {}",
+            s2.sqrt()
+        );
+        assert!((c["ridge"].as_f64().unwrap() / s2 - 1.0).abs() < 1e-9);
+    }
+    assert!(run.json["snr_db"].is_null());
+}
+
+#[test]
+fn simulated_counts_have_the_budgets_mean_and_variance() {
+    let f = fx();
+    let h = Blur::new(Optics::Collimator, &prototype(), 30.0, delta(), N).unwrap();
+    let fwd = Forward { t: &f.t, h };
+    let p = scene::siemens_star(N);
+    let clean = fwd.apply(&p);
+    let mean = clean.iter().sum::<f64>() / clean.len() as f64;
+    // About 30 e⁻ on average: shot noise dominates read noise 3 e⁻, some counts are Poisson.
+    let (gain, read) = (30.0 / mean, 3.0);
+    let (mut z2, mut z, mut count) = (0.0, 0.0, 0.0);
+    for k in 0..200 {
+        let y = camera::measure_photons(&fwd, &p, gain, read, 0.0, 7, k);
+        for (a, b) in y.iter().zip(&clean) {
+            let ne = gain * b;
+            let d = gain * (a - b);
+            z += d / (ne + read * read).sqrt();
+            z2 += d * d / (ne + read * read);
+            count += 1.0;
+        }
+    }
+    let (zm, zv) = (z / count, z2 / count);
+    assert!(zm.abs() < 0.02, "mean bias {zm}");
+    assert!((zv - 1.0).abs() < 0.03, "variance ratio {zv}");
+}
+
+#[test]
+fn ssim_rises_with_light_and_the_crossover_matches_the_sweep() {
+    let run = budget_run();
+    let levels = camera::noise::SWEEP_LEVELS;
+    assert!(levels.len() >= 6);
+    assert!(levels[levels.len() - 1] / levels[0] >= 1e4);
+    assert_eq!(run.sweep.len(), 2 * levels.len());
+    for with in [false, true] {
+        let pts: Vec<_> = run.sweep.iter().filter(|p| p.collimator == with).collect();
+        let ssim: Vec<f64> = pts.iter().map(|p| p.ssim).collect();
+        eprintln!("collimator {with}: SSIM {ssim:.3?}");
+        for w in ssim.windows(2) {
+            assert!(w[1] > w[0] - 0.005, "SSIM must rise with light: {ssim:?}");
+        }
+        assert!(ssim[ssim.len() - 1] > ssim[0] + 0.1, "{ssim:?}");
+        for p in &pts {
+            let n = p.photoelectrons_mean;
+            assert!((p.snr_db - 10.0 * (n * n / (n + 100.0)).log10()).abs() < 1e-9);
+        }
+    }
+    let c = &run.crossovers[0];
+    let diff: Vec<f64> = (0..levels.len())
+        .map(|i| run.sweep[levels.len() + i].ssim - run.sweep[i].ssim)
+        .collect();
+    eprintln!("crossover {c:?}, SSIM collimator − bare {diff:.3?}");
+    match c.status.as_str() {
+        "never" => assert!(diff.iter().all(|d| *d <= 0.0)),
+        "always" => assert!(diff.iter().all(|d| *d > 0.0)),
+        "crossover" => {
+            let l = c.photons.unwrap();
+            let i = levels.iter().position(|&v| v > l).unwrap();
+            assert!(diff[i - 1] <= 0.0 && diff[i] > 0.0, "{l} {diff:?}");
+        }
+        other => panic!("{other}: {diff:?}"),
+    }
+    // The written file carries the same sweep.
+    let sweep = run.json["exposure_sweep"].as_array().unwrap();
+    assert_eq!(sweep.len(), run.sweep.len());
+    for k in ["collimator", "photoelectrons_mean", "ssim", "psnr_db"] {
+        assert!(!sweep[0][k].is_null(), "{k}");
+    }
+}
+
+#[test]
+fn crossover_reads_the_sign_change() {
+    let pt = |with: bool, photons: f64, ssim: f64| camera::SweepPoint {
+        distance_mm: 30.0,
+        collimator: with,
+        photons,
+        exposure: 1.0,
+        photoelectrons_mean: photons,
+        snr_db: 0.0,
+        ssim,
+        psnr_db: None,
+    };
+    let mk = |coll: [f64; 3]| {
+        let mut v: Vec<_> = [10.0, 100.0, 1000.0]
+            .iter()
+            .map(|&l| pt(false, l, 0.5))
+            .collect();
+        v.extend(
+            [10.0, 100.0, 1000.0]
+                .iter()
+                .zip(coll)
+                .map(|(&l, s)| pt(true, l, s)),
+        );
+        v
+    };
+    // Equal SSIMs a quarter of the way between 100 and 1000 in log: 10^2.25.
+    let c = camera::crossover(&mk([0.1, 0.3, 1.1]), 30.0);
+    assert_eq!(c.status, "crossover");
+    assert!((c.photons.unwrap() - 10f64.powf(2.25)).abs() < 1e-9);
+    assert_eq!(
+        camera::crossover(&mk([0.1, 0.3, 0.4]), 30.0).status,
+        "never"
+    );
+    assert_eq!(
+        camera::crossover(&mk([0.6, 0.7, 0.8]), 30.0).status,
+        "always"
+    );
+    assert_eq!(
+        camera::crossover(&mk([0.1, 0.7, 0.2]), 30.0).status,
+        "mixed"
+    );
 }
 
 #[test]
@@ -665,6 +859,8 @@ fn cli_writes_camera_folder_and_refuses_bad_input() {
         "30 mm,130 mm",
         "--image",
         png.to_str().unwrap(),
+        "--exposure",
+        "collimator=3,bare=1",
         "--json",
     ]);
     assert!(
@@ -675,6 +871,37 @@ fn cli_writes_camera_folder_and_refuses_bad_input() {
     let v: Value = serde_json::from_slice(&ok.stdout).unwrap();
     assert_eq!(v["rows"].as_array().unwrap().len(), 4 * 2 * 2);
     assert_eq!(v["training_images"], 200);
+    for c in v["configurations"].as_array().unwrap() {
+        let want = if c["collimator"] == true { 3.0 } else { 1.0 };
+        assert_eq!(c["exposure"].as_f64(), Some(want));
+    }
+    assert!(v["exposure_sweep"].as_array().unwrap().len() >= 2 * 2 * 6);
+    assert_eq!(v["crossover"].as_array().unwrap().len(), 2);
+    // The old model, on request.
+    let fixed = soller(&[
+        "camera",
+        design.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--pixels",
+        "12",
+        "--train",
+        "50",
+        "--distances",
+        "30 mm",
+        "--noise",
+        "fixed-snr",
+        "35",
+        "--json",
+    ]);
+    assert!(
+        fixed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&fixed.stderr)
+    );
+    let fv: Value = serde_json::from_slice(&fixed.stdout).unwrap();
+    assert_eq!(fv["snr_db"], 35.0);
+    assert_eq!(fv["configurations"][1]["snr_db"], 35.0);
     let cam = out.join("camera");
     for r in v["rows"].as_array().unwrap() {
         let p = cam.join(r["reconstruction"].as_str().unwrap());
@@ -695,6 +922,12 @@ fn cli_writes_camera_folder_and_refuses_bad_input() {
         (vec!["--distances", "6 mm"], "--distances"),
         (vec!["--distances", "3 mm"], "--distances"),
         (vec!["--train", "0"], "--train"),
+        (vec!["--photons", "-1"], "--photons"),
+        (vec!["--read-noise", "nan"], "--read-noise"),
+        (vec!["--exposure", "fast"], "--exposure"),
+        (vec!["--exposure", "collimator=0,bare=1"], "--exposure"),
+        (vec!["--noise", "loud"], "--noise"),
+        (vec!["--noise", "fixed-snr", "x"], "--noise"),
         (vec!["--image", bad_png.to_str().unwrap()], "--image"),
         (vec!["--image", "/nonexistent/x.png"], "--image"),
     ];

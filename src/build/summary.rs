@@ -200,8 +200,14 @@ pub struct CameraSummary {
     pub training_images: usize,
     /// How the training images are generated.
     pub training_model: String,
-    /// SNR of the measurements, dB (`null`: noise-free).
+    /// The fixed SNR of the measurements, dB (`null`: the photon budget, or noise-free).
     pub snr_db: Option<f64>,
+    /// The noise model in words.
+    pub noise_model: String,
+    /// The exposure sweep (camera.json's `exposure_sweep`).
+    pub exposure_sweep: Vec<crate::camera::SweepPoint>,
+    /// The crossover light level per distance.
+    pub crossover: Vec<crate::camera::Crossover>,
     /// Seed of the training images and the noise.
     pub seed: u64,
     /// Uncalibrated ambient offset, fraction of the mean measurement.

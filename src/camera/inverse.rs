@@ -135,6 +135,59 @@ impl std::fmt::Debug for Inverse {
     }
 }
 
+/// Ĉ·G for one configuration, kept so that the inverse can be factored at several noise
+/// levels (the exposure sweep) without multiplying again.
+pub struct Normal {
+    a: Mat<f64>,
+    /// Mean signal power per measurement, trace(Ĉ·G)/l.
+    pub signal_power: f64,
+}
+
+impl Normal {
+    /// Ĉ·G and the signal power; refuses a film that measures nothing.
+    pub fn new(c: &Mat<f64>, g: &Mat<f64>, measurements: usize) -> Result<Normal, CameraError> {
+        let m = c.nrows();
+        let ps = signal_power(c, g, measurements);
+        if !(ps.is_finite() && ps > 0.0) {
+            return Err(CameraError::Solve(format!(
+                "the training signal power is {ps}: the film measures nothing"
+            )));
+        }
+        let mut a = Mat::<f64>::zeros(m, m);
+        matmul(a.as_mut(), Accum::Replace, c, g, 1.0, Par::rayon(0));
+        Ok(Normal {
+            a,
+            signal_power: ps,
+        })
+    }
+
+    /// Factors Ĉ·G + σ²I for measurements of noise variance `sigma2` (signal units², 0 for
+    /// noise-free: the ridge is then floored at [`RIDGE_FLOOR`] times the signal power).
+    pub fn factor(&self, sigma2: f64) -> Inverse {
+        let m = self.a.nrows();
+        let ridge = sigma2.max(RIDGE_FLOOR * self.signal_power);
+        let mut a = self.a.clone();
+        for i in 0..m {
+            a[(i, i)] += ridge;
+        }
+        Inverse {
+            lu: a.partial_piv_lu(),
+            sigma2,
+            ridge,
+            signal_power: self.signal_power,
+        }
+    }
+
+    /// σ² of measurements at `snr_db` relative to the signal power (∞: 0).
+    pub fn sigma2_at_snr(&self, snr_db: f64) -> f64 {
+        if snr_db.is_infinite() {
+            0.0
+        } else {
+            self.signal_power / 10f64.powf(snr_db / 10.0)
+        }
+    }
+}
+
 impl Inverse {
     /// Factors Ĉ·G + σ²I for measurements at `snr_db` (∞ for noise-free).
     pub fn learn(
@@ -143,31 +196,8 @@ impl Inverse {
         measurements: usize,
         snr_db: f64,
     ) -> Result<Inverse, CameraError> {
-        let m = c.nrows();
-        let ps = signal_power(c, g, measurements);
-        if !(ps.is_finite() && ps > 0.0) {
-            return Err(CameraError::Solve(format!(
-                "the training signal power is {ps}: the film measures nothing"
-            )));
-        }
-        let sigma2 = if snr_db.is_infinite() {
-            0.0
-        } else {
-            ps / 10f64.powf(snr_db / 10.0)
-        };
-        let ridge = sigma2.max(RIDGE_FLOOR * ps);
-        let mut a = Mat::<f64>::zeros(m, m);
-        matmul(a.as_mut(), Accum::Replace, c, g, 1.0, Par::rayon(0));
-        for i in 0..m {
-            a[(i, i)] += ridge;
-        }
-        let lu = a.partial_piv_lu();
-        Ok(Inverse {
-            lu,
-            sigma2,
-            ridge,
-            signal_power: ps,
-        })
+        let normal = Normal::new(c, g, measurements)?;
+        Ok(normal.factor(normal.sigma2_at_snr(snr_db)))
     }
 
     /// p̂ = (ĈG + σ²I)⁻¹·Ĉ·Xᵀ·y.

@@ -9,22 +9,27 @@
 //!    zero-padded FFT convolution on the pixel grid.
 //! 3. **T**: the LC light transport of [`crate::lc::transport`] (6912 × 4096 for the default
 //!    film), sparse.
-//! 4. **Measurement**: l = T·H·p + e (Eq. 7), e Gaussian at a settable SNR (default
-//!    [`DEFAULT_SNR_DB`]) plus an optional uncalibrated ambient offset.
+//! 4. **Measurement**: l = T·H·p + e (Eq. 7), e photo-electron shot and read noise (see
+//!    Noise below) plus an optional uncalibrated ambient offset.
 //! 5. **Inverse** ([`inverse`]): the learned linear inverse of Eq. 8–9, in its
 //!    sample-covariance form X⁻¹ = Ĉ·Xᵀ·(X·Ĉ·Xᵀ + σ²I)⁻¹ (ridge regression with λ = nσ² on
 //!    n dead-leaves training images), solved in the m-space with faer.
 //! 6. **Scores** ([`metrics`]): SSIM (Wang et al. 2004, via `iqa`) and PSNR against the truth.
 //!
-//! # SNR
+//! # Noise
 //!
-//! The SNR is per configuration: σ² = P_s / 10^(SNR/10) with P_s the mean power of that
-//! configuration's noise-free training measurements. That models an exposure adjusted to the
-//! light each configuration gathers (the paper used 300 ms and 100 ms). The default, 40 dB
-//! (σ = 1 % of the RMS signal), is the shot-noise limit of a line-scan pixel filled to about
-//! 10⁴ photo-electrons (√10⁴ = 100), a typical full well for the line-scan cameras the paper's
-//! fibres feed; it is also where the learned inverse's regularisation, not the film's
-//! sampling, limits the image.
+//! By default a photon budget ([`noise`]): photo-electrons n_i = k·t·(T·H·p)_i with Poisson
+//! shot noise and Gaussian read noise, one scene brightness k for both configurations (fixed
+//! by `--photons`, the bare film's mean count at exposure 1; the default makes the bare film
+//! 40 dB), each configuration at its own exposure t. The collimated film then sees its real
+//! share of the light (about 1/1250 of the bare film's at 30 mm), and the learned inverse is
+//! refactored at its noise. An **exposure sweep** over [`noise::SWEEP_LEVELS`] scores both
+//! configurations at each light level and finds the [`crossover`] where the collimator
+//! starts to win.
+//!
+//! The old model stays as [`Noise::FixedSnr`]: σ² = P_s / 10^(SNR/10) per configuration, P_s
+//! the mean power of that configuration's noise-free training measurements, i.e. an
+//! exposure adjusted to whatever light each configuration gathers.
 //!
 //! # Radon coverage
 //!
@@ -44,6 +49,7 @@
 pub mod figure;
 pub mod inverse;
 pub mod metrics;
+pub mod noise;
 pub mod operator;
 pub mod scene;
 
@@ -58,10 +64,11 @@ use crate::lc::cut::Sheet;
 use crate::lc::fibres::{self, Measurement};
 use crate::lc::transport;
 use crate::model::{Collimator, InputError};
+pub use noise::{Exposure, Noise};
 use operator::{Blur, Forward, Optics, Sparse};
 use scene::Image;
 
-/// Default SNR of the measurements, dB (see the module docs).
+/// The SNR of `--noise fixed-snr` when none is given, dB (see the module docs).
 pub const DEFAULT_SNR_DB: f64 = 40.0;
 /// Default number of training images. `benches/camera.rs` (64 × 64, 6912 measurements, two
 /// distances with and without collimator) measured 40 s of CPU for n = 20 000, i.e. 20–30 s
@@ -120,8 +127,11 @@ pub struct CameraOptions {
     pub distances: Vec<f64>,
     /// Training images n.
     pub training: usize,
-    /// SNR, dB (`f64::INFINITY` for noise-free measurements).
-    pub snr_db: f64,
+    /// The noise model ([`noise`]): the photon budget by default.
+    pub noise: Noise,
+    /// The exposure sweep's light levels (the bare film's photo-electrons per measurement
+    /// at exposure 1; empty: no sweep). Default [`noise::SWEEP_LEVELS`].
+    pub sweep: Vec<f64>,
     /// Seed of the training images and the noise.
     pub seed: u64,
     /// Ambient offset added to every measurement, as a fraction of the mean noise-free
@@ -144,7 +154,8 @@ impl CameraOptions {
             pixels: DEFAULT_PIXELS,
             distances,
             training: DEFAULT_TRAINING,
-            snr_db: DEFAULT_SNR_DB,
+            noise: Noise::default(),
+            sweep: noise::SWEEP_LEVELS.to_vec(),
             seed: DEFAULT_SEED,
             ambient: 0.0,
             images: Vec::new(),
@@ -200,6 +211,10 @@ pub struct CameraRun {
     pub warnings: Vec<String>,
     /// Radon coverage of the film.
     pub radon_coverage: f64,
+    /// The exposure sweep (empty when [`CameraOptions::sweep`] is).
+    pub sweep: Vec<SweepPoint>,
+    /// The crossover per distance (empty without a sweep).
+    pub crossovers: Vec<Crossover>,
 }
 
 /// Wall times of the camera simulation's stages, s: the only figures that depend on the
@@ -227,7 +242,7 @@ pub const ASSUMPTIONS: [&str; 4] = [
     "scene plane parallel to the LC, same extent as the sensing area, zero outside",
     "isotropic emitters (cos^3 / d^2); the PSF is the collimator's cell average (shift invariant; bent plates use the apex PSF)",
     "the LC film is flat; T from the lc model (wedge overlap x exp(-mu r))",
-    "Gaussian noise at a per-configuration SNR; ambient offset uncalibrated",
+    "photo-electron shot noise (Poisson, Gaussian above 20 e-) and Gaussian read noise, one scene brightness for both configurations (or a fixed per-configuration SNR with --noise fixed-snr); ambient offset uncalibrated",
 ];
 
 /// The angular interval (degrees, start and width) of the lines through a measurement's wedge.
@@ -310,6 +325,115 @@ pub fn measure(
     y
 }
 
+/// Noisy measurement under the photon budget ([`noise`]): each noise-free measurement v
+/// (plus the ambient offset) holds `gain`·v photo-electrons on average (gain = k·t); the count
+/// gets shot and read noise and is divided by `gain` again. `k` picks the noise stream.
+pub fn measure_photons(
+    fwd: &Forward<'_>,
+    p: &Image,
+    gain: f64,
+    read_noise: f64,
+    ambient: f64,
+    seed: u64,
+    k: u64,
+) -> Vec<f64> {
+    let mut y = fwd.apply(p);
+    let mean = y.iter().sum::<f64>() / y.len().max(1) as f64;
+    let mut rng = scene::stream(seed ^ 0x6e6f_6973_6500_0000, k);
+    for v in &mut y {
+        let e = noise::electrons(&mut rng, gain * (*v + ambient * mean), read_noise);
+        *v = e / gain;
+    }
+    y
+}
+
+/// The noise-free mean measurement of a configuration: the mean of X·p over the
+/// measurements for the uniform grey scene p = 0.5 (the training images' mean level).
+pub fn signal_mean(fwd: &Forward<'_>, n: usize) -> f64 {
+    let grey = Image {
+        n,
+        data: vec![0.5; n * n],
+    };
+    let y = fwd.apply(&grey);
+    y.iter().sum::<f64>() / y.len().max(1) as f64
+}
+
+/// One level of the exposure sweep: the mean SSIM and PSNR over the test images of one
+/// configuration at one light level.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct SweepPoint {
+    /// Scene distance, mm.
+    pub distance_mm: f64,
+    /// With the collimator (true) or the bare film (false).
+    pub collimator: bool,
+    /// The light level: the bare film's mean photo-electrons per measurement at exposure 1.
+    pub photons: f64,
+    /// This configuration's exposure.
+    pub exposure: f64,
+    /// This configuration's mean photo-electrons per measurement.
+    pub photoelectrons_mean: f64,
+    /// Its SNR, 10·log10(n̄² / (n̄ + σ_r²)), dB.
+    pub snr_db: f64,
+    /// Mean SSIM over the test images.
+    pub ssim: f64,
+    /// Mean PSNR over the test images, dB (null if one is infinite).
+    pub psnr_db: Option<f64>,
+}
+
+/// Where the collimator starts to win at one distance, from the sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct Crossover {
+    /// Scene distance, mm.
+    pub distance_mm: f64,
+    /// `crossover` (the collimator wins above `photons`), `never` (the bare film wins at every
+    /// level), `always` (the collimator wins at every level, so below the lowest), or
+    /// `mixed` (the sign changes more than once; `photons` is the first change).
+    pub status: String,
+    /// The light level (bare film's e⁻ per measurement at exposure 1) where the mean SSIMs
+    /// are equal, log-interpolated between levels; null for `never` and `always`.
+    pub photons: Option<f64>,
+}
+
+/// The crossover at `d` from `sweep` (points of both configurations at the same levels).
+pub fn crossover(sweep: &[SweepPoint], d: f64) -> Crossover {
+    let at = |with: bool| -> Vec<&SweepPoint> {
+        sweep
+            .iter()
+            .filter(|p| p.distance_mm == d && p.collimator == with)
+            .collect()
+    };
+    let (bare, coll) = (at(false), at(true));
+    let diff: Vec<(f64, f64)> = bare
+        .iter()
+        .zip(&coll)
+        .map(|(b, c)| (b.photons, c.ssim - b.ssim))
+        .collect();
+    let mut changes = Vec::new();
+    for w in diff.windows(2) {
+        let ((l0, d0), (l1, d1)) = (w[0], w[1]);
+        if d0 <= 0.0 && d1 > 0.0 {
+            let f = d0 / (d0 - d1);
+            changes.push((l0.ln() + f * (l1.ln() - l0.ln())).exp());
+        } else if d0 > 0.0 && d1 <= 0.0 {
+            changes.push(f64::NAN);
+        }
+    }
+    let (status, photons) = if diff.is_empty() || diff.iter().all(|x| x.1 <= 0.0) {
+        ("never", None)
+    } else if diff.iter().all(|x| x.1 > 0.0) {
+        ("always", None)
+    } else if changes.len() == 1 && changes[0].is_finite() {
+        ("crossover", Some(changes[0]))
+    } else {
+        ("mixed", changes.iter().copied().find(|x| x.is_finite()))
+    };
+    Crossover {
+        distance_mm: d,
+        status: status.into(),
+        photons,
+    }
+}
+
 /// A distance as it appears in file names: `30mm`, `130mm`, `2.5mm`.
 pub fn mm_label(d: f64) -> String {
     format!(
@@ -356,11 +480,12 @@ pub fn check_options(c: &Collimator, o: &CameraOptions) -> Result<(), InputError
     for &d in &o.distances {
         operator::check_distance(c, d)?;
     }
-    if o.snr_db.is_nan() || o.snr_db == f64::NEG_INFINITY {
+    o.noise.check()?;
+    if let Some(&l) = o.sweep.iter().find(|l| !(l.is_finite() && **l > 0.0)) {
         return Err(InputError::new(
-            "--snr",
-            format!("{}", o.snr_db),
-            "must be a number of dB (inf for noise-free)",
+            "sweep",
+            format!("{l}"),
+            "light levels must be finite photo-electron counts > 0",
         ));
     }
     if !(o.ambient.is_finite() && o.ambient >= 0.0) {
@@ -446,6 +571,8 @@ pub fn run(
     let mut configs = Vec::new();
     // Per (distance, optics): sensor and reconstruction images per test image.
     let mut results: Vec<Vec<(Image, Image, f64, f64)>> = Vec::new();
+    let mut sweep: Vec<SweepPoint> = Vec::new();
+    let mut bare_mean = f64::NAN;
     for (di, &d) in o.distances.iter().enumerate() {
         for (oi, optics) in [Optics::BareFilm, Optics::Collimator]
             .into_iter()
@@ -457,11 +584,70 @@ pub fn run(
             let g = fwd.gram(&s);
             let t_gram = tc.elapsed().as_secs_f64();
             let tf = Instant::now();
-            let inv = inverse::Inverse::learn(&cm, &g, sparse.t.rows, o.snr_db)?;
+            let normal = inverse::Normal::new(&cm, &g, sparse.t.rows)?;
             drop(g);
-            let t_factor = tf.elapsed().as_secs_f64();
-            let tr = Instant::now();
             let with = optics == Optics::Collimator;
+            let mean = signal_mean(&fwd, n);
+            if !with {
+                bare_mean = mean;
+            }
+            // The photon budget's e⁻ per unit signal at exposure 1: the bare film at this
+            // distance gets `photons` (one scene, one sensor for both configurations).
+            let budget = |photons: f64, read_noise: f64, t: f64| {
+                let gain = photons / bare_mean * t;
+                let ne = gain * mean;
+                (gain, ne, (ne + read_noise * read_noise) / (gain * gain))
+            };
+            let (inv, photon) = match &o.noise {
+                Noise::FixedSnr(db) => (normal.factor(normal.sigma2_at_snr(*db)), None),
+                Noise::Photons {
+                    photons,
+                    read_noise,
+                    exposure,
+                } => {
+                    let ph = photons.unwrap_or_else(|| {
+                        noise::photons_for_snr(noise::DEFAULT_BARE_SNR_DB, *read_noise)
+                    });
+                    let t = exposure.of(with);
+                    let (gain, ne, sigma2) = budget(ph, *read_noise, t);
+                    (normal.factor(sigma2), Some((gain, ne, *read_noise, t)))
+                }
+            };
+            let t_factor = tf.elapsed().as_secs_f64();
+            // The exposure sweep: the inverse refactored at each level's σ².
+            let (sweep_read, sweep_exposure) = o.noise.sweep_parameters();
+            for (li, &level) in o.sweep.iter().enumerate() {
+                let t = sweep_exposure.of(with);
+                let (gain, ne, sigma2) = budget(level, sweep_read, t);
+                let inv_l = normal.factor(sigma2);
+                let (mut ssim_sum, mut psnr_sum) = (0.0, Some(0.0));
+                for (ii, (_, img)) in images.iter().enumerate() {
+                    let k = (1u64 << 32)
+                        + (((di * 2 + oi) * o.sweep.len() + li) * images.len() + ii) as u64;
+                    let y = measure_photons(&fwd, img, gain, sweep_read, o.ambient, o.seed, k);
+                    let rec = Image {
+                        n,
+                        data: inv_l.reconstruct(&cm, &fwd, &y),
+                    };
+                    ssim_sum += metrics::ssim(img, &rec)?;
+                    psnr_sum = match (psnr_sum, metrics::psnr(img, &rec)?) {
+                        (Some(a), Some(b)) => Some(a + b),
+                        _ => None,
+                    };
+                }
+                let count = images.len().max(1) as f64;
+                sweep.push(SweepPoint {
+                    distance_mm: d,
+                    collimator: with,
+                    photons: level,
+                    exposure: t,
+                    photoelectrons_mean: ne,
+                    snr_db: noise::snr_db(ne, sweep_read),
+                    ssim: ssim_sum / count,
+                    psnr_db: psnr_sum.map(|p| p / count),
+                });
+            }
+            let tr = Instant::now();
             let tag = format!(
                 "{}-{}",
                 mm_label(d),
@@ -470,7 +656,12 @@ pub fn run(
             let mut res = Vec::new();
             for (ii, (iname, img)) in images.iter().enumerate() {
                 let k = ((di * 2 + oi) * images.len() + ii) as u64;
-                let y = measure(&fwd, img, inv.sigma2, o.ambient, o.seed, k);
+                let y = match photon {
+                    Some((gain, _, read, _)) => {
+                        measure_photons(&fwd, img, gain, read, o.ambient, o.seed, k)
+                    }
+                    None => measure(&fwd, img, inv.sigma2, o.ambient, o.seed, k),
+                };
                 let rec = Image {
                     n,
                     data: inv.reconstruct(&cm, &fwd, &y),
@@ -507,7 +698,24 @@ pub fn run(
                 "signal_power": inv.signal_power,
                 "noise_sigma": inv.sigma2.sqrt(),
                 "ridge": inv.ridge,
+                "signal_mean": mean,
             });
+            match photon {
+                Some((_, ne, read, t)) => {
+                    config["photoelectrons_mean"] = json!(ne);
+                    config["snr_db"] = json!(noise::snr_db(ne, read));
+                    config["exposure"] = json!(t);
+                }
+                None => {
+                    let db = match &o.noise {
+                        Noise::FixedSnr(db) if db.is_finite() => json!(db),
+                        _ => json!("inf"),
+                    };
+                    config["photoelectrons_mean"] = Value::Null;
+                    config["snr_db"] = db;
+                    config["exposure"] = Value::Null;
+                }
+            }
             if o.timings {
                 config["timings_s"] = json!({"gram": t_gram, "factor": t_factor, "reconstruct": tr.elapsed().as_secs_f64()});
             }
@@ -550,14 +758,21 @@ pub fn run(
         .collect();
     let svg = figure::svg(
         &format!(
-            "{name}: reconstructions at each distance, without and with the collimator (α = {:.2}°), n = {} training images, SNR {} dB",
-            c.alpha_deg, o.training, o.snr_db
+            "{name}: reconstructions at each distance, without and with the collimator (α = {:.2}°), n = {} training images, {}",
+            c.alpha_deg,
+            o.training,
+            o.noise.describe()
         ),
         &o.distances,
         &blocks,
     )?;
     files.push(("fig-camera.svg".to_string(), svg.into_bytes()));
 
+    let crossovers: Vec<Crossover> = if sweep.is_empty() {
+        Vec::new()
+    } else {
+        o.distances.iter().map(|&d| crossover(&sweep, d)).collect()
+    };
     let mut json = json!({
         "generator": format!("soller {}", env!("CARGO_PKG_VERSION")),
         "design": name,
@@ -568,8 +783,29 @@ pub fn run(
         "radon_coverage": coverage,
         "training_images": o.training,
         "training_model": TRAINING_MODEL,
-        "snr_db": if o.snr_db.is_finite() { json!(o.snr_db) } else { json!("inf") },
-        "snr_definition": "per configuration: sigma^2 = mean noise-free training measurement power / 10^(snr/10)",
+        "snr_db": match &o.noise {
+            Noise::FixedSnr(db) if db.is_finite() => json!(db),
+            Noise::FixedSnr(_) => json!("inf"),
+            Noise::Photons { .. } => Value::Null,
+        },
+        "noise_model": o.noise.describe(),
+        "snr_definition": match &o.noise {
+            Noise::FixedSnr(_) => "fixed: per configuration, sigma^2 = mean noise-free training measurement power / 10^(snr/10)",
+            Noise::Photons { .. } => "photon budget: n = k t (T H p) photo-electrons per measurement, Poisson shot noise (Gaussian above 20 e-) + Gaussian read noise; snr_db = 10 log10(n^2 / (n + read_noise^2)) at the mean n; the inverse's sigma^2 = (n + read_noise^2) / (k t)^2",
+        },
+        "photons": match &o.noise {
+            Noise::Photons { photons, read_noise, .. } => json!(photons.unwrap_or_else(|| noise::photons_for_snr(noise::DEFAULT_BARE_SNR_DB, *read_noise))),
+            Noise::FixedSnr(_) => Value::Null,
+        },
+        "read_noise_e": match &o.noise {
+            Noise::Photons { read_noise, .. } => json!(read_noise),
+            Noise::FixedSnr(_) => Value::Null,
+        },
+        "exposure": match &o.noise {
+            Noise::Photons { exposure, .. } => json!(exposure.label()),
+            Noise::FixedSnr(_) => Value::Null,
+        },
+        "signal_mean_definition": "mean noise-free measurement T H p over the measurements for a uniform grey scene p = 0.5 (the training images' mean level); photons is the bare film's mean photo-electrons per measurement at exposure 1 at each distance",
         "ambient": o.ambient,
         "seed": o.seed,
         "inverse": "sample-covariance form X^-1 = C X^T (X C X^T + sigma^2 I)^-1 = (C G + sigma^2 I)^-1 C X^T, C = P^T P / n, G = X^T X (ridge regression with lambda = n sigma^2 on noise-free measurements), LU in the m-space (faer)",
@@ -579,6 +815,9 @@ pub fn run(
         "configurations": configs,
         "warnings": warnings,
         "rows": rows,
+        "exposure_sweep_definition": "per distance and configuration, at each light level (photons: the bare film's mean e- per measurement at exposure 1), read noise and exposures of the photon budget (defaults for a fixed-SNR run): the inverse refactored at that level's sigma, mean SSIM and PSNR over the test images",
+        "exposure_sweep": sweep,
+        "crossover": crossovers,
     });
     let timings = Timings {
         transport_s: t_transport,
@@ -603,5 +842,7 @@ pub fn run(
         images: arrays,
         warnings,
         radon_coverage: coverage,
+        sweep,
+        crossovers,
     })
 }

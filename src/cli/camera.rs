@@ -1,4 +1,5 @@
-//! `soller camera DESIGN.json [--out DIR] [--distances D,…] [--train N] [--snr DB]
+//! `soller camera DESIGN.json [--out DIR] [--distances D,…] [--train N] [--photons N]
+//! [--exposure equal|paper|collimator=A,bare=B] [--read-noise E] [--noise fixed-snr DB]
 //! [--image PNG …] [--seed S] [--json]`: the camera simulation of [`crate::camera`] (the
 //! paper's Fig. 6 for this design). Writes `camera/` in the output folder: `camera.json`, the
 //! 16-bit PNGs and `fig-camera.svg`.
@@ -29,9 +30,23 @@ pub struct CameraArgs {
     /// Training images n.
     #[arg(long, value_name = "N", default_value_t = camera::DEFAULT_TRAINING)]
     pub train: usize,
-    /// Measurement SNR in dB ("inf" for noise-free).
-    #[arg(long, value_name = "DB", default_value_t = camera::DEFAULT_SNR_DB, allow_hyphen_values = true)]
-    pub snr: f64,
+    /// The old noise model: a fixed SNR in dB per configuration ("inf" for noise-free); the
+    /// same as `--noise fixed-snr DB`.
+    #[arg(long, value_name = "DB", allow_hyphen_values = true)]
+    pub snr: Option<f64>,
+    /// Noise model: `photons` (the default photon budget) or `fixed-snr DB`.
+    #[arg(long, value_name = "MODEL", num_args = 1..=2, allow_hyphen_values = true)]
+    pub noise: Vec<String>,
+    /// Mean photo-electrons per measurement of the bare film at exposure 1 [default: the
+    /// count that makes it 40 dB].
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    pub photons: Option<f64>,
+    /// Exposures: `equal`, `paper` (collimator 3 : bare 1) or `collimator=A,bare=B`.
+    #[arg(long, value_name = "E", default_value = "equal")]
+    pub exposure: String,
+    /// Read noise, e⁻ RMS.
+    #[arg(long, value_name = "E", default_value_t = camera::noise::DEFAULT_READ_NOISE, allow_hyphen_values = true)]
+    pub read_noise: f64,
     /// Extra test image (PNG); repeatable.
     #[arg(long = "image", value_name = "PNG")]
     pub images: Vec<PathBuf>,
@@ -115,11 +130,13 @@ pub fn simulate(
         })?;
         images.push((label, bytes));
     }
+    let noise = noise_model(args)?;
     let opts = CameraOptions {
         pixels: args.pixels,
         distances,
         training: args.train,
-        snr_db: args.snr,
+        noise,
+        sweep: camera::noise::SWEEP_LEVELS.to_vec(),
         seed: args.seed,
         ambient: args.ambient,
         images,
@@ -129,6 +146,47 @@ pub fn simulate(
     let progress = crate::build::Progress::on_terminal();
     let _line = progress.stage("camera simulation");
     Ok(camera::run(&design.name, &design.collimator, &lc, &opts)?)
+}
+
+/// The noise model of the flags: `--snr DB` or `--noise fixed-snr DB` for the old fixed SNR,
+/// else the photon budget of `--photons`, `--read-noise` and `--exposure`.
+pub fn noise_model(args: &CameraArgs) -> Result<camera::Noise, InputError> {
+    let fixed = |db: f64| camera::Noise::FixedSnr(db);
+    match (args.noise.as_slice(), args.snr) {
+        ([], Some(db)) => return Ok(fixed(db)),
+        ([m, db], None) if m == "fixed-snr" => {
+            let v: f64 = db.trim().parse().map_err(|_| {
+                InputError::new(
+                    "--noise",
+                    format!("fixed-snr {db}"),
+                    "the SNR must be a number of dB (inf for noise-free)",
+                )
+            })?;
+            return Ok(fixed(v));
+        }
+        ([m], None) if m == "fixed-snr" => return Ok(fixed(camera::DEFAULT_SNR_DB)),
+        ([], None) => {}
+        ([m], None) if m == "photons" => {}
+        (v, Some(_)) if !v.is_empty() => {
+            return Err(InputError::new(
+                "--snr",
+                v.join(" "),
+                "give --snr or --noise, not both",
+            ));
+        }
+        (v, _) => {
+            return Err(InputError::new(
+                "--noise",
+                v.join(" "),
+                "must be photons or fixed-snr DB",
+            ));
+        }
+    }
+    Ok(camera::Noise::Photons {
+        photons: args.photons,
+        read_noise: args.read_noise,
+        exposure: camera::Exposure::parse(&args.exposure)?,
+    })
 }
 
 /// The readable table of a camera run.
@@ -144,8 +202,12 @@ fn print_table(
         100.0 * run.radon_coverage
     );
     println!(
-        "training        {} dead-leaves images, SNR {} dB, seed {}",
-        args.train, args.snr, args.seed
+        "training        {} dead-leaves images, seed {}",
+        args.train, args.seed
+    );
+    println!(
+        "noise           {}",
+        run.json["noise_model"].as_str().unwrap_or_default()
     );
     println!("image              distance  collimator  SSIM    PSNR/dB");
     for r in &run.rows {
@@ -156,6 +218,21 @@ fn print_table(
             if r.collimator { "yes" } else { "no" },
             r.ssim,
             r.psnr_db.map_or("inf".to_string(), |p| format!("{p:.2}"))
+        );
+    }
+    for c in &run.crossovers {
+        println!(
+            "crossover       {} mm: {}",
+            c.distance_mm,
+            match c.photons {
+                Some(p) => format!(
+                    "the collimator wins above {p:.3e} e⁻ (bare film, exposure 1) [{}]",
+                    c.status
+                ),
+                None if c.status == "always" =>
+                    "the collimator wins at every swept level".to_string(),
+                None => "never: the bare film wins at every swept level".to_string(),
+            }
         );
     }
     println!(

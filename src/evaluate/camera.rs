@@ -94,8 +94,14 @@ pub fn plan(plan: &mut Plan, design: &Design, o: &CameraOptions) -> Result<(), E
                 figure
             } else {
                 // camera.json: the fixed text and one record per row and per configuration
-                // (measured: 7.6 kB for 2 distances).
-                2_000 + 330 * rows + 400 * 2 * o.distances.len() as u64
+                // (measured: 7.6 kB for 2 distances before the photon budget).
+                // The photon budget's text and fields, and the exposure sweep's points
+                // (about 260 bytes each) and crossovers.
+                4_000
+                    + 330 * rows
+                    + 520 * 2 * o.distances.len() as u64
+                    + 260 * 2 * (o.distances.len() * o.sweep.len()) as u64
+                    + 120 * o.distances.len() as u64
             };
             PlannedFile {
                 path: format!("{DIR}/{name}"),

@@ -19,6 +19,8 @@ use super::svg::{Axis, Chart, Marker, Series};
 
 /// File of the SSIM plot, relative to the output folder.
 pub const SSIM_FILE: &str = "figures/fig-camera-ssim.svg";
+/// File of the exposure-sweep plot, relative to the output folder.
+pub const SWEEP_FILE: &str = "figures/fig-camera-sweep.svg";
 /// The Fig. 6 file the build wrote, relative to the output folder.
 pub const FIGURE_FILE: &str = "camera/fig-camera.svg";
 
@@ -46,6 +48,13 @@ pub struct CameraSection {
     pub figure_svg: String,
     /// The SSIM-against-distance plot, as an inline `<svg>` element.
     pub ssim_svg: String,
+    /// The exposure-sweep plot (SSIM against light level), as an inline `<svg>` element;
+    /// empty without a sweep.
+    pub sweep_svg: String,
+    /// [`SWEEP_FILE`].
+    pub sweep_file: &'static str,
+    /// The crossover per distance, in words.
+    pub crossover: Vec<String>,
     /// [`FIGURE_FILE`].
     pub figure_file: &'static str,
     /// [`SSIM_FILE`].
@@ -145,6 +154,88 @@ pub fn ssim_chart(s: &CameraSummary) -> String {
     ch.render()
 }
 
+/// The exposure-sweep plot: mean SSIM against log10 of the light level (the bare film's e⁻
+/// per measurement at exposure 1), one curve per distance and configuration; empty without
+/// a sweep.
+pub fn sweep_chart(s: &CameraSummary) -> String {
+    let sw = &s.exposure_sweep;
+    if sw.is_empty() {
+        return String::new();
+    }
+    let lx = |p: &crate::camera::SweepPoint| p.photons.log10();
+    let xmin = sw.iter().map(lx).fold(f64::INFINITY, f64::min);
+    let xmax = sw.iter().map(lx).fold(f64::NEG_INFINITY, f64::max);
+    let lo = sw.iter().map(|p| p.ssim).fold(0.0f64, f64::min);
+    let mut ch = Chart::new(
+        "fig-camera-sweep-svg",
+        "SSIM against light level, with and without the collimator (the exposure sweep)",
+        Axis::new(
+            xmin,
+            xmax,
+            "log10 light level: the bare film's mean photo-electrons per measurement at exposure 1",
+        ),
+        Axis::new(lo, 1.0, "SSIM, mean of the test images"),
+    );
+    for (di, &d) in s.distances_mm.iter().enumerate() {
+        for collimator in [true, false] {
+            let pts: Vec<(f64, f64)> = sw
+                .iter()
+                .filter(|p| p.distance_mm == d && p.collimator == collimator)
+                .map(|p| (lx(p), p.ssim))
+                .collect();
+            if pts.is_empty() {
+                continue;
+            }
+            ch.series.push(Series {
+                name: format!(
+                    "{}, {}",
+                    crate::units::format_length(d),
+                    if collimator {
+                        "with the collimator"
+                    } else {
+                        "bare film"
+                    }
+                ),
+                points: pts.clone(),
+                colour: di,
+                dashed: !collimator,
+                data: vec![
+                    ("collimator".into(), collimator.to_string()),
+                    ("distance_mm".into(), d.to_string()),
+                ],
+            });
+            for (x, y) in pts {
+                ch.markers.push(Marker {
+                    x,
+                    y,
+                    label: String::new(),
+                    colour: di,
+                });
+            }
+        }
+    }
+    ch.render()
+}
+
+/// The crossover of one distance in words.
+pub fn crossover_text(c: &crate::camera::Crossover) -> String {
+    let d = crate::units::format_length(c.distance_mm);
+    match (c.status.as_str(), c.photons) {
+        ("always", _) => format!("{d}: the collimator wins at every swept light level"),
+        ("never", _) => format!("{d}: never — the bare film wins at every swept light level"),
+        (status, Some(p)) => format!(
+            "{d}: the collimator wins above {} e⁻ per bare-film measurement at exposure 1{}",
+            round_sig(p, 3),
+            if status == "mixed" {
+                " (the sign changes more than once)"
+            } else {
+                ""
+            }
+        ),
+        (status, None) => format!("{d}: {status}"),
+    }
+}
+
 /// The section of `c`.
 pub fn section(c: &CameraOutputs) -> CameraSection {
     let s = &c.summary;
@@ -175,15 +266,19 @@ pub fn section(c: &CameraOutputs) -> CameraSection {
     CameraSection {
         figure_svg: c.figure_svg[start..].trim_end().to_string(),
         ssim_svg: ssim_chart(s),
+        sweep_svg: sweep_chart(s),
+        sweep_file: SWEEP_FILE,
+        crossover: s.crossover.iter().map(crossover_text).collect(),
         figure_file: FIGURE_FILE,
         ssim_file: SSIM_FILE,
         radon_coverage: format!("{} %", round_sig(100.0 * s.radon_coverage, 5)),
         coverage_ok: s.radon_coverage >= COVERAGE_WARN,
         training_images: s.training_images,
         training_model: s.training_model.clone(),
-        snr: s.snr_db.map_or("noise-free".to_string(), |v| {
-            format!("{} dB", round_sig(v, 6))
-        }),
+        snr: match s.snr_db {
+            Some(v) => format!("{} dB", round_sig(v, 6)),
+            None => s.noise_model.clone(),
+        },
         seed: s.seed,
         pixels: s.pixels,
         measurements: s.measurements,

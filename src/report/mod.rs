@@ -266,7 +266,24 @@ pub fn render_files_with_camera(
         svg: c.ssim_svg.clone(),
         file: camera::SSIM_FILE.into(),
     });
-    for f in ctx.figures.iter().chain(&camera_figure) {
+    let sweep_figure = ctx
+        .camera
+        .as_ref()
+        .filter(|c| !c.sweep_svg.is_empty())
+        .map(|c| Figure {
+            id: "fig-camera-sweep".into(),
+            number: 0,
+            title: String::new(),
+            caption: String::new(),
+            svg: c.sweep_svg.clone(),
+            file: camera::SWEEP_FILE.into(),
+        });
+    for f in ctx
+        .figures
+        .iter()
+        .chain(&camera_figure)
+        .chain(&sweep_figure)
+    {
         let mut text = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
         text.push_str(&f.svg);
         text.push('\n');
