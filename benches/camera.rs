@@ -88,6 +88,10 @@ fn main() {
     let mut o = CameraOptions::new(vec![30.0, 130.0]);
     o.training = train;
     o.timings = true;
+    // The numpy side reproduces the fixed-SNR Gaussian measurements of `camera::measure`;
+    // the photon budget and the exposure sweep (more LUs of the same matrix) stay out.
+    o.noise = camera::Noise::FixedSnr(camera::DEFAULT_SNR_DB);
+    o.sweep.clear();
     if !benching {
         o.pixels = 16;
     }

@@ -253,6 +253,15 @@ fn build_with_lc_writes_and_lists_the_camera_files_and_reports_them() {
     assert!(text.contains("trained on 400"), "training size not shown");
     assert!(text.contains("(seed 1;"), "seed not shown");
     assert!(text.contains("40 dB"));
+    // The exposure sweep: summary = camera.json, drawn inline and as a file, its crossover
+    // stated per distance.
+    assert_eq!(cam["exposure_sweep"], cj["exposure_sweep"]);
+    assert_eq!(cam["crossover"], cj["crossover"]);
+    assert!(cj["exposure_sweep"].as_array().unwrap().len() >= 3 * 2 * 6);
+    let sweep = std::fs::read_to_string(out.join("figures/fig-camera-sweep.svg")).unwrap();
+    roxmltree::Document::parse(&sweep).unwrap();
+    assert!(section.contains(r#"id="fig-camera-sweep-svg""#));
+    assert!(text.contains("Where the collimator starts to win"));
     for a in cj["assumptions"].as_array().unwrap() {
         assert!(
             text.contains(a.as_str().unwrap()),

@@ -208,11 +208,14 @@ impl Noise {
                 photons,
                 read_noise,
                 exposure,
-            } => format!(
-                "photon budget: {:.0} e- per measurement for the bare film at exposure 1, read noise {read_noise} e-, exposure {}",
-                photons.unwrap_or_else(|| photons_for_snr(DEFAULT_BARE_SNR_DB, *read_noise)),
-                exposure.label()
-            ),
+            } => {
+                let n = photons.unwrap_or_else(|| photons_for_snr(DEFAULT_BARE_SNR_DB, *read_noise));
+                format!(
+                    "photon budget: {n:.0} e- per measurement for the bare film at exposure 1 ({} dB), read noise {read_noise} e-, exposure {}",
+                    crate::units::round_sig(snr_db(n, *read_noise), 4),
+                    exposure.label()
+                )
+            }
         }
     }
 }
