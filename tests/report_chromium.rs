@@ -221,8 +221,13 @@ fn camera_section_renders_in_chromium() {
     assert!(msgs.is_empty(), "console messages: {msgs:?}");
     let (non_white, dark) = ink(&rgba);
     assert!(non_white > 50_000 && dark > 5_000, "page nearly blank");
-    // Fig. 6: 39 grey panels of 128 × 128 px; the SSIM plot: axes, ticks, two curves.
-    for (id, min_dark) in [("fig-camera", 20_000), ("fig-camera-ssim", 800)] {
+    // Fig. 6: 39 grey panels of 128 × 128 px; the SSIM plot: axes, ticks, two curves; the
+    // exposure sweep: axes, ticks, a curve per distance and configuration.
+    for (id, min_dark) in [
+        ("fig-camera", 20_000),
+        ("fig-camera-ssim", 800),
+        ("fig-camera-sweep", 800),
+    ] {
         let p = out.join(format!("isolated-{id}.html"));
         std::fs::write(&p, isolate(&html, id)).unwrap();
         let (stderr, rgba, ..) = shoot(&p, 1200, 1000);

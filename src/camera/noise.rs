@@ -209,7 +209,8 @@ impl Noise {
                 read_noise,
                 exposure,
             } => {
-                let n = photons.unwrap_or_else(|| photons_for_snr(DEFAULT_BARE_SNR_DB, *read_noise));
+                let n =
+                    photons.unwrap_or_else(|| photons_for_snr(DEFAULT_BARE_SNR_DB, *read_noise));
                 format!(
                     "photon budget: {n:.0} e- per measurement for the bare film at exposure 1 ({} dB), read noise {read_noise} e-, exposure {}",
                     crate::units::round_sig(snr_db(n, *read_noise), 4),
