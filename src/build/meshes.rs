@@ -51,7 +51,7 @@ pub(super) fn write_meshes(
             .map(|(format, file)| {
                 let line = match format {
                     // The exact STEP solid is not written row by row.
-                    Format::Step if plate.bend().is_none() => {
+                    Format::Step | Format::StepSolid if plate.bend().is_none() => {
                         progress.stage(&format!("writing {} (exact B-rep)", format.file_name()))
                     }
                     _ => progress.rows(&format!("writing {}", format.file_name()), rows),
@@ -133,18 +133,32 @@ fn write_one(
             tmf.into_inner()?.flush().map_err(io_err(path))?;
             Ok(Written::default())
         }
-        Format::Step => {
+        Format::Step if crate::io::step::has_assembly(plate) => {
+            // The instanced assembly (cells in rows or, bent, in columns; the rim).
             let w = BufWriter::with_capacity(WRITE_BUFFER, file.file());
             let shown = path.display().to_string();
+            let name = format.file_name();
+            let (info, mut w) = crate::io::step::write_instanced(plate, w, name, &shown)?;
+            w.flush().map_err(io_err(path))?;
+            Ok(Written {
+                digest: None,
+                step: Some(info),
+            })
+        }
+        Format::Step | Format::StepSolid => {
+            // The single solid (also `step` for the bent plates without an exact B-rep).
+            let w = BufWriter::with_capacity(WRITE_BUFFER, file.file());
+            let shown = path.display().to_string();
+            let name = format.file_name();
             // Flat plates and bent square-lattice rectangles are exact B-reps (planes and
             // cylinders); other bent plates are the faceted B-rep of their validated mesh
             // (held in memory).
             let (info, mut w) = if crate::io::step::has_exact_brep(plate) {
-                crate::io::step::write_step(plate, w, "collimator.step", &shown)?
+                crate::io::step::write_step(plate, w, name, &shown)?
             } else {
                 let mut mesh = crate::mesh::IndexedMesh::default();
                 plate.emit_with_progress(&mut mesh, &mut tick)?;
-                crate::io::step::write_faceted_step(&mesh, w, "collimator.step", &shown)?
+                crate::io::step::write_faceted_step(&mesh, w, name, &shown)?
             };
             w.flush().map_err(io_err(path))?;
             Ok(Written {

@@ -30,11 +30,13 @@
 //! * `plan`: the files and sizes before writing, the format and output limits.
 //! * `litho`: the GDSII and two-photon plans ([`litho::LithoPlan`]).
 //! * `camera`: the camera options' check and its planned files.
+//! * `radiation`: the radiation inverse design (`solve --penetration`, `--resolution`).
 
 pub mod camera;
 pub mod format;
 pub mod litho;
 pub mod plan;
+pub mod radiation;
 
 use serde::Serialize;
 use thiserror::Error;
@@ -44,6 +46,7 @@ use crate::design::{Design, DesignError};
 use crate::geometry::{GeometryError, Placement, Plate, PlateSpec};
 use crate::model::InputError;
 use crate::optics::{OpticsError, OpticsReport};
+use crate::radiation::{Geometry, RadiationError, RadiationReport, Settings, TraceSettings};
 
 pub use crate::verdict::{
     Assessment, Collimation, MIN_WAVE_TRANSMISSION, ProcessVerdict, Verdicts, WaveSample, assess,
@@ -71,6 +74,9 @@ pub enum EvaluateError {
     /// The camera options cannot be planned.
     #[error(transparent)]
     Camera(#[from] CameraError),
+    /// The radiation figures are undefined (refused when the design was read; a bug here).
+    #[error("radiation: {0}")]
+    Radiation(#[from] RadiationError),
     /// A planner failed where it cannot fail on valid input (a bug in soller).
     #[error("planning {what}: {message}")]
     Planner {
@@ -103,6 +109,10 @@ pub struct Figures {
     pub optics: OpticsReport,
     /// The verdicts: fabrication per process, collimation, effective light gathering.
     pub assessment: Assessment,
+    /// The gamma, X-ray or neutron figures, when the design has a `radiation` section
+    /// (`soller optics --design F --json` prints them as its `radiation` block).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub radiation: Option<RadiationReport>,
     /// Everything the user should know that does not stop a build.
     pub warnings: Vec<String>,
 }
@@ -167,12 +177,53 @@ pub fn figures(design: &Design) -> Result<Figures, EvaluateError> {
     assessment.fabrication = assessment.fabrication.with_wave(&optics);
     let mut warnings: Vec<String> = bend_warning(design).into_iter().collect();
     warnings.extend(assessment.fabrication.wave_warnings.iter().cloned());
+    let radiation = design
+        .radiation
+        .as_ref()
+        .map(|r| {
+            radiation(
+                r,
+                &crate::design::resolve::radiation::geometry(&design.collimator),
+            )
+        })
+        .transpose()?;
+    if let Some(r) = &radiation {
+        warnings.extend(
+            r.notes
+                .iter()
+                .filter(|n| n.contains("exceeds the 5 % criterion") || n.contains("assumption"))
+                .cloned(),
+        );
+    }
     Ok(Figures {
         name: design.name.clone(),
         optics,
         assessment,
+        radiation,
         warnings,
     })
+}
+
+impl Figures {
+    /// The figures as `soller optics --design F --json` prints them: the optics report, with
+    /// the `radiation` block when the design has a radiation section.
+    pub fn optics_json(&self) -> Result<serde_json::Value, serde_json::Error> {
+        optics_json(&self.optics, self.radiation.as_ref())
+    }
+}
+
+/// `soller optics --json`'s object: the optics report, with the `radiation` block when there
+/// is one. The one place that shape is made (the CLI, with its flag overrides, and
+/// [`Figures::optics_json`] both call it).
+pub fn optics_json(
+    optics: &OpticsReport,
+    radiation: Option<&RadiationReport>,
+) -> Result<serde_json::Value, serde_json::Error> {
+    let mut v = serde_json::to_value(optics)?;
+    if let Some(rad) = radiation {
+        v["radiation"] = serde_json::to_value(rad)?;
+    }
+    Ok(v)
 }
 
 /// What an evaluation states, as `soller build --dry-run --json` prints it: the plan
@@ -198,6 +249,13 @@ impl Evaluation {
             warnings: &self.figures.warnings,
         }
     }
+}
+
+/// The radiation figures of the collimator `g` under `settings`: the one computation that
+/// `optics`, the report and the build read (the penetration traced with the default
+/// quadrature, [`TraceSettings::default`]).
+pub fn radiation(settings: &Settings, g: &Geometry) -> Result<RadiationReport, RadiationError> {
+    crate::radiation::report(settings, g, &TraceSettings::default())
 }
 
 /// Evaluates `design` for `request`: the figures, then the plan, and every check a build

@@ -197,7 +197,14 @@ impl Complex {
         for j in j0..=j1 {
             let i0 = lat.column_of(lo[0], j).floor() as i64 - 2;
             let i1 = lat.column_of(hi[0], j).ceil() as i64 + 2;
-            for i in i0..=i1 {
+            let deep = profile.instanced.and_then(|n| n.deep(j));
+            let mut i = i0 - 1;
+            while i < i1 {
+                i += 1;
+                if let Some((_, b)) = deep.filter(|(a, b)| (*a..=*b).contains(&i)) {
+                    i = b; // every edge of these cells is between instanced cells
+                    continue;
+                }
                 let keys: Vec<CornerKey> = (0..sides).map(|k| lat.corner_key(i, j, k)).collect();
                 let mut touches = false;
                 for k in 0..sides {
@@ -270,23 +277,25 @@ impl Complex {
         Ok(cx)
     }
 
-    /// True when the outline lies wholly inside cell `(i, j)` (a tiny plate).
+    /// True when the outline lies wholly inside cell `(i, j)` (a tiny plate): a circle when
+    /// its centre is at least r inside every cell edge, a polygon when all its corners are
+    /// inside. (One point of the outline inside is not enough: a cell can hold a cap of the
+    /// disc thinner than the tolerance, which no clipped edge bounds.)
     pub(super) fn contains_outline(&self, i: i64, j: i64) -> bool {
-        let probe = match &self.boundary {
-            Boundary::Circle(r) => [*r, 0.0],
-            Boundary::Polygon(v) => v[0],
-        };
         let lat = self.lattice;
         let n = lat.sides();
         let corners: Vec<[f64; 2]> = (0..n)
             .map(|k| self.corner_at(lat.corner_key(i, j, k)))
             .collect();
-        (0..n).all(|k| {
-            cross(
-                sub(corners[(k + 1) % n], corners[k]),
-                sub(probe, corners[k]),
-            ) > 0.0
-        })
+        // Distance of `q` inside the line of edge k (positive inside the cell).
+        let inside = |k: usize, q: [f64; 2]| {
+            let (a, b) = (corners[k], corners[(k + 1) % n]);
+            cross(sub(b, a), sub(q, a)) / dist(a, b)
+        };
+        match &self.boundary {
+            Boundary::Circle(r) => (0..n).all(|k| inside(k, [0.0, 0.0]) >= *r),
+            Boundary::Polygon(v) => v.iter().all(|q| (0..n).all(|k| inside(k, *q) > 0.0)),
+        }
     }
 
     /// Registers a vertex (first registration wins; all registrations of one key agree).

@@ -2,7 +2,13 @@
 //!
 //! # What is written
 //!
-//! * [`write_step`]: the flat plate as an **exact B-rep** ([`prism`], on the clipped cell
+//! * [`write_instanced`] (`--format step`): the plate as a two-level **instanced assembly**
+//!   ([`assembly`]): one cell solid placed along each distinct row, the rows placed in the
+//!   plate, plus one rim solid; a bent square lattice in a rectangle as one bent cell per
+//!   column placed along the bend axis. CAD kernels heal each distinct solid once, so it
+//!   opens in seconds at any hole count; the solids touch, so volume and mass are exact but
+//!   the summed surface area counts the internal walls twice.
+//! * [`write_step`] (`--format step-solid`, one body for booleans and areas): the flat plate as an **exact B-rep** ([`prism`], on the clipped cell
 //!   complex of [`cells`], whose plane geometry is in `outline.rs`; the entities are written
 //!   by `faces.rs`): the outline swept along +z by H less one prism per placed hole
 //!   (the hole polygons of [`crate::geometry::Plate::layout`], bit for bit), with the top and
@@ -21,8 +27,9 @@
 //!   oblique walls are helicoids (not planes, cylinders or rational surfaces; see [`bent`]).
 //!   [`has_exact_brep`] says which writer a plate needs.
 //!
-//! Both are an `ADVANCED_BREP_SHAPE_REPRESENTATION` holding one `MANIFOLD_SOLID_BREP` whose
-//! `CLOSED_SHELL` lists the faces, in a representation context whose length unit is
+//! The single solids are an `ADVANCED_BREP_SHAPE_REPRESENTATION` holding one
+//! `MANIFOLD_SOLID_BREP` whose `CLOSED_SHELL` lists the faces, in a representation context
+//! whose length unit is
 //! `SI_UNIT(.MILLI.,.METRE.)`, attached to a minimal AP214 product structure
 //! (`PRODUCT` → `PRODUCT_DEFINITION` → `PRODUCT_DEFINITION_SHAPE` →
 //! `SHAPE_DEFINITION_REPRESENTATION`); [`part21`] spells the entities.
@@ -43,6 +50,7 @@
 //! maps from corner and edge keys to entity ids and the list of face ids, tens of bytes per
 //! hole, never the text.
 
+pub mod assembly;
 pub mod bent;
 pub mod cells;
 mod faces;
@@ -70,6 +78,15 @@ pub const EXACT_BREP: &str = "exact B-rep";
 /// The kind of solid written from a triangle mesh.
 pub const FACETED_BREP: &str = "faceted B-rep";
 
+/// The structure of a file holding one solid (`--format step-solid`).
+pub const SINGLE_SOLID: &str = "single solid";
+/// The structure of an instanced assembly (`--format step`).
+pub const ASSEMBLY: &str =
+    "assembly of touching solids: one cell solid placed in rows, plus the rim";
+/// The structure of a bent plate's instanced assembly (`--format step`).
+pub const BENT_ASSEMBLY: &str = "assembly of touching solids: one bent cell solid per column \
+     placed along the bend axis, plus the rim";
+
 /// What a STEP file holds, for `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StepInfo {
@@ -81,11 +98,17 @@ pub struct StepInfo {
     pub unit: &'static str,
     /// How the outline is represented: `"polygon"`, `"circle (exact)"`, or `"triangles"`.
     pub outline: &'static str,
-    /// Solids (`MANIFOLD_SOLID_BREP`): 1.
+    /// [`SINGLE_SOLID`] or [`ASSEMBLY`].
+    pub structure: &'static str,
+    /// Solids once the assembly is expanded: 1, or the cell instances plus the rim.
     pub solids: u64,
-    /// Shells (`CLOSED_SHELL`): 1.
+    /// Shells (`CLOSED_SHELL`) written: 1, or 2 (the cell's and the rim's).
     pub shells: u64,
-    /// Faces (`ADVANCED_FACE`).
+    /// Placements of the cell solid (0 for a single solid).
+    pub cell_instances: u64,
+    /// Distinct row products, or a bent plate's column products (0 for a single solid).
+    pub row_products: u64,
+    /// Faces (`ADVANCED_FACE`) written (an assembly's cell faces once, not per instance).
     pub faces: u64,
     /// Edges (`EDGE_CURVE`).
     pub edges: u64,
@@ -122,6 +145,28 @@ pub fn write_step<W: Write>(
         });
     }
     prism::write_profile(&prism::Profile::of_plate(plate), out, file_name, path)
+}
+
+/// True when `plate` has an instanced assembly ([`write_instanced`]): the same plates as
+/// [`has_exact_brep`] (flat, or a bent square lattice in a rectangle).
+pub fn has_assembly(plate: &Plate) -> bool {
+    has_exact_brep(plate)
+}
+
+/// Writes the instanced assembly of `plate` (what `--format step` writes): flat,
+/// [`assembly::write_assembly`]; bent, [`assembly::write_bent_assembly`]. A plate without one
+/// ([`has_assembly`]) is refused ([`StepError::Geometry`]).
+pub fn write_instanced<W: Write>(
+    plate: &Plate,
+    out: W,
+    file_name: &str,
+    path: &str,
+) -> Result<(StepInfo, W), StepError> {
+    if plate.bend().is_some() {
+        assembly::write_bent_assembly(plate, out, file_name, path)
+    } else {
+        assembly::write_assembly(&plate.placement(), out, file_name, path)
+    }
 }
 
 /// True when [`write_step`] writes `plate` exactly: flat, or bent with a square lattice in a
