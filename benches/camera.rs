@@ -13,6 +13,12 @@
 //! generating the training images (soller's includes it). Both are limited to the same
 //! thread count (RAYON_NUM_THREADS / OPENBLAS_NUM_THREADS, default 2). It prints the ratio
 //! numpy / soller, and checks that both give the same SSIMs.
+//!
+//! Then the same for the structured inverse ([`soller::camera::structured`]): soller runs the
+//! same configurations with `--inverse structured`, prints the largest SSIM difference from
+//! the dense reference at the paper's size, and `camera_numpy.py` does the structured math
+//! (power spectrum, A = X Ĉ Xᵀ by rfft2, `scipy.linalg.eigh`) on the same inputs; the ratio
+//! numpy / soller is printed again.
 
 use std::io::Write;
 use std::path::Path;
@@ -95,38 +101,55 @@ fn main() {
     if !benching {
         o.pixels = 16;
     }
-    let t0 = Instant::now();
-    let cpu0 = cpu_s();
-    let run = camera::run("prototype", &c, &lc, &o).unwrap();
-    let soller_s = t0.elapsed().as_secs_f64();
-    let soller_cpu = cpu_s() - cpu0;
-    let rss = peak_rss_mb();
-    println!(
-        "soller camera, 64x64, {} measurements, n = {train}, 2 distances x (bare, collimator), {threads} threads: {soller_s:.2} s, peak RSS {rss:.0} MB",
-        run.measurements
-    );
-    println!(
-        "  CPU time {soller_cpu:.1} s (the wall time on {threads} dedicated cores is at least {:.1} s; the machine's load makes the wall time above larger)",
-        soller_cpu / threads.parse::<f64>().unwrap_or(2.0)
-    );
-    println!("  timings: {:?}", run.timings);
-    for cfg in run.json["configurations"].as_array().unwrap() {
+    let timed = |o: &CameraOptions| {
+        let t0 = Instant::now();
+        let cpu0 = cpu_s();
+        let run = camera::run("prototype", &c, &lc, o).unwrap();
+        let wall = t0.elapsed().as_secs_f64();
+        let cpu = cpu_s() - cpu0;
         println!(
-            "  d = {} mm collimator {}: {}",
-            cfg["distance_mm"], cfg["collimator"], cfg["timings_s"]
+            "soller camera ({} inverse), {}x{}, {} measurements, n = {train}, 2 distances x (bare, collimator), {threads} threads: {wall:.2} s, peak RSS so far {:.0} MB",
+            run.json["inverse_method"].as_str().unwrap_or_default(),
+            o.pixels,
+            o.pixels,
+            run.measurements,
+            peak_rss_mb()
         );
-    }
-    println!("  image          d/mm  collimator  SSIM    PSNR/dB");
-    for r in &run.rows {
         println!(
-            "  {:<14} {:>4}  {:<10}  {:.4}  {:.2}",
-            r.image,
-            r.distance_mm,
-            r.collimator,
-            r.ssim,
-            r.psnr_db.unwrap_or(f64::INFINITY)
+            "  CPU time {cpu:.1} s (the wall time on {threads} dedicated cores is at least {:.1} s; the machine's load makes the wall time above larger)",
+            cpu / threads.parse::<f64>().unwrap_or(2.0)
         );
-    }
+        println!("  timings: {:?}", run.timings);
+        for cfg in run.json["configurations"].as_array().unwrap() {
+            println!(
+                "  d = {} mm collimator {}: {}",
+                cfg["distance_mm"], cfg["collimator"], cfg["timings_s"]
+            );
+        }
+        println!("  image          d/mm  collimator  SSIM    PSNR/dB");
+        for r in &run.rows {
+            println!(
+                "  {:<14} {:>4}  {:<10}  {:.4}  {:.2}",
+                r.image,
+                r.distance_mm,
+                r.collimator,
+                r.ssim,
+                r.psnr_db.unwrap_or(f64::INFINITY)
+            );
+        }
+        (run, wall, cpu)
+    };
+    o.inverse = camera::InverseMethod::Dense;
+    let (run, soller_s, soller_cpu) = timed(&o);
+    o.inverse = camera::InverseMethod::Structured;
+    let (srun, ssoller_s, ssoller_cpu) = timed(&o);
+    let worst = run
+        .rows
+        .iter()
+        .zip(&srun.rows)
+        .map(|(a, b)| (a.ssim - b.ssim).abs())
+        .fold(0.0, f64::max);
+    println!("max |SSIM structured − SSIM dense| over every image and configuration = {worst:.4}");
 
     if !benching {
         println!("(smoke run under cargo test; `cargo bench --bench camera` compares with numpy)");
@@ -163,72 +186,80 @@ fn main() {
     for (ii, (_, img)) in images.iter().enumerate() {
         write_f64(&d.join(format!("truth{ii}.bin")), &img.data);
     }
-    let cfgs = run.json["configurations"].as_array().unwrap();
-    let mut manifest = Vec::new();
     let delta = lc.sensing_side / n as f64;
-    for (di, &dist) in o.distances.iter().enumerate() {
-        for (oi, optics) in [Optics::BareFilm, Optics::Collimator]
-            .into_iter()
-            .enumerate()
-        {
-            let ci = di * 2 + oi;
-            let h = Blur::new(optics, &c, dist, delta, n).unwrap();
-            write_f64(&d.join(format!("kernel{ci}.bin")), &h.kernel.w);
-            let fwd = Forward { t: &t, h };
-            let sigma2 = cfgs[ci]["noise_sigma"].as_f64().unwrap().powi(2);
-            let ridge = cfgs[ci]["ridge"].as_f64().unwrap();
-            for ii in 0..images.len() {
-                let k = (ci * images.len() + ii) as u64;
-                let y = camera::measure(&fwd, &images[ii].1, sigma2, 0.0, o.seed, k);
-                write_f64(&d.join(format!("y{ci}_{ii}.bin")), &y);
+    // The inputs of one soller run (its noise σ and ridge), and numpy on them.
+    let numpy = |run: &camera::CameraRun, method: &str, soller_s: f64, soller_cpu: f64| {
+        let cfgs = run.json["configurations"].as_array().unwrap();
+        let mut manifest = Vec::new();
+        for (di, &dist) in o.distances.iter().enumerate() {
+            for (oi, optics) in [Optics::BareFilm, Optics::Collimator]
+                .into_iter()
+                .enumerate()
+            {
+                let ci = di * 2 + oi;
+                let h = Blur::new(optics, &c, dist, delta, n).unwrap();
+                write_f64(&d.join(format!("kernel{ci}.bin")), &h.kernel.w);
+                let fwd = Forward { t: &t, h };
+                let sigma2 = cfgs[ci]["noise_sigma"].as_f64().unwrap().powi(2);
+                let ridge = cfgs[ci]["ridge"].as_f64().unwrap();
+                for ii in 0..images.len() {
+                    let k = (ci * images.len() + ii) as u64;
+                    let y = camera::measure(&fwd, &images[ii].1, sigma2, 0.0, o.seed, k);
+                    write_f64(&d.join(format!("{method}y{ci}_{ii}.bin")), &y);
+                }
+                manifest.push(serde_json::json!({
+                    "radius": fwd.h.kernel.radius, "ridge": ridge,
+                    "ssim": run.rows.iter().filter(|r| r.distance_mm == dist && r.collimator == (oi == 1)).map(|r| r.ssim).collect::<Vec<_>>(),
+                }));
             }
-            manifest.push(serde_json::json!({
-                "radius": fwd.h.kernel.radius, "ridge": ridge,
-                "ssim": run.rows.iter().filter(|r| r.distance_mm == dist && r.collimator == (oi == 1)).map(|r| r.ssim).collect::<Vec<_>>(),
-            }));
         }
-    }
-    let meta = serde_json::json!({
-        "n": n, "m": n * n, "l": tt.rows, "train": train, "images": images.len(), "configs": manifest,
-    });
-    std::fs::write(d.join("meta.json"), meta.to_string()).unwrap();
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/camera_numpy.py");
-    let out = Command::new(&py)
-        .arg(&script)
-        .arg(d)
-        .env("OPENBLAS_NUM_THREADS", &threads)
-        .env("OMP_NUM_THREADS", &threads)
-        .env("MKL_NUM_THREADS", &threads)
-        .output();
-    match out {
-        Ok(out) if out.status.success() => {
-            let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-            let np_s = v["total_s"].as_f64().unwrap();
-            println!(
-                "numpy {} / scipy {} (same math, same inputs, without generating the training images): {np_s:.2} s; stages {}",
-                v["numpy"], v["scipy"], v["stages"]
-            );
-            println!(
-                "  max |SSIM numpy − SSIM soller| = {:.2e}",
-                v["max_ssim_diff"].as_f64().unwrap_or(f64::NAN)
-            );
-            println!(
-                "ratio numpy / soller = {:.2} wall (soller {soller_s:.2} s incl. training-image generation), {:.2} CPU (numpy {:.1} s, soller {soller_cpu:.1} s)",
-                np_s / soller_s,
-                v["cpu_s"].as_f64().unwrap_or(f64::NAN) / soller_cpu,
-                v["cpu_s"].as_f64().unwrap_or(f64::NAN)
-            );
+        let meta = serde_json::json!({
+            "n": n, "m": n * n, "l": tt.rows, "train": train, "images": images.len(), "configs": manifest,
+            "inverse": method, "prefix": method,
+        });
+        let meta_name = format!("meta-{method}.json");
+        std::fs::write(d.join(&meta_name), meta.to_string()).unwrap();
+        let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/camera_numpy.py");
+        let out = Command::new(&py)
+            .arg(&script)
+            .arg(d)
+            .arg(&meta_name)
+            .env("OPENBLAS_NUM_THREADS", &threads)
+            .env("OMP_NUM_THREADS", &threads)
+            .env("MKL_NUM_THREADS", &threads)
+            .output();
+        match out {
+            Ok(out) if out.status.success() => {
+                let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+                let np_s = v["total_s"].as_f64().unwrap();
+                println!(
+                    "numpy {} / scipy {}, {method} inverse (same math, same inputs, without generating the training images): {np_s:.2} s; stages {}",
+                    v["numpy"], v["scipy"], v["stages"]
+                );
+                println!(
+                    "  max |SSIM numpy − SSIM soller| = {:.2e}",
+                    v["max_ssim_diff"].as_f64().unwrap_or(f64::NAN)
+                );
+                println!(
+                    "ratio numpy / soller ({method}) = {:.2} wall (soller {soller_s:.2} s incl. training-image generation), {:.2} CPU (numpy {:.1} s, soller {soller_cpu:.1} s)",
+                    np_s / soller_s,
+                    v["cpu_s"].as_f64().unwrap_or(f64::NAN) / soller_cpu,
+                    v["cpu_s"].as_f64().unwrap_or(f64::NAN)
+                );
+            }
+            Ok(out) => {
+                println!(
+                    "camera_numpy.py failed: {}",
+                    String::from_utf8_lossy(&out.stderr)
+                );
+                std::process::exit(1);
+            }
+            Err(e) => {
+                println!("cannot run {py}: {e}");
+                std::process::exit(1);
+            }
         }
-        Ok(out) => {
-            println!(
-                "camera_numpy.py failed: {}",
-                String::from_utf8_lossy(&out.stderr)
-            );
-            std::process::exit(1);
-        }
-        Err(e) => {
-            println!("cannot run {py}: {e}");
-            std::process::exit(1);
-        }
-    }
+    };
+    numpy(&run, "dense", soller_s, soller_cpu);
+    numpy(&srun, "structured", ssoller_s, ssoller_cpu);
 }

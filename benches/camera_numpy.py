@@ -6,6 +6,12 @@ G = H^T S H by batched FFT convolution, the LU of C G + ridge I, and for each te
 p = (C G + ridge I)^-1 C H^T T^T y, scored with scikit-image's SSIM (Wang et al. 2004).
 Prints JSON: total seconds (excluding file loading), per-stage seconds, and the largest
 difference between its SSIMs and soller's.
+
+With meta.json's "inverse" = "structured", the structured inverse of src/camera/structured.rs
+instead: the training set's power spectrum (rfft2 on the 2N torus) gives the autocorrelation
+R and the prior's spectrum; per configuration A = T H C H^T T^T is formed by batched rfft2
+filters on the torus, eigendecomposed once (scipy.linalg.eigh, LAPACK syevd), and each image
+is C H^T T^T Q (L + ridge)^-1 Q^T y.
 """
 
 import json
@@ -56,9 +62,86 @@ def convolver(kernel, radius, n):
     return apply
 
 
+def torus_filter(img, f):
+    """The rfft2 spectrum of an f x f torus image."""
+    return np.fft.rfft2(img, s=(f, f))
+
+
+def kernel_on_torus(kern, radius, n, f, flip):
+    side = 2 * radius + 1
+    k = kern.reshape(side, side)
+    reach = min(radius, n - 1)
+    img = np.zeros((f, f))
+    for v in range(-reach, reach + 1):
+        for u in range(-reach, reach + 1):
+            r, c = (-v, -u) if flip else (v, u)
+            img[r % f, c % f] = k[v + radius, u + radius]
+    return torus_filter(img, f)
+
+
+def through(batch, filters, n, f):
+    """N x N images through the torus filters in turn, cropped to the grid after each."""
+    z = batch
+    for flt in filters:
+        z = np.fft.irfft2(np.fft.rfft2(z, s=(f, f)) * flt, s=(f, f))[..., :n, :n]
+    return z
+
+
+def structured(d, meta, truths, T, P, stages):
+    n, m, l, train = meta["n"], meta["m"], meta["l"], meta["train"]
+    f = 2 * n
+    t0 = time.perf_counter()
+    power = np.zeros((f, f // 2 + 1))
+    for i in range(0, train, 512):
+        F = np.fft.rfft2(P[i : i + 512].reshape(-1, n, n), s=(f, f))
+        power += (F.real**2 + F.imag**2).sum(axis=0)
+    acf = np.fft.irfft2(power, s=(f, f)) / train
+    lag = np.abs(np.fft.fftfreq(f, 1.0 / f)).astype(np.int64)
+    pairs = np.outer(n - lag, n - lag).astype(np.float64)
+    R = np.where(pairs > 0, acf / np.where(pairs > 0, pairs, 1.0), 0.0)
+    R[n, :] = 0.0
+    R[:, n] = 0.0
+    spec = torus_filter(R, f).real
+    stages["training_spectrum"] = time.perf_counter() - t0
+    Td = T.toarray()
+    max_diff = 0.0
+    for ci, cfg in enumerate(meta["configs"]):
+        r = cfg["radius"]
+        kern = load(d, f"kernel{ci}.bin")
+        h = kernel_on_torus(kern, r, n, f, False)
+        ht = kernel_on_torus(kern, r, n, f, True)
+        t0 = time.perf_counter()
+        A = np.empty((l, l))
+        for j in range(0, l, 256):
+            z = through(Td[j : j + 256].reshape(-1, n, n), [ht, spec, h], n, f)
+            A[:, j : j + 256] = T @ z.reshape(-1, m).T
+        A = 0.5 * (A + A.T)
+        stages[f"form{ci}"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        w, Q = scipy.linalg.eigh(A, overwrite_a=True, check_finite=False, driver="evd")
+        w = np.maximum(w, 0.0)
+        stages[f"eigen{ci}"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        for ii, truth in enumerate(truths):
+            y = load(d, meta.get("prefix", "") + f"y{ci}_{ii}.bin")
+            u = Q @ ((Q.T @ y) / (w + cfg["ridge"]))
+            p = through((T.T @ u).reshape(1, n, n), [ht, spec], n, f).reshape(n, n)
+            max_diff = max(max_diff, abs(ssim(truth, p) - cfg["ssim"][ii]))
+        stages[f"reconstruct{ci}"] = time.perf_counter() - t0
+    return max_diff
+
+
+def ssim(truth, p):
+    rec = np.round(np.clip(p.reshape(truth.shape), 0, 1) * 65535) / 65535
+    tq = np.round(np.clip(truth, 0, 1) * 65535) / 65535
+    return structural_similarity(
+        tq, rec, gaussian_weights=True, sigma=1.5, use_sample_covariance=False, data_range=1.0
+    )
+
+
 def main():
     d = sys.argv[1]
-    with open(os.path.join(d, "meta.json")) as fh:
+    with open(os.path.join(d, sys.argv[2] if len(sys.argv) > 2 else "meta.json")) as fh:
         meta = json.load(fh)
     n, m, l, train = meta["n"], meta["m"], meta["l"], meta["train"]
     val = load(d, "t_val.bin")
@@ -70,6 +153,11 @@ def main():
     t_all = time.perf_counter()
     cpu_all = time.process_time()
 
+    if meta.get("inverse") == "structured":
+        T = scipy.sparse.csr_matrix((val, col, ptr), shape=(l, m))
+        max_diff = structured(d, meta, truths, T, P, stages)
+        report(t_all, cpu_all, stages, max_diff)
+        return
     t0 = time.perf_counter()
     T = scipy.sparse.csr_matrix((val, col, ptr), shape=(l, m))
     S = (T.T @ T).toarray()
@@ -100,18 +188,16 @@ def main():
         stages[f"factor{ci}"] = time.perf_counter() - t0
         t0 = time.perf_counter()
         for ii, truth in enumerate(truths):
-            y = load(d, f"y{ci}_{ii}.bin")
+            y = load(d, meta.get("prefix", "") + f"y{ci}_{ii}.bin")
             xty = ht((T.T @ y).reshape(1, n, n)).reshape(m)
             p = scipy.linalg.lu_solve(lu, C @ xty, check_finite=False)
-            rec = np.round(np.clip(p.reshape(n, n), 0, 1) * 65535) / 65535
-            tq = np.round(np.clip(truth, 0, 1) * 65535) / 65535
-            s = structural_similarity(
-                tq, rec, gaussian_weights=True, sigma=1.5, use_sample_covariance=False, data_range=1.0
-            )
-            max_diff = max(max_diff, abs(s - cfg["ssim"][ii]))
+            max_diff = max(max_diff, abs(ssim(truth, p) - cfg["ssim"][ii]))
         stages[f"reconstruct{ci}"] = time.perf_counter() - t0
         _ = side
+    report(t_all, cpu_all, stages, max_diff)
 
+
+def report(t_all, cpu_all, stages, max_diff):
     total = time.perf_counter() - t_all
     cpu = time.process_time() - cpu_all
     print(

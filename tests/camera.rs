@@ -463,6 +463,146 @@ impl InvIdentity for Mat<f64> {
 }
 
 // ---------------------------------------------------------------------------------------
+// The structured inverse (stationary prior by FFT, measurement-space eigendecomposition)
+// ---------------------------------------------------------------------------------------
+
+#[test]
+fn stationary_prior_is_the_diagonal_mean_of_the_dense_moment() {
+    // The same images: R(u, v) must be the mean of Ĉ_ij = (PᵀP/n)_ij over every pixel pair
+    // at offset (u, v), computed here from the dense moment, pair by pair.
+    let (count, seed) = (300, 13);
+    let dense = training_moment(N, count, seed);
+    let (prior, _, _) = camera::structured::stationary_prior(N, count, seed);
+    let n = N as isize;
+    let mut worst: f64 = 0.0;
+    for v in -(n - 1)..n {
+        for u in -(n - 1)..n {
+            let (mut sum, mut pairs) = (0.0, 0.0);
+            for r in 0..n {
+                for c in 0..n {
+                    let (r2, c2) = (r + v, c + u);
+                    if (0..n).contains(&r2) && (0..n).contains(&c2) {
+                        sum += dense[((r2 * n + c2) as usize, (r * n + c) as usize)];
+                        pairs += 1.0;
+                    }
+                }
+            }
+            let want = sum / pairs;
+            worst = worst.max((prior.autocorrelation(u, v) - want).abs() / want);
+        }
+    }
+    eprintln!("stationary R vs the dense moment's diagonal means: worst relative {worst:.2e}");
+    assert!(worst < 1e-9, "{worst:.2e}");
+}
+
+#[test]
+fn structured_solve_equals_the_dense_formula_with_the_same_prior() {
+    // With Ĉ the stationary prior itself (as a dense matrix, from Ĉ·e_j), the measurement-space
+    // eigen-solve and the m-space LU of inverse.rs are the same estimator: they must agree to
+    // rounding, at two noise levels from one decomposition.
+    let f = fx();
+    let (prior, _, _) = camera::structured::stationary_prior(N, 500, 17);
+    let m = N * N;
+    let cols: Vec<Vec<f64>> = (0..m)
+        .map(|j| {
+            let mut e = vec![0.0; m];
+            e[j] = 1.0;
+            prior.apply(&e)
+        })
+        .collect();
+    let cs = Mat::from_fn(m, m, |i, j| cols[j][i]);
+    for optics in [Optics::BareFilm, Optics::Collimator] {
+        let fwd = Forward {
+            t: &f.t,
+            h: Blur::new(optics, &prototype(), 30.0, delta(), N).unwrap(),
+        };
+        let s = camera::structured::Structured::new(&prior, &fwd).unwrap();
+        let normal = camera::inverse::Normal::new(&cs, &fwd.gram(&f.s), f.t.t.rows).unwrap();
+        assert!((s.signal_power / normal.signal_power - 1.0).abs() < 1e-9);
+        let y = fwd.apply(&scene::siemens_star(N));
+        for snr in [20.0, 50.0] {
+            let sigma2 = normal.sigma2_at_snr(snr);
+            let dense = normal.factor(sigma2).reconstruct(&cs, &fwd, &y);
+            let fast = s.reconstruct(&prior, &fwd, &y, s.ridge(sigma2));
+            let e = rel_err(&fast, &dense);
+            eprintln!("{optics:?} at {snr} dB: structured vs dense LU, relative {e:.2e}");
+            assert!(e < 1e-8, "{optics:?} {snr} dB: {e:.2e}");
+        }
+    }
+}
+
+#[test]
+fn structured_and_dense_inverses_agree_in_ssim_on_every_test_image() {
+    // The dense sample covariance against the structured path, every test image, both
+    // optics, at a small size (16 × 16 on the 288-measurement film, so that l > m as on the
+    // paper's film, n = 4000) at the paper's fixed SNR. The bound, 0.01, is for the
+    // paper's size (64 × 64, n = 20 000: benches/camera.rs and docs/camera.md). At 16² the border rows, where dead leaves are least stationary,
+    // are a large share of the grid; the worst image, the bare film's failed dead-leaves
+    // reconstruction (SSIM ≈ 0.06), differs by 0.017, so the bound here is 0.02.
+    let lc = small_film();
+    let mut worst: f64 = 0.0;
+    // (The noise level's part is checked exactly above; one model keeps the test short.)
+    for noise in [camera::Noise::FixedSnr(camera::DEFAULT_SNR_DB)] {
+        let mut o = CameraOptions::new(vec![30.0]);
+        o.pixels = N;
+        o.training = 4000;
+        o.seed = 9;
+        o.noise = noise;
+        o.sweep.clear();
+        o.inverse = camera::InverseMethod::Dense;
+        let dense = camera::run("ref", &prototype(), &lc, &o).unwrap();
+        o.inverse = camera::InverseMethod::Structured;
+        let fast = camera::run("ref", &prototype(), &lc, &o).unwrap();
+        assert_eq!(dense.json["inverse_method"], "dense");
+        assert_eq!(fast.json["inverse_method"], "structured");
+        assert_eq!(dense.rows.len(), fast.rows.len());
+        for (a, b) in dense.rows.iter().zip(&fast.rows) {
+            assert_eq!((&a.image, a.collimator), (&b.image, b.collimator));
+            let d = (a.ssim - b.ssim).abs();
+            eprintln!(
+                "{:?} {} collimator {}: SSIM dense {:.4} structured {:.4}",
+                o.noise, a.image, a.collimator, a.ssim, b.ssim
+            );
+            worst = worst.max(d);
+        }
+    }
+    eprintln!("worst SSIM difference {worst:.4}");
+    assert!(worst <= 0.02, "worst SSIM difference {worst}");
+}
+
+#[test]
+fn auto_takes_the_structured_inverse_above_64_pixels_and_dense_refuses_above_96() {
+    use camera::InverseMethod::*;
+    assert_eq!(Auto.resolve(64), Dense);
+    assert_eq!(Auto.resolve(65), Structured);
+    assert_eq!(Auto.resolve(128), Structured);
+    assert_eq!(Dense.resolve(128), Dense);
+    let mut o = CameraOptions::new(vec![30.0]);
+    o.pixels = 128;
+    assert!(camera::check_options(&prototype(), &o).is_ok());
+    o.inverse = Dense;
+    let e = camera::check_options(&prototype(), &o)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("--pixels") && e.contains("128") && e.contains("96"),
+        "{e}"
+    );
+    o.pixels = camera::MAX_PIXELS + 1;
+    o.inverse = Auto;
+    let e = camera::check_options(&prototype(), &o)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("--pixels") && e.contains("257"), "{e}");
+    assert!(
+        camera::InverseMethod::parse("cg")
+            .unwrap_err()
+            .to_string()
+            .contains("--inverse")
+    );
+}
+
+// ---------------------------------------------------------------------------------------
 // Physics
 // ---------------------------------------------------------------------------------------
 

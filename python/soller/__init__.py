@@ -371,9 +371,10 @@ class Design:
         **options: Any,
     ) -> Camera:
         """The camera simulation (``soller camera``): reconstructions with and without the
-        collimator, scored by SSIM and PSNR. Options are its flags: ``pixels``, ``photons``,
-        ``read_noise``, ``exposure`` (``"equal"``, ``"paper"``, ``"collimator=3,bare=1"``),
-        ``snr`` (the old fixed SNR), ``ambient``, ``image`` (PNG paths).
+        collimator, scored by SSIM and PSNR. Options are its flags: ``pixels`` (up to 256),
+        ``inverse`` (``"auto"``, ``"dense"``, ``"structured"``), ``photons``, ``read_noise``,
+        ``exposure`` (``"equal"``, ``"paper"``, ``"collimator=3,bare=1"``), ``snr`` (the old
+        fixed SNR), ``ambient``, ``image`` (PNG paths).
 
         >>> d = Design.load("examples/lc-camera.json")  # doctest: +SKIP
         >>> rows = d.camera(train=64, pixels=16).rows  # doctest: +SKIP

@@ -101,6 +101,10 @@ pub fn stage_camera(
             camera::Noise::Photons { .. } => None,
         },
         noise_model: o.noise.describe(),
+        inverse: run.json["inverse_method"]
+            .as_str()
+            .unwrap_or_default()
+            .to_string(),
         exposure_sweep: run.sweep.clone(),
         crossover: run.crossovers.clone(),
         seed: o.seed,

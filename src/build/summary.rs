@@ -209,6 +209,9 @@ pub struct CameraSummary {
     pub snr_db: Option<f64>,
     /// The noise model in words.
     pub noise_model: String,
+    /// The learned inverse the run used: `dense` or `structured` (camera.json's
+    /// `inverse_method`).
+    pub inverse: String,
     /// The exposure sweep (camera.json's `exposure_sweep`).
     pub exposure_sweep: Vec<crate::camera::SweepPoint>,
     /// The crossover light level per distance.

@@ -58,19 +58,11 @@ pub fn training_moment(n: usize, count: usize, seed: u64) -> Mat<f64> {
 pub fn training_moment_timed(n: usize, count: usize, seed: u64) -> (Mat<f64>, f64, f64) {
     let m = n * n;
     let mut c = Mat::<f64>::zeros(m, m);
-    let (mut t_gen, mut t_mul) = (0.0, 0.0);
-    let mut start = 0;
-    while start < count {
-        let b = BATCH.min(count - start);
+    let mut t_mul = 0.0;
+    let t_gen = training_batches(n, count, seed, |imgs| {
         let t0 = std::time::Instant::now();
-        let imgs: Vec<Image> = (start..start + b)
-            .into_par_iter()
-            .map(|i| scene::dead_leaves(n, &mut scene::stream(seed, i as u64)))
-            .collect();
         // Pᵀ of the batch (m × b), column i = image i.
-        let pt = Mat::<f64>::from_fn(m, b, |j, i| imgs[i].data[j]);
-        t_gen += t0.elapsed().as_secs_f64();
-        let t0 = std::time::Instant::now();
+        let pt = Mat::<f64>::from_fn(m, imgs.len(), |j, i| imgs[i].data[j]);
         triangular::matmul(
             c.as_mut(),
             BlockStructure::TriangularLower,
@@ -83,8 +75,7 @@ pub fn training_moment_timed(n: usize, count: usize, seed: u64) -> (Mat<f64>, f6
             Par::rayon(0),
         );
         t_mul += t0.elapsed().as_secs_f64();
-        start += b;
-    }
+    });
     let scale = 1.0 / count.max(1) as f64;
     for j in 0..m {
         for i in j..m {
@@ -94,6 +85,26 @@ pub fn training_moment_timed(n: usize, count: usize, seed: u64) -> (Mat<f64>, f6
         }
     }
     (c, t_gen, t_mul)
+}
+
+/// Calls `each` on the `count` training images of N × N pixels from `seed` (image i from
+/// stream i, generated in parallel), [`BATCH`] at a time; returns the seconds spent
+/// generating them.
+pub fn training_batches(n: usize, count: usize, seed: u64, mut each: impl FnMut(&[Image])) -> f64 {
+    let mut t_gen = 0.0;
+    let mut start = 0;
+    while start < count {
+        let b = BATCH.min(count - start);
+        let t0 = std::time::Instant::now();
+        let imgs: Vec<Image> = (start..start + b)
+            .into_par_iter()
+            .map(|i| scene::dead_leaves(n, &mut scene::stream(seed, i as u64)))
+            .collect();
+        t_gen += t0.elapsed().as_secs_f64();
+        each(&imgs);
+        start += b;
+    }
+    t_gen
 }
 
 /// Mean signal power per measurement, trace(Ĉ·G)/l (Ĉ and G symmetric).

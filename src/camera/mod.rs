@@ -11,9 +11,12 @@
 //!    film), sparse.
 //! 4. **Measurement**: l = T·H·p + e (Eq. 7), e photo-electron shot and read noise (see
 //!    Noise below) plus an optional uncalibrated ambient offset.
-//! 5. **Inverse** ([`inverse`]): the learned linear inverse of Eq. 8–9, in its
-//!    sample-covariance form X⁻¹ = Ĉ·Xᵀ·(X·Ĉ·Xᵀ + σ²I)⁻¹ (ridge regression with λ = nσ² on
-//!    n dead-leaves training images), solved in the m-space with faer.
+//! 5. **Inverse** ([`inverse`], [`structured`], chosen by [`method`]): the learned linear
+//!    inverse of Eq. 8–9, in its sample-covariance form X⁻¹ = Ĉ·Xᵀ·(X·Ĉ·Xᵀ + σ²I)⁻¹ (ridge
+//!    regression with λ = nσ² on n dead-leaves training images). Up to 64 × 64 it is solved
+//!    dense in the m-space with faer (the reference); above, Ĉ is the training set's
+//!    stationary autocorrelation applied by FFT and X·Ĉ·Xᵀ (l × l) is eigendecomposed once
+//!    per configuration, so every noise level is matrix-vector work.
 //! 6. **Scores** ([`metrics`]): SSIM (Wang et al. 2004, via `iqa`) and PSNR against the truth.
 //!
 //! # Noise
@@ -48,10 +51,12 @@
 
 pub mod figure;
 pub mod inverse;
+pub mod method;
 pub mod metrics;
 pub mod noise;
 pub mod operator;
 pub mod scene;
+pub mod structured;
 
 use std::time::Instant;
 
@@ -64,6 +69,7 @@ use crate::lc::cut::Sheet;
 use crate::lc::fibres::{self, Measurement};
 use crate::lc::transport;
 use crate::model::{Collimator, InputError};
+pub use method::InverseMethod;
 pub use noise::{Exposure, Noise};
 use operator::{Blur, Forward, Optics, Sparse};
 use scene::Image;
@@ -80,8 +86,10 @@ pub const DEFAULT_TRAINING: usize = 20_000;
 pub const DEFAULT_SEED: u64 = 1;
 /// Default grid (pixels per side), the paper's 64 × 64.
 pub const DEFAULT_PIXELS: usize = 64;
-/// Largest grid: the m × m matrices (m = N²) then take 4 × 0.7 GB.
-pub const MAX_PIXELS: usize = 96;
+/// Largest grid (the structured inverse; the dense one stops at
+/// [`method::DENSE_MAX_PIXELS`]). At 256² the run takes about 1 GB; docs/camera.md has the
+/// measured times.
+pub const MAX_PIXELS: usize = 256;
 /// Coverage below this gets a warning.
 pub const COVERAGE_WARN: f64 = 0.99;
 
@@ -145,6 +153,8 @@ pub struct CameraOptions {
     /// The collimator PSF's angular response (wave for a design that is not geometric:
     /// [`crate::psf::angular_response`]).
     pub angular: crate::psf::Angular,
+    /// How the learned inverse is solved ([`method`]).
+    pub inverse: InverseMethod,
 }
 
 impl CameraOptions {
@@ -161,6 +171,7 @@ impl CameraOptions {
             images: Vec::new(),
             timings: false,
             angular: crate::psf::Angular::Geometric,
+            inverse: InverseMethod::Auto,
         }
     }
 }
@@ -221,13 +232,13 @@ pub struct CameraRun {
 /// machine, so files carry them only when [`CameraOptions::timings`] asks.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Timings {
-    /// Film measurements, T and TᵀT.
+    /// Film measurements and T.
     pub transport_s: f64,
-    /// Training images and their second moment.
+    /// Training images and their second moment (dense path, with TᵀT) or stationary prior.
     pub training_s: f64,
     /// Generating the training images.
     pub training_generate_s: f64,
-    /// Their second moment Ĉ.
+    /// Their second moment Ĉ (and TᵀT), or their power spectrum.
     pub training_moment_s: f64,
     /// The whole simulation.
     pub total_s: f64,
@@ -480,6 +491,16 @@ pub fn check_options(c: &Collimator, o: &CameraOptions) -> Result<(), InputError
     for &d in &o.distances {
         operator::check_distance(c, d)?;
     }
+    if o.inverse.resolve(o.pixels) == InverseMethod::Dense && o.pixels > method::DENSE_MAX_PIXELS {
+        return Err(InputError::new(
+            "--pixels",
+            o.pixels.to_string(),
+            format!(
+                "the dense inverse stops at {} (its N² × N² matrices); use --inverse structured or auto",
+                method::DENSE_MAX_PIXELS
+            ),
+        ));
+    }
     o.noise.check()?;
     if let Some(&l) = o.sweep.iter().find(|l| !(l.is_finite() && **l > 0.0)) {
         return Err(InputError::new(
@@ -537,7 +558,7 @@ pub fn run(
     let ms = film_measurements(lc);
     let coverage = radon_coverage(&ms);
     let sparse = film_transport(lc, &ms, n);
-    let s = sparse.gram();
+    let method = o.inverse.resolve(n);
     let t_transport = t0.elapsed().as_secs_f64();
     let mut warnings = Vec::new();
     match &o.angular {
@@ -557,7 +578,8 @@ pub fn run(
     }
 
     let t0 = Instant::now();
-    let (cm, t_generate, t_moment) = inverse::training_moment_timed(n, o.training, o.seed);
+    let (training, t_generate, t_moment) =
+        method::Training::learn(method, &sparse, n, o.training, o.seed);
     let t_training = t0.elapsed().as_secs_f64();
 
     let delta = lc.sensing_side / n as f64;
@@ -581,11 +603,9 @@ pub fn run(
             let tc = Instant::now();
             let h = Blur::with_angular(optics, c, d, delta, n, &o.angular)?;
             let fwd = Forward { t: &sparse, h };
-            let g = fwd.gram(&s);
+            let normal = training.solver(&fwd)?;
             let t_gram = tc.elapsed().as_secs_f64();
             let tf = Instant::now();
-            let normal = inverse::Normal::new(&cm, &g, sparse.t.rows)?;
-            drop(g);
             let with = optics == Optics::Collimator;
             let mean = signal_mean(&fwd, n);
             if !with {
@@ -599,7 +619,7 @@ pub fn run(
                 (gain, ne, (ne + read_noise * read_noise) / (gain * gain))
             };
             let (inv, photon) = match &o.noise {
-                Noise::FixedSnr(db) => (normal.factor(normal.sigma2_at_snr(*db)), None),
+                Noise::FixedSnr(db) => (normal.level(normal.sigma2_at_snr(*db)), None),
                 Noise::Photons {
                     photons,
                     read_noise,
@@ -610,7 +630,7 @@ pub fn run(
                     });
                     let t = exposure.of(with);
                     let (gain, ne, sigma2) = budget(ph, *read_noise, t);
-                    (normal.factor(sigma2), Some((gain, ne, *read_noise, t)))
+                    (normal.level(sigma2), Some((gain, ne, *read_noise, t)))
                 }
             };
             let t_factor = tf.elapsed().as_secs_f64();
@@ -619,7 +639,7 @@ pub fn run(
             for (li, &level) in o.sweep.iter().enumerate() {
                 let t = sweep_exposure.of(with);
                 let (gain, ne, sigma2) = budget(level, sweep_read, t);
-                let inv_l = normal.factor(sigma2);
+                let inv_l = normal.level(sigma2);
                 let (mut ssim_sum, mut psnr_sum) = (0.0, Some(0.0));
                 for (ii, (_, img)) in images.iter().enumerate() {
                     let k = (1u64 << 32)
@@ -627,7 +647,7 @@ pub fn run(
                     let y = measure_photons(&fwd, img, gain, sweep_read, o.ambient, o.seed, k);
                     let rec = Image {
                         n,
-                        data: inv_l.reconstruct(&cm, &fwd, &y),
+                        data: normal.reconstruct(&inv_l, &fwd, &y),
                     };
                     ssim_sum += metrics::ssim(img, &rec)?;
                     psnr_sum = match (psnr_sum, metrics::psnr(img, &rec)?) {
@@ -664,7 +684,7 @@ pub fn run(
                 };
                 let rec = Image {
                     n,
-                    data: inv.reconstruct(&cm, &fwd, &y),
+                    data: normal.reconstruct(&inv, &fwd, &y),
                 };
                 let sensor = mean_matched(&fwd.sensor(img), img);
                 let ssim = metrics::ssim(img, &rec)?;
@@ -695,11 +715,14 @@ pub fn run(
                 "collimator": with,
                 "kernel_radius_px": fwd.h.kernel.radius,
                 "kernel_sum": fwd.h.kernel.sum(),
-                "signal_power": inv.signal_power,
+                "signal_power": normal.signal_power(),
                 "noise_sigma": inv.sigma2.sqrt(),
                 "ridge": inv.ridge,
                 "signal_mean": mean,
             });
+            if let Some(neg) = normal.eigen_negative() {
+                config["eigen_negative"] = json!(neg);
+            }
             match photon {
                 Some((_, ne, read, t)) => {
                     config["photoelectrons_mean"] = json!(ne);
@@ -808,7 +831,8 @@ pub fn run(
         "signal_mean_definition": "mean noise-free measurement T H p over the measurements for a uniform grey scene p = 0.5 (the training images' mean level); photons is the bare film's mean photo-electrons per measurement at exposure 1 at each distance",
         "ambient": o.ambient,
         "seed": o.seed,
-        "inverse": "sample-covariance form X^-1 = C X^T (X C X^T + sigma^2 I)^-1 = (C G + sigma^2 I)^-1 C X^T, C = P^T P / n, G = X^T X (ridge regression with lambda = n sigma^2 on noise-free measurements), LU in the m-space (faer)",
+        "inverse": method.describe(),
+        "inverse_method": method.label(),
         "ssim": "Wang et al. 2004: 11x11 Gaussian window sigma 1.5, K1 0.01, K2 0.03, data range 1, mean over the valid region (iqa), on images clipped to [0, 1] and quantised to 16 bits",
         "sensor_images": "H p scaled to the truth's mean (exposure); sensor_ssim compares that to the truth",
         "assumptions": ASSUMPTIONS,

@@ -1,6 +1,6 @@
 //! `soller camera DESIGN.json [--out DIR] [--distances D,…] [--train N] [--photons N]
 //! [--exposure equal|paper|collimator=A,bare=B] [--read-noise E] [--noise fixed-snr DB]
-//! [--image PNG …] [--seed S] [--json]`: the camera simulation of [`crate::camera`] (the
+//! [--image PNG …] [--seed S] [--pixels N] [--inverse auto|dense|structured] [--json]`: the camera simulation of [`crate::camera`] (the
 //! paper's Fig. 6 for this design). Writes `camera/` in the output folder: `camera.json`, the
 //! 16-bit PNGs and `fig-camera.svg`.
 
@@ -56,6 +56,11 @@ pub struct CameraArgs {
     /// Reconstruction grid, pixels per side.
     #[arg(long, value_name = "N", default_value_t = camera::DEFAULT_PIXELS)]
     pub pixels: usize,
+    /// The learned inverse: `auto` (dense up to 64 pixels, structured above), `dense` (the
+    /// sample-covariance reference, up to 96) or `structured` (stationary prior by FFT, one
+    /// eigendecomposition in the measurement space, up to 256).
+    #[arg(long, value_name = "METHOD", default_value = "auto")]
+    pub inverse: String,
     /// Uncalibrated ambient offset, as a fraction of the mean measurement.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub ambient: f64,
@@ -142,6 +147,7 @@ pub fn simulate(
         images,
         timings: args.timings,
         angular: crate::psf::angular_response(&design.collimator, &design.optics)?,
+        inverse: camera::InverseMethod::parse(&args.inverse)?,
     };
     let progress = crate::build::Progress::on_terminal();
     let _line = progress.stage("camera simulation");
@@ -208,6 +214,10 @@ fn print_table(
     println!(
         "noise           {}",
         run.json["noise_model"].as_str().unwrap_or_default()
+    );
+    println!(
+        "inverse         {}",
+        run.json["inverse_method"].as_str().unwrap_or_default()
     );
     println!("image              distance  collimator  SSIM    PSNR/dB");
     for r in &run.rows {

@@ -206,9 +206,13 @@ def test_lc_transport_equals_mtx(tmp_path: Path) -> None:
 def test_camera_rows_equal_cli(tmp_path: Path) -> None:
     path = EXAMPLES / "lc-camera.json"
     opts = ["--train", "48", "--pixels", "16", "--distances", "30 mm", "--seed", "7"]
+    opts += ["--inverse", "structured"]
     want = json.loads(cli("camera", str(path), *opts, "--out", str(tmp_path), "--json").stdout)
-    cam = soller.Design.load(path).camera(distances=["30 mm"], train=48, seed=7, pixels=16)
+    cam = soller.Design.load(path).camera(
+        distances=["30 mm"], train=48, seed=7, pixels=16, inverse="structured"
+    )
     assert cam.json == want
+    assert want["inverse_method"] == "structured"
     assert len(cam.rows) == len(want["rows"]) > 0
     for row, w in zip(cam.rows, want["rows"]):
         assert row["ssim"] == w["ssim"] and row["psnr_db"] == w["psnr_db"]
