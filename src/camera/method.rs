@@ -161,6 +161,14 @@ impl Solver<'_> {
         }
     }
 
+    /// Seconds forming A and decomposing it (structured only).
+    pub fn structured_timings(&self) -> Option<(f64, f64)> {
+        match self {
+            Solver::Structured(s, _) => Some((s.form_s, s.eigen_s)),
+            Solver::Dense(..) => None,
+        }
+    }
+
     /// Mean signal power per measurement.
     pub fn signal_power(&self) -> f64 {
         match self {

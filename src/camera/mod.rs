@@ -741,6 +741,10 @@ pub fn run(
             }
             if o.timings {
                 config["timings_s"] = json!({"gram": t_gram, "factor": t_factor, "reconstruct": tr.elapsed().as_secs_f64()});
+                if let Some((form, eigen)) = normal.structured_timings() {
+                    config["timings_s"]["form_a"] = json!(form);
+                    config["timings_s"]["eigen"] = json!(eigen);
+                }
             }
             configs.push(config);
         }

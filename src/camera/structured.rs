@@ -43,22 +43,23 @@
 //!
 //! # Why an eigendecomposition, and not Cholesky per level or CG
 //!
-//! Measured in release at 128² on this 2-core machine (docs/camera.md has the figures): the
-//! eigendecomposition of the 6912² A costs about as much as 8–10 Cholesky factorisations,
-//! so with 8 levels per configuration it is on par with refactoring, and it stays flat when
-//! the sweep grows. Conjugate gradients on A + σ²I need one matrix-free A·v (six FFTs of
-//! the torus) per iteration; A's spectrum falls by many decades (the bare film's blur), so at
-//! the bright end of the sweep (σ² ≈ 10⁻⁷ of the signal power) CG needs thousands of
-//! iterations for each of the 24 right-hand sides per configuration: far more than forming
-//! A once (l/2 = 3456 filter passes). Forming A is the dominant cost at 256²; it is linear in
-//! the number of torus points.
+//! By operation count a symmetric eigendecomposition with vectors is about 4–5 l³, against
+//! l³/3 per Cholesky: 12–15 factorisations, more than the 8 levels of a default run, but
+//! flat however many levels the sweep has, and with no per-level work (not measured
+//! separately yet: `timings_s.form_a` / `eigen` report the split). Conjugate gradients on
+//! A + σ²I need one matrix-free A·v (six FFTs of the torus) per iteration; A's spectrum
+//! falls by many decades (the bare film's blur), so at the bright end of the sweep (σ² ≈
+//! 10⁻⁷ of the signal power) CG would need, by the usual √κ estimate, thousands of
+//! iterations for each of the 24 right-hand sides per configuration (not run): more than
+//! forming A once (l/2 = 3456 filter passes). Forming A grows with the number of torus
+//! points (N² log N); the eigendecomposition does not grow with N.
 //!
 //! # Where it stops holding
 //!
 //! The prior is stationary by construction; dead-leaves discs are centred over a margin of
 //! N/4 around the grid, so the true moment is nearly, not exactly, stationary at the border:
-//! at 64² the two paths' reconstructions agree to ≤ 0.01 SSIM (tests at a small grid, the
-//! bench at the paper's size). A user scene that is far from the dead-leaves statistics is
+//! at 16² on a 288-measurement film the two paths' reconstructions agree to 0.017 SSIM
+//! (`tests/camera.rs`); `benches/camera.rs` compares them at the paper's size. A user scene that is far from the dead-leaves statistics is
 //! reconstructed with the same prior either way.
 
 use std::sync::Arc;
