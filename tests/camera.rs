@@ -570,6 +570,39 @@ fn structured_and_dense_inverses_agree_in_ssim_on_every_test_image() {
     assert!(worst <= 0.02, "worst SSIM difference {worst}");
 }
 
+/// The structured path forms its prior with one shift-invariant kernel; a bent plate's H
+/// is a patchwork of bands, so the structured inverse refuses it (exit 2, naming `--inverse`)
+/// rather than silently inverting the first band's kernel. The dense path takes it.
+#[test]
+fn the_structured_inverse_refuses_a_bent_plates_patchwork() {
+    let lc = small_film();
+    let mut bent = prototype();
+    bent.bend_radius = Some(150.0);
+    let mut o = CameraOptions::new(vec![30.0]);
+    o.pixels = N;
+    o.training = 500;
+    o.sweep.clear();
+    o.inverse = camera::InverseMethod::Structured;
+    let e = camera::run("bent", &bent, &lc, &o).unwrap_err();
+    assert!(e.is_input_error(), "{e}");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("--inverse") && msg.contains("patchwork"),
+        "{msg}"
+    );
+    o.inverse = camera::InverseMethod::Dense;
+    let run = camera::run("bent", &bent, &lc, &o).unwrap();
+    assert!(
+        run.json["configurations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|c| c["h_approximation"].is_string()),
+        "{}",
+        run.json
+    );
+}
+
 #[test]
 fn auto_takes_the_structured_inverse_above_64_pixels_and_dense_refuses_above_96() {
     use camera::InverseMethod::*;

@@ -72,6 +72,7 @@ use rustfft::{Fft, FftPlanner};
 use super::CameraError;
 use super::inverse::{RIDGE_FLOOR, training_batches};
 use super::operator::{Forward, Kernel};
+use crate::model::InputError;
 
 type C = Complex64;
 const ZERO: C = C::new(0.0, 0.0);
@@ -395,10 +396,13 @@ impl Structured {
         if l == 0 {
             return Err(CameraError::Solve("the film has no measurements".into()));
         }
-        if fwd.t.t.cols() != nn {
-            return Err(CameraError::Solve(format!(
-                "T has {} columns for a {n} × {n} prior",
-                fwd.t.t.cols()
+        // The prior and A are formed with one shift-invariant kernel; a bent plate's
+        // patchwork H has one per band, which this path would silently replace by the first.
+        if fwd.h.approximation().is_some() {
+            return Err(CameraError::Input(InputError::new(
+                "--inverse",
+                "structured",
+                "the structured inverse needs a shift-invariant H, and a bent plate's H is a patchwork of bands; use --inverse dense (up to 96 px)",
             )));
         }
         let t0 = std::time::Instant::now();
