@@ -206,13 +206,16 @@ def test_lc_transport_equals_mtx(tmp_path: Path) -> None:
 def test_camera_rows_equal_cli(tmp_path: Path) -> None:
     path = EXAMPLES / "lc-camera.json"
     opts = ["--train", "48", "--pixels", "16", "--distances", "30 mm", "--seed", "7"]
-    opts += ["--inverse", "structured"]
+    # An explicit --inverse crosses as the CLI's. Dense: the structured path on the shipped
+    # film (l = 6912 measurements) eigendecomposes a 6912² matrix, minutes of a dev build;
+    # tests/camera.rs checks it on a small film.
+    opts += ["--inverse", "dense"]
     want = json.loads(cli("camera", str(path), *opts, "--out", str(tmp_path), "--json").stdout)
     cam = soller.Design.load(path).camera(
-        distances=["30 mm"], train=48, seed=7, pixels=16, inverse="structured"
+        distances=["30 mm"], train=48, seed=7, pixels=16, inverse="dense"
     )
     assert cam.json == want
-    assert want["inverse_method"] == "structured"
+    assert want["inverse_method"] == "dense"
     assert len(cam.rows) == len(want["rows"]) > 0
     for row, w in zip(cam.rows, want["rows"]):
         assert row["ssim"] == w["ssim"] and row["psnr_db"] == w["psnr_db"]
