@@ -71,6 +71,8 @@ _PLAIN = frozenset(
         "camera_train",
         "camera_pixels",
         "snr",
+        "photons",
+        "read_noise",
         "ambient",
         "max_output",
         "format",
@@ -369,8 +371,10 @@ class Design:
         **options: Any,
     ) -> Camera:
         """The camera simulation (``soller camera``): reconstructions with and without the
-        collimator, scored by SSIM and PSNR. Options are its flags: ``pixels``, ``snr``,
-        ``ambient``, ``image`` (PNG paths).
+        collimator, scored by SSIM and PSNR. Options are its flags: ``pixels`` (up to 256),
+        ``inverse`` (``"auto"``, ``"dense"``, ``"structured"``), ``photons``, ``read_noise``,
+        ``exposure`` (``"equal"``, ``"paper"``, ``"collimator=3,bare=1"``), ``snr`` (the old
+        fixed SNR), ``ambient``, ``image`` (PNG paths).
 
         >>> d = Design.load("examples/lc-camera.json")  # doctest: +SKIP
         >>> rows = d.camera(train=64, pixels=16).rows  # doctest: +SKIP
@@ -466,7 +470,9 @@ class Psf:
         extent_mm: (left, right, bottom, top) of the image, mm, for ``imshow(extent=...)``.
         profile: the line profile through the foot point, an (M, 3) array of
             (x mm, irradiance W/mm², visibility).
-        stats: ``psf.json``'s figures, as the CLI writes them.
+        stats: ``psf.json``'s figures, as the CLI writes them; for a bent plate
+            ``stats["field"]`` is the field-dependent PSF (apex, field edge and the blur
+            map across the film, with ``why_not_eq3``).
     """
 
     __slots__ = ("image", "visibility", "pixel_mm", "extent_mm", "profile", "stats")

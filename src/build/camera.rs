@@ -96,7 +96,17 @@ pub fn stage_camera(
         distances_mm: o.distances.clone(),
         training_images: o.training,
         training_model: camera::TRAINING_MODEL.to_string(),
-        snr_db: o.snr_db.is_finite().then_some(o.snr_db),
+        snr_db: match o.noise {
+            camera::Noise::FixedSnr(db) => db.is_finite().then_some(db),
+            camera::Noise::Photons { .. } => None,
+        },
+        noise_model: o.noise.describe(),
+        inverse: run.json["inverse_method"]
+            .as_str()
+            .unwrap_or_default()
+            .to_string(),
+        exposure_sweep: run.sweep.clone(),
+        crossover: run.crossovers.clone(),
         seed: o.seed,
         ambient: o.ambient,
         rows: run.rows.clone(),

@@ -58,19 +58,11 @@ pub fn training_moment(n: usize, count: usize, seed: u64) -> Mat<f64> {
 pub fn training_moment_timed(n: usize, count: usize, seed: u64) -> (Mat<f64>, f64, f64) {
     let m = n * n;
     let mut c = Mat::<f64>::zeros(m, m);
-    let (mut t_gen, mut t_mul) = (0.0, 0.0);
-    let mut start = 0;
-    while start < count {
-        let b = BATCH.min(count - start);
+    let mut t_mul = 0.0;
+    let t_gen = training_batches(n, count, seed, |imgs| {
         let t0 = std::time::Instant::now();
-        let imgs: Vec<Image> = (start..start + b)
-            .into_par_iter()
-            .map(|i| scene::dead_leaves(n, &mut scene::stream(seed, i as u64)))
-            .collect();
         // Pᵀ of the batch (m × b), column i = image i.
-        let pt = Mat::<f64>::from_fn(m, b, |j, i| imgs[i].data[j]);
-        t_gen += t0.elapsed().as_secs_f64();
-        let t0 = std::time::Instant::now();
+        let pt = Mat::<f64>::from_fn(m, imgs.len(), |j, i| imgs[i].data[j]);
         triangular::matmul(
             c.as_mut(),
             BlockStructure::TriangularLower,
@@ -83,8 +75,7 @@ pub fn training_moment_timed(n: usize, count: usize, seed: u64) -> (Mat<f64>, f6
             Par::rayon(0),
         );
         t_mul += t0.elapsed().as_secs_f64();
-        start += b;
-    }
+    });
     let scale = 1.0 / count.max(1) as f64;
     for j in 0..m {
         for i in j..m {
@@ -94,6 +85,26 @@ pub fn training_moment_timed(n: usize, count: usize, seed: u64) -> (Mat<f64>, f6
         }
     }
     (c, t_gen, t_mul)
+}
+
+/// Calls `each` on the `count` training images of N × N pixels from `seed` (image i from
+/// stream i, generated in parallel), [`BATCH`] at a time; returns the seconds spent
+/// generating them.
+pub fn training_batches(n: usize, count: usize, seed: u64, mut each: impl FnMut(&[Image])) -> f64 {
+    let mut t_gen = 0.0;
+    let mut start = 0;
+    while start < count {
+        let b = BATCH.min(count - start);
+        let t0 = std::time::Instant::now();
+        let imgs: Vec<Image> = (start..start + b)
+            .into_par_iter()
+            .map(|i| scene::dead_leaves(n, &mut scene::stream(seed, i as u64)))
+            .collect();
+        t_gen += t0.elapsed().as_secs_f64();
+        each(&imgs);
+        start += b;
+    }
+    t_gen
 }
 
 /// Mean signal power per measurement, trace(Ĉ·G)/l (Ĉ and G symmetric).
@@ -135,6 +146,59 @@ impl std::fmt::Debug for Inverse {
     }
 }
 
+/// Ĉ·G for one configuration, kept so that the inverse can be factored at several noise
+/// levels (the exposure sweep) without multiplying again.
+pub struct Normal {
+    a: Mat<f64>,
+    /// Mean signal power per measurement, trace(Ĉ·G)/l.
+    pub signal_power: f64,
+}
+
+impl Normal {
+    /// Ĉ·G and the signal power; refuses a film that measures nothing.
+    pub fn new(c: &Mat<f64>, g: &Mat<f64>, measurements: usize) -> Result<Normal, CameraError> {
+        let m = c.nrows();
+        let ps = signal_power(c, g, measurements);
+        if !(ps.is_finite() && ps > 0.0) {
+            return Err(CameraError::Solve(format!(
+                "the training signal power is {ps}: the film measures nothing"
+            )));
+        }
+        let mut a = Mat::<f64>::zeros(m, m);
+        matmul(a.as_mut(), Accum::Replace, c, g, 1.0, Par::rayon(0));
+        Ok(Normal {
+            a,
+            signal_power: ps,
+        })
+    }
+
+    /// Factors Ĉ·G + σ²I for measurements of noise variance `sigma2` (signal units², 0 for
+    /// noise-free: the ridge is then floored at [`RIDGE_FLOOR`] times the signal power).
+    pub fn factor(&self, sigma2: f64) -> Inverse {
+        let m = self.a.nrows();
+        let ridge = sigma2.max(RIDGE_FLOOR * self.signal_power);
+        let mut a = self.a.clone();
+        for i in 0..m {
+            a[(i, i)] += ridge;
+        }
+        Inverse {
+            lu: a.partial_piv_lu(),
+            sigma2,
+            ridge,
+            signal_power: self.signal_power,
+        }
+    }
+
+    /// σ² of measurements at `snr_db` relative to the signal power (∞: 0).
+    pub fn sigma2_at_snr(&self, snr_db: f64) -> f64 {
+        if snr_db.is_infinite() {
+            0.0
+        } else {
+            self.signal_power / 10f64.powf(snr_db / 10.0)
+        }
+    }
+}
+
 impl Inverse {
     /// Factors Ĉ·G + σ²I for measurements at `snr_db` (∞ for noise-free).
     pub fn learn(
@@ -143,31 +207,8 @@ impl Inverse {
         measurements: usize,
         snr_db: f64,
     ) -> Result<Inverse, CameraError> {
-        let m = c.nrows();
-        let ps = signal_power(c, g, measurements);
-        if !(ps.is_finite() && ps > 0.0) {
-            return Err(CameraError::Solve(format!(
-                "the training signal power is {ps}: the film measures nothing"
-            )));
-        }
-        let sigma2 = if snr_db.is_infinite() {
-            0.0
-        } else {
-            ps / 10f64.powf(snr_db / 10.0)
-        };
-        let ridge = sigma2.max(RIDGE_FLOOR * ps);
-        let mut a = Mat::<f64>::zeros(m, m);
-        matmul(a.as_mut(), Accum::Replace, c, g, 1.0, Par::rayon(0));
-        for i in 0..m {
-            a[(i, i)] += ridge;
-        }
-        let lu = a.partial_piv_lu();
-        Ok(Inverse {
-            lu,
-            sigma2,
-            ridge,
-            signal_power: ps,
-        })
+        let normal = Normal::new(c, g, measurements)?;
+        Ok(normal.factor(normal.sigma2_at_snr(snr_db)))
     }
 
     /// p̂ = (ĈG + σ²I)⁻¹·Ĉ·Xᵀ·y.

@@ -474,6 +474,24 @@ pub fn context(
         ) + &psf_caption_extra(&panels),
         plots::psf_figure(&panels)?,
     );
+    // A bent plate's PSF depends on where on the film it is measured (psf.json's `field`).
+    if let (Some(svg), Some(f)) = (
+        plots::psf_field_chart(&panels),
+        panels.iter().find_map(|p| p.average.stats.field.as_ref()),
+    ) {
+        fig(
+            "fig-psf-field",
+            "Bent plate: the blur diameter across the film",
+            format!(
+                "The PSF's support along the bend (arc length on the film) and across it, for an emitter on the flat scene plane at lateral position x from the apex to the field's edge ({}, half the plate's width along the bend), at each distance; dashed: Eq. 3's b. Method: {}. Why they differ (d = {}): {}",
+                format_length(f.field_edge_mm),
+                f.method,
+                format_length(f.distance_mm),
+                f.why_not_eq3
+            ),
+            svg,
+        );
+    }
     // Wave optics: T(θ) against geometry where the design is not geometric.
     let mut wave_notes: Vec<String> = super::wave::geometric_note(design).into_iter().collect();
     let (wave_fig, skipped_notes) = super::wave::figure(design)?;
@@ -505,6 +523,20 @@ pub fn context(
         ),
         preview,
     );
+    if let Some(rad) = &radiation {
+        let z = rad.resolution.first().map_or(0.0, |row| row.distance_mm);
+        fig(
+            "fig-radiation-psf",
+            "Traced PSF with septal penetration",
+            format!(
+                "The PSF on the detector of a point source at z = {} from the collimator's source-side face, at {} keV, traced through the real lattice (averaged over the source's position against the holes): photons through the holes only (geometric) against those that crossed at least one septum (penetrating), per 10⁶ emitted photons and mm². The penetrating fraction of the detected photons is {}.",
+                format_length(z),
+                round_sig(rad.energy_kev, 6),
+                round_sig(rad.penetration.traced_fraction, 4)
+            ),
+            plots::radiation_psf(rad),
+        );
+    }
     // The LC film's cut, shown in the LC section (the last section with a numbered figure,
     // so numbering it last keeps the numbers in document order).
     if let (Some(film), Some(_)) = (&design.lc, lc) {
