@@ -107,9 +107,16 @@ const FMMAX: [Reference; 12] = [
 /// orders with `soller wave`: within 2 %).
 #[test]
 fn li_rule_matches_fmmax_converged() {
-    for &(p, a, h, l, kappa, th, ts, tp) in &FMMAX {
-        let g = lattice(p, a, h, l, WallIndex { n: 1.5, kappa });
-        let d = both(&g, th, g.default_half_orders());
+    use rayon::prelude::*;
+    // The twelve solves in parallel (the test binary's other tests finish long before).
+    let solved: Vec<_> = FMMAX
+        .par_iter()
+        .map(|&(p, a, h, l, kappa, th, ts, tp)| {
+            let g = lattice(p, a, h, l, WallIndex { n: 1.5, kappa });
+            (g, th, ts, tp, both(&g, th, g.default_half_orders()))
+        })
+        .collect();
+    for (g, th, ts, tp, d) in solved {
         for (ours, want) in [(d.s.transmission, ts), (d.p.transmission, tp)] {
             eprintln!("{g:?} {th}°: ours {ours} fmmax {want}");
             assert!(

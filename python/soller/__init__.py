@@ -89,6 +89,7 @@ _PLAIN = frozenset(
         "lattice",
         "image",
         "images",
+        "orders",
     }
 )
 # The collimator's own fields, which Design.replace(...) sets without a section prefix.
@@ -555,15 +556,32 @@ class ExploreRows(list):  # type: ignore[type-arg]
         return pandas.json_normalize(list(self))
 
 
+def _masked(values: Any) -> Any:
+    """A float array with ``null`` entries (an unconverged RCWA angle) masked, never NaN."""
+    items = list(values)
+    mask = [v is None for v in items]
+    data = [0.0 if v is None else float(v) for v in items]
+    return np.ma.MaskedArray(np.asarray(data, dtype=float), mask=np.asarray(mask, dtype=bool))
+
+
 class Wave:
-    """The scalar wave model of one hole (``soller wave``): ``angles_deg`` and
-    ``transmission`` as numpy arrays, the acceptance figures, and ``json``, the CLI's whole
-    report."""
+    """The wave optics of the lattice (``soller wave``): ``angles_deg`` and the transmissions
+    as numpy arrays, the acceptance figures, and ``json``, the CLI's whole report.
+
+    The transmissions are ``numpy.ma.MaskedArray``: an angle whose RCWA value did not converge
+    to the stated rule (``convergence``) is masked, its estimate kept only in
+    ``json["convergence"]["unconverged_estimate"]``. ``transmission_s``, ``transmission_p`` and
+    ``transmission_0th`` are ``None`` for the scalar BPM, which has no polarisation."""
 
     __slots__ = (
         "json",
+        "method",
+        "orders",
         "angles_deg",
         "transmission",
+        "transmission_s",
+        "transmission_p",
+        "transmission_0th",
         "transmission_geometric",
         "transmission_normal",
         "acceptance_fwhm_deg",
@@ -574,17 +592,25 @@ class Wave:
 
     def __init__(self, doc: dict[str, Any]) -> None:
         self.json = doc
+        self.method: str = doc["method"]
+        self.orders: int | None = doc.get("orders")
         self.angles_deg = np.asarray(doc["angles_deg"], dtype=float)
-        self.transmission = np.asarray(doc["transmission"], dtype=float)
+        self.transmission = _masked(doc["transmission"])
+        opt = {k: doc.get(k) for k in ("transmission_s", "transmission_p", "transmission_0th")}
+        self.transmission_s = None if opt["transmission_s"] is None else _masked(opt["transmission_s"])
+        self.transmission_p = None if opt["transmission_p"] is None else _masked(opt["transmission_p"])
+        self.transmission_0th = (
+            None if opt["transmission_0th"] is None else _masked(opt["transmission_0th"])
+        )
         self.transmission_geometric = np.asarray(doc["transmission_geometric"], dtype=float)
-        self.transmission_normal: float = doc["transmission_normal"]
+        self.transmission_normal: float | None = doc["transmission_normal"]
         self.acceptance_fwhm_deg: float | None = doc["acceptance_fwhm_deg"]
         self.acceptance_fwhm_geometric_deg: float = doc["acceptance_fwhm_geometric_deg"]
         self.fresnel_number: float = doc["fresnel_number"]
         self.regime: str = doc["regime"]
 
     def __repr__(self) -> str:
-        return f"Wave(N_F = {self.fresnel_number:g}, {self.regime})"
+        return f"Wave({self.method}, N_F = {self.fresnel_number:g}, {self.regime})"
 
 
 def solve(**options: Any) -> dict[str, Any]:
@@ -605,16 +631,25 @@ def wave(
     wavelength: Quantity | None = None,
     wall_index: str | complex | None = None,
     angles: Any = None,
+    pitch: Quantity | None = None,
+    method: str | None = None,
+    orders: int | None = None,
 ) -> Wave:
-    """The scalar wave model of one hole (``soller wave``). ``angles`` is an array of
-    degrees (or the CLI's ``"0:20:2"``).
+    """The wave optics of the lattice (``soller wave``): the scalar BPM of one hole, or with a
+    ``pitch`` the rigorous RCWA of the lattice (``method`` ``"rcwa"``, ``"rcwa-1d"``, ``"bpm"``
+    or ``"auto"``; ``orders`` per axis). ``angles`` is an array of degrees (or the CLI's
+    ``"0:20:2"``).
 
     >>> w = wave(hole="4 um", height="20 um", wavelength="550 nm", angles=[0, 2, 4])
     >>> w.transmission.shape
     (3,)
+    >>> r = wave(pitch="2 um", hole="1 um", height="2 um", wavelength="550 nm", angles=[0, 4],
+    ...          method="rcwa", orders=5)
+    >>> r.method, r.orders, r.transmission_s.shape
+    ('rcwa', 49, (2,))
     """
     opts = {"hole": hole, "height": height, "wavelength": wavelength, "wall_index": wall_index,
-            "angles": angles}
+            "angles": angles, "pitch": pitch, "method": method, "orders": orders}
     return Wave(_loads(_soller.wave(_argv("wave", [], opts))))
 
 

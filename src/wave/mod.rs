@@ -140,8 +140,8 @@ pub use rcwa1d::{
     Polarisation, curve as curve_1d, solve as solve_1d,
 };
 pub use rcwa2d::{
-    Diffraction2d, Factorisation, MAX_ORDERS_AXIS_2D, SquareLattice, curve as curve_2d,
-    refined_half_orders, solve as solve_2d, solve_with as solve_2d_with,
+    Diffraction2d, Factorisation, MAX_ORDERS_AXIS_2D, SquareLattice, Symmetry, curve as curve_2d,
+    refined_half_orders, solve as solve_2d, solve_sym as solve_2d_sym, solve_with as solve_2d_with,
 };
 pub use regime::{
     HIGH_CONTRAST_INDEX, HIGH_CONTRAST_KAPPA, NF_DIFFRACTION, NF_GEOMETRIC, NF_SIMULATE, Regime,

@@ -147,6 +147,23 @@ pub enum Factorisation {
     Laurent,
 }
 
+/// How a solve uses the lattice's mirror symmetry y → −y.
+///
+/// With the plane of incidence x–z (φ = 0) the structure and the incidence are symmetric
+/// under y → −y, so every field is a sum of an even class (E_x even, E_y odd in y: the p
+/// incidence) and an odd class (E_x odd, E_y even: s), which never mix. Each class is an
+/// N-dimensional problem instead of 2N: two eigenproblems of N instead of one of 2N, ≈ 4×
+/// less work. At θ = 0 the 90° rotation of the square cell also maps s onto p, so one class
+/// serves both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Symmetry {
+    /// The mirror classes solved apart (the default).
+    MirrorY,
+    /// The full 2N problem, both polarisations at once: the reference the reduction is
+    /// tested against.
+    None,
+}
+
 /// Solves the lattice at angle θ (radians, |θ| < 90°) with (2M + 1)² orders, for s and p,
 /// with Li's factorisation.
 pub fn solve(
@@ -163,6 +180,84 @@ pub fn solve_with(
     theta: f64,
     half_orders: usize,
     rule: Factorisation,
+) -> Result<Diffraction2d, WaveError> {
+    solve_sym(g, theta, half_orders, rule, Symmetry::MirrorY)
+}
+
+/// One column of the symmetry basis U (2N × N_r, orthonormal, real): up to two entries
+/// (index into [E_x; E_y], coefficient).
+type Column = [(usize, f64); 2];
+
+/// The basis of one mirror class: for E_x the orders (m, n ≥ 0) combined with (m, −n) with
+/// sign `sx`, for E_y with sign −`sx`; n = 0 enters only where its sign is +1.
+fn mirror_basis(n1: usize, half_orders: usize, sx: f64) -> Vec<Column> {
+    let n = n1 * n1;
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    let mut cols = Vec::with_capacity(n);
+    for (offset, sign) in [(0, sx), (n, -sx)] {
+        for ix in 0..n1 {
+            for iy in half_orders..n1 {
+                let i = offset + ix * n1 + iy;
+                let mirror = offset + ix * n1 + (n1 - 1 - iy);
+                if iy == half_orders {
+                    if sign > 0.0 {
+                        cols.push([(i, 1.0), (i, 0.0)]);
+                    }
+                } else {
+                    cols.push([(i, h), (mirror, sign * h)]);
+                }
+            }
+        }
+    }
+    cols
+}
+
+/// The identity basis of the full problem.
+fn full_basis(n: usize) -> Vec<Column> {
+    (0..2 * n).map(|i| [(i, 1.0), (i, 0.0)]).collect()
+}
+
+/// U_rᵀ·A·U_c for an operator given entry-wise that maps the class spanned by `cols` into the
+/// class spanned by `rows` (so this restriction is exact).
+fn reduce(rows: &[Column], cols: &[Column], a: impl Fn(usize, usize) -> c64) -> Mat<c64> {
+    Mat::from_fn(rows.len(), cols.len(), |k, l| {
+        let mut sum = c64::new(0.0, 0.0);
+        for &(i, ci) in &rows[k] {
+            if ci == 0.0 {
+                continue;
+            }
+            for &(j, cj) in &cols[l] {
+                if cj != 0.0 {
+                    sum += a(i, j) * (ci * cj);
+                }
+            }
+        }
+        sum
+    })
+}
+
+/// U·x: a reduced field back on the full [E_x; E_y] of 2N entries.
+fn expand(basis: &[Column], x: MatRef<'_, c64>, full: usize) -> Mat<c64> {
+    let mut out = Mat::<c64>::zeros(full, x.ncols());
+    for (k, col) in basis.iter().enumerate() {
+        for &(i, c) in col {
+            if c != 0.0 {
+                for j in 0..x.ncols() {
+                    out[(i, j)] += x[(k, j)] * c;
+                }
+            }
+        }
+    }
+    out
+}
+
+/// [`solve_with`] with a chosen [`Symmetry`].
+pub fn solve_sym(
+    g: &SquareLattice,
+    theta: f64,
+    half_orders: usize,
+    rule: Factorisation,
+    symmetry: Symmetry,
 ) -> Result<Diffraction2d, WaveError> {
     super::check_angle(theta)?;
     let n1 = 2 * half_orders + 1;
@@ -210,7 +305,7 @@ pub fn solve_with(
         Factorisation::Laurent => (laurent.clone(), laurent),
     };
     let delta = |i: usize, j: usize| if i == j { one } else { zero };
-    let p = Mat::from_fn(2 * n, 2 * n, |i, j| {
+    let p = |i: usize, j: usize| {
         let (bi, bj, i, j) = (i / n, j / n, i % n, j % n);
         match (bi, bj) {
             (0, 0) => e[(i, j)] * (kx[i] * ky[j]),
@@ -218,8 +313,8 @@ pub fn solve_with(
             (1, 0) => e[(i, j)] * (ky[i] * ky[j]) - delta(i, j),
             _ => -e[(i, j)] * (ky[i] * kx[j]),
         }
-    });
-    let q = Mat::from_fn(2 * n, 2 * n, |i, j| {
+    };
+    let q = |i: usize, j: usize| {
         let (bi, bj, i, j) = (i / n, j / n, i % n, j % n);
         match (bi, bj) {
             (0, 0) => delta(i, j) * (-kx[i] * ky[i]),
@@ -227,95 +322,123 @@ pub fn solve_with(
             (1, 0) => exx[(i, j)] - delta(i, j) * (ky[i] * ky[i]),
             _ => delta(i, j) * (kx[i] * ky[i]),
         }
-    });
-    let pq = &p * &q;
-    let evd = pq.eigen().map_err(|_| not_finite("eigendecomposition"))?;
-    let w = evd.U().to_owned();
-    let qz: Vec<c64> = evd.S().column_vector().iter().map(|&l| root(l)).collect();
-    let m2 = 2 * n;
-    let qw = &q * &w;
-    let v = Mat::from_fn(m2, m2, |i, j| qw[(i, j)] / qz[j]);
-    // V₀ per order: H_t = V₀·E_t for a downward plane wave in air.
-    let v0 = |i: usize| -> [c64; 4] {
-        let k = kz[i];
-        [
-            c64::new(-kx[i] * ky[i], 0.0) / k,
-            c64::new(kx[i] * kx[i] - 1.0, 0.0) / k,
-            c64::new(1.0 - ky[i] * ky[i], 0.0) / k,
-            c64::new(kx[i] * ky[i], 0.0) / k,
-        ]
     };
-    let v0s: Vec<[c64; 4]> = (0..n).map(v0).collect();
-    let v0w = Mat::from_fn(m2, m2, |i, j| {
-        let (b, r) = (i / n, i % n);
-        let c = v0s[r];
-        if b == 0 {
-            c[0] * w[(r, j)] + c[1] * w[(n + r, j)]
-        } else {
-            c[2] * w[(r, j)] + c[3] * w[(n + r, j)]
-        }
-    });
-    let d = 2.0 * std::f64::consts::PI * g.height / g.wavelength;
-    let x: Vec<c64> = qz
-        .iter()
-        .map(|&qj| (c64::new(0.0, 1.0) * qj * d).exp())
+    // V₀ per order: H_t = V₀·E_t for a downward plane wave in air.
+    let v0s: Vec<[c64; 4]> = (0..n)
+        .map(|i| {
+            let k = kz[i];
+            [
+                c64::new(-kx[i] * ky[i], 0.0) / k,
+                c64::new(kx[i] * kx[i] - 1.0, 0.0) / k,
+                c64::new(1.0 - ky[i] * ky[i], 0.0) / k,
+                c64::new(kx[i] * ky[i], 0.0) / k,
+            ]
+        })
         .collect();
-    let a = &v + &v0w;
-    let bx = Mat::from_fn(m2, m2, |i, j| (v[(i, j)] - v0w[(i, j)]) * x[j]);
-    let a_lu = a.partial_piv_lu();
-    let bm = a_lu.solve(&bx);
-    let sys = &a - &bx * &bm;
-    // Incident tangential E at order 0: column 0 s, column 1 p.
+    let v0 = |i: usize, j: usize| {
+        let (bi, bj, i, j) = (i / n, j / n, i % n, j % n);
+        if i == j { v0s[i][2 * bi + bj] } else { zero }
+    };
+    // Incident tangential E at order 0: column 0 s (E_y = 1), column 1 p (E_x = cos θ).
     let i0 = half_orders * n1 + half_orders;
-    let mut inc = Mat::<c64>::zeros(m2, 2);
+    let mut inc = Mat::<c64>::zeros(2 * n, 2);
     inc[(n + i0, 0)] = one;
     inc[(i0, 1)] = c64::new(theta.cos(), 0.0);
-    let c = v0s[i0];
-    let rhs = Mat::from_fn(m2, 2, |i, k| {
-        let (ex, ey) = (inc[(i0, k)], inc[(n + i0, k)]);
-        if i == i0 {
-            (c[0] * ex + c[1] * ey) * 2.0
-        } else if i == n + i0 {
-            (c[2] * ex + c[3] * ey) * 2.0
-        } else {
-            zero
-        }
-    });
-    let cp = sys.partial_piv_lu().solve(&rhs);
-    let cm = &bm * &cp;
-    let xcp = Mat::from_fn(m2, 2, |i, k| x[i] * cp[(i, k)]);
-    let xcm = Mat::from_fn(m2, 2, |i, k| x[i] * cm[(i, k)]);
-    let r = &w * (&cp + &xcm) - &inc;
-    let t = &w * (&xcp + &cm);
+    let d = 2.0 * std::f64::consts::PI * g.height / g.wavelength;
+    // Reflected and transmitted tangential E (2N × 2) for the incidences `cols` of `inc`.
+    // `basis` spans the class's E_t, `basis_h` its H_t (H is a pseudovector: under y → −y its
+    // x component takes the opposite sign to E's), so P, Q and V₀ map between the two.
+    let class = |basis: &[Column],
+                 basis_h: &[Column],
+                 cols: &[usize]|
+     -> Result<(Mat<c64>, Mat<c64>), WaveError> {
+        let pr = reduce(basis, basis_h, p);
+        let qr = reduce(basis_h, basis, q);
+        let v0r = reduce(basis_h, basis, v0);
+        let pq = &pr * &qr;
+        let evd = pq.eigen().map_err(|_| not_finite("eigendecomposition"))?;
+        let w = evd.U().to_owned();
+        let qz: Vec<c64> = evd.S().column_vector().iter().map(|&l| root(l)).collect();
+        let m2 = basis.len();
+        let qw = &qr * &w;
+        let v = Mat::from_fn(m2, m2, |i, j| qw[(i, j)] / qz[j]);
+        let v0w = &v0r * &w;
+        let x: Vec<c64> = qz
+            .iter()
+            .map(|&qj| (c64::new(0.0, 1.0) * qj * d).exp())
+            .collect();
+        let a = &v + &v0w;
+        let bx = Mat::from_fn(m2, m2, |i, j| (v[(i, j)] - v0w[(i, j)]) * x[j]);
+        let a_lu = a.partial_piv_lu();
+        let bm = a_lu.solve(&bx);
+        let sys = &a - &bx * &bm;
+        let inc_r = Mat::from_fn(m2, cols.len(), |k, c| {
+            basis[k]
+                .iter()
+                .filter(|&&(_, ck)| ck != 0.0)
+                .map(|&(i, ck)| inc[(i, cols[c])] * (2.0 * ck))
+                .sum::<c64>()
+        });
+        let rhs = &v0r * &inc_r;
+        let cp = sys.partial_piv_lu().solve(&rhs);
+        let cm = &bm * &cp;
+        let xcp = Mat::from_fn(m2, cols.len(), |i, k| x[i] * cp[(i, k)]);
+        let xcm = Mat::from_fn(m2, cols.len(), |i, k| x[i] * cm[(i, k)]);
+        let r = expand(basis, (&w * (&cp + &xcm)).as_ref(), 2 * n);
+        let t = expand(basis, (&w * (&xcp + &cm)).as_ref(), 2 * n);
+        let r = Mat::from_fn(2 * n, cols.len(), |i, c| r[(i, c)] - inc[(i, cols[c])]);
+        Ok((r, t))
+    };
     let cos = theta.cos();
     let power = |f: MatRef<'_, c64>, k: usize, i: usize| -> f64 {
         let (ex, ey) = (f[(i, k)], f[(n + i, k)]);
         let ez = (ex * kx[i] + ey * ky[i]) / kz[i];
         (ex.norm_sqr() + ey.norm_sqr() + ez.norm_sqr()) * kz[i].re / cos
     };
-    let pol = |k: usize| -> Result<Diffraction, WaveError> {
-        let (mut tt, mut rr, mut t0) = (0.0, 0.0, 0.0);
-        for i in (0..n).filter(|&i| kz[i].im == 0.0) {
-            let et = power(t.as_ref(), k, i);
-            tt += et;
-            rr += power(r.as_ref(), k, i);
-            if i == i0 {
-                t0 = et;
+    let pol =
+        |r: MatRef<'_, c64>, t: MatRef<'_, c64>, k: usize| -> Result<Diffraction, WaveError> {
+            let (mut tt, mut rr, mut t0) = (0.0, 0.0, 0.0);
+            for i in (0..n).filter(|&i| kz[i].im == 0.0) {
+                let et = power(t, k, i);
+                tt += et;
+                rr += power(r, k, i);
+                if i == i0 {
+                    t0 = et;
+                }
             }
+            if !(tt.is_finite() && rr.is_finite() && t0.is_finite()) {
+                return Err(not_finite("transmission"));
+            }
+            Ok(Diffraction {
+                transmission: tt,
+                transmission_0th: t0,
+                reflection: rr,
+            })
+        };
+    match symmetry {
+        Symmetry::None => {
+            let full = full_basis(n);
+            let (r, t) = class(&full, &full, &[0, 1])?;
+            Ok(Diffraction2d {
+                s: pol(r.as_ref(), t.as_ref(), 0)?,
+                p: pol(r.as_ref(), t.as_ref(), 1)?,
+            })
         }
-        if !(tt.is_finite() && rr.is_finite() && t0.is_finite()) {
-            return Err(not_finite("transmission"));
+        Symmetry::MirrorY => {
+            let even = mirror_basis(n1, half_orders, 1.0);
+            let odd = mirror_basis(n1, half_orders, -1.0);
+            let (r, t) = class(&even, &odd, &[1])?;
+            let p_pol = pol(r.as_ref(), t.as_ref(), 0)?;
+            let s_pol = if theta == 0.0 {
+                // The 90° rotation of the square cell maps s onto p at normal incidence.
+                p_pol
+            } else {
+                let (r, t) = class(&odd, &even, &[0])?;
+                pol(r.as_ref(), t.as_ref(), 0)?
+            };
+            Ok(Diffraction2d { s: s_pol, p: p_pol })
         }
-        Ok(Diffraction {
-            transmission: tt,
-            transmission_0th: t0,
-            reflection: rr,
-        })
-    };
-    Ok(Diffraction2d {
-        s: pol(0)?,
-        p: pol(1)?,
-    })
+    }
 }
 
 /// The refined per-axis order count for the convergence estimate: the smallest odd count
@@ -366,6 +489,41 @@ mod tests {
             assert!((x.transmission - 1.0).abs() < 1e-9, "{d:?}");
             assert!((x.transmission_0th - 1.0).abs() < 1e-9, "{d:?}");
             assert!(x.reflection < 1e-18);
+        }
+    }
+
+    /// The mirror-class solves equal the full 2N problem (s and p, T, T_0th, R) on lossy and
+    /// lossless walls, at oblique and normal incidence (where s is taken from p by the 90°
+    /// rotation), for both factorisations.
+    #[test]
+    fn mirror_classes_equal_the_full_problem() {
+        for (n, kappa) in [(1.5, 0.0), (1.5, 0.05), (1.0, 0.3)] {
+            let g = lattice(n, kappa, 2e-3);
+            for theta in [0.0, 0.17, -0.4] {
+                for rule in [Factorisation::Li, Factorisation::Laurent] {
+                    let full = solve_sym(&g, theta, 3, rule, Symmetry::None).unwrap();
+                    let half = solve_sym(&g, theta, 3, rule, Symmetry::MirrorY).unwrap();
+                    for (a, b) in [(full.s, half.s), (full.p, half.p)] {
+                        for (x, y) in [
+                            (a.transmission, b.transmission),
+                            (a.transmission_0th, b.transmission_0th),
+                            (a.reflection, b.reflection),
+                        ] {
+                            assert!(
+                                (x - y).abs() < 1e-9,
+                                "{n}+{kappa}i {theta} {rule:?}: {full:?} vs {half:?}"
+                            );
+                        }
+                    }
+                    // The classes are not trivially equal: s and p differ off normal incidence.
+                    if theta != 0.0 && kappa > 0.0 {
+                        assert!(
+                            (half.s.transmission - half.p.transmission).abs() > 1e-4,
+                            "{half:?}"
+                        );
+                    }
+                }
+            }
         }
     }
 

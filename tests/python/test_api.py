@@ -251,6 +251,42 @@ def test_wave_equals_cli() -> None:
     np.testing.assert_allclose(w.transmission_geometric, geo, rtol=1e-5, atol=1e-6)
 
 
+def test_wave_rcwa_masks_unconverged_angles() -> None:
+    """The 2-D RCWA through Python equals the CLI; the per-polarisation columns are masked
+    arrays whose masked entries are exactly the CLI's nulls (an unconverged angle), with no NaN
+    anywhere."""
+    args = dict(pitch="2 um", hole="1 um", height="3 um", wavelength="550 nm",
+                wall_index="1.5+0.05i", method="rcwa", orders=3, angles=[0, 6, 12])
+    w = soller.wave(**args)
+    want = cli_json(
+        "wave", "--pitch", "2 um", "--hole", "1 um", "--height", "3 um", "--wavelength",
+        "550 nm", "--wall-index", "1.5+0.05i", "--method", "rcwa", "--orders", "3",
+        "--angles", "0,6,12", "--json",
+    )
+    assert w.json == want
+    assert w.method == "rcwa" and w.orders == want["orders"] and w.orders >= 9
+    for name in ("transmission", "transmission_s", "transmission_p", "transmission_0th"):
+        col = getattr(w, name)
+        assert isinstance(col, np.ma.MaskedArray) and col.shape == (3,)
+        nulls = [v is None for v in want[name]]
+        assert list(np.ma.getmaskarray(col)) == nulls
+        assert np.all(np.isfinite(col.data))
+        np.testing.assert_allclose(col.compressed(), [v for v in want[name] if v is not None])
+    # 3 orders per axis is far from converged at this contrast: at least one angle is masked,
+    # and its estimate is kept in the report.
+    masked = list(np.ma.getmaskarray(w.transmission))
+    assert any(masked)
+    est = want["convergence"]["unconverged_estimate"]
+    assert [e is not None for e in est] == masked
+    assert want["convergence"]["converged_at"] == [not m for m in masked]
+    # Unpolarised is the mean of s and p wherever all three converged.
+    both = ~np.ma.getmaskarray(w.transmission_s) & ~np.ma.getmaskarray(w.transmission_p)
+    np.testing.assert_allclose(
+        w.transmission.data[both], (w.transmission_s.data[both] + w.transmission_p.data[both]) / 2,
+        rtol=1e-9,
+    )
+
+
 # ------------------------------------------------------------------ explore
 
 VARY = ["pitch=1 mm:2 mm:5", "wall=0.4 mm:0.8 mm:3"]
