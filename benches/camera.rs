@@ -90,7 +90,24 @@ fn main() {
         border: 2.0,
         bend_radius: None,
     };
-    let lc = Lc::default();
+    // The smoke run takes a small film (48 mm, 6 apertures per edge: 288 measurements, as in
+    // tests/camera.rs): the structured inverse's measurement-space eigendecomposition on the
+    // paper's 6912-measurement film is minutes in a debug build.
+    let lc = if benching {
+        Lc::default()
+    } else {
+        Lc {
+            sensing_side: 48.0,
+            apertures_per_edge: 6,
+            neck_width: 0.5,
+            chamber_depth: 3.5,
+            bridge_width: 0.4,
+            fibres_per_aperture: 6,
+            fibre_diameter: 8.0 / 6.0,
+            samples_per_fibre: 2,
+            ..Lc::default()
+        }
+    };
     let mut o = CameraOptions::new(vec![30.0, 130.0]);
     o.training = train;
     o.timings = true;
