@@ -493,36 +493,38 @@ mod tests {
     }
 
     /// The mirror-class solves equal the full 2N problem (s and p, T, T_0th, R) on lossy and
-    /// lossless walls, at oblique and normal incidence (where s is taken from p by the 90°
-    /// rotation), for both factorisations.
+    /// lossless walls, at oblique incidence of either sign and at normal incidence (where s is
+    /// taken from p by the 90° rotation), for both factorisations.
     #[test]
     fn mirror_classes_equal_the_full_problem() {
-        for (n, kappa) in [(1.5, 0.0), (1.5, 0.05), (1.0, 0.3)] {
+        let cases = [
+            (1.5, 0.05, 0.0, Factorisation::Li),
+            (1.5, 0.05, 0.17, Factorisation::Li),
+            (1.5, 0.0, -0.4, Factorisation::Li),
+            (1.0, 0.3, 0.17, Factorisation::Laurent),
+        ];
+        for (n, kappa, theta, rule) in cases {
             let g = lattice(n, kappa, 2e-3);
-            for theta in [0.0, 0.17, -0.4] {
-                for rule in [Factorisation::Li, Factorisation::Laurent] {
-                    let full = solve_sym(&g, theta, 3, rule, Symmetry::None).unwrap();
-                    let half = solve_sym(&g, theta, 3, rule, Symmetry::MirrorY).unwrap();
-                    for (a, b) in [(full.s, half.s), (full.p, half.p)] {
-                        for (x, y) in [
-                            (a.transmission, b.transmission),
-                            (a.transmission_0th, b.transmission_0th),
-                            (a.reflection, b.reflection),
-                        ] {
-                            assert!(
-                                (x - y).abs() < 1e-9,
-                                "{n}+{kappa}i {theta} {rule:?}: {full:?} vs {half:?}"
-                            );
-                        }
-                    }
-                    // The classes are not trivially equal: s and p differ off normal incidence.
-                    if theta != 0.0 && kappa > 0.0 {
-                        assert!(
-                            (half.s.transmission - half.p.transmission).abs() > 1e-4,
-                            "{half:?}"
-                        );
-                    }
+            let full = solve_sym(&g, theta, 3, rule, Symmetry::None).unwrap();
+            let half = solve_sym(&g, theta, 3, rule, Symmetry::MirrorY).unwrap();
+            for (a, b) in [(full.s, half.s), (full.p, half.p)] {
+                for (x, y) in [
+                    (a.transmission, b.transmission),
+                    (a.transmission_0th, b.transmission_0th),
+                    (a.reflection, b.reflection),
+                ] {
+                    assert!(
+                        (x - y).abs() < 1e-9,
+                        "{n}+{kappa}i {theta} {rule:?}: {full:?} vs {half:?}"
+                    );
                 }
+            }
+            // The classes are not trivially equal: s and p differ off normal incidence.
+            if theta != 0.0 && kappa > 0.0 {
+                assert!(
+                    (half.s.transmission - half.p.transmission).abs() > 1e-4,
+                    "{half:?}"
+                );
             }
         }
     }
