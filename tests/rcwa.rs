@@ -259,3 +259,44 @@ fn cli_rcwa_1d_reports_orders_and_convergence() {
         assert!(out.stdout.is_empty());
     }
 }
+
+/// The BPM's high-contrast caveat states its error against this RCWA: re-measured here on the
+/// 1 µm × 7.5 µm hole (1.5 + 0.05i, 550 nm) against the converged 1-D RCWA of the same slits at
+/// pitch 2 µm (unpolarised, per hole), both ratios within 10 % of the stated ones, and the
+/// caveat `soller wave` prints for that wall carries them (and no longer a ±40 %).
+#[test]
+fn bpm_caveat_states_its_error_against_rcwa() {
+    use soller::wave::{self, BPM_OVER_RCWA_AT_0_DEG, Grid, Hole, RCWA_OVER_BPM_AT_10_DEG};
+    let wall = WallIndex::BLACK_RESIN;
+    assert_eq!((wall.n, wall.kappa), (1.5, 0.05));
+    let angles = [0.0f64.to_radians(), 10.0f64.to_radians()];
+    let hole = Hole::new(1e-3, 7.5e-3, 550e-6, wall).unwrap();
+    let grid = Grid::auto(&hole).unwrap();
+    let bpm = wave::transmission_curve_on(&hole, &grid, &angles).unwrap();
+    let g = lattice(2.0, 1.0, 7.5, 0.55, wall);
+    let c = wave::curve_1d(&g, &angles, None).unwrap();
+    let rcwa: Vec<f64> = c
+        .points
+        .iter()
+        .map(|p| {
+            assert!(p.converged, "RCWA not converged at {}: {p:?}", p.theta);
+            p.transmission / g.open_fraction()
+        })
+        .collect();
+    let (r0, r10) = (bpm[0] / rcwa[0], rcwa[1] / bpm[1]);
+    eprintln!(
+        "BPM {bpm:?} RCWA per hole {rcwa:?}: BPM/RCWA at 0° {r0:.3}, RCWA/BPM at 10° {r10:.3}"
+    );
+    assert!((r0 / BPM_OVER_RCWA_AT_0_DEG - 1.0).abs() < 0.1, "{r0}");
+    assert!((r10 / RCWA_OVER_BPM_AT_10_DEG - 1.0).abs() < 0.1, "{r10}");
+    let caveat = wave::caveats(wall).join(" ");
+    assert!(
+        caveat.contains(&format!("{BPM_OVER_RCWA_AT_0_DEG}× too high at 0°")),
+        "{caveat}"
+    );
+    assert!(
+        caveat.contains(&format!("{RCWA_OVER_BPM_AT_10_DEG}× too low at 10°")),
+        "{caveat}"
+    );
+    assert!(!caveat.contains("±40"), "{caveat}");
+}

@@ -383,7 +383,8 @@ fn cli_json_and_table() {
         s.contains("caveat: high-contrast wall (|n − 1| = 0.5)"),
         "{s}"
     );
-    assert!(s.contains("30–46 %"), "{s}");
+    // It states the BPM's measured error against the RCWA (tests/rcwa.rs re-measures it).
+    assert!(s.contains("× too high at 0°") && s.contains("--pitch"), "{s}");
 }
 
 #[test]

@@ -55,7 +55,9 @@
 //! high-contrast wall (n = 1.5) T converges in dz (< 0.01) but moves by up to ≈ 0.03 absolute
 //! (≈ 40 % relative) with dx and window in the diffraction-limited 1 µm hole: the medium step
 //! propagates light inside the wall with air's k_z, so light that enters a high-index wall and
-//! returns is modelled only qualitatively. Grids larger than [`MAX_POINTS`] points or
+//! returns is modelled only qualitatively. Against the rigorous RCWA of the same slits its
+//! error is larger still ([`BPM_OVER_RCWA_AT_0_DEG`], [`RCWA_OVER_BPM_AT_10_DEG`]), which the
+//! caveat states. Grids larger than [`MAX_POINTS`] points or
 //! [`MAX_WORK`] point-steps are refused with the field named.
 //!
 //! # Regime
@@ -144,8 +146,8 @@ pub use rcwa2d::{
     refined_half_orders, solve as solve_2d, solve_sym as solve_2d_sym, solve_with as solve_2d_with,
 };
 pub use regime::{
-    HIGH_CONTRAST_INDEX, HIGH_CONTRAST_KAPPA, NF_DIFFRACTION, NF_GEOMETRIC, NF_SIMULATE, Regime,
-    caveats, regime,
+    BPM_OVER_RCWA_AT_0_DEG, HIGH_CONTRAST_INDEX, HIGH_CONTRAST_KAPPA, NF_DIFFRACTION, NF_GEOMETRIC,
+    NF_SIMULATE, RCWA_OVER_BPM_AT_10_DEG, Regime, caveats, regime,
 };
 
 /// Errors of the wave model. Input errors name the field (`hole`, `height`, `wavelength`,

@@ -27,6 +27,17 @@ pub const HIGH_CONTRAST_INDEX: f64 = 0.1;
 /// Extinction κ above which [`caveats`] flags the wall as strongly absorbing (metal-like).
 pub const HIGH_CONTRAST_KAPPA: f64 = 0.5;
 
+/// The BPM's measured error against the rigorous RCWA, stated in the high-contrast caveat:
+/// the 1 µm × 7.5 µm hole, walls 1.5 + 0.05i, 550 nm, against the 1-D RCWA of the same slits
+/// at pitch 2 µm (unpolarised, per hole, converged): the BPM's T(0) over the RCWA's
+/// (0.0706 against 0.0367). tests/rcwa.rs `bpm_caveat_states_its_error_against_rcwa`
+/// re-measures it.
+pub const BPM_OVER_RCWA_AT_0_DEG: f64 = 1.9;
+
+/// As [`BPM_OVER_RCWA_AT_0_DEG`], the other way round at 10°: the RCWA's T(10°) over the
+/// BPM's (0.175 against 0.058).
+pub const RCWA_OVER_BPM_AT_10_DEG: f64 = 3.0;
+
 /// The accuracy caveats of a run with walls `wall`: always the scalar model's limits; for a
 /// high real-index contrast (|n − 1| > [`HIGH_CONTRAST_INDEX`]) or a strongly absorbing,
 /// metal-like wall (κ > [`HIGH_CONTRAST_KAPPA`]) the BPM's reduced accuracy, in numbers from
@@ -37,8 +48,10 @@ pub fn caveats(wall: WallIndex) -> Vec<String> {
     ];
     if (wall.n - 1.0).abs() > HIGH_CONTRAST_INDEX {
         v.push(format!(
-            "high-contrast wall (|n − 1| = {}): the split-step medium step propagates light inside the wall with air's k_z, so light that enters the wall and returns is modelled only qualitatively; in the convergence study (1 µm × 7.5 µm, 1.5+0.05i) halving dx or doubling the window moved T by 30–46 % relative (index-matched walls: < 3 %). Treat T and the acceptance as ±40 %; the trend (more grazing reflection, wider acceptance) is robust",
-            crate::units::round_sig((wall.n - 1.0).abs(), 3)
+            "high-contrast wall (|n − 1| = {}): the split-step medium step propagates light inside the wall with air's k_z, so light that enters the wall and returns is modelled only qualitatively. Measured against the rigorous RCWA of the same slits (1 µm × 7.5 µm, 1.5+0.05i, 550 nm, pitch 2 µm, unpolarised): the BPM's T is {}× too high at 0° and {}× too low at 10°, so treat T and the acceptance as an order-of-magnitude estimate; give --pitch to solve the lattice rigorously (--method rcwa or rcwa-1d)",
+            crate::units::round_sig((wall.n - 1.0).abs(), 3),
+            BPM_OVER_RCWA_AT_0_DEG,
+            RCWA_OVER_BPM_AT_10_DEG
         ));
     }
     if wall.kappa > HIGH_CONTRAST_KAPPA {
