@@ -384,7 +384,10 @@ fn cli_json_and_table() {
         "{s}"
     );
     // It states the BPM's measured error against the RCWA (tests/rcwa.rs re-measures it).
-    assert!(s.contains("× too high at 0°") && s.contains("--pitch"), "{s}");
+    assert!(
+        s.contains("× too high at 0°") && s.contains("--pitch"),
+        "{s}"
+    );
 }
 
 #[test]
@@ -400,6 +403,14 @@ fn cli_bad_input() {
         (vec!["--angles", "0:90:10"], vec!["--angles", "90"]),
         (vec!["--angles", "95"], vec!["--angles", "90"]),
         (vec!["--wavelength", "550"], vec!["--wavelength", "no unit"]),
+        (
+            vec!["--method", "rcwa"],
+            vec!["--method = rcwa", "needs --pitch"],
+        ),
+        (
+            vec!["--pitch", "2um", "--method", "fdtd"],
+            vec!["--method = fdtd", "rcwa-1d"],
+        ),
     ] {
         let mut args: Vec<&str> = base.to_vec();
         args.extend(extra.iter());

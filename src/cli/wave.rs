@@ -158,6 +158,7 @@ fn flag_of(field: &str) -> String {
         "angle" => "--angles",
         "pitch" => "--pitch",
         "orders" => "--orders",
+        "method" => "--method",
         other => other,
     }
     .to_string()
@@ -212,67 +213,6 @@ pub fn parse_angles(flag: &str, s: &str) -> Result<Vec<f64>, WaveError> {
     Ok(v)
 }
 
-/// The solver `soller wave` runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Method {
-    Rcwa,
-    Rcwa1d,
-    Bpm,
-}
-
-/// Largest Λ/λ that `auto` sends to the 2-D RCWA: its default orders per axis,
-/// 2·(⌈Λ/λ⌉ + 3) + 1, refined, stay within [`wave::MAX_ORDERS_AXIS_2D`].
-pub const AUTO_2D_MAX_PERIOD_WAVELENGTHS: f64 = 8.0;
-
-fn parse_method(
-    s: Option<&str>,
-    pitch: Option<f64>,
-    wavelength: f64,
-) -> Result<(Method, String), WaveError> {
-    let bad = |v: &str, limit: &str| WaveError::Input {
-        field: "--method".into(),
-        value: v.into(),
-        limit: limit.into(),
-    };
-    const NOTE_2D: &str = "rcwa: rigorous (vector) 2-D solution of the square lattice of square \
-                           holes of side a and pitch Λ (crosstalk between holes included)";
-    const NOTE_1D: &str =
-        "rcwa-1d: rigorous (vector) solution of a lattice of slits of width a and pitch Λ";
-    match s.unwrap_or("auto") {
-        "auto" => Ok(match pitch {
-            Some(p) if p / wavelength <= AUTO_2D_MAX_PERIOD_WAVELENGTHS => (
-                Method::Rcwa,
-                format!(
-                    "auto: Λ/λ = {} ≤ {AUTO_2D_MAX_PERIOD_WAVELENGTHS}, so {NOTE_2D}",
-                    units::round_sig(p / wavelength, 4)
-                ),
-            ),
-            Some(p) => (
-                Method::Rcwa1d,
-                format!(
-                    "auto: Λ/λ = {} > {AUTO_2D_MAX_PERIOD_WAVELENGTHS} (too many 2-D orders), \
-                     so {NOTE_1D}",
-                    units::round_sig(p / wavelength, 4)
-                ),
-            ),
-            None => (
-                Method::Bpm,
-                "auto: bpm, scalar single hole (no --pitch given, so no lattice); its error \
-                 against RCWA is stated in the caveats"
-                    .into(),
-            ),
-        }),
-        "rcwa" if pitch.is_some() => Ok((Method::Rcwa, NOTE_2D.into())),
-        "rcwa-1d" if pitch.is_some() => Ok((Method::Rcwa1d, NOTE_1D.into())),
-        m @ ("rcwa" | "rcwa-1d") => Err(bad(m, "needs --pitch (the lattice period)")),
-        "bpm" => Ok((
-            Method::Bpm,
-            "bpm: scalar split-step model of one slit-like hole".into(),
-        )),
-        other => Err(bad(other, "expected rcwa, rcwa-1d, bpm or auto")),
-    }
-}
-
 fn r6(x: f64) -> f64 {
     units::round_sig(x, 6)
 }
@@ -294,15 +234,13 @@ pub fn report_for_args(args: &WaveArgs) -> Result<WaveReport, crate::Error> {
         None => None,
     };
     let angles = parse_angles("--angles", args.angles.as_deref().unwrap_or("0:20:2"))?;
-    let (method, note) = parse_method(args.method.as_deref(), pitch, l)?;
+    let (method, note) =
+        wave::choose_method(args.method.as_deref(), pitch, l).map_err(|e| e.with_field(flag_of))?;
     let run = || -> Result<WaveReport, WaveError> {
         let hole = Hole::new(a, h, l, wall)?;
         let rad: Vec<f64> = angles.iter().map(|d| d.to_radians()).collect();
         let nf = hole.fresnel_number();
-        let fill = pitch.map(|p| match method {
-            Method::Rcwa => (a / p).powi(2),
-            _ => a / p,
-        });
+        let fill = pitch.map(|p| method.open_fraction(a, p));
         let f = fill.unwrap_or(1.0);
         let geo: Vec<f64> = rad
             .iter()
@@ -340,24 +278,24 @@ pub fn report_for_args(args: &WaveArgs) -> Result<WaveReport, crate::Error> {
             },
         };
         match (method, pitch) {
-            (Method::Rcwa, Some(p)) => {
+            (wave::Method::Rcwa, Some(p)) => {
                 let g = wave::SquareLattice::new(p, a, h, l, wall)?;
                 let mut all = rad.clone();
                 all.push(0.0);
                 let c = wave::curve_2d(&g, &all, args.orders)?;
-                fill_rcwa(&mut r, &c, "rcwa", g.open_fraction())?;
+                fill_rcwa(&mut r, &c, method.as_str(), g.open_fraction())?;
                 r.caveats = vec![
                     "rcwa: square holes with vertical walls in a square lattice, tilt towards a \
                      lattice vector; `orders` counts all (m, n) orders, (2M + 1)²"
                         .into(),
                 ];
             }
-            (Method::Rcwa1d, Some(p)) => {
+            (wave::Method::Rcwa1d, Some(p)) => {
                 let g = wave::Lamellar::new(p, a, h, l, wall)?;
                 let mut all = rad.clone();
                 all.push(0.0);
                 let c = wave::curve_1d(&g, &all, args.orders)?;
-                fill_rcwa(&mut r, &c, "rcwa-1d", g.open_fraction())?;
+                fill_rcwa(&mut r, &c, method.as_str(), g.open_fraction())?;
                 r.caveats = vec![
                     "rcwa-1d models slits (walls infinitely long along the slit), not a 2-D \
                      lattice of holes; for square or hexagonal holes it is the 1-D analogue"
@@ -409,7 +347,7 @@ fn fill_rcwa(
     r.transmission_0th = Some(col(&|q| q.transmission_0th));
     r.orders = Some(c.orders);
     r.transmission_normal = shown(normal.transmission, normal.converged);
-    r.acceptance_fwhm_deg = rcwa_fwhm_deg(normal, pts);
+    r.acceptance_fwhm_deg = wave::acceptance_fwhm_deg(normal, pts).map(r6);
     r.convergence = Some(ConvergenceReport {
         orders_coarse: c.orders_coarse,
         orders: c.orders,
@@ -427,30 +365,6 @@ fn fill_rcwa(
             .collect(),
     });
     Ok(())
-}
-
-/// FWHM from the requested angles: 2× the first angle ≥ 0 where T falls below T(0)/2,
-/// interpolated linearly; None unless all points involved converged and the crossing is inside.
-fn rcwa_fwhm_deg(normal: &wave::CurvePoint, pts: &[wave::CurvePoint]) -> Option<f64> {
-    if !normal.converged {
-        return None;
-    }
-    let half = normal.transmission / 2.0;
-    let mut prev = (0.0, normal.transmission);
-    let mut sorted: Vec<&wave::CurvePoint> = pts.iter().filter(|q| q.theta > 0.0).collect();
-    sorted.sort_by(|x, y| x.theta.total_cmp(&y.theta));
-    for q in sorted {
-        if !q.converged {
-            return None;
-        }
-        if q.transmission < half {
-            let (t0, v0) = prev;
-            let th = t0 + (v0 - half) / (v0 - q.transmission) * (q.theta - t0);
-            return Some(r6(2.0 * th.to_degrees()));
-        }
-        prev = (q.theta, q.transmission);
-    }
-    None
 }
 
 /// The readable table.

@@ -119,6 +119,7 @@ mod acceptance;
 mod bpm;
 mod grid;
 mod hole;
+mod method;
 mod rcwa1d;
 mod rcwa2d;
 mod regime;
@@ -136,6 +137,9 @@ pub use grid::{Grid, MAX_POINTS, MAX_WORK, Resolution};
 pub use hole::{
     Hole, diffraction_half_angle_rad, fresnel_number, geometric_fwhm_rad, hexagon_widths,
     min_fresnel_number, transmission_geometric,
+};
+pub use method::{
+    AUTO_2D_MAX_PERIOD_WAVELENGTHS, Method, acceptance_fwhm_deg, choose as choose_method,
 };
 pub use rcwa1d::{
     CONVERGENCE_ABS, CONVERGENCE_REL, Curve, CurvePoint, Diffraction, Lamellar, MAX_ORDERS_1D,
