@@ -411,6 +411,10 @@ fn cli_bad_input() {
             vec!["--pitch", "2um", "--method", "fdtd"],
             vec!["--method = fdtd", "rcwa-1d"],
         ),
+        (
+            vec!["--pitch", "0.8um", "--method", "bpm"],
+            vec!["--hole = 1 µm", "< the pitch 0.8 µm"],
+        ),
     ] {
         let mut args: Vec<&str> = base.to_vec();
         args.extend(extra.iter());

@@ -240,6 +240,11 @@ pub fn report_for_args(args: &WaveArgs) -> Result<WaveReport, crate::Error> {
         let hole = Hole::new(a, h, l, wall)?;
         let rad: Vec<f64> = angles.iter().map(|d| d.to_radians()).collect();
         let nf = hole.fresnel_number();
+        // A pitch is checked as a lattice (hole < pitch) whichever solver runs, the BPM's
+        // per-cell figures included.
+        if let Some(p) = pitch {
+            wave::Lamellar::new(p, a, h, l, wall)?;
+        }
         let fill = pitch.map(|p| method.open_fraction(a, p));
         let f = fill.unwrap_or(1.0);
         let geo: Vec<f64> = rad
