@@ -41,27 +41,8 @@ fn rcwa_case(name: &str, pitch: f64, a: f64, h: f64, angles: usize) {
             })
         })
         .collect();
-    let py = std::env::var("SOLLER_PYTHON")
-        .unwrap_or_else(|_| "/work/main/target/pyenv/bin/python".into());
-    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/py/rcwa1d_grcwa.py");
-    let t1 = Instant::now();
-    let reference = Command::new(py)
-        .arg(script)
-        .env("OPENBLAS_NUM_THREADS", "2")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .and_then(|mut child| {
-            if let Some(mut stdin) = child.stdin.take() {
-                stdin.write_all(format!("[{}]", cases.join(",")).as_bytes())?;
-            }
-            child.wait_with_output()
-        });
-    let ref_s = t1.elapsed().as_secs_f64();
-    let ref_t0 = reference
-        .ok()
-        .and_then(|o| serde_json::from_slice::<serde_json::Value>(&o.stdout).ok())
-        .and_then(|v| Some((v[0]["T"].as_f64()? + v[1]["T"].as_f64()?) / 2.0));
+    let (reference, ref_s) = python("rcwa1d_grcwa.py", &cases);
+    let ref_t0 = reference.and_then(|v| Some((v[0]["T"].as_f64()? + v[1]["T"].as_f64()?) / 2.0));
     let s0 = wave::solve_1d(&g, Polarisation::S, 0.0, (n - 1) / 2).map(|d| d.transmission);
     println!(
         "rcwa-1d {name}: {angles} angles × 2 pol, N = {} → {n} orders in {ours_s:.3} s; T(0) = {:.5} \

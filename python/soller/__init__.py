@@ -564,6 +564,11 @@ def _masked(values: Any) -> Any:
     return np.ma.MaskedArray(np.asarray(data, dtype=float), mask=np.asarray(mask, dtype=bool))
 
 
+def _masked_or_none(values: Any) -> Any:
+    """:func:`_masked` of an RCWA-only column, ``None`` where the solver has none (BPM)."""
+    return None if values is None else _masked(values)
+
+
 class Wave:
     """The wave optics of the lattice (``soller wave``): ``angles_deg`` and the transmissions
     as numpy arrays, the acceptance figures, and ``json``, the CLI's whole report.
@@ -596,12 +601,9 @@ class Wave:
         self.orders: int | None = doc.get("orders")
         self.angles_deg = np.asarray(doc["angles_deg"], dtype=float)
         self.transmission = _masked(doc["transmission"])
-        opt = {k: doc.get(k) for k in ("transmission_s", "transmission_p", "transmission_0th")}
-        self.transmission_s = None if opt["transmission_s"] is None else _masked(opt["transmission_s"])
-        self.transmission_p = None if opt["transmission_p"] is None else _masked(opt["transmission_p"])
-        self.transmission_0th = (
-            None if opt["transmission_0th"] is None else _masked(opt["transmission_0th"])
-        )
+        self.transmission_s = _masked_or_none(doc.get("transmission_s"))
+        self.transmission_p = _masked_or_none(doc.get("transmission_p"))
+        self.transmission_0th = _masked_or_none(doc.get("transmission_0th"))
         self.transmission_geometric = np.asarray(doc["transmission_geometric"], dtype=float)
         self.transmission_normal: float | None = doc["transmission_normal"]
         self.acceptance_fwhm_deg: float | None = doc["acceptance_fwhm_deg"]

@@ -197,14 +197,23 @@ impl Patchwork {
 mod tests {
     use super::*;
 
+    /// The prototype's lattice (H 6 mm, pitch 1.6 mm, wall 0.8 mm, flat α = 2·atan(a/H)) on a
+    /// 60 mm square plate, bent to radius `r`.
     fn bent(r: f64) -> Collimator {
-        let mut d = crate::design::parse_str(
-            r#"{"name": "t", "collimator": {"height": "6 mm", "pitch": "1.6 mm", "wall": "0.8 mm",
-                "outline": {"rectangle": {"width": "60 mm", "depth": "60 mm"}}}}"#,
-        )
-        .unwrap();
-        d.collimator.bend_radius = Some(r);
-        d.collimator
+        let outline = crate::model::Outline::Rectangle {
+            width: 60.0,
+            depth: 60.0,
+        };
+        Collimator {
+            height: 6.0,
+            pitch: 1.6,
+            wall: 0.8,
+            alpha_deg: 2.0 * (0.8f64 / 6.0).atan().to_degrees(),
+            lattice: crate::model::Lattice::Square,
+            border: crate::model::default_border(&outline),
+            outline,
+            bend_radius: Some(r),
+        }
     }
 
     #[test]
