@@ -8,9 +8,11 @@
 //! first-appearance bit set, ¼ byte per triangle), and everything else spills to temporary
 //! files (a [`tempfile::TempDir`], removed on return) in sequential runs:
 //!
-//! 1. **Spill the corners.** The STL is streamed once: its bounding box is taken, and each
+//! 1. **Spill the corners.** The STL is streamed once, its two halves on two threads: its
+//!    bounding box is taken, and each
 //!    corner's weld key (the f32 bits, −0.0 as 0.0, as `read_stl` welds) is appended with its
-//!    corner number to one of P bucket files chosen by a hash of the key, P large enough that
+//!    corner number to one of P bucket files (one set per half, read half after half, so a
+//!    bucket's records stay in corner order) chosen by a hash of the key, P large enough that
 //!    one bucket's keys fit half the budget even if no two corners share a position (at most
 //!    1024 buckets; corner numbers are u32, so at most 1 431 655 765 triangles).
 //! 2. **Weld bucket by bucket**, two at once on two threads. A bucket's records arrive in corner order, so a hash map from
@@ -24,7 +26,9 @@
 //! 3. **Pass 1.** The STL is streamed again beside the c₀ runs (a corner's bucket is its
 //!    key's hash again, and each run is in corner order): each triangle gets its ids and its
 //!    positions, is fed to [`BoundedCheck::triangle`], and (index, ids) is appended to the run
-//!    of every range one of its vertices is in (16 bytes; one to three runs).
+//!    of every range one of its vertices is in (16 bytes; one to three runs). Reading and
+//!    numbering run on one thread, the check and the runs on another, joined by a bounded
+//!    channel of 4096-triangle batches (the check itself must see the triangles in order).
 //! 4. **Pass 2**, range by range ([`BoundedCheck::vertex_range`]), each reading its run once.
 //!
 //! The report is [`check_mesh`](crate::validate::check_mesh)'s of `read_stl`'s mesh, bit for
@@ -33,9 +37,10 @@
 //! parsed whole, GLB/3MF/OBJ/PLY are read by their crates into memory.
 
 use std::fs::File;
-use std::io::{BufRead, BufReader, BufWriter, Read, Write};
+use std::io::{BufRead, BufReader, BufWriter, Read, Seek, SeekFrom, Write};
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc;
 
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
@@ -49,6 +54,10 @@ const RECORD: usize = 50;
 const CORNER_BYTES: usize = 16;
 /// Weld-map bytes per key, with the hash table's slack (entry 16 B at ≥ ½ load).
 const MAP_BYTES_PER_KEY: u64 = 40;
+/// Triangles per batch between pass 1's two threads.
+const BATCH: usize = 4096;
+/// One triangle between pass 1's threads: its ids and its positions.
+type Batched = ([u32; 3], [[f32; 3]; 3]);
 /// Buffer of each spilled run.
 const RUN_BUFFER: usize = 1 << 16;
 /// Bytes per triangle the in-memory path needs (measured: 1.05 GB for 24 M triangles).
@@ -122,7 +131,8 @@ pub fn check_binary_stl(
         z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
         z ^= z >> 31;
-        (z % buckets as u64) as usize
+        // Lemire's multiply-shift range reduction instead of a 64-bit division per corner.
+        ((u128::from(z) * buckets as u128) >> 64) as usize
     };
     let run = |name: String| -> Result<BufWriter<File>, MeshError> {
         File::create(tmp.path().join(name))
@@ -135,27 +145,55 @@ pub fn check_binary_stl(
             .map_err(tio)
     };
 
-    // 1. Spill the corners; the bounding box.
-    let mut bbox = Aabb::empty();
-    {
-        let mut out: Vec<BufWriter<File>> = (0..buckets)
-            .map(|b| run(format!("corners-{b}")))
-            .collect::<Result<_, _>>()?;
-        for_each_triangle(&mut file, n, &name, |ti, v| {
-            for (k, p) in v.iter().enumerate() {
-                let key = p.map(f32::to_bits);
-                bbox.extend(p.map(f64::from));
-                let mut rec = [0u8; CORNER_BYTES];
-                for (c, kc) in key.iter().enumerate() {
-                    rec[4 * c..4 * c + 4].copy_from_slice(&kc.to_le_bytes());
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .map_err(|e| tio(std::io::Error::other(e)))?;
+
+    // 1. Spill the corners, the two halves of the file on two threads, each into its own
+    //    bucket files (the weld reads half 0, then half 1, so a bucket stays in corner
+    //    order); the bounding box, taken in f32 (exact: widening is monotonic).
+    let halves = [(0, n / 2), (n / 2, n)];
+    let boxes = pool.install(|| {
+        halves
+            .par_iter()
+            .enumerate()
+            .map(|(h, &(lo, hi))| -> Result<[[f32; 3]; 2], MeshError> {
+                let mut out: Vec<BufWriter<File>> = (0..buckets)
+                    .map(|b| run(format!("corners-{b}-{h}")))
+                    .collect::<Result<_, _>>()?;
+                let mut f = File::open(path).map_err(io)?;
+                f.seek(SeekFrom::Start(84 + RECORD as u64 * lo))
+                    .map_err(io)?;
+                let mut bb = [[f32::INFINITY; 3], [f32::NEG_INFINITY; 3]];
+                for_each_triangle(&mut f, lo, hi - lo, &name, |ti, v| {
+                    for (k, p) in v.iter().enumerate() {
+                        let key = p.map(f32::to_bits);
+                        for c in 0..3 {
+                            bb[0][c] = bb[0][c].min(p[c]);
+                            bb[1][c] = bb[1][c].max(p[c]);
+                        }
+                        let mut rec = [0u8; CORNER_BYTES];
+                        for (c, kc) in key.iter().enumerate() {
+                            rec[4 * c..4 * c + 4].copy_from_slice(&kc.to_le_bytes());
+                        }
+                        rec[12..].copy_from_slice(&((3 * ti) as u32 + k as u32).to_le_bytes());
+                        out[bucket_of(&key)].write_all(&rec).map_err(tio)?;
+                    }
+                    Ok(())
+                })?;
+                for w in &mut out {
+                    w.flush().map_err(tio)?;
                 }
-                rec[12..].copy_from_slice(&((3 * ti) as u32 + k as u32).to_le_bytes());
-                out[bucket_of(&key)].write_all(&rec).map_err(tio)?;
-            }
-            Ok(())
-        })?;
-        for w in &mut out {
-            w.flush().map_err(tio)?;
+                Ok(bb)
+            })
+            .collect::<Result<Vec<_>, _>>()
+    })?;
+    let mut bbox = Aabb::empty();
+    for bb in &boxes {
+        if bb[0][0] <= bb[1][0] {
+            bbox.extend(bb[0].map(f64::from));
+            bbox.extend(bb[1].map(f64::from));
         }
     }
 
@@ -164,19 +202,16 @@ pub fn check_binary_stl(
     let first: Vec<AtomicU64> = (0..(corners as usize).div_ceil(64))
         .map(|_| AtomicU64::new(0))
         .collect();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .map_err(|e| tio(std::io::Error::other(e)))?;
     pool.install(|| {
         (0..buckets)
             .into_par_iter()
             .try_for_each(|b| -> Result<(), MeshError> {
-                let r = reopen(format!("corners-{b}"), RUN_BUFFER)?;
+                let r = reopen(format!("corners-{b}-0"), RUN_BUFFER)?
+                    .chain(reopen(format!("corners-{b}-1"), RUN_BUFFER)?);
                 let mut out = run(format!("first-{b}"))?;
                 // Key → (first corner, corners with it).
                 let mut map: FxHashMap<[u32; 3], (u32, u32)> = FxHashMap::default();
-                for rec in Records::<CORNER_BYTES>::new(r) {
+                for rec in Records::<CORNER_BYTES, _>::new(r) {
                     let rec = rec.map_err(tio)?;
                     let key = [word(&rec, 0), word(&rec, 4), word(&rec, 8)];
                     let corner = word(&rec, 12);
@@ -196,7 +231,11 @@ pub fn check_binary_stl(
                     counts.write_all(&k.to_le_bytes()).map_err(tio)?;
                 }
                 counts.flush().map_err(tio)?;
-                std::fs::remove_file(tmp.path().join(format!("corners-{b}"))).map_err(tio)
+                for h in 0..2 {
+                    std::fs::remove_file(tmp.path().join(format!("corners-{b}-{h}")))
+                        .map_err(tio)?;
+                }
+                Ok(())
             })
     })?;
     let first: Vec<u64> = first.into_iter().map(AtomicU64::into_inner).collect();
@@ -237,34 +276,79 @@ pub fn check_binary_stl(
         let mut tris: Vec<BufWriter<File>> = (0..ranges.len())
             .map(|k| run(format!("triangles-{k}")))
             .collect::<Result<_, _>>()?;
-        let mut file = BufReader::with_capacity(1 << 20, File::open(path).map_err(io)?);
-        let mut skip = [0u8; 84];
-        file.read_exact(&mut skip).map_err(io)?;
-        for_each_triangle(&mut file, n, &name, |ti, v| {
-            let mut t = [0u32; 3];
-            for (id, p) in t.iter_mut().zip(&v) {
-                // The corner's bucket again from its key; its records are in corner order.
-                let mut c = [0u8; 4];
-                firsts[bucket_of(&p.map(f32::to_bits))]
-                    .read_exact(&mut c)
-                    .map_err(tio)?;
-                *id = rank(u32::from_le_bytes(c));
-            }
-            check.triangle(t, v.map(|p| p.map(f64::from)));
-            let mut rec = [0u8; 16];
-            rec[..4].copy_from_slice(&(ti as u32).to_le_bytes());
-            for (k, id) in t.iter().enumerate() {
-                rec[4 + 4 * k..8 + 4 * k].copy_from_slice(&id.to_le_bytes());
-            }
-            let mut done = [usize::MAX; 3];
-            for (j, id) in t.iter().enumerate() {
-                let k = starts.partition_point(|&s0| s0 <= *id).saturating_sub(1);
-                if !done.contains(&k) {
-                    tris[k].write_all(&rec).map_err(tio)?;
-                    done[j] = k;
+        let mut file = File::open(path).map_err(io)?;
+        file.seek(SeekFrom::Start(84)).map_err(io)?;
+        // Two stages on two threads: the reader parses the STL and looks each corner's id up
+        // in the c₀ runs; this thread feeds the check and writes the ranges' runs. Batches
+        // go through a bounded channel (a few hundred kB in flight) and come back for reuse.
+        let (full_tx, full_rx) = mpsc::sync_channel::<Vec<Batched>>(4);
+        let (empty_tx, empty_rx) = mpsc::channel::<Vec<Batched>>();
+        let rank = &rank;
+        let name = &name;
+        std::thread::scope(|scope| -> Result<(), MeshError> {
+            let reader = scope.spawn(move || -> Result<(), MeshError> {
+                let stopped = || tio(std::io::Error::other("the pass-1 writer stopped"));
+                let mut batch = Vec::with_capacity(BATCH);
+                for_each_triangle(&mut file, 0, n, name, |_, v| {
+                    let mut t = [0u32; 3];
+                    for (id, p) in t.iter_mut().zip(&v) {
+                        // The corner's bucket again from its key; its records are in corner
+                        // order.
+                        let mut c = [0u8; 4];
+                        firsts[bucket_of(&p.map(f32::to_bits))]
+                            .read_exact(&mut c)
+                            .map_err(tio)?;
+                        *id = rank(u32::from_le_bytes(c));
+                    }
+                    batch.push((t, v));
+                    if batch.len() == BATCH {
+                        let next = empty_rx
+                            .try_recv()
+                            .unwrap_or_else(|_| Vec::with_capacity(BATCH));
+                        full_tx
+                            .send(std::mem::replace(&mut batch, next))
+                            .map_err(|_| stopped())?;
+                    }
+                    Ok(())
+                })?;
+                if !batch.is_empty() {
+                    full_tx.send(batch).map_err(|_| stopped())?;
                 }
+                Ok(())
+            });
+            let mut ti = 0u32;
+            let mut written = Ok(());
+            'batches: for mut batch in full_rx.iter() {
+                for (t, v) in batch.drain(..) {
+                    check.triangle(t, v.map(|p| p.map(f64::from)));
+                    let mut rec = [0u8; 16];
+                    rec[..4].copy_from_slice(&ti.to_le_bytes());
+                    for (k, id) in t.iter().enumerate() {
+                        rec[4 + 4 * k..8 + 4 * k].copy_from_slice(&id.to_le_bytes());
+                    }
+                    let mut done = [usize::MAX; 3];
+                    for (j, id) in t.iter().enumerate() {
+                        let k = starts.partition_point(|&s0| s0 <= *id).saturating_sub(1);
+                        if !done.contains(&k) {
+                            if let Err(e) = tris[k].write_all(&rec) {
+                                written = Err(tio(e));
+                                break 'batches;
+                            }
+                            done[j] = k;
+                        }
+                    }
+                    ti = ti.wrapping_add(1);
+                }
+                // The reader may have finished; a returned batch is then simply dropped.
+                let _ = empty_tx.send(batch);
             }
-            Ok(())
+            // Stops the reader (its next send fails) if this side stopped early.
+            drop(full_rx);
+            let read = reader
+                .join()
+                .unwrap_or_else(|_| Err(tio(std::io::Error::other("the STL reader panicked"))));
+            // This side's error first: the reader's is then only that this side stopped.
+            written.and(read)
         })?;
         for w in &mut tris {
             w.flush().map_err(tio)?;
@@ -307,17 +391,17 @@ fn word(rec: &[u8], at: usize) -> u32 {
 
 /// The fixed-size records of a run, read through its buffer without a call per record
 /// into the file.
-struct Records<const N: usize> {
-    r: BufReader<File>,
+struct Records<const N: usize, R = BufReader<File>> {
+    r: R,
 }
 
-impl<const N: usize> Records<N> {
-    fn new(r: BufReader<File>) -> Self {
+impl<const N: usize, R: BufRead> Records<N, R> {
+    fn new(r: R) -> Self {
         Records { r }
     }
 }
 
-impl<const N: usize> Iterator for Records<N> {
+impl<const N: usize, R: BufRead> Iterator for Records<N, R> {
     type Item = std::io::Result<[u8; N]>;
 
     #[inline]
@@ -337,11 +421,12 @@ impl<const N: usize> Iterator for Records<N> {
     }
 }
 
-/// Streams the `n` triangles of a binary STL (positioned after its header) to `f` as
-/// (index, three vertices with −0.0 as 0.0); a non-finite coordinate is `read_stl`'s parse
+/// Streams `n` triangles of a binary STL, numbered from `first` (the reader positioned at
+/// triangle `first`), to `f` as (index, three vertices with −0.0 as 0.0); a non-finite coordinate is `read_stl`'s parse
 /// error.
 fn for_each_triangle(
     r: &mut impl Read,
+    first: u64,
     n: u64,
     name: &str,
     mut f: impl FnMut(u64, [[f32; 3]; 3]) -> Result<(), MeshError>,
@@ -351,9 +436,9 @@ fn for_each_triangle(
         source,
     };
     let mut buf = vec![0u8; RECORD * 4096];
-    let mut index = 0u64;
-    while index < n {
-        let k = (n - index).min(4096) as usize;
+    let (mut index, end) = (first, first + n);
+    while index < end {
+        let k = (end - index).min(4096) as usize;
         r.read_exact(&mut buf[..k * RECORD]).map_err(io)?;
         for rec in buf[..k * RECORD].chunks_exact(RECORD) {
             let g = |i: usize| f32::from_le_bytes([rec[i], rec[i + 1], rec[i + 2], rec[i + 3]]);
