@@ -211,6 +211,14 @@ pub fn check_binary_stl(
                 let mut out = run(format!("first-{b}"))?;
                 // Key → (first corner, corners with it).
                 let mut map: FxHashMap<[u32; 3], (u32, u32)> = FxHashMap::default();
+                // A closed mesh has about one key per six corners: reserving that many spares
+                // the map its growth rehashes (a soup grows past it as before).
+                let records = (0..2)
+                    .map(|h| std::fs::metadata(tmp.path().join(format!("corners-{b}-{h}"))))
+                    .try_fold(0u64, |acc, m| m.map(|m| acc + m.len()))
+                    .map_err(tio)?
+                    / CORNER_BYTES as u64;
+                map.reserve((records / 6) as usize);
                 for rec in Records::<CORNER_BYTES, _>::new(r) {
                     let rec = rec.map_err(tio)?;
                     let key = [word(&rec, 0), word(&rec, 4), word(&rec, 8)];
