@@ -17,8 +17,8 @@
 //! Then the same for the structured inverse ([`soller::camera::structured`]): soller runs the
 //! same configurations with `--inverse structured`, prints the largest SSIM difference from
 //! the dense reference at the paper's size, and `camera_numpy.py` does the structured math
-//! (power spectrum, A = X Ĉ Xᵀ by rfft2, `scipy.linalg.eigh`) on the same inputs; the ratio
-//! numpy / soller is printed again.
+//! (power spectrum, Xᵀ and ĈXᵀ by rfft2, A = XĈXᵀ one BLAS product, `scipy.linalg.cho_factor`)
+//! on the same inputs; the ratio numpy / soller is printed again.
 
 use std::io::Write;
 use std::path::Path;
@@ -91,7 +91,7 @@ fn main() {
         bend_radius: None,
     };
     // The smoke run takes a small film (48 mm, 6 apertures per edge: 288 measurements, as in
-    // tests/camera.rs): the structured inverse's measurement-space eigendecomposition on the
+    // tests/camera.rs): the structured inverse's measurement-space product and Cholesky on the
     // paper's 6912-measurement film is minutes in a debug build.
     let lc = if benching {
         Lc::default()

@@ -9,9 +9,9 @@ difference between its SSIMs and soller's.
 
 With meta.json's "inverse" = "structured", the structured inverse of src/camera/structured.rs
 instead: the training set's power spectrum (rfft2 on the 2N torus) gives the autocorrelation
-R and the prior's spectrum; per configuration A = T H C H^T T^T is formed by batched rfft2
-filters on the torus, eigendecomposed once (scipy.linalg.eigh, LAPACK syevd), and each image
-is C H^T T^T Q (L + ridge)^-1 Q^T y.
+R and the prior's spectrum; per configuration X^T = H^T T^T and C X^T by batched rfft2
+filters on the torus, A = (X C) X^T one BLAS product, the Cholesky factor of A + ridge I
+(scipy.linalg.cho_factor, LAPACK potrf), and each image is C H^T T^T (A + ridge I)^-1 y.
 """
 
 import json
@@ -108,23 +108,25 @@ def structured(d, meta, truths, T, P, stages):
     for ci, cfg in enumerate(meta["configs"]):
         r = cfg["radius"]
         kern = load(d, f"kernel{ci}.bin")
-        h = kernel_on_torus(kern, r, n, f, False)
         ht = kernel_on_torus(kern, r, n, f, True)
         t0 = time.perf_counter()
-        A = np.empty((l, l))
+        X = np.empty((l, m))
+        Z = np.empty((l, m))
         for j in range(0, l, 256):
-            z = through(Td[j : j + 256].reshape(-1, n, n), [ht, spec, h], n, f)
-            A[:, j : j + 256] = T @ z.reshape(-1, m).T
-        A = 0.5 * (A + A.T)
+            x = through(Td[j : j + 256].reshape(-1, n, n), [ht], n, f)
+            X[j : j + 256] = x.reshape(-1, m)
+            Z[j : j + 256] = through(x, [spec], n, f).reshape(-1, m)
+        A = Z @ X.T
+        del X, Z
         stages[f"form{ci}"] = time.perf_counter() - t0
         t0 = time.perf_counter()
-        w, Q = scipy.linalg.eigh(A, overwrite_a=True, check_finite=False, driver="evd")
-        w = np.maximum(w, 0.0)
-        stages[f"eigen{ci}"] = time.perf_counter() - t0
+        A[np.diag_indices(l)] += cfg["ridge"]
+        factor = scipy.linalg.cho_factor(A, lower=True, overwrite_a=True, check_finite=False)
+        stages[f"cholesky{ci}"] = time.perf_counter() - t0
         t0 = time.perf_counter()
         for ii, truth in enumerate(truths):
             y = load(d, meta.get("prefix", "") + f"y{ci}_{ii}.bin")
-            u = Q @ ((Q.T @ y) / (w + cfg["ridge"]))
+            u = scipy.linalg.cho_solve(factor, y, check_finite=False)
             p = through((T.T @ u).reshape(1, n, n), [ht, spec], n, f).reshape(n, n)
             max_diff = max(max_diff, abs(ssim(truth, p) - cfg["ssim"][ii]))
         stages[f"reconstruct{ci}"] = time.perf_counter() - t0

@@ -498,8 +498,9 @@ fn stationary_prior_is_the_diagonal_mean_of_the_dense_moment() {
 #[test]
 fn structured_solve_equals_the_dense_formula_with_the_same_prior() {
     // With Ĉ the stationary prior itself (as a dense matrix, from Ĉ·e_j), the measurement-space
-    // eigen-solve and the m-space LU of inverse.rs are the same estimator: they must agree to
-    // rounding, at two noise levels from one decomposition.
+    // Cholesky solve (A = XĈXᵀ formed from FFT-filtered rows and one product) and the m-space
+    // LU of inverse.rs are the same estimator: they must agree to rounding, at two noise levels
+    // from one A.
     let f = fx();
     let (prior, _, _) = camera::structured::stationary_prior(N, 500, 17);
     let m = N * N;
@@ -520,10 +521,23 @@ fn structured_solve_equals_the_dense_formula_with_the_same_prior() {
         let normal = camera::inverse::Normal::new(&cs, &fwd.gram(&f.s), f.t.t.rows).unwrap();
         assert!((s.signal_power / normal.signal_power - 1.0).abs() < 1e-9);
         let y = fwd.apply(&scene::siemens_star(N));
+        // Noise-free, the ridge is the floor (10⁻¹² of the signal power): A + ridge·I must still
+        // be positive definite for the Cholesky, though at that condition number the two
+        // solves agree only to about 10⁻¹, so only success and finiteness are asserted.
+        let floor = s.factor(s.ridge(0.0)).unwrap();
+        let free = s.reconstruct(&prior, &fwd, &y, &floor);
+        assert!(free.iter().all(|v| v.is_finite()));
+        // A shift below −λ_max leaves a negative definite matrix: refused, naming --inverse.
+        let l = f.t.t.rows as f64;
+        match s.factor(-2.0 * s.signal_power * l) {
+            Err(e) => assert!(e.to_string().contains("--inverse"), "{e}"),
+            Ok(_) => panic!("a negative definite A + ridge·I was factored"),
+        }
         for snr in [20.0, 50.0] {
             let sigma2 = normal.sigma2_at_snr(snr);
             let dense = normal.factor(sigma2).reconstruct(&cs, &fwd, &y);
-            let fast = s.reconstruct(&prior, &fwd, &y, s.ridge(sigma2));
+            let factor = s.factor(s.ridge(sigma2)).unwrap();
+            let fast = s.reconstruct(&prior, &fwd, &y, &factor);
             let e = rel_err(&fast, &dense);
             eprintln!("{optics:?} at {snr} dB: structured vs dense LU, relative {e:.2e}");
             assert!(e < 1e-8, "{optics:?} {snr} dB: {e:.2e}");

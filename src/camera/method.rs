@@ -1,7 +1,7 @@
 //! Which learned inverse a run uses, and the one interface [`super::run`] calls for both:
 //! the dense sample-covariance path of [`super::inverse`] (the reference, m-space LU per
 //! noise level) or the structured path of [`super::structured`] (stationary prior by FFT,
-//! one eigendecomposition in the measurement space).
+//! a Cholesky factorisation per noise level in the measurement space).
 //!
 //! `auto` (the default) takes the dense path up to [`AUTO_DENSE_PIXELS`] (the paper's 64 × 64,
 //! where it is the reference the structured path is checked against) and the structured
@@ -29,7 +29,7 @@ pub enum InverseMethod {
     Auto,
     /// The dense sample-covariance path ([`super::inverse`]).
     Dense,
-    /// The stationary prior and the measurement-space eigendecomposition
+    /// The stationary prior and the measurement-space Cholesky per noise level
     /// ([`super::structured`]).
     Structured,
 }
@@ -71,7 +71,7 @@ impl InverseMethod {
     pub fn describe(self) -> &'static str {
         match self {
             InverseMethod::Structured => {
-                "structured: stationary prior C from the training set's power spectrum (autocorrelation R(i - j), applied by FFT on the 2N torus), A = X C X^T formed by FFT in the measurement space (l x l), one symmetric eigendecomposition A = Q L Q^T (faer); each noise level x = C X^T Q (L + sigma^2)^-1 Q^T y"
+                "structured: stationary prior C from the training set's power spectrum (autocorrelation R(i - j), applied by FFT on the 2N torus), X^T and C X^T formed by FFT, A = (X C) X^T one matrix product in the measurement space (l x l, faer); each noise level one Cholesky factorisation, x = C X^T (A + sigma^2 I)^-1 y"
             }
             _ => {
                 "dense: sample-covariance form X^-1 = C X^T (X C X^T + sigma^2 I)^-1 = (C G + sigma^2 I)^-1 C X^T, C = P^T P / n, G = X^T X (ridge regression with lambda = n sigma^2 on noise-free measurements), LU in the m-space per noise level (faer)"
@@ -139,7 +139,7 @@ impl Training {
 pub enum Solver<'a> {
     /// Ĉ·G and Ĉ.
     Dense(inverse::Normal, &'a Mat<f64>),
-    /// The eigendecomposition of A and the prior.
+    /// A = XĈXᵀ and the prior.
     Structured(Structured, &'a Prior),
 }
 
@@ -149,22 +149,20 @@ pub struct Level {
     pub sigma2: f64,
     /// The ridge used (σ², or the floor when noise-free).
     pub ridge: f64,
-    lu: Option<Inverse>,
+    factor: LevelFactor,
+}
+
+/// A level's factorisation: the dense path's LU, or the structured path's Cholesky.
+enum LevelFactor {
+    Lu(Inverse),
+    Llt(structured::Factor),
 }
 
 impl Solver<'_> {
-    /// A's most negative eigenvalue over its largest (structured only).
-    pub fn eigen_negative(&self) -> Option<f64> {
+    /// Seconds forming A (structured only).
+    pub fn structured_timings(&self) -> Option<f64> {
         match self {
-            Solver::Structured(s, _) => Some(s.negative),
-            Solver::Dense(..) => None,
-        }
-    }
-
-    /// Seconds forming A and decomposing it (structured only).
-    pub fn structured_timings(&self) -> Option<(f64, f64)> {
-        match self {
-            Solver::Structured(s, _) => Some((s.form_s, s.eigen_s)),
+            Solver::Structured(s, _) => Some(s.form_s),
             Solver::Dense(..) => None,
         }
     }
@@ -186,32 +184,43 @@ impl Solver<'_> {
         }
     }
 
-    /// The inverse at noise variance `sigma2`: an LU on the dense path, nothing to factor on
-    /// the structured one.
-    pub fn level(&self, sigma2: f64) -> Level {
-        match self {
+    /// The inverse at noise variance `sigma2`: an LU on the dense path, a Cholesky
+    /// factorisation of A + ridge·I on the structured one (which errors when that is not
+    /// positive definite).
+    pub fn level(&self, sigma2: f64) -> Result<Level, CameraError> {
+        Ok(match self {
             Solver::Dense(n, _) => {
                 let inv = n.factor(sigma2);
                 Level {
                     sigma2,
                     ridge: inv.ridge,
-                    lu: Some(inv),
+                    factor: LevelFactor::Lu(inv),
                 }
             }
-            Solver::Structured(s, _) => Level {
-                sigma2,
-                ridge: s.ridge(sigma2),
-                lu: None,
-            },
-        }
+            Solver::Structured(s, _) => {
+                let ridge = s.ridge(sigma2);
+                Level {
+                    sigma2,
+                    ridge,
+                    factor: LevelFactor::Llt(s.factor(ridge)?),
+                }
+            }
+        })
     }
 
-    /// The reconstruction of measurements `y` at `level`.
-    pub fn reconstruct(&self, level: &Level, fwd: &Forward<'_>, y: &[f64]) -> Vec<f64> {
-        match (self, &level.lu) {
-            (Solver::Dense(_, c), Some(lu)) => lu.reconstruct(c, fwd, y),
-            (Solver::Dense(n, c), None) => n.factor(level.sigma2).reconstruct(c, fwd, y),
-            (Solver::Structured(s, p), _) => s.reconstruct(p, fwd, y, level.ridge),
+    /// The reconstruction of measurements `y` at `level` (a level of this solver).
+    pub fn reconstruct(
+        &self,
+        level: &Level,
+        fwd: &Forward<'_>,
+        y: &[f64],
+    ) -> Result<Vec<f64>, CameraError> {
+        match (self, &level.factor) {
+            (Solver::Dense(_, c), LevelFactor::Lu(lu)) => Ok(lu.reconstruct(c, fwd, y)),
+            (Solver::Structured(s, p), LevelFactor::Llt(f)) => Ok(s.reconstruct(p, fwd, y, f)),
+            _ => Err(CameraError::Solve(
+                "a noise level of one inverse was used with another".into(),
+            )),
         }
     }
 }

@@ -15,8 +15,8 @@
 //!    inverse of Eq. 8–9, in its sample-covariance form X⁻¹ = Ĉ·Xᵀ·(X·Ĉ·Xᵀ + σ²I)⁻¹ (ridge
 //!    regression with λ = nσ² on n dead-leaves training images). Up to 64 × 64 it is solved
 //!    dense in the m-space with faer (the reference); above, Ĉ is the training set's
-//!    stationary autocorrelation applied by FFT and X·Ĉ·Xᵀ (l × l) is eigendecomposed once
-//!    per configuration, so every noise level is matrix-vector work.
+//!    stationary autocorrelation applied by FFT, X·Ĉ·Xᵀ (l × l) is one matrix product per
+//!    configuration and each noise level one Cholesky factorisation of it.
 //! 6. **Scores** ([`metrics`]): SSIM (Wang et al. 2004, via `iqa`) and PSNR against the truth.
 //!
 //! # Noise
@@ -620,7 +620,7 @@ pub fn run(
                 (gain, ne, (ne + read_noise * read_noise) / (gain * gain))
             };
             let (inv, photon) = match &o.noise {
-                Noise::FixedSnr(db) => (normal.level(normal.sigma2_at_snr(*db)), None),
+                Noise::FixedSnr(db) => (normal.level(normal.sigma2_at_snr(*db))?, None),
                 Noise::Photons {
                     photons,
                     read_noise,
@@ -631,7 +631,7 @@ pub fn run(
                     });
                     let t = exposure.of(with);
                     let (gain, ne, sigma2) = budget(ph, *read_noise, t);
-                    (normal.level(sigma2), Some((gain, ne, *read_noise, t)))
+                    (normal.level(sigma2)?, Some((gain, ne, *read_noise, t)))
                 }
             };
             let t_factor = tf.elapsed().as_secs_f64();
@@ -640,7 +640,7 @@ pub fn run(
             for (li, &level) in o.sweep.iter().enumerate() {
                 let t = sweep_exposure.of(with);
                 let (gain, ne, sigma2) = budget(level, sweep_read, t);
-                let inv_l = normal.level(sigma2);
+                let inv_l = normal.level(sigma2)?;
                 let (mut ssim_sum, mut psnr_sum) = (0.0, Some(0.0));
                 for (ii, (_, img)) in images.iter().enumerate() {
                     let k = (1u64 << 32)
@@ -648,7 +648,7 @@ pub fn run(
                     let y = measure_photons(&fwd, img, gain, sweep_read, o.ambient, o.seed, k);
                     let rec = Image {
                         n,
-                        data: normal.reconstruct(&inv_l, &fwd, &y),
+                        data: normal.reconstruct(&inv_l, &fwd, &y)?,
                     };
                     ssim_sum += metrics::ssim(img, &rec)?;
                     psnr_sum = match (psnr_sum, metrics::psnr(img, &rec)?) {
@@ -685,7 +685,7 @@ pub fn run(
                 };
                 let rec = Image {
                     n,
-                    data: normal.reconstruct(&inv, &fwd, &y),
+                    data: normal.reconstruct(&inv, &fwd, &y)?,
                 };
                 let sensor = mean_matched(&fwd.sensor(img), img);
                 let ssim = metrics::ssim(img, &rec)?;
@@ -724,9 +724,6 @@ pub fn run(
             if let Some(a) = fwd.h.approximation() {
                 config["h_approximation"] = json!(a);
             }
-            if let Some(neg) = normal.eigen_negative() {
-                config["eigen_negative"] = json!(neg);
-            }
             match photon {
                 Some((_, ne, read, t)) => {
                     config["photoelectrons_mean"] = json!(ne);
@@ -745,9 +742,8 @@ pub fn run(
             }
             if o.timings {
                 config["timings_s"] = json!({"gram": t_gram, "factor": t_factor, "reconstruct": tr.elapsed().as_secs_f64()});
-                if let Some((form, eigen)) = normal.structured_timings() {
+                if let Some(form) = normal.structured_timings() {
                     config["timings_s"]["form_a"] = json!(form);
-                    config["timings_s"]["eigen"] = json!(eigen);
                 }
             }
             configs.push(config);

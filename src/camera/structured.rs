@@ -1,5 +1,5 @@
-//! The structured learned inverse: a stationary prior applied by FFT and one symmetric
-//! eigendecomposition in the measurement space, for grids where the dense m × m path of
+//! The structured learned inverse: a stationary prior applied by FFT and a Cholesky
+//! factorisation per noise level in the measurement space, for grids where the dense m × m path of
 //! [`super::inverse`] does not fit (m = N², 2 GB per matrix at 128², 34 GB at 256²).
 //!
 //! # The prior: the training set's power spectrum
@@ -18,12 +18,12 @@
 //! exactly the Toeplitz matrix Ĉ_ij = R(i − j). The torus spectrum itself is not positive
 //! (about a third of its absolute sum is negative at 16², from the unbiased estimate's noisy
 //! long lags and the cut at ±N); clipping it would change Ĉ on the grid, so it is kept as it
-//! is. The grid's Ĉ is, like the dense moment it averages, nearly positive semi-definite:
-//! A's eigenvalues below zero are rounding-sized, set to 0, and the most negative one
-//! relative to the largest is reported ([`Structured::negative`], `camera.json`
-//! `configurations[].eigen_negative`).
+//! is. The grid's Ĉ is, like the dense moment it averages, nearly positive semi-definite;
+//! the ridge of each level (σ², floored at [`RIDGE_FLOOR`] of the signal power) makes
+//! A + σ²I positive definite, and a level where it is not is refused ([`Structured::factor`]),
+//! never clipped.
 //!
-//! # The solve: one eigendecomposition per configuration
+//! # The solve: one product per configuration, one Cholesky per noise level
 //!
 //! With X = T·H (l × m) the sample-covariance inverse of [`super::inverse`] is, in the
 //! measurement space,
@@ -32,27 +32,30 @@
 //! x̂ = Ĉ Xᵀ (A + σ²I)⁻¹ y,   A = X Ĉ Xᵀ   (l × l, l = 6912 for the default film)
 //! ```
 //!
-//! A is formed column by column, matrix-free: column j is T·H·Ĉ·Hᵀ·(row j of T), three FFT
-//! filters on the 2N torus with the crop to the grid between them (the scene is zero outside
-//! the sensing area, and Ĉ is the prior of the grid only), two columns at once as the real
-//! and imaginary parts of one complex FFT (every kernel is real), then symmetrised. Then ONE
-//! symmetric eigendecomposition A = QΛQᵀ (faer). Every noise level the run needs (the
-//! configuration's own σ² and each of the exposure sweep's levels: 8 per configuration by
-//! default) is then (A + σ²I)⁻¹y = Q(Λ + σ²)⁻¹Qᵀy, two l × l matrix-vector products, plus
-//! Ĉ·Hᵀ·Tᵀ applied by FFT: no factorisation per level.
+//! Xᵀ is formed column by column: column j is Hᵀ·(row j of T), one FFT filter on the 2N
+//! torus with the crop to the grid, two columns at once as the real and imaginary parts of
+//! one complex FFT (every kernel is real); (XĈ)ᵀ = Ĉ·Xᵀ by a second filter. Then A =
+//! (XĈ)·Xᵀ is one dense product (faer, lower triangle only, l²·m/2 multiply-adds). Applying
+//! the sparse T to each filtered column instead (the first version) streams all of T's
+//! non-zeros once per column pair, 3456 times per configuration: memory-bound, and at 128²
+//! (T of ≈ 10⁸ non-zeros) slower than the whole product. The product needs Xᵀ and Ĉ·Xᵀ,
+//! 2·l·m doubles (1.8 GB at 128², 7.2 GB at 256²), for the time it runs.
 //!
-//! # Why an eigendecomposition, and not Cholesky per level or CG
+//! Every noise level the run needs (the configuration's own σ² and each of the exposure
+//! sweep's levels: 8 per configuration by default) is then one Cholesky factorisation of
+//! A + σ²I ([`Structured::factor`], l³/3 multiply-adds) and, per image, two triangular
+//! solves and Ĉ·Hᵀ·Tᵀ applied by FFT.
 //!
-//! By operation count a symmetric eigendecomposition with vectors is about 4–5 l³, against
-//! l³/3 per Cholesky: 12–15 factorisations, more than the 8 levels of a default run, but
-//! flat however many levels the sweep has, and with no per-level work (not measured
-//! separately yet: `timings_s.form_a` / `eigen` report the split). Conjugate gradients on
-//! A + σ²I need one matrix-free A·v (six FFTs of the torus) per iteration; A's spectrum
-//! falls by many decades (the bare film's blur), so at the bright end of the sweep (σ² ≈
-//! 10⁻⁷ of the signal power) CG would need, by the usual √κ estimate, thousands of
-//! iterations for each of the 24 right-hand sides per configuration (not run): more than
-//! forming A once (l/2 = 3456 filter passes). Forming A grows with the number of torus
-//! points (N² log N); the eigendecomposition does not grow with N.
+//! # Why Cholesky per level, and not one eigendecomposition or CG
+//!
+//! One symmetric eigendecomposition A = QΛQᵀ would serve every level with matrix-vector
+//! work, and by operation count (≈ 4–5 l³ with vectors) costs 12–15 factorisations. Measured
+//! (faer 0.24, l = 6912, 2 threads, the same load) it took 119 s against 6.4 s for a
+//! Cholesky: its tridiagonal reduction is memory-bound, so it costs ≈ 19 factorisations,
+//! 2.3× the 8 of a default run. Conjugate gradients on A + σ²I need one matrix-free A·v per
+//! iteration; A's spectrum falls by many decades (the bare film's blur), so at the bright
+//! end of the sweep (σ² ≈ 10⁻⁷ of the signal power) CG would need, by the usual √κ
+//! estimate, thousands of iterations per right-hand side.
 //!
 //! # Where it stops holding
 //!
@@ -64,7 +67,9 @@
 
 use std::sync::Arc;
 
-use faer::{Mat, Side};
+use faer::linalg::matmul::triangular::{self, BlockStructure};
+use faer::linalg::solvers::{Llt, Solve};
+use faer::{Accum, Mat, MatRef, Par, Side};
 use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftPlanner};
@@ -359,20 +364,16 @@ impl Prior {
     }
 }
 
-/// The measurement-space inverse of one configuration: the eigendecomposition of A = XĈXᵀ.
+/// The measurement-space inverse of one configuration: A = XĈXᵀ (its lower triangle),
+/// factored per noise level.
 pub struct Structured {
-    q: Mat<f64>,
-    lambda: Vec<f64>,
+    /// A's lower triangle (the upper is not read).
+    a: Mat<f64>,
     ht: Vec<C>,
     /// Mean signal power per measurement, trace(A)/l.
     pub signal_power: f64,
-    /// A's most negative eigenvalue over its largest (0 when none is negative); those
-    /// eigenvalues are used as 0.
-    pub negative: f64,
-    /// Seconds forming A (the FFT filters).
+    /// Seconds forming A (the FFT filters and the product).
     pub form_s: f64,
-    /// Seconds in the eigendecomposition.
-    pub eigen_s: f64,
 }
 
 impl std::fmt::Debug for Structured {
@@ -380,15 +381,19 @@ impl std::fmt::Debug for Structured {
         write!(
             f,
             "Structured {{ l: {}, signal_power: {} }}",
-            self.lambda.len(),
+            self.a.nrows(),
             self.signal_power
         )
     }
 }
 
+/// One noise level's Cholesky factor of A + ridge·I.
+pub struct Factor {
+    llt: Llt<f64>,
+}
+
 impl Structured {
-    /// Forms A = X·Ĉ·Xᵀ for `fwd` under `prior` and decomposes it; refuses a film that
-    /// measures nothing.
+    /// Forms A = X·Ĉ·Xᵀ for `fwd` under `prior`; refuses a film that measures nothing.
     pub fn new(prior: &Prior, fwd: &Forward<'_>) -> Result<Structured, CameraError> {
         let torus = &prior.torus;
         let (n, l) = (torus.n, fwd.t.t.rows);
@@ -406,42 +411,63 @@ impl Structured {
             )));
         }
         let t0 = std::time::Instant::now();
-        let h = torus.kernel(&fwd.h.kernel, false);
         let ht = torus.kernel(&fwd.h.kernel, true);
-        let filters: [&[C]; 3] = [&ht, &prior.spectrum, &h];
-        let mut cols = vec![0.0; l * l];
-        cols.par_chunks_mut(2 * l).enumerate().for_each_init(
-            || {
-                (
-                    torus.work(),
-                    vec![0.0; nn],
-                    vec![0.0; nn],
-                    vec![0.0; nn],
-                    vec![0.0; nn],
-                )
-            },
-            |(w, ra, rb, oa, ob), (p, out)| {
-                let row = |j: usize, dst: &mut Vec<f64>| {
-                    dst.fill(0.0);
-                    if j < l {
-                        let (c, v) = fwd.t.t.row(j);
-                        for (&c, &v) in c.iter().zip(v) {
-                            dst[c as usize] = v;
+        // Xᵀ and (XĈ)ᵀ, N² × l column-major: column j is Hᵀ·(row j of T), and Ĉ of that.
+        let mut xt = vec![0.0; nn * l];
+        let mut zt = vec![0.0; nn * l];
+        xt.par_chunks_mut(2 * nn)
+            .zip(zt.par_chunks_mut(2 * nn))
+            .enumerate()
+            .for_each_init(
+                || {
+                    let v = || vec![0.0; nn];
+                    (torus.work(), v(), v(), v(), v())
+                },
+                |(w, ra, rb, x_spare, z_spare), (p, (xs, zs))| {
+                    let row = |j: usize, dst: &mut Vec<f64>| {
+                        dst.fill(0.0);
+                        if j < l {
+                            let (c, v) = fwd.t.t.row(j);
+                            for (&c, &v) in c.iter().zip(v) {
+                                dst[c as usize] = v;
+                            }
                         }
-                    }
-                };
-                row(2 * p, ra);
-                row(2 * p + 1, rb);
-                torus.filter_pair(w, &filters, ra, rb, oa, ob);
-                let (first, second) = out.split_at_mut(l.min(out.len()));
-                first.copy_from_slice(&fwd.t.apply(oa));
-                if !second.is_empty() {
-                    second.copy_from_slice(&fwd.t.apply(ob));
-                }
-            },
+                    };
+                    row(2 * p, ra);
+                    row(2 * p + 1, rb);
+                    // The last chunk of an odd l holds one column; its partner is a spare.
+                    let two = xs.len() == 2 * nn;
+                    let (xa, xb) = if two {
+                        xs.split_at_mut(nn)
+                    } else {
+                        (xs, &mut x_spare[..])
+                    };
+                    let (za, zb) = if two {
+                        zs.split_at_mut(nn)
+                    } else {
+                        (zs, &mut z_spare[..])
+                    };
+                    torus.filter_pair(w, &[&ht], ra, rb, xa, xb);
+                    torus.filter_pair(w, &[&prior.spectrum], xa, xb, za, zb);
+                },
+            );
+        let x = MatRef::from_column_major_slice(&xt, nn, l);
+        let z = MatRef::from_column_major_slice(&zt, nn, l);
+        // A = (XĈ)·Xᵀ = Zᵀ-columns against Xᵀ-columns, lower triangle only (half the work).
+        let mut a = Mat::<f64>::zeros(l, l);
+        triangular::matmul(
+            a.as_mut(),
+            BlockStructure::TriangularLower,
+            Accum::Replace,
+            z.transpose(),
+            BlockStructure::Rectangular,
+            x,
+            BlockStructure::Rectangular,
+            1.0,
+            Par::rayon(0),
         );
-        let a = Mat::<f64>::from_fn(l, l, |i, j| 0.5 * (cols[j * l + i] + cols[i * l + j]));
-        drop(cols);
+        drop(xt);
+        drop(zt);
         let form_s = t0.elapsed().as_secs_f64();
         let trace: f64 = (0..l).map(|i| a[(i, i)]).sum();
         let ps = trace / l.max(1) as f64;
@@ -450,26 +476,33 @@ impl Structured {
                 "the training signal power is {ps}: the film measures nothing"
             )));
         }
-        let t0 = std::time::Instant::now();
-        let evd = a
-            .self_adjoint_eigen(Side::Lower)
-            .map_err(|e| CameraError::Solve(format!("eigendecomposition of X C X^T: {e:?}")))?;
-        drop(a);
-        let raw: Vec<f64> = evd.S().column_vector().iter().copied().collect();
-        let top = raw.iter().fold(0.0f64, |a, &v| a.max(v));
-        let low = raw.iter().fold(0.0f64, |a, &v| a.min(v));
-        let negative = if top > 0.0 { -low / top } else { 0.0 };
-        let lambda: Vec<f64> = raw.iter().map(|v| v.max(0.0)).collect();
-        let q = evd.U().to_owned();
         Ok(Structured {
-            q,
-            lambda,
+            a,
             ht,
             signal_power: ps,
-            negative,
             form_s,
-            eigen_s: t0.elapsed().as_secs_f64(),
         })
+    }
+
+    /// The Cholesky factor of A + `ridge`·I. Errors when that is not positive definite:
+    /// the stationary prior on the grid is only nearly positive semi-definite, so a ridge
+    /// below the magnitude of its most negative eigenvalue cannot be used (nothing is
+    /// clipped or raised silently).
+    pub fn factor(&self, ridge: f64) -> Result<Factor, CameraError> {
+        let l = self.a.nrows();
+        let shifted = Mat::<f64>::from_fn(l, l, |i, j| {
+            if i == j {
+                self.a[(i, j)] + ridge
+            } else {
+                self.a[(i, j)]
+            }
+        });
+        let llt = shifted.llt(Side::Lower).map_err(|e| {
+            CameraError::Solve(format!(
+                "X C X^T + {ridge:e} I is not positive definite ({e:?}): the stationary prior's covariance on the grid has an eigenvalue below -{ridge:e}; use --inverse dense (up to 96 px) or a noisier level"
+            ))
+        })?;
+        Ok(Factor { llt })
     }
 
     /// The ridge for noise variance `sigma2` (σ², floored at [`RIDGE_FLOOR`] times the
@@ -478,15 +511,17 @@ impl Structured {
         sigma2.max(RIDGE_FLOOR * self.signal_power)
     }
 
-    /// x̂ = Ĉ·Xᵀ·(A + ridge·I)⁻¹·y.
-    pub fn reconstruct(&self, prior: &Prior, fwd: &Forward<'_>, y: &[f64], ridge: f64) -> Vec<f64> {
-        let l = self.lambda.len();
-        let yv = Mat::<f64>::from_fn(l, 1, |i, _| y[i]);
-        let mut t = self.q.transpose() * &yv;
-        for (i, lam) in self.lambda.iter().enumerate() {
-            t[(i, 0)] /= lam + ridge;
-        }
-        let u = &self.q * &t;
+    /// x̂ = Ĉ·Xᵀ·(A + ridge·I)⁻¹·y, with `factor` the Cholesky factor of A + ridge·I.
+    pub fn reconstruct(
+        &self,
+        prior: &Prior,
+        fwd: &Forward<'_>,
+        y: &[f64],
+        factor: &Factor,
+    ) -> Vec<f64> {
+        let l = self.a.nrows();
+        let yv = Mat::<f64>::from_fn(l, 1, |i, _| y.get(i).copied().unwrap_or(0.0));
+        let u = factor.llt.solve(&yv);
         let u: Vec<f64> = (0..l).map(|i| u[(i, 0)]).collect();
         let z = fwd.t.apply_t(&u);
         let nn = z.len();

@@ -58,7 +58,7 @@ pub struct CameraArgs {
     pub pixels: usize,
     /// The learned inverse: `auto` (dense up to 64 pixels, structured above), `dense` (the
     /// sample-covariance reference, up to 96) or `structured` (stationary prior by FFT, one
-    /// eigendecomposition in the measurement space, up to 256).
+    /// Cholesky per noise level in the measurement space, up to 256).
     #[arg(long, value_name = "METHOD", default_value = "auto")]
     pub inverse: String,
     /// Uncalibrated ambient offset, as a fraction of the mean measurement.
