@@ -152,12 +152,18 @@ fn bounded_path_keeps_the_readers_errors() {
     // A NaN coordinate in a binary STL: the in-memory reader's parse error, exit 2.
     let p = stl(&dir, "nan.stl", &unit_cube());
     let mut bytes = std::fs::read(&p).unwrap();
-    let at = 84 + 50 * 5 + 12 + 12 + 4;
-    bytes[at..at + 4].copy_from_slice(&f32::NAN.to_le_bytes());
+    // Triangles 5 and 9: one in each half of the file, which the bounded path spills on
+    // two threads; the first one must be reported whichever thread finishes first.
+    for t in [5, 9] {
+        let at = 84 + 50 * t + 12 + 12 + 4;
+        bytes[at..at + 4].copy_from_slice(&f32::NAN.to_le_bytes());
+    }
     std::fs::write(&p, &bytes).unwrap();
-    let e = check_binary_stl(&p, 100).unwrap_err().to_string();
     let r = read_stl(&p).unwrap_err().to_string();
-    assert_eq!(e, r);
+    for _ in 0..20 {
+        let e = check_binary_stl(&p, 100).unwrap_err().to_string();
+        assert_eq!(e, r);
+    }
     let (code, _, err) = soller(&["check", p.to_str().unwrap(), "--memory-budget", "100B"]);
     assert_eq!(code, 2, "{err}");
     assert!(

@@ -154,41 +154,45 @@ pub fn check_binary_stl(
     //    bucket files (the weld reads half 0, then half 1, so a bucket stays in corner
     //    order); the bounding box, taken in f32 (exact: widening is monotonic).
     let halves = [(0, n / 2), (n / 2, n)];
-    let boxes = pool.install(|| {
-        halves
-            .par_iter()
-            .enumerate()
-            .map(|(h, &(lo, hi))| -> Result<[[f32; 3]; 2], MeshError> {
-                let mut out: Vec<BufWriter<File>> = (0..buckets)
-                    .map(|b| run(format!("corners-{b}-{h}")))
-                    .collect::<Result<_, _>>()?;
-                let mut f = File::open(path).map_err(io)?;
-                f.seek(SeekFrom::Start(84 + RECORD as u64 * lo))
-                    .map_err(io)?;
-                let mut bb = [[f32::INFINITY; 3], [f32::NEG_INFINITY; 3]];
-                for_each_triangle(&mut f, lo, hi - lo, &name, |ti, v| {
-                    for (k, p) in v.iter().enumerate() {
-                        let key = p.map(f32::to_bits);
-                        for c in 0..3 {
-                            bb[0][c] = bb[0][c].min(p[c]);
-                            bb[1][c] = bb[1][c].max(p[c]);
+    let boxes = pool
+        .install(|| {
+            halves
+                .par_iter()
+                .enumerate()
+                .map(|(h, &(lo, hi))| -> Result<[[f32; 3]; 2], MeshError> {
+                    let mut out: Vec<BufWriter<File>> = (0..buckets)
+                        .map(|b| run(format!("corners-{b}-{h}")))
+                        .collect::<Result<_, _>>()?;
+                    let mut f = File::open(path).map_err(io)?;
+                    f.seek(SeekFrom::Start(84 + RECORD as u64 * lo))
+                        .map_err(io)?;
+                    let mut bb = [[f32::INFINITY; 3], [f32::NEG_INFINITY; 3]];
+                    for_each_triangle(&mut f, lo, hi - lo, &name, |ti, v| {
+                        for (k, p) in v.iter().enumerate() {
+                            let key = p.map(f32::to_bits);
+                            for c in 0..3 {
+                                bb[0][c] = bb[0][c].min(p[c]);
+                                bb[1][c] = bb[1][c].max(p[c]);
+                            }
+                            let mut rec = [0u8; CORNER_BYTES];
+                            for (c, kc) in key.iter().enumerate() {
+                                rec[4 * c..4 * c + 4].copy_from_slice(&kc.to_le_bytes());
+                            }
+                            rec[12..].copy_from_slice(&((3 * ti) as u32 + k as u32).to_le_bytes());
+                            out[bucket_of(&key)].write_all(&rec).map_err(tio)?;
                         }
-                        let mut rec = [0u8; CORNER_BYTES];
-                        for (c, kc) in key.iter().enumerate() {
-                            rec[4 * c..4 * c + 4].copy_from_slice(&kc.to_le_bytes());
-                        }
-                        rec[12..].copy_from_slice(&((3 * ti) as u32 + k as u32).to_le_bytes());
-                        out[bucket_of(&key)].write_all(&rec).map_err(tio)?;
+                        Ok(())
+                    })?;
+                    for w in &mut out {
+                        w.flush().map_err(tio)?;
                     }
-                    Ok(())
-                })?;
-                for w in &mut out {
-                    w.flush().map_err(tio)?;
-                }
-                Ok(bb)
-            })
-            .collect::<Result<Vec<_>, _>>()
-    })?;
+                    Ok(bb)
+                })
+                .collect::<Vec<_>>()
+        })
+        .into_iter()
+        // The first half's error first, so that the message does not depend on thread timing.
+        .collect::<Result<Vec<_>, _>>()?;
     let mut bbox = Aabb::empty();
     for bb in &boxes {
         if bb[0][0] <= bb[1][0] {
