@@ -9,8 +9,12 @@
 //!   live): a code check of the eigenmodes, the S-matrix and the order powers;
 //! * energy conservation, the thin-plate limit, convergence in the orders.
 
-use std::io::Write;
-use std::process::{Command, Stdio};
+#[path = "support/rcwa.rs"]
+mod rcwa;
+
+use std::process::Command;
+
+use rcwa::{assert_matches, reported_transmission, run_python, wave_json};
 
 use soller::wave::{Factorisation, SquareLattice, WallIndex, solve_2d, solve_2d_with};
 
@@ -38,29 +42,6 @@ fn case_json(g: &SquareLattice, theta_deg: f64, extra: &str) -> String {
         g.wall.n,
         g.wall.kappa,
     )
-}
-
-/// Runs a reference script on the cases (JSON list on stdin), returns its JSON list.
-fn run_python(script: &str, cases: &[String]) -> Vec<serde_json::Value> {
-    let py = std::env::var("SOLLER_PYTHON")
-        .expect("SOLLER_PYTHON must point at the test venv (scripts/setup-test-env.sh)");
-    let path = format!("{}/tests/py/{script}", env!("CARGO_MANIFEST_DIR"));
-    let mut child = Command::new(py)
-        .arg(path)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(format!("[{}]", cases.join(",")).as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(out.status.success(), "{script} failed");
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    v.as_array().unwrap().clone()
 }
 
 /// Three lattices (pitch, hole, H, λ in µm), each with two walls.
@@ -142,21 +123,7 @@ fn laurent_mode_equals_grcwa_at_equal_truncation() {
     let refs = run_python("rcwa2d_grcwa.py", &cases);
     for (g, r) in lattices().iter().zip(&refs) {
         let d = solve_2d_with(g, 6f64.to_radians(), 2, Factorisation::Laurent).unwrap();
-        for (ours, key) in [
-            (d.s.transmission, "Ts"),
-            (d.p.transmission, "Tp"),
-            (d.s.transmission_0th, "T0s"),
-            (d.p.transmission_0th, "T0p"),
-            (d.s.reflection, "Rs"),
-            (d.p.reflection, "Rp"),
-        ] {
-            let want = r[key].as_f64().unwrap();
-            eprintln!("{g:?} {key}: ours {ours} grcwa {want}");
-            assert!(
-                (ours - want).abs() < 1e-4 + 0.01 * want,
-                "{g:?} {key}: ours {ours} vs grcwa {want}"
-            );
-        }
+        assert_matches(&format!("{g:?}"), &d, r, 1e-4, 0.01);
     }
 }
 
@@ -226,44 +193,7 @@ fn thin_plate_vanishes() {
 #[test]
 fn cli_rcwa_reports_orders_and_convergence() {
     let bin = env!("CARGO_BIN_EXE_soller");
-    let out = Command::new(bin)
-        .args([
-            "wave",
-            "--pitch",
-            "1.2um",
-            "--hole",
-            "0.8um",
-            "--height",
-            "2um",
-            "--wavelength",
-            "500nm",
-            "--angles",
-            "0,4",
-            "--orders",
-            "5",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for k in [
-        "angles_deg",
-        "transmission",
-        "transmission_s",
-        "transmission_p",
-        "transmission_0th",
-        "transmission_hole",
-        "orders",
-        "convergence",
-        "method",
-    ] {
-        assert!(v.get(k).is_some(), "missing {k}");
-    }
+    let v = wave_json(&[]);
     assert_eq!(v["method"], "rcwa");
     assert!(
         v["method_note"]
@@ -277,14 +207,9 @@ fn cli_rcwa_reports_orders_and_convergence() {
     let f = (0.8f64 / 1.2).powi(2);
     assert!((v["open_fraction"].as_f64().unwrap() - f).abs() < 1e-6);
     for (i, th) in [0.0f64, 4.0].iter().enumerate() {
-        let t = v["transmission"][i].as_f64();
-        let c = v["convergence"]["converged_at"][i].as_bool().unwrap();
-        assert_eq!(t.is_some(), c);
         let d = both(&g, *th, 3);
         let want = (d.s.transmission + d.p.transmission) / 2.0;
-        let got = t
-            .or(v["convergence"]["unconverged_estimate"][i].as_f64())
-            .unwrap();
+        let got = reported_transmission(&v, i);
         assert!((got - want).abs() < 1e-5 * (1.0 + want), "{got} vs {want}");
         let geo = v["transmission_geometric"][i].as_f64().unwrap();
         let want_geo = f * (1.0 - 2.0 * th.to_radians().tan() / 0.8);

@@ -6,6 +6,7 @@
 
 use serde::Serialize;
 
+use crate::model::Lattice;
 use crate::units;
 use crate::wave::{self, Hole, Regime, WallIndex, WaveError};
 
@@ -31,7 +32,12 @@ pub struct WaveArgs {
     /// Lattice pitch Λ (centre-to-centre), with unit; needed by the RCWA methods.
     #[arg(long, value_name = "LENGTH", allow_hyphen_values = true)]
     pub pitch: Option<String>,
-    /// Solver: `rcwa` (2-D square lattice of square holes, needs --pitch), `rcwa-1d`
+    /// Lattice of the holes for `rcwa`: `square` (square holes of side a) or `hexagonal`
+    /// (hexagons a across flats, flats facing the neighbours, tilt towards a neighbour)
+    /// [default: square].
+    #[arg(long, value_name = "LATTICE")]
+    pub lattice: Option<String>,
+    /// Solver: `rcwa` (2-D lattice of holes, square or --lattice hexagonal, needs --pitch), `rcwa-1d`
     /// (lamellar slit lattice, needs --pitch), `bpm` (scalar single hole) or `auto` (with a
     /// pitch: rcwa when Λ/λ ≤ 8, else rcwa-1d; without: bpm) [default: auto].
     #[arg(long, value_name = "METHOD")]
@@ -83,7 +89,9 @@ pub struct WaveReport {
     pub orders: Option<usize>,
     /// The RCWA convergence estimate (null for BPM).
     pub convergence: Option<ConvergenceReport>,
-    /// T_geo(θ) = max(0, 1 − H·tanθ/a), times the open fraction when a pitch is given.
+    /// T_geo(θ) = max(0, 1 − H·tanθ/a) (hexagonal rcwa: (1 − t)(1 − t/3), t = min(1, H·tanθ/a),
+    /// the hexagon's overlap with its shifted exit), times the open fraction when a pitch is
+    /// given.
     pub transmission_geometric: Vec<f64>,
     /// T at normal incidence (same convention as `transmission`; null if RCWA did not
     /// converge there).
@@ -159,6 +167,7 @@ fn flag_of(field: &str) -> String {
         "pitch" => "--pitch",
         "orders" => "--orders",
         "method" => "--method",
+        "lattice" => "--lattice",
         other => other,
     }
     .to_string()
@@ -234,8 +243,21 @@ pub fn report_for_args(args: &WaveArgs) -> Result<WaveReport, crate::Error> {
         None => None,
     };
     let angles = parse_angles("--angles", args.angles.as_deref().unwrap_or("0:20:2"))?;
-    let (method, note) =
-        wave::choose_method(args.method.as_deref(), pitch, l).map_err(|e| e.with_field(flag_of))?;
+    let lattice = match args.lattice.as_deref() {
+        None | Some("square") => Lattice::Square,
+        Some("hexagonal") => Lattice::Hexagonal,
+        Some(other) => {
+            return Err(WaveError::Input {
+                field: "--lattice".into(),
+                value: other.into(),
+                limit: "expected square or hexagonal".into(),
+            }
+            .into());
+        }
+    };
+    let (method, note) = wave::choose_method(args.method.as_deref(), pitch, l, lattice)
+        .map_err(|e| e.with_field(flag_of))?;
+    let hexagonal_rcwa = method == wave::Method::Rcwa && lattice == Lattice::Hexagonal;
     let run = || -> Result<WaveReport, WaveError> {
         let hole = Hole::new(a, h, l, wall)?;
         let rad: Vec<f64> = angles.iter().map(|d| d.to_radians()).collect();
@@ -249,7 +271,14 @@ pub fn report_for_args(args: &WaveArgs) -> Result<WaveReport, crate::Error> {
         let f = fill.unwrap_or(1.0);
         let geo: Vec<f64> = rad
             .iter()
-            .map(|&r| r6(f * wave::transmission_geometric(a, h, r)))
+            .map(|&r| {
+                let t = if hexagonal_rcwa {
+                    wave::transmission_geometric_hexagon(a, h, r)
+                } else {
+                    wave::transmission_geometric(a, h, r)
+                };
+                r6(f * t)
+            })
             .collect();
         let mut r = WaveReport {
             hole_um: units::round_sig(a * 1e3, 12),
@@ -283,6 +312,20 @@ pub fn report_for_args(args: &WaveArgs) -> Result<WaveReport, crate::Error> {
             },
         };
         match (method, pitch) {
+            (wave::Method::Rcwa, Some(p)) if hexagonal_rcwa => {
+                let g = wave::HexLattice::new(p, a, h, l, wall)?;
+                let mut all = rad.clone();
+                all.push(0.0);
+                let c = wave::curve_hex(&g, &all, args.orders)?;
+                fill_rcwa(&mut r, &c, method.as_str(), g.open_fraction())?;
+                r.caveats = vec![
+                    "rcwa: hexagonal holes (a across flats) with vertical walls in a hexagonal \
+                     lattice, tilt in the x–z plane towards a nearest neighbour (across the \
+                     flats); normal-vector factorisation; `orders` counts all orders inside the \
+                     circle m² − mn + n² ≤ M²"
+                        .into(),
+                ];
+            }
             (wave::Method::Rcwa, Some(p)) => {
                 let g = wave::SquareLattice::new(p, a, h, l, wall)?;
                 let mut all = rad.clone();

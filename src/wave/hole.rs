@@ -88,6 +88,15 @@ pub fn transmission_geometric(hole: f64, height: f64, theta_rad: f64) -> f64 {
     (1.0 - height * theta_rad.abs().tan() / hole).max(0.0)
 }
 
+/// Geometric transmission of one hexagonal hole (across flats a) tilted by θ across its flats
+/// (towards a nearest neighbour): the overlap of the entrance and the exit shifted by
+/// d = H·tan θ, over the hole's area. The hexagon's height at x is 2(a − |x|)/√3 for
+/// |x| ≤ a/2, so the overlap is (a − d)(3a − d)/(2√3) and T = (1 − t)(1 − t/3), t = d/a ≤ 1.
+pub fn transmission_geometric_hexagon(across_flats: f64, height: f64, theta_rad: f64) -> f64 {
+    let t = (height * theta_rad.abs().tan() / across_flats).min(1.0);
+    (1.0 - t) * (1.0 - t / 3.0)
+}
+
 /// The two widths of a regular hexagon of across-flats width a: (a, 2a/√3 across corners).
 /// The 1D model along each direction treats the hole as a slit of that width (an upper and a
 /// lower bracket of the true 2D response; the hexagon is not separable).

@@ -7,6 +7,7 @@
 
 use super::WaveError;
 use super::rcwa1d::CurvePoint;
+use crate::model::Lattice;
 
 /// Largest Λ/λ that `auto` sends to the 2-D RCWA: its default orders per axis,
 /// 2·(⌈Λ/λ⌉ + 3) + 1, refined, stay within [`super::MAX_ORDERS_AXIS_2D`].
@@ -15,7 +16,7 @@ pub const AUTO_2D_MAX_PERIOD_WAVELENGTHS: f64 = 8.0;
 /// The solver of a wave query.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
-    /// The 2-D RCWA of the square lattice of square holes.
+    /// The 2-D RCWA of the lattice of holes (square or hexagonal).
     Rcwa,
     /// The 1-D RCWA of the lattice of slits.
     Rcwa1d,
@@ -45,23 +46,32 @@ impl Method {
 
 const NOTE_2D: &str = "rcwa: rigorous (vector) 2-D solution of the square lattice of square \
                        holes of side a and pitch Λ (crosstalk between holes included)";
+const NOTE_HEX: &str = "rcwa: rigorous (vector) 2-D solution of the hexagonal lattice of \
+                        hexagonal holes, a across flats, flats facing the neighbours, pitch Λ \
+                        (crosstalk between holes included)";
 const NOTE_1D: &str =
     "rcwa-1d: rigorous (vector) solution of a lattice of slits of width a and pitch Λ";
 
 /// The solver for `requested` (`rcwa`, `rcwa-1d`, `bpm`, or `auto` / none), with the sentence
-/// that states the choice. Errors name `method`: an unknown name, or an RCWA without a pitch.
+/// that states the choice; `lattice` picks the 2-D RCWA's geometry (the same Λ/λ rule for
+/// both). Errors name `method`: an unknown name, or an RCWA without a pitch.
 pub fn choose(
     requested: Option<&str>,
     pitch: Option<f64>,
     wavelength: f64,
+    lattice: Lattice,
 ) -> Result<(Method, String), WaveError> {
     let bad = |v: &str, limit: &str| WaveError::input("method", v, limit);
+    let note_2d = match lattice {
+        Lattice::Square => NOTE_2D,
+        Lattice::Hexagonal => NOTE_HEX,
+    };
     match requested.unwrap_or("auto") {
         "auto" => Ok(match pitch {
             Some(p) if p / wavelength <= AUTO_2D_MAX_PERIOD_WAVELENGTHS => (
                 Method::Rcwa,
                 format!(
-                    "auto: Λ/λ = {} ≤ {AUTO_2D_MAX_PERIOD_WAVELENGTHS}, so {NOTE_2D}",
+                    "auto: Λ/λ = {} ≤ {AUTO_2D_MAX_PERIOD_WAVELENGTHS}, so {note_2d}",
                     crate::units::round_sig(p / wavelength, 4)
                 ),
             ),
@@ -80,7 +90,7 @@ pub fn choose(
                     .into(),
             ),
         }),
-        "rcwa" if pitch.is_some() => Ok((Method::Rcwa, NOTE_2D.into())),
+        "rcwa" if pitch.is_some() => Ok((Method::Rcwa, note_2d.into())),
         "rcwa-1d" if pitch.is_some() => Ok((Method::Rcwa1d, NOTE_1D.into())),
         m @ ("rcwa" | "rcwa-1d") => Err(bad(m, "needs --pitch (the lattice period)")),
         "bpm" => Ok((
@@ -124,25 +134,45 @@ mod tests {
     #[test]
     fn auto_picks_by_period_over_wavelength() {
         let um = 1e-3;
-        let (m, note) = choose(None, Some(2.0 * um), 0.55 * um).unwrap();
+        let (m, note) = choose(None, Some(2.0 * um), 0.55 * um, Lattice::Square).unwrap();
         assert_eq!(m, Method::Rcwa);
         assert!(note.contains("Λ/λ = 3.636"), "{note}");
         // 8 periods per wavelength is still 2-D, just above is not.
         assert_eq!(
-            choose(Some("auto"), Some(4.4 * um), 0.55 * um).unwrap().0,
+            choose(Some("auto"), Some(4.4 * um), 0.55 * um, Lattice::Square)
+                .unwrap()
+                .0,
             Method::Rcwa
         );
         assert_eq!(
-            choose(None, Some(4.41 * um), 0.55 * um).unwrap().0,
+            choose(None, Some(4.41 * um), 0.55 * um, Lattice::Square)
+                .unwrap()
+                .0,
             Method::Rcwa1d
         );
         assert_eq!(
-            choose(None, Some(42.0 * um), 0.55 * um).unwrap().0,
+            choose(None, Some(42.0 * um), 0.55 * um, Lattice::Square)
+                .unwrap()
+                .0,
             Method::Rcwa1d
         );
-        assert_eq!(choose(None, None, 0.55 * um).unwrap().0, Method::Bpm);
         assert_eq!(
-            choose(Some("bpm"), Some(2.0 * um), 0.55 * um).unwrap().0,
+            choose(None, None, 0.55 * um, Lattice::Square).unwrap().0,
+            Method::Bpm
+        );
+        // The hexagonal lattice by the same rule, its note naming its geometry.
+        let (m, note) = choose(None, Some(4.4 * um), 0.55 * um, Lattice::Hexagonal).unwrap();
+        assert_eq!(m, Method::Rcwa);
+        assert!(
+            note.contains("hexagonal lattice of hexagonal holes"),
+            "{note}"
+        );
+        let (m, _) = choose(None, Some(4.41 * um), 0.55 * um, Lattice::Hexagonal).unwrap();
+        assert_eq!(m, Method::Rcwa1d);
+        assert_eq!(
+            choose(Some("bpm"), Some(2.0 * um), 0.55 * um, Lattice::Square)
+                .unwrap()
+                .0,
             Method::Bpm
         );
     }
@@ -154,7 +184,7 @@ mod tests {
             ("rcwa-1d", "needs --pitch"),
             ("fdtd", "expected"),
         ] {
-            let e = choose(Some(m), None, 550e-6).unwrap_err();
+            let e = choose(Some(m), None, 550e-6, Lattice::Square).unwrap_err();
             assert_eq!(e.field(), Some("method"));
             assert!(e.to_string().contains(needle), "{e}");
         }

@@ -113,7 +113,10 @@
 //! * `rcwa1d`: the rigorous 1-D RCWA of a lamellar slit lattice ([`solve_1d`], [`curve_1d`]), TE
 //!   and TM with Li's factorisation, in scattering-matrix form (docs/wave.md).
 //! * `rcwa2d`: the rigorous 2-D RCWA of a square lattice of square holes ([`solve_2d`],
-//!   [`curve_2d`]), vector fields with Li's (1997) crossed-grating factorisation.
+//!   [`curve_2d`]), vector fields with Li's (1997) crossed-grating factorisation; it owns the
+//!   shared 2-D plate solve (S-matrix, eigenmodes, mirror classes, order powers).
+//! * `rcwa_hex`: the rigorous 2-D RCWA of the hexagonal lattice of hexagonal holes
+//!   ([`solve_hex`], [`curve_hex`]), normal-vector factorisation, on `rcwa2d`'s plate solve.
 
 mod acceptance;
 mod bpm;
@@ -122,6 +125,7 @@ mod hole;
 mod method;
 mod rcwa1d;
 mod rcwa2d;
+mod rcwa_hex;
 mod regime;
 
 use thiserror::Error;
@@ -136,10 +140,14 @@ pub use bpm::{Propagation, check_angle, propagate, propagate_with};
 pub use grid::{Grid, MAX_POINTS, MAX_WORK, Resolution};
 pub use hole::{
     Hole, diffraction_half_angle_rad, fresnel_number, geometric_fwhm_rad, hexagon_widths,
-    min_fresnel_number, transmission_geometric,
+    min_fresnel_number, transmission_geometric, transmission_geometric_hexagon,
 };
 pub use method::{
     AUTO_2D_MAX_PERIOD_WAVELENGTHS, Method, acceptance_fwhm_deg, choose as choose_method,
+};
+pub use rcwa_hex::{
+    HexLattice, HexRule, curve as curve_hex, hex_orders, refined_half_orders_hex,
+    solve as solve_hex, solve_sym as solve_hex_sym,
 };
 pub use rcwa1d::{
     CONVERGENCE_ABS, CONVERGENCE_REL, Curve, CurvePoint, Diffraction, Lamellar, MAX_ORDERS_1D,

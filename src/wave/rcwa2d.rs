@@ -188,24 +188,22 @@ pub fn solve_with(
 /// (index into [E_x; E_y], coefficient).
 type Column = [(usize, f64); 2];
 
-/// The basis of one mirror class: for E_x the orders (m, n ≥ 0) combined with (m, −n) with
-/// sign `sx`, for E_y with sign −`sx`; n = 0 enters only where its sign is +1.
-fn mirror_basis(n1: usize, half_orders: usize, sx: f64) -> Vec<Column> {
-    let n = n1 * n1;
+/// The basis of one mirror class: for E_x each representative order combined with its mirror
+/// image with sign `sx`, for E_y with sign −`sx`; an order on ky = 0 enters only where its
+/// sign is +1.
+fn mirror_basis(orders: &Orders, sx: f64) -> Vec<Column> {
+    let n = orders.kx.len();
     let h = std::f64::consts::FRAC_1_SQRT_2;
     let mut cols = Vec::with_capacity(n);
     for (offset, sign) in [(0, sx), (n, -sx)] {
-        for ix in 0..n1 {
-            for iy in half_orders..n1 {
-                let i = offset + ix * n1 + iy;
-                let mirror = offset + ix * n1 + (n1 - 1 - iy);
-                if iy == half_orders {
-                    if sign > 0.0 {
-                        cols.push([(i, 1.0), (i, 0.0)]);
-                    }
-                } else {
-                    cols.push([(i, h), (mirror, sign * h)]);
+        for i in (0..n).filter(|&i| orders.upper[i]) {
+            let mirror = orders.mirror[i];
+            if mirror == i {
+                if sign > 0.0 {
+                    cols.push([(offset + i, 1.0), (offset + i, 0.0)]);
                 }
+            } else {
+                cols.push([(offset + i, h), (offset + mirror, sign * h)]);
             }
         }
     }
@@ -281,11 +279,16 @@ pub fn solve_sym(
     };
     let step = g.wavelength / g.pitch;
     let m0 = half_orders as f64;
-    let kx: Vec<f64> = (0..n)
-        .map(|i| theta.sin() + ((i / n1) as f64 - m0) * step)
-        .collect();
-    let ky: Vec<f64> = (0..n).map(|i| ((i % n1) as f64 - m0) * step).collect();
-    let kz: Vec<c64> = (0..n).map(|i| kz_air(kx[i], ky[i])).collect();
+    let orders = Orders {
+        kx: (0..n)
+            .map(|i| theta.sin() + ((i / n1) as f64 - m0) * step)
+            .collect(),
+        ky: (0..n).map(|i| ((i % n1) as f64 - m0) * step).collect(),
+        // (m, n) ↔ (m, −n); the representatives have n ≥ 0.
+        mirror: (0..n).map(|i| (i / n1) * n1 + (n1 - 1 - i % n1)).collect(),
+        upper: (0..n).map(|i| i % n1 >= half_orders).collect(),
+        zeroth: half_orders * n1 + half_orders,
+    };
     // ⟦rect⟧ (1 in the hole) and ⟦1/ε⟧⁻¹ − ε_w·I of the slit profile, along one axis.
     let rect = toeplitz(n1, zero, one, fill);
     let slit = {
@@ -304,6 +307,71 @@ pub fn solve_sym(
         ),
         Factorisation::Laurent => (laurent.clone(), laurent),
     };
+    let ops = Operators {
+        e,
+        exx,
+        eyy,
+        cross: None,
+    };
+    // The 90° rotation of the square cell maps s onto p at normal incidence.
+    solve_plate(
+        &orders,
+        &ops,
+        theta,
+        (g.height, g.wavelength),
+        symmetry,
+        true,
+    )
+}
+
+/// The orders of one 2-D solve, in units of k₀, with their mirror map y → −y.
+pub(super) struct Orders {
+    /// kx per order (sin θ included).
+    pub(super) kx: Vec<f64>,
+    /// ky per order.
+    pub(super) ky: Vec<f64>,
+    /// The index of each order's mirror image (ky → −ky); itself where ky = 0.
+    pub(super) mirror: Vec<usize>,
+    /// Whether the order represents its mirror pair in the symmetry basis (ky > 0, or
+    /// ky = 0); the basis follows the index order of these.
+    pub(super) upper: Vec<bool>,
+    /// The index of the 0th order.
+    pub(super) zeroth: usize,
+}
+
+/// The plate's permittivity in the order basis: ⟦ε⟧⁻¹ for E_z and the in-plane tensor
+/// D = [[E_xx, E_xy], [E_yx, E_yy]]·E (`cross` = (E_xy, E_yx), `None` where zero).
+pub(super) struct Operators {
+    /// ⟦ε⟧⁻¹ (E_z = ⟦ε⟧⁻¹·D_z).
+    pub(super) e: Mat<c64>,
+    /// E_xx.
+    pub(super) exx: Mat<c64>,
+    /// E_yy.
+    pub(super) eyy: Mat<c64>,
+    /// (E_xy, E_yx), absent for a diagonal factorisation.
+    pub(super) cross: Option<(Mat<c64>, Mat<c64>)>,
+}
+
+/// s and p through one plate of `(height, wavelength)` between air half-spaces,
+/// for any lattice whose orders and operators are given (the module doc's P, Q and S-matrix;
+/// Q's diagonal blocks take −E_yx and +E_xy when the tensor has cross terms). With
+/// [`Symmetry::MirrorY`] the even class gives p and the odd class s; `normal_s_is_p` takes s
+/// from p at θ = 0, valid when the truncated lattice has a rotation symmetry of order ≥ 3
+/// (then the power of a normally incident wave is independent of its polarisation).
+pub(super) fn solve_plate(
+    orders: &Orders,
+    ops: &Operators,
+    theta: f64,
+    (height, wavelength): (f64, f64),
+    symmetry: Symmetry,
+    normal_s_is_p: bool,
+) -> Result<Diffraction2d, WaveError> {
+    let (kx, ky) = (&orders.kx, &orders.ky);
+    let n = kx.len();
+    let zero = c64::new(0.0, 0.0);
+    let one = c64::new(1.0, 0.0);
+    let kz: Vec<c64> = (0..n).map(|i| kz_air(kx[i], ky[i])).collect();
+    let (e, exx, eyy) = (&ops.e, &ops.exx, &ops.eyy);
     let delta = |i: usize, j: usize| if i == j { one } else { zero };
     let p = |i: usize, j: usize| {
         let (bi, bj, i, j) = (i / n, j / n, i % n, j % n);
@@ -316,11 +384,13 @@ pub fn solve_sym(
     };
     let q = |i: usize, j: usize| {
         let (bi, bj, i, j) = (i / n, j / n, i % n, j % n);
-        match (bi, bj) {
-            (0, 0) => delta(i, j) * (-kx[i] * ky[i]),
-            (0, _) => delta(i, j) * (kx[i] * kx[i]) - eyy[(i, j)],
-            (1, 0) => exx[(i, j)] - delta(i, j) * (ky[i] * ky[i]),
-            _ => delta(i, j) * (kx[i] * ky[i]),
+        match (bi, bj, &ops.cross) {
+            (0, 0, None) => delta(i, j) * (-kx[i] * ky[i]),
+            (0, 0, Some((_, eyx))) => delta(i, j) * (-kx[i] * ky[i]) - eyx[(i, j)],
+            (0, _, _) => delta(i, j) * (kx[i] * kx[i]) - eyy[(i, j)],
+            (1, 0, _) => exx[(i, j)] - delta(i, j) * (ky[i] * ky[i]),
+            (_, _, None) => delta(i, j) * (kx[i] * ky[i]),
+            (_, _, Some((exy, _))) => delta(i, j) * (kx[i] * ky[i]) + exy[(i, j)],
         }
     };
     // V₀ per order: H_t = V₀·E_t for a downward plane wave in air.
@@ -340,11 +410,11 @@ pub fn solve_sym(
         if i == j { v0s[i][2 * bi + bj] } else { zero }
     };
     // Incident tangential E at order 0: column 0 s (E_y = 1), column 1 p (E_x = cos θ).
-    let i0 = half_orders * n1 + half_orders;
+    let i0 = orders.zeroth;
     let mut inc = Mat::<c64>::zeros(2 * n, 2);
     inc[(n + i0, 0)] = one;
     inc[(i0, 1)] = c64::new(theta.cos(), 0.0);
-    let d = 2.0 * std::f64::consts::PI * g.height / g.wavelength;
+    let d = 2.0 * std::f64::consts::PI * height / wavelength;
     // Reflected and transmitted tangential E (2N × 2) for the incidences `cols` of `inc`.
     // `basis` spans the class's E_t, `basis_h` its H_t (H is a pseudovector: under y → −y its
     // x component takes the opposite sign to E's), so P, Q and V₀ map between the two.
@@ -425,12 +495,11 @@ pub fn solve_sym(
             })
         }
         Symmetry::MirrorY => {
-            let even = mirror_basis(n1, half_orders, 1.0);
-            let odd = mirror_basis(n1, half_orders, -1.0);
+            let even = mirror_basis(orders, 1.0);
+            let odd = mirror_basis(orders, -1.0);
             let (r, t) = class(&even, &odd, &[1])?;
             let p_pol = pol(r.as_ref(), t.as_ref(), 0)?;
-            let s_pol = if theta == 0.0 {
-                // The 90° rotation of the square cell maps s onto p at normal incidence.
+            let s_pol = if theta == 0.0 && normal_s_is_p {
                 p_pol
             } else {
                 let (r, t) = class(&odd, &even, &[0])?;
@@ -473,6 +542,39 @@ pub fn curve(
     })
 }
 
+/// Assertions the 2-D solvers' unit tests share.
+#[cfg(test)]
+pub(super) mod checks {
+    use super::Diffraction2d;
+
+    /// T = T_0th = 1 and R = 0 for s and p (a plate of air).
+    pub(in crate::wave) fn transmits_everything(d: &Diffraction2d) {
+        for x in [d.s, d.p] {
+            assert!((x.transmission - 1.0).abs() < 1e-9, "{d:?}");
+            assert!((x.transmission_0th - 1.0).abs() < 1e-9, "{d:?}");
+            assert!(x.reflection < 1e-18);
+        }
+    }
+
+    /// T, T_0th and R of s and p equal to 1e-9 (a reduced problem against the full one).
+    pub(in crate::wave) fn same_solution(label: &str, full: &Diffraction2d, half: &Diffraction2d) {
+        for (a, b) in [(full.s, half.s), (full.p, half.p)] {
+            for (x, y) in [
+                (a.transmission, b.transmission),
+                (a.transmission_0th, b.transmission_0th),
+                (a.reflection, b.reflection),
+            ] {
+                assert!((x - y).abs() < 1e-9, "{label}: {full:?} vs {half:?}");
+            }
+        }
+    }
+
+    /// s and p differ (the mirror classes are not trivially equal).
+    pub(in crate::wave) fn polarisations_differ(d: &Diffraction2d) {
+        assert!((d.s.transmission - d.p.transmission).abs() > 1e-4, "{d:?}");
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -484,12 +586,7 @@ mod tests {
     #[test]
     fn uniform_air_transmits_everything() {
         let g = lattice(1.0, 0.0, 7.5e-3);
-        let d = solve(&g, 0.2, 3).unwrap();
-        for x in [d.s, d.p] {
-            assert!((x.transmission - 1.0).abs() < 1e-9, "{d:?}");
-            assert!((x.transmission_0th - 1.0).abs() < 1e-9, "{d:?}");
-            assert!(x.reflection < 1e-18);
-        }
+        checks::transmits_everything(&solve(&g, 0.2, 3).unwrap());
     }
 
     /// The mirror-class solves equal the full 2N problem (s and p, T, T_0th, R) on lossy and
@@ -507,24 +604,10 @@ mod tests {
             let g = lattice(n, kappa, 2e-3);
             let full = solve_sym(&g, theta, 3, rule, Symmetry::None).unwrap();
             let half = solve_sym(&g, theta, 3, rule, Symmetry::MirrorY).unwrap();
-            for (a, b) in [(full.s, half.s), (full.p, half.p)] {
-                for (x, y) in [
-                    (a.transmission, b.transmission),
-                    (a.transmission_0th, b.transmission_0th),
-                    (a.reflection, b.reflection),
-                ] {
-                    assert!(
-                        (x - y).abs() < 1e-9,
-                        "{n}+{kappa}i {theta} {rule:?}: {full:?} vs {half:?}"
-                    );
-                }
-            }
+            checks::same_solution(&format!("{n}+{kappa}i {theta} {rule:?}"), &full, &half);
             // The classes are not trivially equal: s and p differ off normal incidence.
             if theta != 0.0 && kappa > 0.0 {
-                assert!(
-                    (half.s.transmission - half.p.transmission).abs() > 1e-4,
-                    "{half:?}"
-                );
+                checks::polarisations_differ(&half);
             }
         }
     }

@@ -24,33 +24,10 @@ import numpy as np  # noqa: E402
 import fmmax  # noqa: E402
 
 
-def solve(c):
-    pitch = c["pitch_um"]
-    lattice = fmmax.LatticeVectors(u=pitch * fmmax.X, v=pitch * fmmax.Y)
-    truncation = {
-        "circular": fmmax.Truncation.CIRCULAR,
-        "parallelogramic": fmmax.Truncation.PARALLELOGRAMIC,
-    }[c.get("truncation", "circular")]
-    expansion = fmmax.generate_expansion(lattice, c["terms"], truncation)
-    wl = jnp.asarray(c["wavelength_um"])
-    theta = np.radians(c["theta_deg"])
-    kin = fmmax.plane_wave_in_plane_wavevector(
-        wl, jnp.asarray(theta), jnp.asarray(0.0), jnp.asarray(1.0 + 0j)
-    )
-    amb = fmmax.eigensolve_isotropic_media(
-        wl, kin, lattice, jnp.asarray([[1.0 + 0j]]), expansion
-    )
-    grid = c.get("grid", 400)
-    x = (np.arange(grid) + 0.5) / grid * pitch - pitch / 2
-    hole = (np.abs(x)[:, None] < c["hole_um"] / 2) & (np.abs(x)[None, :] < c["hole_um"] / 2)
-    wall = complex(c["n"], c["kappa"]) ** 2
-    eps = jnp.asarray(np.where(hole, 1.0 + 0j, wall))
-    formulation = fmmax.Formulation(c.get("formulation", "jones_direct"))
-    plate = fmmax.eigensolve_isotropic_media(
-        wl, kin, lattice, eps, expansion, formulation=formulation
-    )
-    s = fmmax.stack_s_matrix([amb, plate, amb], [jnp.asarray(0.0), jnp.asarray(c["height_um"]), jnp.asarray(0.0)])
-    nt = expansion.num_terms
+def powers(amb, plate, height, nt):
+    """{Ts, Tp, T0s, T0p, Rs, Rp, terms} of one plate of `height` between two ambient layers
+    (fmmax's solved eigenmodes), s told from p by the ambient modes' own fields."""
+    s = fmmax.stack_s_matrix([amb, plate, amb], [jnp.asarray(0.0), jnp.asarray(height), jnp.asarray(0.0)])
     a0 = jnp.zeros((2 * nt, 2), dtype=complex).at[0, 0].set(1.0).at[nt, 1].set(1.0)
     zero = jnp.zeros_like(a0)
     (ex, ey, _), _ = fmmax.fields_from_wave_amplitudes(a0, zero, amb)
@@ -78,4 +55,33 @@ def solve(c):
     }
 
 
-print(json.dumps([solve(c) for c in json.load(sys.stdin)]))
+def solve(c):
+    pitch = c["pitch_um"]
+    lattice = fmmax.LatticeVectors(u=pitch * fmmax.X, v=pitch * fmmax.Y)
+    truncation = {
+        "circular": fmmax.Truncation.CIRCULAR,
+        "parallelogramic": fmmax.Truncation.PARALLELOGRAMIC,
+    }[c.get("truncation", "circular")]
+    expansion = fmmax.generate_expansion(lattice, c["terms"], truncation)
+    wl = jnp.asarray(c["wavelength_um"])
+    theta = np.radians(c["theta_deg"])
+    kin = fmmax.plane_wave_in_plane_wavevector(
+        wl, jnp.asarray(theta), jnp.asarray(0.0), jnp.asarray(1.0 + 0j)
+    )
+    amb = fmmax.eigensolve_isotropic_media(
+        wl, kin, lattice, jnp.asarray([[1.0 + 0j]]), expansion
+    )
+    grid = c.get("grid", 400)
+    x = (np.arange(grid) + 0.5) / grid * pitch - pitch / 2
+    hole = (np.abs(x)[:, None] < c["hole_um"] / 2) & (np.abs(x)[None, :] < c["hole_um"] / 2)
+    wall = complex(c["n"], c["kappa"]) ** 2
+    eps = jnp.asarray(np.where(hole, 1.0 + 0j, wall))
+    formulation = fmmax.Formulation(c.get("formulation", "jones_direct"))
+    plate = fmmax.eigensolve_isotropic_media(
+        wl, kin, lattice, eps, expansion, formulation=formulation
+    )
+    return powers(amb, plate, c["height_um"], expansion.num_terms)
+
+
+if __name__ == "__main__":
+    print(json.dumps([solve(c) for c in json.load(sys.stdin)]))
