@@ -42,8 +42,10 @@ pub struct WaveArgs {
     /// pitch: rcwa when Λ/λ ≤ 8, else rcwa-1d; without: bpm) [default: auto].
     #[arg(long, value_name = "METHOD")]
     pub method: Option<String>,
-    /// Fourier orders (odd, ≥ 3) for RCWA, per axis for `rcwa` (N = orders²); the estimate
-    /// is refined at about 1.5 N [default rcwa-1d: 2·(⌈2Λ/λ⌉ + 10) + 1; rcwa: 2·(⌈Λ/λ⌉ + 3) + 1].
+    /// Fourier orders (odd, ≥ 3) for RCWA, per axis for `rcwa` (square: N = orders²;
+    /// hexagonal: the N orders inside the circle through the (orders − 1)/2-th order along each
+    /// reciprocal axis); the estimate is refined at about 1.5 N [default rcwa-1d:
+    /// 2·(⌈2Λ/λ⌉ + 10) + 1; rcwa: 2·(⌈Λ/λ⌉ + 3) + 1, hexagonal 2·(⌈√3/2·Λ/λ⌉ + 3) + 1].
     #[arg(long, value_name = "N")]
     pub orders: Option<usize>,
     /// Print one JSON object instead of the table.
