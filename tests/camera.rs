@@ -525,8 +525,10 @@ fn structured_solve_equals_the_dense_formula_with_the_same_prior() {
         // be positive definite for the Cholesky, though at that condition number the two
         // solves agree only to about 10⁻¹, so only success and finiteness are asserted.
         let floor = s.factor(s.ridge(0.0)).unwrap();
-        let free = s.reconstruct(&prior, &fwd, &y, &floor);
+        let free = s.reconstruct(&prior, &fwd, &y, &floor).unwrap();
         assert!(free.iter().all(|v| v.is_finite()));
+        // Measurements of another film are refused, not padded.
+        assert!(s.reconstruct(&prior, &fwd, &y[1..], &floor).is_err());
         // A shift below −λ_max leaves a negative definite matrix: refused, naming --inverse.
         let l = f.t.t.rows as f64;
         match s.factor(-2.0 * s.signal_power * l) {
@@ -537,7 +539,7 @@ fn structured_solve_equals_the_dense_formula_with_the_same_prior() {
             let sigma2 = normal.sigma2_at_snr(snr);
             let dense = normal.factor(sigma2).reconstruct(&cs, &fwd, &y);
             let factor = s.factor(s.ridge(sigma2)).unwrap();
-            let fast = s.reconstruct(&prior, &fwd, &y, &factor);
+            let fast = s.reconstruct(&prior, &fwd, &y, &factor).unwrap();
             let e = rel_err(&fast, &dense);
             eprintln!("{optics:?} at {snr} dB: structured vs dense LU, relative {e:.2e}");
             assert!(e < 1e-8, "{optics:?} {snr} dB: {e:.2e}");

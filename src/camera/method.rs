@@ -217,7 +217,7 @@ impl Solver<'_> {
     ) -> Result<Vec<f64>, CameraError> {
         match (self, &level.factor) {
             (Solver::Dense(_, c), LevelFactor::Lu(lu)) => Ok(lu.reconstruct(c, fwd, y)),
-            (Solver::Structured(s, p), LevelFactor::Llt(f)) => Ok(s.reconstruct(p, fwd, y, f)),
+            (Solver::Structured(s, p), LevelFactor::Llt(f)) => s.reconstruct(p, fwd, y, f),
             _ => Err(CameraError::Solve(
                 "a noise level of one inverse was used with another".into(),
             )),

@@ -512,15 +512,22 @@ impl Structured {
     }
 
     /// x̂ = Ĉ·Xᵀ·(A + ridge·I)⁻¹·y, with `factor` the Cholesky factor of A + ridge·I.
+    /// Errors when `y` does not hold one value per measurement.
     pub fn reconstruct(
         &self,
         prior: &Prior,
         fwd: &Forward<'_>,
         y: &[f64],
         factor: &Factor,
-    ) -> Vec<f64> {
+    ) -> Result<Vec<f64>, CameraError> {
         let l = self.a.nrows();
-        let yv = Mat::<f64>::from_fn(l, 1, |i, _| y.get(i).copied().unwrap_or(0.0));
+        if y.len() != l {
+            return Err(CameraError::Solve(format!(
+                "{} measurements given to an inverse of {l}",
+                y.len()
+            )));
+        }
+        let yv = Mat::<f64>::from_fn(l, 1, |i, _| y[i]);
         let u = factor.llt.solve(&yv);
         let u: Vec<f64> = (0..l).map(|i| u[(i, 0)]).collect();
         let z = fwd.t.apply_t(&u);
@@ -536,6 +543,6 @@ impl Structured {
             &mut out,
             &mut dummy,
         );
-        out
+        Ok(out)
     }
 }
