@@ -28,3 +28,6 @@ bash scripts/test-python.sh
 
 echo "==> cargo test --doc (documentation examples)"
 cargo test --doc "$@"
+
+echo "==> cargo test -p soller-kernels (the RCWA's optimised kernels crate, with its doc example)"
+cargo test -p soller-kernels "$@"

@@ -37,7 +37,6 @@
 //! 2-D hole lattice is not this. Wall tops are flat and the walls vertical.
 
 use faer::c64;
-use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
 
 use super::{WallIndex, WaveError};
@@ -156,7 +155,7 @@ pub(super) fn not_finite(what: &str) -> WaveError {
 
 pub(super) fn inverse(m: MatRef<'_, c64>) -> Mat<c64> {
     let n = m.nrows();
-    m.partial_piv_lu().solve(Mat::<c64>::identity(n, n))
+    soller_kernels::lu_solve(m, Mat::<c64>::identity(n, n).as_ref())
 }
 
 /// kz = sqrt(1 − kx²) in air, Im ≥ 0.
@@ -228,13 +227,13 @@ pub fn solve(
                 let d = if i == j { one } else { c64::new(0.0, 0.0) };
                 d - e_inv[(i, j)] * (kx[i] * kx[j])
             });
-            let a = inv_toe.partial_piv_lu().solve(&inner);
+            let a = soller_kernels::lu_solve(inv_toe.as_ref(), inner.as_ref());
             (a, Some(inv_toe))
         }
     };
-    let evd = a.eigen().map_err(|_| not_finite("eigendecomposition"))?;
-    let w = evd.U().to_owned();
-    let q: Vec<c64> = evd.S().column_vector().iter().map(|&l| root(l)).collect();
+    let evd = soller_kernels::eigen(a.as_ref()).map_err(|_| not_finite("eigendecomposition"))?;
+    let w = evd.vectors;
+    let q: Vec<c64> = evd.values.iter().map(|&l| root(l)).collect();
     // V = W·Q (TE) or ⟦1/ε⟧·W·Q (TM).
     let wq = Mat::from_fn(n, n, |i, j| w[(i, j)] * q[j]);
     let v = match &inv_eps {
@@ -248,14 +247,13 @@ pub fn solve(
         .collect();
     let p = Mat::from_fn(n, n, |i, j| v[(i, j)] + kz[i] * w[(i, j)]);
     let mm = Mat::from_fn(n, n, |i, j| v[(i, j)] - kz[i] * w[(i, j)]);
-    let p_lu = p.partial_piv_lu();
     // B = P⁻¹·M·X; c⁻ = B·c⁺; (P − M·X·B)·c⁺ = 2·Kz·δ₀.
     let mx = Mat::from_fn(n, n, |i, j| mm[(i, j)] * x[j]);
-    let b = p_lu.solve(&mx);
+    let b = soller_kernels::lu_solve(p.as_ref(), mx.as_ref());
     let sys = &p - &mx * &b;
     let mut rhs = Mat::<c64>::zeros(n, 1);
     rhs[(m0, 0)] = kz[m0] * 2.0;
-    let cp = sys.partial_piv_lu().solve(&rhs);
+    let cp = soller_kernels::lu_solve(sys.as_ref(), rhs.as_ref());
     let cm = &b * &cp;
     let xcp = Mat::from_fn(n, 1, |i, _| x[i] * cp[(i, 0)]);
     let xcm = Mat::from_fn(n, 1, |i, _| x[i] * cm[(i, 0)]);

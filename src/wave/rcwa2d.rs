@@ -45,7 +45,6 @@
 //! moved off by a 1e-9 imaginary kz.
 
 use faer::c64;
-use faer::linalg::solvers::Solve;
 use faer::{Mat, MatRef};
 
 use super::rcwa1d::{
@@ -426,9 +425,10 @@ pub(super) fn solve_plate(
         let qr = reduce(basis_h, basis, q);
         let v0r = reduce(basis_h, basis, v0);
         let pq = &pr * &qr;
-        let evd = pq.eigen().map_err(|_| not_finite("eigendecomposition"))?;
-        let w = evd.U().to_owned();
-        let qz: Vec<c64> = evd.S().column_vector().iter().map(|&l| root(l)).collect();
+        let evd =
+            soller_kernels::eigen(pq.as_ref()).map_err(|_| not_finite("eigendecomposition"))?;
+        let w = evd.vectors;
+        let qz: Vec<c64> = evd.values.iter().map(|&l| root(l)).collect();
         let m2 = basis.len();
         let qw = &qr * &w;
         let v = Mat::from_fn(m2, m2, |i, j| qw[(i, j)] / qz[j]);
@@ -439,8 +439,7 @@ pub(super) fn solve_plate(
             .collect();
         let a = &v + &v0w;
         let bx = Mat::from_fn(m2, m2, |i, j| (v[(i, j)] - v0w[(i, j)]) * x[j]);
-        let a_lu = a.partial_piv_lu();
-        let bm = a_lu.solve(&bx);
+        let bm = soller_kernels::lu_solve(a.as_ref(), bx.as_ref());
         let sys = &a - &bx * &bm;
         let inc_r = Mat::from_fn(m2, cols.len(), |k, c| {
             basis[k]
@@ -450,7 +449,7 @@ pub(super) fn solve_plate(
                 .sum::<c64>()
         });
         let rhs = &v0r * &inc_r;
-        let cp = sys.partial_piv_lu().solve(&rhs);
+        let cp = soller_kernels::lu_solve(sys.as_ref(), rhs.as_ref());
         let cm = &bm * &cp;
         let xcp = Mat::from_fn(m2, cols.len(), |i, k| x[i] * cp[(i, k)]);
         let xcm = Mat::from_fn(m2, cols.len(), |i, k| x[i] * cm[(i, k)]);
