@@ -114,11 +114,16 @@
 //!   and TM with Li's factorisation, in scattering-matrix form (docs/wave.md).
 //! * `rcwa2d`: the rigorous 2-D RCWA of a square lattice of square holes ([`solve_2d`],
 //!   [`curve_2d`]), vector fields with Li's (1997) crossed-grating factorisation.
+//! * `method`: which solver a query runs ([`choose_method`]) and the RCWA curve's FWHM.
+//! * `lattice`: a lattice's T(0) and acceptance FWHM by RCWA from the fewest angles, with its
+//!   cost bound ([`lattice_acceptance`], [`lattice_work`]): what the optics summary's wave rows
+//!   compute.
 
 mod acceptance;
 mod bpm;
 mod grid;
 mod hole;
+mod lattice;
 mod method;
 mod rcwa1d;
 mod rcwa2d;
@@ -137,6 +142,10 @@ pub use grid::{Grid, MAX_POINTS, MAX_WORK, Resolution};
 pub use hole::{
     Hole, diffraction_half_angle_rad, fresnel_number, geometric_fwhm_rad, hexagon_widths,
     min_fresnel_number, transmission_geometric,
+};
+pub use lattice::{
+    BRACKET_REL, LatticeAcceptance, RCWA_SUMMARY_WORK, SEARCH_ANGLES, SEARCH_MAX_DEG, SEARCH_STEP,
+    lattice_acceptance, work as lattice_work,
 };
 pub use method::{
     AUTO_2D_MAX_PERIOD_WAVELENGTHS, Method, acceptance_fwhm_deg, choose as choose_method,
