@@ -16,8 +16,10 @@
 //!   regime; otherwise the wave model decides: `wave` when it was simulated at every sample
 //!   and transmits at least [`MIN_WAVE_TRANSMISSION`] of the geometric light at normal
 //!   incidence with a finite acceptance, `fails` when a simulated sample falls short, and
-//!   `unverified` when a non-geometric sample was not simulated (too large a grid): then no
-//!   PASS is printed, because a wave-optics reader could dispute it.
+//!   `unverified` when a non-geometric sample was not simulated (too costly for the summary)
+//!   or its RCWA figure has not converged (N against ≈ 1.5 N orders): then no PASS is printed,
+//!   because a wave-optics reader could dispute it. An unconverged figure counts for nothing:
+//!   neither a pass nor a failure, nor the wave factor on L.
 //! * Light gathering: Eq. 6's L, and where the regime is not geometric the effective
 //!   L·T(0) with the smallest simulated T(0) over the wavelengths (`None` when unverified).
 //! * A design *passes* when it is fabricable and its collimation is `geometric` or `wave`.
@@ -44,6 +46,9 @@ pub struct WaveSample {
     pub transmission_normal: f64,
     /// The acceptance FWHM, degrees (`None`: T stays above half up to 89°).
     pub acceptance_fwhm_deg: Option<f64>,
+    /// False when the model's figures have not converged (an RCWA row whose N and ≈ 1.5 N
+    /// orders disagree): then they count as not simulated.
+    pub converged: bool,
 }
 
 impl WaveSample {
@@ -51,9 +56,10 @@ impl WaveSample {
     pub fn of_row(w: &crate::optics::WaveRow) -> Self {
         WaveSample {
             regime: w.regime,
-            simulated: w.source == "simulation",
+            simulated: w.is_simulated(),
             transmission_normal: w.transmission_normal,
             acceptance_fwhm_deg: w.acceptance_fwhm_deg,
+            converged: w.converged != Some(false),
         }
     }
 }
@@ -69,7 +75,8 @@ pub enum Collimation {
     Wave,
     /// The wave model shows it does not collimate (too little light, or no acceptance edge).
     Fails,
-    /// Not geometric and not simulated: no verdict can be given.
+    /// Not geometric and not simulated, or its RCWA figure has not converged: no verdict can
+    /// be given.
     Unverified,
 }
 
@@ -100,7 +107,9 @@ pub fn collimation(samples: &[WaveSample]) -> (Collimation, Option<f64>) {
     if non_geometric.is_empty() {
         return (Collimation::Geometric, Some(1.0));
     }
-    let simulated: Vec<&WaveSample> = samples.iter().filter(|s| s.simulated).collect();
+    // Only converged simulations are evidence.
+    let trusted = |s: &WaveSample| s.simulated && s.converged;
+    let simulated: Vec<&WaveSample> = samples.iter().filter(|s| trusted(s)).collect();
     let factor = simulated
         .iter()
         .map(|s| s.transmission_normal)
@@ -112,7 +121,7 @@ pub fn collimation(samples: &[WaveSample]) -> (Collimation, Option<f64>) {
     if fails {
         return (Collimation::Fails, Some(factor.min(1.0)));
     }
-    if non_geometric.iter().any(|s| !s.simulated) {
+    if non_geometric.iter().any(|s| !trusted(s)) {
         return (Collimation::Unverified, None);
     }
     (Collimation::Wave, Some(factor.min(1.0)))
@@ -206,7 +215,7 @@ impl Verdicts {
             Collimation::Wave => "collimates (by the wave model)",
             Collimation::Fails => "does not collimate (wave model)",
             Collimation::Unverified => {
-                "collimation unverified (not geometric, wave model not run: see the optics warnings)"
+                "collimation unverified (not geometric, and the wave model was not run or its RCWA figure has not converged: see the optics warnings)"
             }
         };
         format!(
@@ -273,6 +282,19 @@ mod tests {
             simulated,
             transmission_normal: t,
             acceptance_fwhm_deg: fwhm,
+            converged: true,
+        }
+    }
+
+    /// An unconverged RCWA figure is no evidence: bright and with an edge, it gives no pass;
+    /// dark, no failure either; both unverified, with no wave factor.
+    #[test]
+    fn an_unconverged_sample_is_unverified_never_a_pass() {
+        for (t, fwhm) in [(0.6, Some(19.0)), (0.001, None)] {
+            let mut s = sample(Regime::Transitional, true, t, fwhm);
+            s.converged = false;
+            let good = sample(Regime::Transitional, true, 0.6, Some(20.0));
+            assert_eq!(collimation(&[good, s]), (Collimation::Unverified, None));
         }
     }
 

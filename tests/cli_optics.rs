@@ -482,9 +482,11 @@ fn schema_prints_json_schema() {
 }
 
 /// Issue 15: the wave rows of `optics`. The 7.5 µm design (a = 1 µm) is diffraction-limited
-/// at every default wavelength (N_F = a²/(λH) = 0.296, 0.242, 0.205, simulated) and warned
-/// about, naming the wave acceptance against α and T(0); the prototype (N_F ≈ 160–240) is
-/// geometric without a warning; the table keeps the paper's cut-off as "the paper's criterion".
+/// at every default wavelength (N_F = a²/(λH) = 0.296, 0.242, 0.205) and warned about; its
+/// square lattice is the 2-D RCWA's (issue 26), whose cost is above the summary's bound, so
+/// the rows say so (`not-simulated`, the reason in `note`, no wave figure) and quote the
+/// `soller wave --pitch … --method rcwa` command; the prototype (N_F ≈ 160–240) is geometric
+/// without a warning; the table keeps the paper's cut-off as "the paper's criterion".
 #[test]
 fn optics_wave_regime_rows() {
     let v = json_of(&[
@@ -502,13 +504,9 @@ fn optics_wave_regime_rows() {
             "{w}"
         );
         assert_eq!(w["regime"], "diffraction-limited");
-        assert_eq!(w["source"], "simulation");
-        assert!(w["transmission_normal"].as_f64().unwrap() < 0.5, "{w}");
-        assert!(
-            w["acceptance_fwhm_deg"].as_f64().unwrap()
-                > 2.0 * w["acceptance_fwhm_geometric_deg"].as_f64().unwrap(),
-            "{w}"
-        );
+        assert_eq!(w["source"], "not-simulated");
+        assert!(w["note"].as_str().unwrap().contains("2-D RCWA"), "{w}");
+        assert_eq!(w["transmission_normal"].as_f64().unwrap(), 1.0);
         let half = (l * 1e-3 / 1.0f64).to_degrees();
         assert!((w["diffraction_half_angle_deg"].as_f64().unwrap() - half).abs() < 1e-6);
     }
@@ -518,7 +516,9 @@ fn optics_wave_regime_rows() {
     assert!(
         w0.contains("diffraction-limited")
             && w0.contains("α = ")
-            && w0.contains("normal incidence"),
+            && w0.contains("not run")
+            && w0.contains("--pitch 2um --method rcwa`")
+            && !w0.contains("wave acceptance FWHM"),
         "{w0}"
     );
     let o = soller(&["optics", "--design", &example("lithography-7p5um.json")]);

@@ -420,12 +420,11 @@ fn impossible_points_are_skipped_not_nan() {
 
 /// The `wave` column: for the paper's 7.5 µm design, every row's Fresnel number is a²/(λH)
 /// recomputed here at the row's wavelength (the design's longest, 650 nm), the regime follows
-/// the documented thresholds, and T(0) and the FWHM are the wave model's own acceptance of
-/// that hole (run here, independently of explore); the CSV carries the same figures. The
-/// prototype's rows are geometric and labelled so (no simulation).
+/// the documented thresholds, and the figures are the summary's: its square lattice is the
+/// RCWA's, above the summary's cost bound, so `not-simulated` (issue 26); the CSV carries the
+/// same figures. The prototype's rows are geometric and labelled so (no simulation).
 #[test]
 fn wave_column_is_filled() {
-    use soller::wave::{self, Hole, WallIndex};
     let (j, dir) = explore_json(
         &example("lithography-7p5um.json"),
         &["height=6 um:9 um:3", "pitch=2 um:3 um:2"],
@@ -452,13 +451,13 @@ fn wave_column_is_filled() {
             "diffraction-limited"
         };
         assert_eq!(w["regime"], want_regime, "N_F = {nf}");
-        assert_eq!(w["source"], "simulation");
-        let acc = wave::acceptance(&Hole::new(a, h, l, WallIndex::BLACK_RESIN).unwrap()).unwrap();
-        assert!((f(&w["transmission_normal"]) - acc.transmission_normal).abs() < 1e-12);
-        assert!((f(&w["acceptance_fwhm_deg"]) - acc.fwhm_deg.unwrap()).abs() < 1e-9);
-        assert!(f(&w["acceptance_fwhm_deg"]) > f(&w["acceptance_fwhm_geometric_deg"]));
+        // Square lattices are the RCWA's (issue 26); at these periods (Λ/λ ≥ 3) its cost is
+        // above the summary's bound, so the rows are geometric stand-ins labelled so.
+        assert_eq!(w["source"], "not-simulated", "{w}");
+        assert_eq!(f(&w["transmission_normal"]), 1.0);
+        assert!(w["converged"].is_null());
         assert_eq!(cells[col("wave_regime")], want_regime);
-        assert_eq!(cells[col("wave_source")], "simulation");
+        assert_eq!(cells[col("wave_source")], "not-simulated");
         let t: f64 = cells[col("wave_transmission_normal")].parse().unwrap();
         assert!(same(t, f(&w["transmission_normal"])));
         let n: f64 = cells[col("fresnel_number")].parse().unwrap();

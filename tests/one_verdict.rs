@@ -400,18 +400,21 @@ fn quoted_wave_commands_run_as_pasted() {
         assert!(w.contains("not run"), "{w}");
         commands.extend(w.split('`').skip(1).step_by(2).map(str::to_string));
     }
-    // One command per wavelength, the same but for λ; each a full simulation of a 40 µm ×
-    // 300 µm hole (about a minute in a debug build), so the longest wavelength's (the smallest
-    // grid) is run as pasted and the others are checked to differ from it only in λ.
+    // One command per wavelength, the same but for λ: the 1-D RCWA of the slit lattice (issue
+    // 26), whose default orders cost minutes per angle in a debug build, so the longest
+    // wavelength's is run as pasted with the cheapest orders and one angle appended (every
+    // flag of the quote parses and the solver is the one named), and the others are checked
+    // to differ from it only in λ.
     assert_eq!(commands.len(), 3, "{commands:?}");
     let last = commands.last().unwrap();
+    assert!(last.contains("--pitch 41um --method rcwa-1d"), "{last}");
     for (c, nm) in commands.iter().zip(["450nm", "550nm", "650nm"]) {
         assert_eq!(c.replace(nm, "650nm"), *last);
     }
     let rest = last.strip_prefix("soller ").expect(last);
     let out = std::process::Command::new("sh")
         .arg("-c")
-        .arg(format!("\"$0\" {rest} --json"))
+        .arg(format!("\"$0\" {rest} --orders 3 --angles 0 --json"))
         .arg(bin)
         .output()
         .unwrap();
@@ -421,10 +424,8 @@ fn quoted_wave_commands_run_as_pasted() {
         String::from_utf8_lossy(&out.stderr)
     );
     let wave: Value = serde_json::from_slice(&out.stdout).unwrap();
-    // The simulation the warning points to is wider than geometry (≈ 19.5° against 7.63°).
-    let fwhm = wave["acceptance_fwhm_deg"].as_f64().unwrap();
-    let geo = wave["acceptance_fwhm_geometric_deg"].as_f64().unwrap();
-    assert!(fwhm > 1.5 * geo, "{last}: {fwhm} vs {geo}");
+    assert_eq!(wave["method"], "rcwa-1d");
+    assert_eq!(wave["pitch_um"], 41.0);
 }
 
 /// The report's verdict sentence, rendered in report.md, is the build's for every shipped

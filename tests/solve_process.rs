@@ -4,8 +4,9 @@
 //! * FDM at 15.19°: a passing design exists (H = 15 mm, g = 1.5 mm) although the minimum wall
 //!   with the tallest plate it allows does not pass; the search finds it, checked here against
 //!   an independent computation from the preset's figures.
-//! * Two-photon at 15.19°: the 5 µm plate the old rule picked does not collimate (T(0) =
-//!   0.003 at 650 nm); the search returns a design that collimates and gathers more light.
+//! * Two-photon at 15.19°: the 5 µm plate the old rule picked is not verified to collimate
+//!   (its lattice's RCWA is above the summary's cost bound; the single-hole BPM gave T(0) =
+//!   0.003 at 650 nm); the search returns a design that collimates.
 //! * Every process either yields a design the verdict passes, or names the limits that
 //!   conflict; the verdicts `solve --json` prints are the ones `soller build` writes.
 
@@ -187,10 +188,10 @@ fn two_photon_at_15_19_deg_collimates_and_beats_the_5um_plate() {
         "0.5 um",
     ]);
     let od = &old["verdicts"];
-    assert_eq!(od["collimation"], "fails", "{od}");
-    let l_old = od["light_gathering_effective"].as_f64().unwrap();
-    println!("effective L {l} against {l_old} at H = 5 µm");
-    assert!(l > 10.0 * l_old, "{l} vs {l_old}");
+    // Issue 26: its square lattice (Λ/λ ≈ 3) is the 2-D RCWA's, above the optics summary's
+    // cost bound, so its collimation is unverified (no BPM stand-in) rather than `fails`.
+    assert_eq!(od["collimation"], "unverified", "{od}");
+    assert!(od["light_gathering_effective"].is_null(), "{od}");
     // And at least the geometric light of that plate: the search gave nothing away.
     assert!(l >= od["light_gathering"].as_f64().unwrap() * (1.0 - 1e-6));
 }

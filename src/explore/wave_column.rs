@@ -4,13 +4,15 @@
 //!
 //! The wave figures of a point come from [`crate::optics::wave_rows`], the very function the
 //! optics report (and so `soller build`, its dry run and `soller optics`) uses: one call per
-//! distinct (a, H) over the point's wavelengths (the design's, or the varied one), in row
+//! distinct (Λ, a, H) over the point's wavelengths (the design's, or the varied one), in row
 //! order so that the choice of what to simulate is deterministic. Points whose every
 //! wavelength has N_F ≥ [`wave::NF_SIMULATE`] run no simulation (geometric values, so the
 //! 10⁴-point speed goal holds for mm-scale designs); the others are simulated while the budget
-//! of [`WAVE_BUDGET`] distinct (a, H) lasts, then given geometric stand-ins labelled
-//! `not-simulated`, whose verdict is `unverified` rather than a PASS. The calls run in
-//! parallel.
+//! of [`WAVE_BUDGET`] distinct (Λ, a, H) lasts and, for the square lattice's RCWA rows, while
+//! their summed [`wave::lattice_work`] stays within [`RCWA_BUDGET`] (each RCWA row costs up to
+//! [`wave::RCWA_SUMMARY_WORK`], far more than a BPM search); then they are given geometric
+//! stand-ins labelled `not-simulated`, whose verdict is `unverified` rather than a PASS. The
+//! calls run in parallel.
 
 use std::collections::BTreeMap;
 
@@ -26,6 +28,10 @@ use super::{ExploreError, Row, Spec};
 /// Most distinct (a, H) whose wave figures are simulated per exploration (each a few
 /// acceptance searches of about 20–30 propagations).
 pub const WAVE_BUDGET: usize = 32;
+
+/// Most summed RCWA work bound ([`wave::lattice_work`], Σ dim³) per exploration: four of the
+/// costliest rows the summary runs, about half a minute of one core in a release build.
+pub const RCWA_BUDGET: f64 = 4.0 * wave::RCWA_SUMMARY_WORK;
 
 /// The wave-optics figures of one row (see the module doc).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -44,9 +50,13 @@ pub struct WaveCell {
     pub acceptance_fwhm_deg: Option<f64>,
     /// Geometric FWHM 2·atan(a/(2H)), degrees.
     pub acceptance_fwhm_geometric_deg: f64,
-    /// `simulation`, `geometric` (N_F ≥ the simulation threshold) or `not-simulated` (grid
-    /// or budget exceeded: geometric values although the regime is not geometric).
+    /// `rcwa`, `rcwa-1d` (the lattice's RCWA), `simulation` (the BPM of one hole), `geometric`
+    /// (N_F ≥ the simulation threshold) or `not-simulated` (cost or budget exceeded: geometric
+    /// values although the regime is not geometric).
     pub source: String,
+    /// RCWA: whether the figures converged (N against ≈ 1.5 N orders); absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub converged: Option<bool>,
 }
 
 /// The wavelengths a row is judged at: the varied one, or the design's.
@@ -58,11 +68,12 @@ fn wavelengths_of(r: &Row, spec: &Spec) -> Vec<f64> {
     }
 }
 
-/// A row's wave key: (a, H, wavelengths) as bits.
-type Key = (u64, u64, Vec<u64>);
+/// A row's wave key: (Λ, a, H, wavelengths) as bits.
+type Key = (u64, u64, u64, Vec<u64>);
 
 fn key_of(r: &Row, spec: &Spec) -> Key {
     (
+        r.pitch_mm.to_bits(),
         r.hole_mm.to_bits(),
         r.height_mm.to_bits(),
         wavelengths_of(r, spec)
@@ -87,6 +98,7 @@ impl WavePlan {
         let shape: HoleShape = spec.collimator.lattice.hole_shape();
         let mut simulate = BTreeMap::new();
         let mut budget = WAVE_BUDGET;
+        let mut rcwa_budget = RCWA_BUDGET;
         for r in rows {
             let k = key_of(r, spec);
             if simulate.contains_key(&k) {
@@ -97,12 +109,24 @@ impl WavePlan {
                 HoleShape::Hexagon => wave::hexagon_widths(a).0.min(wave::hexagon_widths(a).1),
                 _ => a,
             };
-            let needs = wavelengths_of(r, spec)
+            let ls: Vec<f64> = wavelengths_of(r, spec)
+                .into_iter()
+                .filter(|&l| wave::fresnel_number(widest, h, l) < wave::NF_SIMULATE)
+                .collect();
+            // The RCWA rows' work, as the summary would run them (over its own bound they are
+            // not run, so they cost nothing here).
+            let work: f64 = ls
                 .iter()
-                .any(|&l| wave::fresnel_number(widest, h, l) < wave::NF_SIMULATE);
-            let sim = needs && budget > 0;
+                .map(|&l| {
+                    let m = crate::optics::row_method(r.pitch_mm, shape, l);
+                    let w = wave::lattice_work(m, r.pitch_mm, l);
+                    if w <= wave::RCWA_SUMMARY_WORK { w } else { 0.0 }
+                })
+                .sum();
+            let sim = !ls.is_empty() && budget > 0 && work <= rcwa_budget;
             if sim {
                 budget -= 1;
+                rcwa_budget -= work;
             }
             simulate.insert(k, sim);
         }
@@ -131,22 +155,29 @@ pub(super) fn fill_wave(
             order.push(k);
         }
     }
-    let plan: Vec<(f64, f64, Vec<f64>, bool)> = order
+    type Planned = (f64, f64, f64, Vec<f64>, bool);
+    let plan: Vec<Planned> = order
         .iter()
         .map(|k| {
-            let (a, h, ls) = k;
+            let (p, a, h, ls) = k;
             let ls: Vec<f64> = ls.iter().map(|l| f64::from_bits(*l)).collect();
             let simulate = wave_plan.simulate.get(k).copied().unwrap_or(false);
-            (f64::from_bits(*a), f64::from_bits(*h), ls, simulate)
+            (
+                f64::from_bits(*p),
+                f64::from_bits(*a),
+                f64::from_bits(*h),
+                ls,
+                simulate,
+            )
         })
         .collect();
     let computed: Vec<Vec<WaveRow>> = plan
         .par_iter()
-        .map(|(a, h, ls, simulate)| {
+        .map(|(p, a, h, ls, simulate)| {
             if ls.is_empty() {
                 return Ok(Vec::new());
             }
-            crate::optics::wave_rows_with(*h, *a, shape, ls, wall, *simulate)
+            crate::optics::wave_rows_with(*h, *p, *a, shape, ls, wall, *simulate)
         })
         .collect::<Result<_, crate::optics::OpticsError>>()
         .map_err(|e| ExploreError::Optics(Box::new(e)))?;
@@ -172,6 +203,7 @@ pub(super) fn fill_wave(
                 acceptance_fwhm_deg: w.acceptance_fwhm_deg,
                 acceptance_fwhm_geometric_deg: w.acceptance_fwhm_geometric_deg,
                 source: w.source.to_string(),
+                converged: w.converged,
             });
     }
     Ok(samples)

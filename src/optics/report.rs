@@ -121,10 +121,15 @@ pub struct WaveRow {
     /// Diffraction half-angle λ/a, degrees.
     #[serde(serialize_with = "ser_f64")]
     pub diffraction_half_angle_deg: f64,
-    /// T(0): power leaving the exit over power incident on the entrance, normal incidence.
+    /// T(0) per hole: power leaving the exit over power incident on the hole's entrance,
+    /// normal incidence, unpolarised. For the BPM (one hole) that is its T; for the RCWA of the
+    /// lattice it is the per-cell transmission divided by the open fraction ((a/Λ)² for
+    /// `rcwa`, a/Λ for `rcwa-1d`): `soller wave`'s `transmission_hole` at θ = 0, so 1 is the
+    /// geometric open hole either way. Where `converged` is false, the refined estimate.
     #[serde(serialize_with = "ser_f64")]
     pub transmission_normal: f64,
-    /// FWHM of T(θ), degrees; null when T stays above half up to 89°.
+    /// FWHM of T(θ), degrees; null when T stays above half up to 89° (BPM) or 85° (RCWA), or
+    /// when the RCWA figure has not converged.
     #[serde(serialize_with = "ser_opt_f64")]
     pub acceptance_fwhm_deg: Option<f64>,
     /// Geometric FWHM 2·atan(a/(2H)), degrees.
@@ -136,10 +141,45 @@ pub struct WaveRow {
     pub alpha_geometric_deg: f64,
     /// `geometric`, `transitional` or `diffraction-limited` (by Fresnel number).
     pub regime: Regime,
-    /// `simulation` (the wave model ran), `geometric` (N_F ≥ 50: geometric values, and
-    /// geometry holds) or `not-simulated` (N_F < 50 but the grid is too large for the
-    /// summary: geometric stand-ins, not wave figures; `soller wave` gives the simulation).
+    /// Which model gave the figures: `rcwa` (the 2-D RCWA of the square lattice, Λ/λ ≤ 8) or
+    /// `rcwa-1d` (the 1-D RCWA of the slit lattice, Λ/λ > 8), as `soller wave --method auto`
+    /// chooses, for a square lattice of square holes; `simulation` (the scalar BPM of one hole:
+    /// hexagonal and round holes, which the RCWA does not model); `geometric` (N_F ≥ 50:
+    /// geometric values, and geometry holds) or `not-simulated` (N_F < 50 but the model is
+    /// too costly for the summary, `note` says why: geometric stand-ins, not wave figures;
+    /// `soller wave` gives the simulation).
     pub source: &'static str,
+    /// RCWA rows: the refined order count of the figures (all (m, n) for `rcwa`); null
+    /// otherwise (absent).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub orders: Option<usize>,
+    /// RCWA rows: the largest change of T, T_s, T_p or T_0th between N and ≈ 1.5 N orders over
+    /// every angle solved; absent otherwise.
+    #[serde(
+        serialize_with = "ser_opt_f64",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub convergence_delta: Option<f64>,
+    /// RCWA rows: whether T(0) and every angle the FWHM rests on converged (change within
+    /// 0.01·T + 1e-5); an unconverged row is not a verdict (collimation `unverified`). Absent
+    /// for the BPM and geometric rows.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub converged: Option<bool>,
+    /// Why a row is `not-simulated`; absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
+}
+
+impl WaveRow {
+    /// True when a wave model (BPM or RCWA) gave the row's figures.
+    pub fn is_simulated(&self) -> bool {
+        matches!(self.source, "simulation" | "rcwa" | "rcwa-1d")
+    }
+
+    /// True for the RCWA rows.
+    pub fn is_rcwa(&self) -> bool {
+        matches!(self.source, "rcwa" | "rcwa-1d")
+    }
 }
 
 /// One row of the ray-count table (Eq. 4).
@@ -249,19 +289,146 @@ pub fn report(input: &OpticsInput) -> Result<OpticsReport, OpticsError> {
     report_with_wall(input, WallIndex::BLACK_RESIN)
 }
 
-/// The wave rows of a hole: per wavelength (and per direction for hexagons) the Fresnel
-/// number, the regime, and T(0) and the acceptance FWHM — simulated where N_F <
-/// [`wave::NF_SIMULATE`] and the grid is at most [`SUMMARY_WORK`], geometric (labelled so)
-/// beyond. The wave model is the flat hole
-/// even for a bent plate; round holes are modelled as a slit of their diameter.
+/// The wave rows of a lattice of pitch `pitch` and holes `hole` of `shape`: per wavelength
+/// (and per direction for hexagons) the Fresnel number, the regime, and T(0) (per hole, see
+/// [`WaveRow::transmission_normal`]) and the acceptance FWHM where N_F <
+/// [`wave::NF_SIMULATE`]:
+///
+/// * square holes (the square lattice): the RCWA that `soller wave --method auto` picks (2-D
+///   when Λ/λ ≤ [`wave::AUTO_2D_MAX_PERIOD_WAVELENGTHS`], else the 1-D slit lattice),
+///   unpolarised, by [`wave::lattice_acceptance`] (T(0) and the fewest angles that find the
+///   half maximum), when its [`wave::lattice_work`] is at most [`wave::RCWA_SUMMARY_WORK`];
+///   beyond, `not-simulated` with the reason in `note`;
+/// * hexagonal and round holes (not in the RCWA): the scalar BPM of one hole, slit-like (a
+///   round hole as a slit of its diameter), while its grid is at most [`SUMMARY_WORK`];
+/// * geometric values (labelled so) beyond N_F ≥ [`wave::NF_SIMULATE`].
+///
+/// The wave model is the flat plate even for a bent one.
 pub fn wave_rows(
     height: f64,
+    pitch: f64,
     hole: f64,
     shape: HoleShape,
     wavelengths: &[f64],
     wall: WallIndex,
 ) -> Result<Vec<WaveRow>, OpticsError> {
-    wave_rows_with(height, hole, shape, wavelengths, wall, true)
+    wave_rows_with(height, pitch, hole, shape, wavelengths, wall, true)
+}
+
+/// The solver a wave row of the summary would run at wavelength `l` (N_F below
+/// [`wave::NF_SIMULATE`]): the RCWA `auto` picks for square holes, the BPM otherwise.
+pub fn row_method(pitch: f64, shape: HoleShape, l: f64) -> wave::Method {
+    match shape {
+        HoleShape::Square => match wave::choose_method(None, Some(pitch), l) {
+            Ok((m, _)) => m,
+            Err(_) => wave::Method::Bpm,
+        },
+        HoleShape::Hexagon | HoleShape::Circle => wave::Method::Bpm,
+    }
+}
+
+/// The simulated figures of one row, as memoised.
+#[derive(Debug, Clone, PartialEq)]
+struct Simulated {
+    t0: f64,
+    fwhm: Option<f64>,
+    source: &'static str,
+    orders: Option<usize>,
+    delta: Option<f64>,
+    converged: Option<bool>,
+}
+
+/// One row's simulation (memoised): `Ok(None)` when it is too large for the summary, with the
+/// reason.
+fn simulate_row(
+    height: f64,
+    pitch: f64,
+    a: f64,
+    shape: HoleShape,
+    l: f64,
+    wall: WallIndex,
+) -> Result<Result<Simulated, String>, OpticsError> {
+    let method = row_method(pitch, shape, l);
+    if method != wave::Method::Bpm {
+        let w = wave::lattice_work(method, pitch, l);
+        if w > wave::RCWA_SUMMARY_WORK {
+            return Ok(Err(format!(
+                "the {} of this lattice (Λ/λ = {}) would cost up to {:.2e} in dim³ eigen-work, above the summary's {:.0e}",
+                match method {
+                    wave::Method::Rcwa => "2-D RCWA (rcwa)",
+                    _ => "1-D RCWA of the slit lattice (rcwa-1d)",
+                },
+                round_sig(pitch / l, 4),
+                w,
+                wave::RCWA_SUMMARY_WORK
+            )));
+        }
+    }
+    let code = match method {
+        wave::Method::Bpm => 0u64,
+        wave::Method::Rcwa => 1,
+        wave::Method::Rcwa1d => 2,
+    };
+    // The BPM of one hole does not depend on the pitch.
+    let p = if method == wave::Method::Bpm {
+        0.0
+    } else {
+        pitch
+    };
+    let key = [
+        a.to_bits(),
+        height.to_bits(),
+        l.to_bits(),
+        wall.n.to_bits(),
+        wall.kappa.to_bits(),
+        p.to_bits(),
+        code,
+    ];
+    if let Some(hit) = acceptance_cache::get(&key) {
+        return Ok(hit.ok_or_else(|| bpm_too_large(a, height, l)));
+    }
+    let sim = match method {
+        wave::Method::Bpm => {
+            let h = wave::Hole::new(a, height, l, wall)?;
+            match wave::Grid::auto(&h) {
+                Ok(g) if (g.points * g.steps) as f64 <= SUMMARY_WORK => {
+                    let acc = wave::acceptance_on(&h, &g)?;
+                    Some(Simulated {
+                        t0: acc.transmission_normal,
+                        fwhm: acc.fwhm_deg,
+                        source: "simulation",
+                        orders: None,
+                        delta: None,
+                        converged: None,
+                    })
+                }
+                Ok(_) | Err(wave::WaveError::GridTooLarge { .. }) => None,
+                Err(e) => return Err(e.into()),
+            }
+        }
+        m => {
+            let r = wave::lattice_acceptance(m, pitch, a, height, l, wall)?;
+            Some(Simulated {
+                t0: r.transmission_hole,
+                fwhm: r.fwhm_deg,
+                source: m.as_str(),
+                orders: Some(r.orders),
+                delta: Some(r.delta),
+                converged: Some(r.converged),
+            })
+        }
+    };
+    acceptance_cache::put(key, sim.clone());
+    Ok(sim.ok_or_else(|| bpm_too_large(a, height, l)))
+}
+
+fn bpm_too_large(a: f64, height: f64, l: f64) -> String {
+    format!(
+        "the scalar BPM grid of one {} × {} hole at {} nm exceeds the summary's {SUMMARY_WORK:e} point-steps",
+        format_length(a),
+        format_length(height),
+        round_sig(l * 1e6, 6)
+    )
 }
 
 /// [`wave_rows`], simulating only when `simulate` (else every row below
@@ -269,6 +436,7 @@ pub fn wave_rows(
 /// it once its simulation budget is spent.
 pub fn wave_rows_with(
     height: f64,
+    pitch: f64,
     hole: f64,
     shape: HoleShape,
     wavelengths: &[f64],
@@ -293,31 +461,21 @@ pub fn wave_rows_with(
             positive("wavelength", l)?;
             let nf = wave::fresnel_number(a, height, l);
             let geo = wave::geometric_fwhm_rad(a, height).to_degrees();
-            let simulated = if simulate && nf < wave::NF_SIMULATE {
-                let key = [a, height, l, wall.n, wall.kappa].map(f64::to_bits);
-                match acceptance_cache::get(&key) {
-                    Some(hit) => hit,
-                    None => {
-                        let h = wave::Hole::new(a, height, l, wall)?;
-                        let acc = match wave::Grid::auto(&h) {
-                            Ok(g) if (g.points * g.steps) as f64 <= SUMMARY_WORK => {
-                                Some(wave::acceptance_on(&h, &g)?)
-                            }
-                            Ok(_) | Err(wave::WaveError::GridTooLarge { .. }) => None,
-                            Err(e) => return Err(e.into()),
-                        };
-                        acceptance_cache::put(key, acc.clone());
-                        acc
-                    }
-                }
-            } else {
+            let simulated = if nf >= wave::NF_SIMULATE {
                 None
+            } else if simulate {
+                Some(simulate_row(height, pitch, a, shape, l, wall)?)
+            } else {
+                Some(Err(
+                    "the exploration's wave budget is spent (explore's WAVE_BUDGET)".to_string(),
+                ))
             };
-            let (t0, fwhm, source) = match simulated {
-                Some(acc) => (acc.transmission_normal, acc.fwhm_deg, "simulation"),
-                None if nf >= wave::NF_SIMULATE => (1.0, Some(geo), "geometric"),
-                None => (1.0, Some(geo), "not-simulated"),
+            let (t0, fwhm, source, note) = match &simulated {
+                Some(Ok(s)) => (s.t0, s.fwhm, s.source, None),
+                None => (1.0, Some(geo), "geometric", None),
+                Some(Err(why)) => (1.0, Some(geo), "not-simulated", Some(why.clone())),
             };
+            let sim = simulated.and_then(Result::ok);
             Ok(WaveRow {
                 wavelength_nm: l * 1e6,
                 direction,
@@ -333,39 +491,45 @@ pub fn wave_rows_with(
                 alpha_geometric_deg: finite("geometric α", alpha_flat_rad(height, a).to_degrees())?,
                 regime: wave::regime(nf),
                 source,
+                orders: sim.as_ref().and_then(|s| s.orders),
+                convergence_delta: sim.as_ref().and_then(|s| s.delta),
+                converged: sim.as_ref().and_then(|s| s.converged),
+                note,
             })
         })
         .collect()
 }
 
-/// A bounded memo of the summary's acceptance searches, keyed by the exact inputs (hole,
-/// height, wavelength, wall index as bit patterns): the same design evaluated again (the
-/// build after its dry run, an explore point at the design's own dimensions, the studio
-/// re-evaluating as the user types) reuses the search instead of repeating it. The result is
-/// the same either way (the search is deterministic), so outputs do not depend on the cache.
+/// A bounded memo of the summary's wave simulations, keyed by the exact inputs (hole,
+/// height, wavelength, wall index, pitch as bit patterns, and the solver): the same design
+/// evaluated again (the build after its dry run, an explore point at the design's own
+/// dimensions, the studio re-evaluating as the user types) reuses the simulation instead of
+/// repeating it. The result is the same either way (every solver is deterministic), so
+/// outputs do not depend on the cache.
 mod acceptance_cache {
     use std::collections::HashMap;
     use std::sync::{Mutex, OnceLock};
 
-    use crate::wave::Acceptance;
+    use super::Simulated;
 
     /// Entries kept before the memo is cleared (each is a few hundred bytes).
     const MAX_ENTRIES: usize = 4096;
 
-    type Key = [u64; 5];
+    /// (a, H, λ, n, κ, Λ (0 for the BPM), solver code).
+    type Key = [u64; 7];
 
-    fn memo() -> &'static Mutex<HashMap<Key, Option<Acceptance>>> {
-        static MEMO: OnceLock<Mutex<HashMap<Key, Option<Acceptance>>>> = OnceLock::new();
+    fn memo() -> &'static Mutex<HashMap<Key, Option<Simulated>>> {
+        static MEMO: OnceLock<Mutex<HashMap<Key, Option<Simulated>>>> = OnceLock::new();
         MEMO.get_or_init(|| Mutex::new(HashMap::new()))
     }
 
-    /// The memoised search, when there is one (`Some(None)`: the grid was too large).
-    pub(super) fn get(key: &Key) -> Option<Option<Acceptance>> {
+    /// The memoised simulation, when there is one (`Some(None)`: the BPM grid was too large).
+    pub(super) fn get(key: &Key) -> Option<Option<Simulated>> {
         memo().lock().ok()?.get(key).cloned()
     }
 
-    /// Remembers a search; clears the memo when it is full.
-    pub(super) fn put(key: Key, value: Option<Acceptance>) {
+    /// Remembers a simulation; clears the memo when it is full.
+    pub(super) fn put(key: Key, value: Option<Simulated>) {
         if let Ok(mut m) = memo().lock() {
             if m.len() >= MAX_ENTRIES {
                 m.clear();
@@ -381,10 +545,28 @@ mod acceptance_cache {
 pub const SUMMARY_WORK: f64 = 1.0e6;
 
 /// The `soller wave` command that simulates one wave row, runnable as pasted: every value
-/// with its unit, no placeholder.
-pub fn wave_command(w: &WaveRow, height: f64, wall: WallIndex) -> String {
+/// with its unit, no placeholder. For a square lattice it gives the pitch and the solver of
+/// the row ([`row_method`]), so that it prints the row's T(0) (as `transmission_hole`) and the
+/// full curve.
+pub fn wave_command(
+    w: &WaveRow,
+    height: f64,
+    pitch: f64,
+    shape: HoleShape,
+    wall: WallIndex,
+) -> String {
+    let l = w.wavelength_nm * 1e-6;
+    let method = row_method(pitch, shape, l);
+    let lattice = match method {
+        wave::Method::Bpm => String::new(),
+        m => format!(
+            " --pitch {}um --method {}",
+            round_sig(pitch * 1e3, 6),
+            m.as_str()
+        ),
+    };
     format!(
-        "soller wave --hole {}um --height {}um --wavelength {}nm --wall-index {}",
+        "soller wave --hole {}um --height {}um --wavelength {}nm --wall-index {}{lattice}",
         round_sig(w.hole_um, 6),
         round_sig(height * 1e3, 6),
         round_sig(w.wavelength_nm, 6),
@@ -394,15 +576,18 @@ pub fn wave_command(w: &WaveRow, height: f64, wall: WallIndex) -> String {
 
 /// The warnings of [`OpticsReport::wave_warnings`]: every row that is not geometric names its
 /// regime and, where the wave model ran, the wave acceptance against α and the transmission
-/// at normal incidence; where it did not run (grid too large for the summary), it says so and
-/// quotes the `soller wave` command that gives the curve, with no number labelled "wave". A
-/// geometric row whose simulated FWHM departs from the geometric one by more than 10 % (wall
-/// reflections at grazing incidence) is named too. `height` (mm) and `wall` complete the
-/// quoted command.
+/// at normal incidence, with the model (BPM or RCWA and its orders); where an RCWA figure has
+/// not converged, it says so (and gives no figure as a result); where no model ran (too
+/// costly for the summary), it says why and quotes the `soller wave` command that gives the
+/// curve, with no number labelled "wave". A geometric row whose simulated FWHM departs from
+/// the geometric one by more than 10 % (wall reflections at grazing incidence) is named too.
+/// `height`, `pitch` (mm), `shape` and `wall` complete the quoted command.
 pub fn wave_warnings(
     rows: &[WaveRow],
     alpha_deg: f64,
     height: f64,
+    pitch: f64,
+    shape: HoleShape,
     wall: WallIndex,
 ) -> Vec<String> {
     let mut out = Vec::new();
@@ -417,24 +602,40 @@ pub fn wave_warnings(
         let fwhm = w.acceptance_fwhm_deg.map_or("above 178°".to_string(), |f| {
             format!("{}°", round_sig(f, 3))
         });
-        let simulated = w.source == "simulation";
+        let unconverged = w.converged == Some(false);
+        let simulated = w.is_simulated() && !unconverged;
+        let model = match (w.source, w.orders) {
+            ("simulation", _) => "scalar BPM of one hole".to_string(),
+            (m, Some(n)) => format!("{m}, {n} orders, unpolarised, per hole"),
+            (m, None) => m.to_string(),
+        };
         let departs = w
             .acceptance_fwhm_deg
             .is_none_or(|f| (f / w.acceptance_fwhm_geometric_deg - 1.0).abs() > 0.10);
         if w.regime != Regime::Geometric {
             let figures = if simulated {
                 format!(
-                    "wave acceptance FWHM {fwhm} against α = {}° (geometric FWHM {}°), wave transmission at normal incidence {} (simulation)",
+                    "wave acceptance FWHM {fwhm} against α = {}° (geometric FWHM {}°), wave transmission at normal incidence {} ({model})",
                     round_sig(alpha_deg, 4),
                     round_sig(w.acceptance_fwhm_geometric_deg, 3),
                     round_sig(w.transmission_normal, 3),
                 )
+            } else if unconverged {
+                format!(
+                    "the {} figures have not converged ({} orders change them by up to {} against ≈ 2/3 of the orders, above 0.01·T + 1e-5), so no wave acceptance or transmission is given and the collimation is unverified: geometric α = {}°; `{}` shows the curve with its convergence",
+                    w.source,
+                    w.orders.unwrap_or(0),
+                    round_sig(w.convergence_delta.unwrap_or(0.0), 3),
+                    round_sig(alpha_deg, 4),
+                    wave_command(w, height, pitch, shape, wall)
+                )
             } else {
                 format!(
-                    "the wave model was not run here (its grid is too large for the summary), so no wave acceptance or transmission is given: geometric α = {}°, geometric FWHM {}°; `{}` simulates it",
+                    "the wave model was not run here ({}), so no wave acceptance or transmission is given: geometric α = {}°, geometric FWHM {}°; `{}` simulates it",
+                    w.note.as_deref().unwrap_or("too costly for the summary"),
                     round_sig(alpha_deg, 4),
                     round_sig(w.acceptance_fwhm_geometric_deg, 3),
-                    wave_command(w, height, wall)
+                    wave_command(w, height, pitch, shape, wall)
                 )
             };
             out.push(format!(
@@ -445,7 +646,7 @@ pub fn wave_warnings(
             ));
         } else if simulated && departs {
             out.push(format!(
-                "λ = {} nm{dir}: geometric by Fresnel number ({}), but the walls reflect at grazing incidence: wave acceptance FWHM {fwhm} against the geometric {}° (α = {}°)",
+                "λ = {} nm{dir}: geometric by Fresnel number ({}), but the walls reflect at grazing incidence: wave acceptance FWHM {fwhm} against the geometric {}° (α = {}°, {model})",
                 round_sig(w.wavelength_nm, 6),
                 round_sig(w.fresnel_number, 3),
                 round_sig(w.acceptance_fwhm_geometric_deg, 3),
@@ -553,8 +754,15 @@ pub fn report_with_wall(
             });
         }
     }
-    let wave = wave_rows(height, a, input.hole, &input.wavelengths, wall_index)?;
-    let wave_warnings = wave_warnings(&wave, alpha.to_degrees(), height, wall_index);
+    let wave = wave_rows(height, pitch, a, input.hole, &input.wavelengths, wall_index)?;
+    let wave_warnings = wave_warnings(
+        &wave,
+        alpha.to_degrees(),
+        height,
+        pitch,
+        input.hole,
+        wall_index,
+    );
     Ok(OpticsReport {
         inputs: ReportInputs {
             height_mm: height,

@@ -145,12 +145,32 @@ pub fn render_table(r: &OpticsReport) -> String {
         let fwhm = w
             .acceptance_fwhm_deg
             .map_or("> 178".to_string(), |f| format!("{}", round_sig(f, 4)));
+        let command = || {
+            crate::optics::wave_command(
+                w,
+                r.inputs.height_mm,
+                r.inputs.pitch_mm,
+                r.inputs.hole_shape,
+                r.wall_index,
+            )
+        };
         let figures = match w.source {
-            "simulation" => format!(
-                "wave T(0) = {}, wave FWHM {}° vs geometric {}° (simulation, walls {})",
+            _ if w.converged == Some(false) => format!(
+                "{} not converged at {} orders (change {}): no wave figure; `{}`",
+                w.source,
+                w.orders.unwrap_or(0),
+                round_sig(w.convergence_delta.unwrap_or(0.0), 3),
+                command()
+            ),
+            "simulation" | "rcwa" | "rcwa-1d" => format!(
+                "wave T(0) = {}, wave FWHM {}° vs geometric {}° ({}, walls {})",
                 round_sig(w.transmission_normal, 4),
                 fwhm,
                 round_sig(w.acceptance_fwhm_geometric_deg, 4),
+                match w.orders {
+                    Some(n) => format!("{}, {n} orders, per hole", w.source),
+                    None => "BPM of one hole".to_string(),
+                },
                 r.wall_index
             ),
             "geometric" => format!(
@@ -158,9 +178,10 @@ pub fn render_table(r: &OpticsReport) -> String {
                 round_sig(w.acceptance_fwhm_geometric_deg, 4)
             ),
             _ => format!(
-                "wave model not run here (grid too large for the summary): geometric FWHM {}°; `{}`",
+                "wave model not run here ({}): geometric FWHM {}°; `{}`",
+                w.note.as_deref().unwrap_or("too costly for the summary"),
                 round_sig(w.acceptance_fwhm_geometric_deg, 4),
-                crate::optics::wave_command(w, r.inputs.height_mm, r.wall_index)
+                command()
             ),
         };
         let _ = writeln!(
