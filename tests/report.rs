@@ -429,13 +429,9 @@ fn every_example_reports() {
         let d = example(name);
         let (dir, paths) = write(&d, None);
         // report.html, report.md and six figures (the 3D preview is the sixth), and the
-        // wave T(θ) figure for the diffraction-limited 7.5 µm design, the blur map across
-        // the film for the bent honeycomb disc.
-        let want = if name == "lithography-7p5um.json" || name == "honeycomb-disc.json" {
-            9
-        } else {
-            8
-        };
+        // blur map across the film for the bent honeycomb disc (the 7.5 µm design's square
+        // lattice is the RCWA's, above the summary's cost bound: no wave T(θ) figure, a note).
+        let want = if name == "honeycomb-disc.json" { 9 } else { 8 };
         assert_eq!(paths.len(), want, "{name}");
         assert!(dir.path().join("report.html").is_file());
         // Engineering formatting (issue 14): outside the file table and the resolved design's

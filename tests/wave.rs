@@ -499,6 +499,10 @@ fn report_dir(json: &str) -> tempfile::TempDir {
 /// dashed one max(0, 1 − H·tanθ/a); Fig. 5 of the same report uses the wave response, one
 /// window and scale bar per distance, and says "unresolved" where 110 µm-class pixels sit on
 /// a 2 µm lattice. The prototype gets no T(θ) figure, and a one-line note instead.
+///
+/// Issue 26: the figure draws the model of the optics rows, so the square lattice (the RCWA's,
+/// above the summary's cost bound at Λ/λ = 3.6) gets no curve and a note naming the command,
+/// and the single-hole BPM curve is checked on the hexagonal lattice of the same hole.
 #[test]
 fn report_wave_figure_and_psf_panels() {
     let dir = report_dir(
@@ -506,7 +510,20 @@ fn report_wave_figure_and_psf_panels() {
             "outline": {"rectangle": {"width": "0.1 mm", "depth": "0.1 mm"}}, "border": "10 um"},
             "optics": {"wavelengths": ["550 nm"], "distances": ["3 cm", "13 cm"]}}"#,
     );
-    let svg = std::fs::read_to_string(dir.path().join("figures/fig-wave.svg")).unwrap();
+    assert!(!dir.path().join("figures/fig-wave.svg").exists());
+    let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    assert!(
+        md.contains("above the summary's cost bound") && md.contains("--pitch 2um --method rcwa`"),
+        "{md}"
+    );
+    let hex = report_dir(
+        r#"{"name": "litho-hex", "collimator": {"height": "7.5 um", "pitch": "2 um", "wall": "1 um",
+            "lattice": "hexagonal",
+            "outline": {"rectangle": {"width": "0.1 mm", "depth": "0.1 mm"}}, "border": "10 um"},
+            "optics": {"wavelengths": ["550 nm"], "distances": ["3 cm", "13 cm"]}}"#,
+    );
+    let svg = std::fs::read_to_string(hex.path().join("figures/fig-wave.svg")).unwrap();
+    assert!(svg.contains("data-method=\"bpm\""));
     let lines = tags(&svg, "polyline", "class=\"series\"");
     assert_eq!(lines.len(), 2, "one wave curve and the geometric one");
     let wave_line = lines
@@ -596,15 +613,18 @@ fn report_wave_figure_and_psf_panels() {
 }
 
 /// Not geometric → `solve` and the fabrication path (`build`'s summary, the report's
-/// fabrication section) warn on stderr and in JSON, naming the wave acceptance against α and
-/// the transmission at normal incidence; the prototype raises no such warning.
+/// fabrication section) warn on stderr and in JSON, naming the regime and α; the 7.5 µm
+/// design's square lattice is the RCWA's, above the summary's cost bound (issue 26), so the
+/// warning says the wave model was not run and quotes the `--method rcwa` command rather than
+/// a wave figure; the prototype raises no such warning.
 #[test]
 fn fab_and_solve_warn_when_not_geometric() {
     let named = |s: &str| {
         s.contains("diffraction-limited")
-            && s.contains("wave acceptance FWHM")
-            && s.contains("against α = 15.19°")
-            && s.contains("transmission at normal incidence")
+            && s.contains("α = 15.19°")
+            && s.contains("not run here")
+            && s.contains("--method rcwa`")
+            && !s.contains("wave acceptance FWHM")
     };
     let out = soller(&[
         "solve",

@@ -1,6 +1,13 @@
-//! The report's wave-optics figure: the angular transmission T(θ) of one hole from the
-//! scalar wave model ([`crate::wave`]), one curve per wavelength at which the design is not
-//! geometric, against the geometric T_geo(θ) = max(0, 1 − H·tan θ/a).
+//! The report's wave-optics figure: the angular transmission T(θ) from the model the optics
+//! summary's wave rows use ([`crate::optics::row_method`]), one curve per wavelength at which
+//! the design is not geometric, against the geometric T_geo(θ) = max(0, 1 − H·tan θ/a):
+//!
+//! * square lattices: the lattice's RCWA (`rcwa` or `rcwa-1d`, as `soller wave --method auto`
+//!   picks), unpolarised with s and p beside it, per hole (per-cell T over the open fraction,
+//!   the rows' convention), at [`FIGURE_RCWA_ANGLES`] angles, converged points only; drawn
+//!   only when [`wave::lattice_work`] is within [`wave::RCWA_SUMMARY_WORK`] (the figure's
+//!   angles cost no more than the row's bound), else named in the note with the command;
+//! * hexagonal and round holes: the scalar BPM of one hole.
 //!
 //! A geometric design (every wavelength at Fresnel number a²/(λH) ≥ [`wave::NF_GEOMETRIC`])
 //! gets no figure, only the one-line note of [`geometric_note`]. The curves carry their data
@@ -18,6 +25,9 @@ use crate::wave::{self, Hole, Regime};
 pub const FIGURE_ANGLES: usize = 41;
 /// Largest grid (transverse points × steps) per propagation the figure simulates.
 pub const FIGURE_WORK: f64 = 1.0e6;
+/// Angles per RCWA curve (θ = 0 and [`wave::SEARCH_ANGLES`] more: the work the rows' bound
+/// allows).
+pub const FIGURE_RCWA_ANGLES: usize = wave::SEARCH_ANGLES + 1;
 
 /// The figure: its SVG and its caption.
 #[derive(Debug, Clone, PartialEq)]
@@ -65,10 +75,78 @@ pub fn figure(design: &Design) -> Result<(Option<WaveFigure>, Vec<String>), Opti
     let mut series = Vec::new();
     let mut skipped = Vec::new();
     let mut drawn = Vec::new();
+    let mut rcwa_skipped: Vec<(f64, wave::Method)> = Vec::new();
+    let mut unconverged: Vec<String> = Vec::new();
+    let mut methods: Vec<&'static str> = Vec::new();
     for (k, &l) in design.optics.wavelengths.iter().enumerate() {
         let nf = wave::fresnel_number(a, h, l);
         let regime = wave::regime(nf);
         if regime == Regime::Geometric {
+            continue;
+        }
+        let method = crate::optics::row_method(c.pitch, c.hole_shape(), l);
+        if method != wave::Method::Bpm {
+            if wave::lattice_work(method, c.pitch, l) > wave::RCWA_SUMMARY_WORK {
+                rcwa_skipped.push((l, method));
+                continue;
+            }
+            let max = *angles.last().unwrap_or(&40.0);
+            let deg: Vec<f64> = (0..FIGURE_RCWA_ANGLES)
+                .map(|i| max * i as f64 / (FIGURE_RCWA_ANGLES - 1) as f64)
+                .collect();
+            let r: Vec<f64> = deg.iter().map(|t| t.to_radians()).collect();
+            let (curve, open) = match method {
+                wave::Method::Rcwa => {
+                    let g = wave::SquareLattice::new(c.pitch, a, h, l, wall)?;
+                    (wave::curve_2d(&g, &r, None)?, g.open_fraction())
+                }
+                _ => {
+                    let g = wave::Lamellar::new(c.pitch, a, h, l, wall)?;
+                    (wave::curve_1d(&g, &r, None)?, g.open_fraction())
+                }
+            };
+            let ok: Vec<&wave::CurvePoint> = curve.points.iter().filter(|q| q.converged).collect();
+            if ok.len() < curve.points.len() {
+                unconverged.push(format!("{} nm", round_sig(l * 1e6, 6)));
+            }
+            let nm = round_sig(l * 1e6, 6);
+            for (kind, get, dashed) in [
+                (
+                    "wave",
+                    (|q: &wave::CurvePoint| q.transmission) as fn(&wave::CurvePoint) -> f64,
+                    false,
+                ),
+                ("wave-s", |q: &wave::CurvePoint| q.transmission_s, true),
+                ("wave-p", |q: &wave::CurvePoint| q.transmission_p, true),
+            ] {
+                let pol = match kind {
+                    "wave" => "unpolarised",
+                    "wave-s" => "s",
+                    _ => "p",
+                };
+                series.push(Series {
+                    name: format!(
+                        "{}, {pol}, λ = {nm} nm ({}, N_F = {}, {} orders)",
+                        method.as_str(),
+                        regime.as_str(),
+                        round_sig(nf, 3),
+                        curve.orders
+                    ),
+                    points: ok
+                        .iter()
+                        .map(|q| (q.theta.to_degrees(), get(q) / open))
+                        .collect(),
+                    colour: (k + 1) % 6,
+                    dashed,
+                    data: vec![
+                        ("wavelength-nm".into(), nm.to_string()),
+                        ("kind".into(), kind.into()),
+                        ("method".into(), method.as_str().into()),
+                    ],
+                });
+            }
+            methods.push(method.as_str());
+            drawn.push(l);
             continue;
         }
         let hole = Hole::new(a, h, l, wall)?;
@@ -94,21 +172,46 @@ pub fn figure(design: &Design) -> Result<(Option<WaveFigure>, Vec<String>), Opti
             data: vec![
                 ("wavelength-nm".into(), round_sig(l * 1e6, 6).to_string()),
                 ("kind".into(), "wave".into()),
+                ("method".into(), "bpm".into()),
             ],
         });
+        methods.push("bpm");
         drawn.push(l);
     }
+    let rcwa_note = (!rcwa_skipped.is_empty()).then(|| {
+        let cmds: Vec<String> = rcwa_skipped
+            .iter()
+            .map(|(l, m)| {
+                format!(
+                    "`soller wave --hole {}um --height {}um --wavelength {}nm --wall-index {wall} --pitch {}um --method {}`",
+                    round_sig(a * 1e3, 6),
+                    round_sig(h * 1e3, 6),
+                    round_sig(l * 1e6, 6),
+                    round_sig(c.pitch * 1e3, 6),
+                    m.as_str()
+                )
+            })
+            .collect();
+        format!(
+            "Wave optics: the lattice's RCWA (the model of the optics rows) is above the summary's cost bound at λ = {}, so no T(θ) curve is drawn there (the single-hole BPM is not drawn in its place); {} gives the curve.",
+            rcwa_skipped
+                .iter()
+                .map(|(l, _)| format!("{} nm", round_sig(l * 1e6, 6)))
+                .collect::<Vec<_>>()
+                .join(", "),
+            cmds.join(", ")
+        )
+    });
     if drawn.is_empty() {
-        let notes = if skipped.is_empty() {
-            Vec::new()
-        } else {
-            vec![format!(
+        let mut notes: Vec<String> = rcwa_note.into_iter().collect();
+        if !skipped.is_empty() {
+            notes.push(format!(
                 "Wave optics: the design is not geometric at λ = {}, but the wave grid exceeds the report's {FIGURE_WORK:e} point-steps, so no T(θ) figure is drawn; `soller wave --hole {}um --height {}um --wavelength …` gives the curve.",
                 skipped.join(", "),
                 round_sig(a * 1e3, 6),
                 round_sig(h * 1e3, 6)
-            )]
-        };
+            ));
+        }
         return Ok((None, notes));
     }
     series.push(Series {
@@ -127,7 +230,11 @@ pub fn figure(design: &Design) -> Result<(Option<WaveFigure>, Vec<String>), Opti
         .fold(1.0, f64::max);
     let mut ch = Chart::new(
         "fig-wave-svg",
-        "Angular transmission of one hole: wave model against geometry",
+        if methods.iter().all(|m| *m == "bpm") {
+            "Angular transmission of one hole: wave model against geometry"
+        } else {
+            "Angular transmission per hole of the lattice: RCWA against geometry"
+        },
         Axis::nice(
             0.0,
             *angles.last().unwrap_or(&40.0),
@@ -136,22 +243,45 @@ pub fn figure(design: &Design) -> Result<(Option<WaveFigure>, Vec<String>), Opti
         Axis::nice(0.0, top, "transmission T (power out / power in)"),
     );
     ch.series = series;
+    let model = if methods.iter().all(|m| *m == "bpm") {
+        format!(
+            "T(θ) of one {} × {} hole (a slit along one axis; square holes are separable, so the 2D response is T(θx)·T(θy)) from the split-step angular-spectrum beam propagation of `soller wave`",
+            format_length(a),
+            format_length(h)
+        )
+    } else {
+        format!(
+            "T(θ) per hole of the lattice of {} holes, pitch {}, height {}, from the rigorous RCWA of `soller wave --method {}` (unpolarised, solid; s and p dashed; per-cell transmission over the open fraction; {} angles, points not converged between N and ≈ 1.5 N orders left out)",
+            format_length(a),
+            format_length(c.pitch),
+            format_length(h),
+            methods.join("/"),
+            FIGURE_RCWA_ANGLES
+        )
+    };
+    let mut extra = String::new();
+    if !unconverged.is_empty() {
+        extra.push_str(&format!(
+            " Some RCWA points did not converge at λ = {} and are not drawn.",
+            unconverged.join(", ")
+        ));
+    }
+    if let Some(n) = &rcwa_note {
+        extra.push(' ');
+        extra.push_str(n);
+    }
+    if !skipped.is_empty() {
+        extra.push_str(&format!(
+            " Not drawn (grid above {FIGURE_WORK:e} point-steps, run `soller wave --hole {}um --height {}um`): λ = {}.",
+            round_sig(a * 1e3, 6),
+            round_sig(h * 1e3, 6),
+            skipped.join(", ")
+        ));
+    }
     let caption = format!(
-        "T(θ) of one {} × {} hole (a slit along one axis; square holes are separable, so the 2D response is T(θx)·T(θy)) from the split-step angular-spectrum beam propagation of `soller wave`, walls n + iκ = {}, at every wavelength where the design is not geometric; dashed: the geometric T_geo, whose FWHM is 2·atan(a/(2H)) = {}°. The PSF figure uses this response mapped to the distance.{}",
-        format_length(a),
-        format_length(h),
+        "{model}, walls n + iκ = {}, at every wavelength where the design is not geometric; dashed grey: the geometric T_geo, whose FWHM is 2·atan(a/(2H)) = {}°. The PSF figure uses the single-hole BPM response mapped to the distance.{extra}",
         wall,
         round_sig(wave::geometric_fwhm_rad(a, h).to_degrees(), 4),
-        if skipped.is_empty() {
-            String::new()
-        } else {
-            format!(
-                " Not drawn (grid above {FIGURE_WORK:e} point-steps, run `soller wave --hole {}um --height {}um`): λ = {}.",
-                round_sig(a * 1e3, 6),
-                round_sig(h * 1e3, 6),
-                skipped.join(", ")
-            )
-        }
     );
     Ok((
         Some(WaveFigure {
