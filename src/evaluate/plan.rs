@@ -599,11 +599,24 @@ pub fn plan(
     if report {
         // The figures: six plots whose sizes barely depend on the design (180–210 kB on the
         // shipped examples), the preview of a bent plate about 33 kB more. The HTML inlines
-        // every figure (and the LC drawings) around 25 kB of text; the Markdown is 12–18 kB.
+        // every figure (and the LC drawings) around 25 kB of text; the Markdown is 12–16 kB,
+        // plus ≈ 1.7 kB per wavelength outside the geometric regime (its wave warning, which
+        // names the model or the reason it did not run and quotes the `soller wave` command,
+        // printed in the wave section and again under the fabrication table).
         let bent = design.collimator.bend_radius.is_some();
         let figures = 200_000 + if bent { 33_000 } else { 0 };
+        let c = &design.collimator;
+        let warned = design
+            .optics
+            .wavelengths
+            .iter()
+            .filter(|&&l| {
+                crate::wave::regime(crate::wave::fresnel_number(c.hole_width(), c.height, l))
+                    != crate::wave::Regime::Geometric
+            })
+            .count() as u64;
         files.push(estimate("report.html", figures + lc_figures + 25_000));
-        files.push(estimate("report.md", 14_000));
+        files.push(estimate("report.md", 14_000 + 1_700 * warned));
         files.push(estimate("figures/*.svg", figures));
     }
     let summary = summary_estimate(design, placement, &files);
