@@ -67,9 +67,10 @@
 
 use std::sync::Arc;
 
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt;
 use faer::linalg::matmul::triangular::{self, BlockStructure};
-use faer::linalg::solvers::{Llt, Solve};
-use faer::{Accum, Mat, MatRef, Par, Side};
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftPlanner};
@@ -389,7 +390,8 @@ impl std::fmt::Debug for Structured {
 
 /// One noise level's Cholesky factor of A + ridge·I.
 pub struct Factor {
-    llt: Llt<f64>,
+    /// L in the lower triangle (the upper is not read).
+    l: Mat<f64>,
 }
 
 impl Structured {
@@ -489,20 +491,33 @@ impl Structured {
     /// below the magnitude of its most negative eigenvalue cannot be used (nothing is
     /// clipped or raised silently).
     pub fn factor(&self, ridge: f64) -> Result<Factor, CameraError> {
-        let l = self.a.nrows();
-        let shifted = Mat::<f64>::from_fn(l, l, |i, j| {
-            if i == j {
-                self.a[(i, j)] + ridge
-            } else {
-                self.a[(i, j)]
-            }
-        });
-        let llt = shifted.llt(Side::Lower).map_err(|e| {
+        let n = self.a.nrows();
+        // One copy of A (382 MB at l = 6912), shifted and factored in place.
+        let mut l = self.a.clone();
+        for i in 0..n {
+            l[(i, i)] += ridge;
+        }
+        let par = Par::rayon(0);
+        let scratch = llt::factor::cholesky_in_place_scratch::<f64>(n, par, Default::default());
+        let mut mem = MemBuffer::try_new(scratch).map_err(|_| {
+            CameraError::Solve(format!(
+                "no memory for the Cholesky factorisation's scratch ({n} values)"
+            ))
+        })?;
+        // No dynamic regularisation (the default): a pivot ≤ 0 is an error, not raised.
+        llt::factor::cholesky_in_place(
+            l.as_mut(),
+            Default::default(),
+            par,
+            MemStack::new(&mut mem),
+            Default::default(),
+        )
+        .map_err(|e| {
             CameraError::Solve(format!(
                 "X C X^T + {ridge:e} I is not positive definite ({e:?}): the stationary prior's covariance on the grid has an eigenvalue below -{ridge:e}; use --inverse dense (up to 96 px) or a noisier level"
             ))
         })?;
-        Ok(Factor { llt })
+        Ok(Factor { l })
     }
 
     /// The ridge for noise variance `sigma2` (σ², floored at [`RIDGE_FLOOR`] times the
@@ -527,9 +542,14 @@ impl Structured {
                 y.len()
             )));
         }
-        let yv = Mat::<f64>::from_fn(l, 1, |i, _| y[i]);
-        let u = factor.llt.solve(&yv);
-        let u: Vec<f64> = (0..l).map(|i| u[(i, 0)]).collect();
+        let mut u = y.to_vec();
+        // L·Lᵀ·u = y: two triangular solves on L's lower triangle (no scratch needed).
+        llt::solve::solve_in_place(
+            factor.l.as_ref(),
+            MatMut::from_column_major_slice_mut(&mut u, l, 1),
+            Par::rayon(0),
+            MemStack::new(&mut []),
+        );
         let z = fwd.t.apply_t(&u);
         let nn = z.len();
         let torus = &prior.torus;
