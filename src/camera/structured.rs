@@ -62,7 +62,11 @@
 //! The prior is stationary by construction; dead-leaves discs are centred over a margin of
 //! N/4 around the grid, so the true moment is nearly, not exactly, stationary at the border:
 //! at 16² on a 288-measurement film the two paths' reconstructions agree to 0.017 SSIM
-//! (`tests/camera.rs`); `benches/camera.rs` compares them at the paper's size. A user scene that is far from the dead-leaves statistics is
+//! (`tests/camera.rs`); `benches/camera.rs` compares them at the paper's size. The larger
+//! part of the gap is the dense moment's sampling error, not the border: at 64² and 40 dB
+//! the worst SSIM difference falls from 0.0335 to 0.0122 when the dense path gets 4× the
+//! training images, and an exactly stationary training process leaves it where it was
+//! (docs/camera.md). A user scene that is far from the dead-leaves statistics is
 //! reconstructed with the same prior either way.
 
 use std::sync::Arc;
