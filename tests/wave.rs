@@ -501,7 +501,8 @@ fn report_dir(json: &str) -> tempfile::TempDir {
 /// a 2 µm lattice. The prototype gets no T(θ) figure, and a one-line note instead.
 ///
 /// Issue 26: the figure draws the model of the optics rows, so the square lattice (the RCWA's,
-/// above the summary's cost bound at Λ/λ = 3.6) gets no curve and a note naming the command,
+/// above the figure's cost bound at Λ/λ = 3.6, `FIGURE_RCWA_WORK`, today the rows' too) gets
+/// no curve and a note naming the bound and the command,
 /// and the single-hole BPM curve is checked on the hexagonal lattice of the same hole.
 #[test]
 fn report_wave_figure_and_psf_panels() {
@@ -513,7 +514,8 @@ fn report_wave_figure_and_psf_panels() {
     assert!(!dir.path().join("figures/fig-wave.svg").exists());
     let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
     assert!(
-        md.contains("above the summary's cost bound") && md.contains("--pitch 2um --method rcwa`"),
+        md.contains("above the report figure's cost bound")
+            && md.contains("--pitch 2um --method rcwa`"),
         "{md}"
     );
     let hex = report_dir(
