@@ -1,8 +1,12 @@
 //! 1-D RCWA (`wave::solve_1d`, `soller wave --method rcwa-1d`) against an independent RCWA from
 //! PyPI (grcwa, tests/py/rcwa1d_grcwa.py) and against closed-form limits.
 
-use std::io::Write;
-use std::process::{Command, Stdio};
+// The 2-D tests' helpers: only the Python runner is used here.
+#[allow(dead_code)]
+#[path = "support/rcwa.rs"]
+mod support;
+
+use std::process::Command;
 
 use soller::wave::{Lamellar, Polarisation, WallIndex, solve_1d};
 
@@ -21,8 +25,6 @@ fn lattice(pitch_um: f64, hole_um: f64, h_um: f64, l_um: f64, wall: WallIndex) -
 
 /// grcwa's (T, T0) for each case: (lattice, θ in degrees, polarisation, orders).
 fn grcwa(cases: &[(Lamellar, f64, Polarisation, usize)]) -> Vec<(f64, f64)> {
-    let py = std::env::var("SOLLER_PYTHON")
-        .expect("SOLLER_PYTHON must point at the test venv (scripts/setup-test-env.sh)");
     let json: Vec<String> = cases
         .iter()
         .map(|(g, th, pol, n)| {
@@ -41,24 +43,7 @@ fn grcwa(cases: &[(Lamellar, f64, Polarisation, usize)]) -> Vec<(f64, f64)> {
             )
         })
         .collect();
-    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/py/rcwa1d_grcwa.py");
-    let mut child = Command::new(py)
-        .arg(script)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(format!("[{}]", json.join(",")).as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(out.status.success(), "grcwa failed");
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    v.as_array()
-        .unwrap()
+    support::run_python("rcwa1d_grcwa.py", &json)
         .iter()
         .map(|r| (r["T"].as_f64().unwrap(), r["T0"].as_f64().unwrap()))
         .collect()

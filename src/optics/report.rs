@@ -319,12 +319,7 @@ pub fn wave_rows(
 /// [`wave::NF_SIMULATE`]): the RCWA `auto` picks for square holes, the BPM otherwise.
 pub fn row_method(pitch: f64, shape: HoleShape, l: f64) -> wave::Method {
     match shape {
-        HoleShape::Square => {
-            match wave::choose_method(None, Some(pitch), l, crate::model::Lattice::Square) {
-                Ok((m, _)) => m,
-                Err(_) => wave::Method::Bpm,
-            }
-        }
+        HoleShape::Square => wave::auto_rcwa(pitch, l),
         HoleShape::Hexagon | HoleShape::Circle => wave::Method::Bpm,
     }
 }

@@ -52,6 +52,17 @@ const NOTE_HEX: &str = "rcwa: rigorous (vector) 2-D solution of the hexagonal la
 const NOTE_1D: &str =
     "rcwa-1d: rigorous (vector) solution of a lattice of slits of width a and pitch Λ";
 
+/// The RCWA that `auto` picks for a lattice of pitch `pitch` at `wavelength`: the 2-D one
+/// while Λ/λ ≤ [`AUTO_2D_MAX_PERIOD_WAVELENGTHS`], else the 1-D slit lattice. [`choose`] and
+/// the optics summary's rows both read this rule.
+pub fn auto_rcwa(pitch: f64, wavelength: f64) -> Method {
+    if pitch / wavelength <= AUTO_2D_MAX_PERIOD_WAVELENGTHS {
+        Method::Rcwa
+    } else {
+        Method::Rcwa1d
+    }
+}
+
 /// The solver for `requested` (`rcwa`, `rcwa-1d`, `bpm`, or `auto` / none), with the sentence
 /// that states the choice; `lattice` picks the 2-D RCWA's geometry (the same Λ/λ rule for
 /// both). Errors name `method`: an unknown name, or an RCWA without a pitch.
@@ -68,7 +79,7 @@ pub fn choose(
     };
     match requested.unwrap_or("auto") {
         "auto" => Ok(match pitch {
-            Some(p) if p / wavelength <= AUTO_2D_MAX_PERIOD_WAVELENGTHS => (
+            Some(p) if auto_rcwa(p, wavelength) == Method::Rcwa => (
                 Method::Rcwa,
                 format!(
                     "auto: Λ/λ = {} ≤ {AUTO_2D_MAX_PERIOD_WAVELENGTHS}, so {note_2d}",

@@ -152,7 +152,7 @@ pub use lattice::{
     lattice_acceptance, work as lattice_work,
 };
 pub use method::{
-    AUTO_2D_MAX_PERIOD_WAVELENGTHS, Method, acceptance_fwhm_deg, choose as choose_method,
+    AUTO_2D_MAX_PERIOD_WAVELENGTHS, Method, acceptance_fwhm_deg, auto_rcwa, choose as choose_method,
 };
 pub use rcwa_hex::{
     HexLattice, HexRule, curve as curve_hex, hex_orders, refined_half_orders_hex,
