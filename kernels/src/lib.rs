@@ -1,5 +1,6 @@
 //! Dense complex linear-algebra kernels of soller's rigorous wave optics (the RCWA): the
-//! general eigendecomposition and the LU solve of c64 matrices.
+//! general eigendecomposition and the LU solve of c64 matrices (products stay faer's `*`, whose
+//! kernels are concrete and already optimised).
 //!
 //! # Why a crate of its own
 //!
@@ -65,11 +66,6 @@ pub fn eigen(a: MatRef<'_, c64>) -> Result<Eigen, KernelError> {
 /// X = A⁻¹·B by LU with partial pivoting (a singular A gives non-finite entries, as faer's).
 pub fn lu_solve(a: MatRef<'_, c64>, b: MatRef<'_, c64>) -> Mat<c64> {
     a.partial_piv_lu().solve(b)
-}
-
-/// The product A·B (faer's parallel matrix product).
-pub fn matmul(a: MatRef<'_, c64>, b: MatRef<'_, c64>) -> Mat<c64> {
-    a * b
 }
 
 #[cfg(test)]
